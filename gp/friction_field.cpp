@@ -2,10 +2,14 @@
 // camera confidence (11)-(12), Matérn-3/2 kernel (14)-(15) (k0 ≡ 1 when spatially
 // uniform, §IX), posterior (16) by GP regression on noisy point observations, bounds
 // (37)-(38), friction-work mean (22) and variance (23) / (33)-(34), with the closed form
-// (47) where the amplitude is constant. See friction_field.h for the method.
+// (47) where the amplitude is constant, and the occlusion hold of §X-A (held mean and
+// amplitude, Matérn correlation kept). See friction_field.h for the method.
 #include "gp/friction_field.h"
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
+#include <optional>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -74,7 +78,63 @@ void FrictionModelOptions::Validate() const {
   }
 }
 
-FrictionField::FrictionField(FrictionModelOptions options) : options_(std::move(options)) {
+namespace {
+std::uint64_t NextFieldId() {
+  static std::atomic<std::uint64_t> counter{0};
+  return ++counter;
+}
+}  // namespace
+
+FrictionField::FrictionField(const FrictionField& other)
+    : options_(other.options_),
+      inverse_z_(other.inverse_z_),
+      lambda_per_m_(other.lambda_per_m_),
+      mean0_(other.mean0_),
+      mean_steps_(other.mean_steps_),
+      amplitude_steps_(other.amplitude_steps_),
+      amplitude0_(other.amplitude0_),
+      observation_m_(other.observation_m_),
+      id_(NextFieldId()) {}
+
+FrictionField& FrictionField::operator=(const FrictionField& other) {
+  if (this != &other) {
+    FrictionField copy(other);
+    options_ = std::move(copy.options_);
+    inverse_z_ = copy.inverse_z_;
+    lambda_per_m_ = copy.lambda_per_m_;
+    mean0_ = copy.mean0_;
+    mean_steps_ = std::move(copy.mean_steps_);
+    amplitude_steps_ = std::move(copy.amplitude_steps_);
+    amplitude0_ = copy.amplitude0_;
+    observation_m_ = std::move(copy.observation_m_);
+    id_ = NextFieldId();
+  }
+  return *this;
+}
+
+const PlanningPosterior& FrictionField::CachedPosterior(double ego_m, double hold_beyond_m) const {
+  // One entry per thread: the supervisor asks for the same (ego, hold) N + 1 times for
+  // m_lower, a few hundred times for the lead's stop (28) and once for the tail (33)-(34).
+  struct Entry {
+    std::uint64_t field_id = 0;
+    double ego_m = 0.0, hold_m = 0.0;
+    std::unique_ptr<PlanningPosterior> posterior;
+  };
+  thread_local Entry entry;
+  const bool ego_free = options_.camera.confidence_at_view >= 1.0;
+  if (entry.posterior && entry.field_id == id_ && entry.hold_m == hold_beyond_m &&
+      (ego_free || entry.ego_m == ego_m)) {
+    return *entry.posterior;
+  }
+  entry.posterior = std::make_unique<PlanningPosterior>(*this, ego_m, hold_beyond_m);
+  entry.field_id = id_;
+  entry.ego_m = ego_m;
+  entry.hold_m = hold_beyond_m;
+  return *entry.posterior;
+}
+
+FrictionField::FrictionField(FrictionModelOptions options)
+    : options_(std::move(options)), id_(NextFieldId()) {
   options_.Validate();
   // (10), generalised from z_{0.975} to the two-sided level c: z_{(1+c)/2}.
   inverse_z_ = 1.0 / NormalQuantile(0.5 * (1.0 + options_.confidence_level));
@@ -105,7 +165,8 @@ internal::AmplitudeModel FrictionField::PhysicalAmplitudeModel() const {
   return model;
 }
 
-internal::AmplitudeModel FrictionField::PlanningAmplitudeModel(double ego_m) const {
+internal::AmplitudeModel FrictionField::PlanningAmplitudeModel(double ego_m,
+                                                              double hold_beyond_m) const {
   internal::AmplitudeModel model = PhysicalAmplitudeModel();
   const CameraConfidence& cam = options_.camera;
   if (cam.confidence_at_view < 1.0) {
@@ -115,6 +176,7 @@ internal::AmplitudeModel FrictionField::PlanningAmplitudeModel(double ego_m) con
     model.slope_per_m = (1.0 - cam.confidence_at_view) / cam.view_distance_m;
     model.at_view = cam.confidence_at_view;
   }
+  model.hold_m = hold_beyond_m;
   return model;
 }
 
@@ -140,221 +202,247 @@ double FrictionField::PriorCovariance(double s_m, double t_m, double ego_m) cons
   return a.At(s_m) * a.At(t_m) * (1.0 + r) * std::exp(-r);
 }
 
+namespace {
+// The posterior for a per-call query: built on the spot without observations (it is then
+// only the held amplitude model), else the calling thread's cached one.
+class PosteriorRef {
+ public:
+  PosteriorRef(const FrictionField& f, double ego_m, double hold_m) {
+    if (f.options().observations.empty()) {
+      own_.emplace(f, ego_m, hold_m);
+      p_ = &*own_;
+    } else {
+      p_ = &f.CachedPosterior(ego_m, hold_m);
+    }
+  }
+  const PlanningPosterior* operator->() const { return p_; }
+
+ private:
+  std::optional<PlanningPosterior> own_;
+  const PlanningPosterior* p_ = nullptr;
+};
+}  // namespace
+
 double FrictionField::PosteriorMean(double s_m, double ego_m, double hold_beyond_m) const {
   if (options_.observations.empty()) return PriorMean(std::min(s_m, hold_beyond_m));
-  return Posterior(ego_m).Mean(s_m, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Mean(s_m);
 }
 
 double FrictionField::PosteriorCovariance(double s_m, double t_m, double ego_m,
                                           double hold_beyond_m) const {
-  return Posterior(ego_m).Covariance(s_m, t_m, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Covariance(s_m, t_m);
 }
 
 double FrictionField::PosteriorStd(double s_m, double ego_m, double hold_beyond_m) const {
-  return Posterior(ego_m).Std(s_m, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Std(s_m);
 }
 
 double FrictionField::Lower(double s_m, double ego_m, double risk,
                             double hold_beyond_m) const {
-  return Posterior(ego_m).Lower(s_m, risk, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Lower(s_m, risk);
 }
 
 double FrictionField::Upper(double s_m, double ego_m, double risk,
                             double hold_beyond_m) const {
-  return Posterior(ego_m).Upper(s_m, risk, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Upper(s_m, risk);
 }
 
 WorkStats FrictionField::Work(double from_m, double to_m, double ego_m,
                               double hold_beyond_m) const {
-  return Posterior(ego_m).Work(from_m, to_m, hold_beyond_m);
+  return PosteriorRef(*this, ego_m, hold_beyond_m)->Work(from_m, to_m);
 }
 
 // ---------------------------------------------------------------------------------------
 // PlanningPosterior
 
-PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m)
-    : field_(&field), ego_m_(ego_m), amplitude_(field.PlanningAmplitudeModel(ego_m)) {
+PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
+                                     double hold_beyond_m)
+    : field_(&field),
+      ego_m_(ego_m),
+      hold_m_(hold_beyond_m),
+      amplitude_(field.PlanningAmplitudeModel(ego_m, hold_beyond_m)) {
+  if (std::isnan(hold_beyond_m)) Fail("PlanningPosterior: hold_beyond_m must not be NaN");
   const auto& obs = field.options().observations;
-  const int n = static_cast<int>(obs.size());
+  // Occlusion: nothing is observed beyond the hold. An observation where the amplitude is
+  // 0 (a zero-width envelope) has no covariance with anything, so it changes nothing.
+  std::vector<int> used;
+  for (int i = 0; i < static_cast<int>(obs.size()); ++i) {
+    if (obs[i].at_m <= hold_beyond_m && amplitude_.At(obs[i].at_m) > 0.0) used.push_back(i);
+  }
+  std::stable_sort(used.begin(), used.end(),
+                   [&](int a, int b) { return obs[a].at_m < obs[b].at_m; });
+  const int n = static_cast<int>(used.size());
   if (n == 0) return;
-  const double lambda = field.lambda_per_m();
+  positions_.resize(used.size());
   obs_amplitude_.resize(n);
-  Eigen::VectorXd residual(n);
+  std::vector<double> noise(used.size()), data(used.size());
   for (int i = 0; i < n; ++i) {
-    obs_amplitude_[i] = amplitude_.At(obs[i].at_m);
-    residual[i] = obs[i].mu - field.PriorMean(obs[i].at_m);
+    const FrictionObservation& o = obs[used[i]];
+    const double a = amplitude_.At(o.at_m);
+    positions_[i] = o.at_m;
+    obs_amplitude_[i] = a;
+    noise[i] = (o.noise_std / a) * (o.noise_std / a);
+    data[i] = (o.mu - field.PriorMean(o.at_m)) / a;
   }
-  Eigen::MatrixXd k(n, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      const double r = lambda * std::fabs(obs[i].at_m - obs[j].at_m);
-      k(i, j) = k(j, i) = obs_amplitude_[i] * obs_amplitude_[j] * (1.0 + r) * std::exp(-r);
-    }
-    k(i, i) += obs[i].noise_std * obs[i].noise_std;
-  }
-  factor_.compute(k);
-  alpha_ = factor_.solve(residual);
+  smoother_ = internal::MaternSmoother(field.lambda_per_m(), positions_, std::move(noise), data);
+  alpha_.resize(n);
+  for (int i = 0; i < n; ++i) alpha_[i] = smoother_.weights()[i] / obs_amplitude_[i];
+}
+
+double PlanningPosterior::PriorMean(double s_m) const {
+  return field_->PriorMean(std::min(s_m, hold_m_));
 }
 
 void PlanningPosterior::CrossCovariance(double s_m, Eigen::VectorXd& out) const {
-  const auto& obs = field_->options().observations;
   const double lambda = field_->lambda_per_m();
   const double a = amplitude_.At(s_m);
-  out.resize(static_cast<Eigen::Index>(obs.size()));
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    const double r = lambda * std::fabs(s_m - obs[i].at_m);
-    out[static_cast<Eigen::Index>(i)] = a * obs_amplitude_[static_cast<Eigen::Index>(i)] *
-                                        (1.0 + r) * std::exp(-r);
+  const auto n = static_cast<Eigen::Index>(positions_.size());
+  out.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double r = lambda * std::fabs(s_m - positions_[static_cast<std::size_t>(i)]);
+    out[i] = a * obs_amplitude_[i] * (1.0 + r) * std::exp(-r);
   }
 }
 
-double PlanningPosterior::Mean(double s_m, double hold_beyond_m) const {
-  const double s = std::min(s_m, hold_beyond_m);
-  double m = field_->PriorMean(s);
+double PlanningPosterior::Mean(double s_m) const {
+  double m = PriorMean(s_m);
   if (alpha_.size() > 0) {
-    Eigen::VectorXd ks;
-    CrossCovariance(s, ks);
-    m += ks.dot(alpha_);
+    double z = 0.0, var = 0.0;
+    smoother_.Query(s_m, &z, &var);
+    m += amplitude_.At(s_m) * z;
   }
   return m;
 }
 
-double PlanningPosterior::Covariance(double s_m, double t_m, double hold_beyond_m) const {
-  const double s = std::min(s_m, hold_beyond_m);
-  const double t = std::min(t_m, hold_beyond_m);
-  const double r = field_->lambda_per_m() * std::fabs(s - t);
-  double k = amplitude_.At(s) * amplitude_.At(t) * (1.0 + r) * std::exp(-r);
+double PlanningPosterior::Covariance(double s_m, double t_m) const {
+  const double r = field_->lambda_per_m() * std::fabs(s_m - t_m);
+  double k = amplitude_.At(s_m) * amplitude_.At(t_m) * (1.0 + r) * std::exp(-r);
   if (alpha_.size() > 0) {
+    // k(s, X)(K + Σ)^{-1} k(X, t) = a(s)a(t) k0(s, X)(K0 + R)^{-1} k0(X, t): one O(n) solve.
     Eigen::VectorXd ks, kt;
-    CrossCovariance(s, ks);
-    CrossCovariance(t, kt);
-    k -= ks.dot(factor_.solve(kt));
+    CrossCovariance(s_m, ks);
+    CrossCovariance(t_m, kt);
+    const auto n = ks.size();
+    std::vector<double> bt(static_cast<std::size_t>(n));
+    for (Eigen::Index i = 0; i < n; ++i) bt[static_cast<std::size_t>(i)] = kt[i] / obs_amplitude_[i];
+    const std::vector<double> w = smoother_.Solve(bt);
+    double reduction = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) reduction += ks[i] / obs_amplitude_[i] * w[static_cast<std::size_t>(i)];
+    k -= reduction;
   }
   return k;
 }
 
-double PlanningPosterior::Std(double s_m, double hold_beyond_m) const {
-  return std::sqrt(std::max(0.0, Covariance(s_m, s_m, hold_beyond_m)));
+double PlanningPosterior::Std(double s_m) const {
+  if (alpha_.size() == 0) return std::fabs(amplitude_.At(s_m));
+  double z = 0.0, var = 0.0;
+  smoother_.Query(s_m, &z, &var);
+  return std::fabs(amplitude_.At(s_m)) * std::sqrt(std::max(0.0, var));
 }
 
-double PlanningPosterior::Lower(double s_m, double risk, double hold_beyond_m) const {
+double PlanningPosterior::Lower(double s_m, double risk) const {
   const double z = NormalQuantile(1.0 - CheckedRisk(risk));
-  return Mean(s_m, hold_beyond_m) - z * Std(s_m, hold_beyond_m);
+  return Mean(s_m) - z * Std(s_m);
 }
 
-double PlanningPosterior::Upper(double s_m, double risk, double hold_beyond_m) const {
+double PlanningPosterior::Upper(double s_m, double risk) const {
   const double z = NormalQuantile(1.0 - CheckedRisk(risk));
-  return Mean(s_m, hold_beyond_m) + z * Std(s_m, hold_beyond_m);
+  return Mean(s_m) + z * Std(s_m);
 }
 
-WorkStats PlanningPosterior::Work(double from_m, double to_m, double hold_beyond_m) const {
-  if (std::isnan(from_m) || std::isnan(to_m) || std::isnan(hold_beyond_m) ||
-      std::isinf(from_m) || std::isinf(to_m)) {
-    Fail("Work: from_m = " + Str(from_m) + ", to_m = " + Str(to_m) +
-         " must be finite and hold_beyond_m = " + Str(hold_beyond_m) + " not NaN");
+WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
+  if (std::isnan(from_m) || std::isnan(to_m) || std::isinf(from_m) || std::isinf(to_m)) {
+    Fail("Work: from_m = " + Str(from_m) + ", to_m = " + Str(to_m) + " must be finite");
   }
   if (!(to_m > from_m)) return WorkStats{};
   const double lambda = field_->lambda_per_m();
   const bool uniform = field_->options().spatially_uniform;
-  // The functional is ∫_from^c f + held·f(e): c = hold clamped into [from, to] ends the
-  // integrated part, e = min(hold, to) is where the field is held (e < from when the
-  // hold lies before the interval; then nothing is integrated).
-  const double c = std::clamp(hold_beyond_m, from_m, to_m);
-  const double e = std::min(hold_beyond_m, to_m);
-  const double held = to_m - c;
-  const double length = c - from_m;
-
-  double mean = field_->PriorMean(e) * held;
-  {
-    // ∫ m over [from, c] in closed form: m = m0 + Σ Δm σ(s).
-    const FrictionEnvelope& env = field_->options().envelope;
-    mean += env.MidIntegral(from_m, c);
-  }
-  const double a_e = amplitude_.At(e);
-  const auto& obs = field_->options().observations;
-  const int n = static_cast<int>(obs.size());
-  const std::vector<double>& positions = field_->observation_positions_m();
+  // Mean of the held prior: ∫ m over [from, c] in closed form (m = m0 + Σ Δm σ(s)),
+  // plus m(h) over the part beyond the hold h.
+  const double c = std::clamp(hold_m_, from_m, to_m);
+  double mean = field_->options().envelope.MidIntegral(from_m, c) +
+                (to_m - c) * field_->PriorMean(std::min(hold_m_, to_m));
+  const int n = static_cast<int>(positions_.size());
+  const std::vector<double>& positions = positions_;
   Eigen::VectorXd v;  // Cov(work functional, μ(x_i)) / g
   if (n > 0) v.resize(n);
 
   double variance = 0.0;
   if (uniform) {
-    const double total = internal::AmplitudeIntegral(amplitude_, from_m, c, positions) +
-                         held * a_e;
+    const double total = internal::AmplitudeIntegral(amplitude_, from_m, to_m, positions);
     variance = total * total;
     for (int i = 0; i < n; ++i) v[i] = obs_amplitude_[i] * total;
-  } else if (length == 0.0 || amplitude_.ConstantOn(from_m, c)) {
-    // Constant amplitude on [from, c]; e = c whenever length > 0.
-    const double a_c = a_e;
+  } else if (amplitude_.ConstantOn(from_m, to_m)) {
+    // Constant amplitude on [from, to] (also beyond the hold): (47) and closed-form
+    // cross-covariance integrals.
+    const double a = amplitude_.At(to_m);
+    const double length = to_m - from_m;
     const double x = lambda * length;
-    variance = a_c * a_c *
-               (length * length * internal::MaternPsi(x) +
-                2.0 * held * length * internal::MaternChi(x) + held * held);
+    variance = a * a * length * length * internal::MaternPsi(x);
     if (n > 0) {
       const double p1 = length * internal::MaternPhi1(x);
       const double q1 = length * length * internal::MaternPhi2(x);
       for (int i = 0; i < n; ++i) {
         const double xi = positions[i];
-        double integral;  // ∫_from^c k0(|s − x_i|) ds
-        if (xi >= c || xi <= from_m) {
-          const double d = xi >= c ? xi - c : from_m - xi;
+        double integral;  // ∫_from^to k0(|s − x_i|) ds
+        if (xi >= to_m || xi <= from_m) {
+          const double d = xi >= to_m ? xi - to_m : from_m - xi;
           integral = std::exp(-lambda * d) * ((1.0 + lambda * d) * p1 + lambda * q1);
         } else {
           integral = (xi - from_m) * internal::MaternChi(lambda * (xi - from_m)) +
-                     (c - xi) * internal::MaternChi(lambda * (c - xi));
+                     (to_m - xi) * internal::MaternChi(lambda * (to_m - xi));
         }
-        const double r = lambda * std::fabs(e - xi);
-        v[i] = obs_amplitude_[i] * a_c * (integral + held * (1.0 + r) * std::exp(-r));
+        v[i] = obs_amplitude_[i] * a * integral;
       }
     }
   } else {
-    // Observations strictly inside (from, c) are cut points whose moments are recorded.
+    // Observations strictly inside (from, to) are cut points whose moments are recorded.
     std::vector<double> inner;
     std::vector<int> inner_index(static_cast<std::size_t>(n), -1);
     for (int i = 0; i < n; ++i) {
       const double eps = 1e-9 * std::max(1.0, std::fabs(positions[i]));
-      if (positions[i] > from_m + eps && positions[i] < c - eps) {
+      if (positions[i] > from_m + eps && positions[i] < to_m - eps) {
         inner_index[static_cast<std::size_t>(i)] = static_cast<int>(inner.size());
         inner.push_back(positions[i]);
       }
     }
     std::vector<internal::Moments> forward(inner.size()), backward(inner.size());
     const internal::MaternSweepResult fwd = internal::MaternSweep(
-        amplitude_, from_m, c, lambda, +1, positions, inner, forward.data());
-    // Here length > 0, so e = c.
-    variance = fwd.double_integral +
-               2.0 * held * a_e * (fwd.end.p + lambda * fwd.end.q) + held * held * a_e * a_e;
+        amplitude_, from_m, to_m, lambda, +1, positions, inner, forward.data());
+    variance = fwd.double_integral;
     if (n > 0) {
       bool need_backward = false;
-      for (double xi : positions) need_backward = need_backward || xi < c;
+      for (double xi : positions) need_backward = need_backward || xi < to_m;
       internal::MaternSweepResult bwd;
       if (need_backward) {
-        bwd = internal::MaternSweep(amplitude_, from_m, c, lambda, -1, positions, inner,
+        bwd = internal::MaternSweep(amplitude_, from_m, to_m, lambda, -1, positions, inner,
                                     backward.data());
       }
       for (int i = 0; i < n; ++i) {
         const double xi = positions[i];
         const int j = inner_index[static_cast<std::size_t>(i)];
-        double integral;  // ∫_from^c a(s) k0(|s − x_i|) ds
+        double integral;  // ∫_from^to a(s) k0(|s − x_i|) ds
         if (j >= 0) {
           const internal::Moments& f = forward[static_cast<std::size_t>(j)];
           const internal::Moments& b = backward[static_cast<std::size_t>(j)];
           integral = f.p + lambda * f.q + b.p + lambda * b.q;
-        } else if (xi >= c - 1e-9 * std::max(1.0, std::fabs(xi))) {
-          const double d = std::max(0.0, xi - c);
+        } else if (xi >= to_m - 1e-9 * std::max(1.0, std::fabs(xi))) {
+          const double d = std::max(0.0, xi - to_m);
           integral = std::exp(-lambda * d) * ((1.0 + lambda * d) * fwd.end.p + lambda * fwd.end.q);
         } else {
           const double d = std::max(0.0, from_m - xi);
           integral = std::exp(-lambda * d) * ((1.0 + lambda * d) * bwd.end.p + lambda * bwd.end.q);
         }
-        const double r = lambda * std::fabs(e - xi);
-        v[i] = obs_amplitude_[i] * (integral + held * a_e * (1.0 + r) * std::exp(-r));
+        v[i] = obs_amplitude_[i] * integral;
       }
     }
   }
   if (n > 0) {
     mean += v.dot(alpha_);
-    variance -= v.dot(factor_.solve(v));
+    std::vector<double> b(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) b[static_cast<std::size_t>(i)] = v[i] / obs_amplitude_[i];
+    const std::vector<double> w = smoother_.Solve(b);
+    for (int i = 0; i < n; ++i) variance -= b[static_cast<std::size_t>(i)] * w[static_cast<std::size_t>(i)];
   }
   return WorkStats{kGravity_mps2 * mean, kGravity_mps2 * std::sqrt(std::max(0.0, variance))};
 }

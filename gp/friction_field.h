@@ -9,18 +9,30 @@
 // ahead of the ego, which is why every planning query takes the ego position.
 // Camera distance ρ = s − ego_m is clamped to [0, ∞): behind the ego c_cam = 1.
 //
-// Occlusion (§X-A): `hold_beyond_m` — friction beyond that position is taken equal
-// to the field at that position (mean and covariance both evaluated at
-// min(s, hold_beyond_m)). +∞ means no occlusion.
+// Occlusion (§X-A, hold_beyond_m = h, the lead's position): "friction information is
+// available only up to the position of the lead vehicle; consequently, the most recently
+// observed friction value is assumed to remain valid for the road segment ahead". What is
+// held is the information, not one random draw: beyond h the prior mean and the planning
+// amplitude are the last seen ones, m(h) and a(h) (camera counted from the ego), while the
+// Matérn correlation k0(|s − s'|) of (14) is kept, so the road beyond the lead is as
+// variable as any other stretch:
+//   m_h(s) = m(min(s, h)),  a_h(s) = a(min(s, h)),  k_h(s, s') = a_h(s) a_h(s') k0(|s − s'|),
+// and only observations at x_i <= h condition it (nothing is seen beyond the lead). For
+// s, s' > h the prior variance is a(h)² and the tail work (33)-(34) beyond h has the
+// Matérn (47) value with amplitude a(h). (Before issue 12 the held part was one fully
+// correlated value μ(h), k_post(min(s,h), min(s',h)), which over 60 m held made σ_W about
+// 1.5× the Matérn value and occlusion far more conservative than the paper's Table II; it
+// has no use the paper names, so it is gone.) +∞ means no occlusion.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "gp/friction_envelope.h"
+#include "gp/matern_smoother_internal.h"
 #include "gp/work_integrals_internal.h"
 
 namespace fasp::gp {
@@ -66,40 +78,55 @@ struct WorkStats {
 
 class FrictionField;
 
-/// The planning posterior (16) with the camera counted from one ego position: the
-/// observation covariance is factorised once at construction (no work at all without
-/// observations), then any number of queries are cheap. Immutable, so it may be used
-/// from several threads; it refers to its FrictionField, which must outlive it.
-/// hold_beyond_m is the occlusion hold of the file comment.
+/// The planning posterior (16) with the camera counted from one ego position and one
+/// occlusion hold (file comment), conditioned once at construction on the observations by
+/// the Kalman/RTS form of Matérn-3/2 (gp/matern_smoother_internal.h): O(n log n) to build
+/// (no work at all without observations), O(log n) per Mean/Std/Lower/Upper, O(n) per
+/// Covariance and per Work (plus the quadrature). Build one per control update and query it
+/// for every node, the tail and the lead; FrictionField's per-call functions reuse the last
+/// one built on the calling thread for the same (ego, hold) — any ego when c_view = 1, where
+/// the posterior does not depend on the ego. Immutable, so it may be used from several
+/// threads; it refers to its FrictionField, which must outlive it.
 class PlanningPosterior {
  public:
-  PlanningPosterior(const FrictionField& field, double ego_m);
+  PlanningPosterior(const FrictionField& field, double ego_m, double hold_beyond_m = kNoHold);
 
   double ego_m() const { return ego_m_; }
-  double Mean(double s_m, double hold_beyond_m = kNoHold) const;
-  double Covariance(double s_m, double t_m, double hold_beyond_m = kNoHold) const;
-  double Std(double s_m, double hold_beyond_m = kNoHold) const;
+  double hold_beyond_m() const { return hold_m_; }
+  const FrictionField& field() const { return *field_; }
+  /// Prior mean m_h(s) = m(min(s, h)) and planning amplitude a_h(s) of the held prior.
+  double PriorMean(double s_m) const;
+  double Amplitude(double s_m) const { return amplitude_.At(s_m); }
+  double Mean(double s_m) const;
+  double Covariance(double s_m, double t_m) const;
+  double Std(double s_m) const;
   /// (37) and (38); risk in (0, 1).
-  double Lower(double s_m, double risk, double hold_beyond_m = kNoHold) const;
-  double Upper(double s_m, double risk, double hold_beyond_m = kNoHold) const;
+  double Lower(double s_m, double risk) const;
+  double Upper(double s_m, double risk) const;
   /// Friction work over [from_m, to_m] (22)-(23); see FrictionField::Work.
-  WorkStats Work(double from_m, double to_m, double hold_beyond_m = kNoHold) const;
+  WorkStats Work(double from_m, double to_m) const;
+  /// Number of observations that condition this posterior (those at x_i <= hold).
+  int observation_count() const { return static_cast<int>(positions_.size()); }
 
  private:
-  // k(s, x_i) for all observations into out (size n).
+  // k_h(s, x_i) for all used observations into out (size n).
   void CrossCovariance(double s_m, Eigen::VectorXd& out) const;
 
   const FrictionField* field_;
   double ego_m_;
-  internal::AmplitudeModel amplitude_;
-  Eigen::LDLT<Eigen::MatrixXd> factor_;  // K + diag(noise²)
-  Eigen::VectorXd alpha_;                // (K + diag(noise²))^{-1} (y − m(X))
-  Eigen::VectorXd obs_amplitude_;        // a(x_i)
+  double hold_m_;
+  internal::AmplitudeModel amplitude_;  // a_h(s)
+  std::vector<double> positions_;       // x_i <= hold with a(x_i) > 0, ascending
+  Eigen::VectorXd obs_amplitude_;       // a(x_i)
+  Eigen::VectorXd alpha_;               // (K + diag(noise²))^{-1} (y − m(X))
+  internal::MaternSmoother smoother_;   // the normalised posterior (O(n), see its header)
 };
 
 class FrictionField {
  public:
   explicit FrictionField(FrictionModelOptions options);
+  FrictionField(const FrictionField& other);
+  FrictionField& operator=(const FrictionField& other);
 
   const FrictionModelOptions& options() const { return options_; }
 
@@ -134,13 +161,19 @@ class FrictionField {
   /// closed form (sigmoid antiderivatives); ∫∫k is (47) when the amplitude is constant
   /// on the interval, otherwise the semi-separable sweep of work_integrals_internal.h
   /// (exact carry of the Matérn-3/2 state across panels, Gauss–Legendre inside);
-  /// spatially uniform: (∫a)². With a hold h inside (from, to) the part beyond h is
-  /// (to − h)·μ(h), added analytically.
+  /// spatially uniform: (∫a)². With an occlusion hold h the same holds for the held
+  /// prior (file comment): a_h is constant beyond h, so the sweep gets a cut at h.
   WorkStats Work(double from_m, double to_m, double ego_m,
                  double hold_beyond_m = kNoHold) const;
 
   /// The posterior for many queries at one ego position (see PlanningPosterior).
-  PlanningPosterior Posterior(double ego_m) const { return PlanningPosterior(*this, ego_m); }
+  PlanningPosterior Posterior(double ego_m, double hold_beyond_m = kNoHold) const {
+    return PlanningPosterior(*this, ego_m, hold_beyond_m);
+  }
+  /// The posterior for (ego_m, hold), reused from the calling thread's last call for the
+  /// same field and key (ego ignored when c_view = 1). Valid until the next call on this
+  /// thread; what the per-call functions above use.
+  const PlanningPosterior& CachedPosterior(double ego_m, double hold_beyond_m = kNoHold) const;
 
   /// √3/ℓ (eq. 45), 0 when spatially uniform.
   double lambda_per_m() const { return lambda_per_m_; }
@@ -148,8 +181,10 @@ class FrictionField {
   double inverse_z() const { return inverse_z_; }
   /// Physical amplitude model a0(s) (no camera).
   internal::AmplitudeModel PhysicalAmplitudeModel() const;
-  /// Planning amplitude model a(s) with the camera counted from ego_m.
-  internal::AmplitudeModel PlanningAmplitudeModel(double ego_m) const;
+  /// Planning amplitude model a(s) with the camera counted from ego_m, held beyond
+  /// hold_beyond_m (a_h of the file comment).
+  internal::AmplitudeModel PlanningAmplitudeModel(double ego_m,
+                                                  double hold_beyond_m = kNoHold) const;
   /// Observation positions (the cut points of the work quadrature).
   const std::vector<double>& observation_positions_m() const { return observation_m_; }
 
@@ -162,6 +197,7 @@ class FrictionField {
   std::vector<internal::AmplitudeStep> amplitude_steps_;  // a0(s) = base + Σ ... (Δh ≠ 0)
   double amplitude0_ = 0.0;
   std::vector<double> observation_m_;
+  std::uint64_t id_ = 0;  // identity for the per-thread posterior cache (new for every copy)
 };
 
 }  // namespace fasp::gp

@@ -114,8 +114,21 @@ class PanelGrid {
       consider(amplitude_.ego_m + amplitude_.view_m);
     }
     for (double s : extra_m_) consider(s);
+    if (std::isfinite(amplitude_.hold_m)) consider(amplitude_.hold_m);
 
     double hmax = max_panel_m_;
+    // Beyond the hold a(s) is constant: no poles to grade towards (the cut at the hold
+    // keeps every panel on one side of it).
+    const double s0 = ToS(x0);
+    const bool held = direction_ > 0 ? s0 >= amplitude_.hold_m - eps : s0 > amplitude_.hold_m + eps;
+    if (held) {
+      const double gap = xb - x0;
+      const double pieces = std::ceil(gap / hmax);
+      *at_break = pieces <= 1.0;
+      if (pieces <= 1.0) return xb;
+      if (pieces <= 2.0) return x0 + 0.5 * gap;
+      return x0 + hmax;
+    }
     for (const AmplitudeStep& step : amplitude_.steps) {
       if (step.delta != 0.0 && step.width_m > 0.0) {
         hmax = std::min(hmax, PoleLimit(x0, direction_ * step.at_m, kPi * step.width_m));
@@ -170,6 +183,8 @@ const PanelRule& GetPanelRule() {
 }
 
 bool AmplitudeModel::ConstantOn(double from_m, double to_m) const {
+  to_m = std::min(to_m, hold_m);  // constant beyond the hold
+  if (!(to_m > from_m)) return true;
   if (camera && !(to_m <= ego_m || from_m >= ego_m + view_m)) return false;
   for (const AmplitudeStep& step : steps) {
     if (step.delta == 0.0) continue;

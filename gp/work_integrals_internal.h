@@ -17,6 +17,7 @@
 // 2·kPanelNodes² multiply-adds per panel, no allocation.
 #pragma once
 
+#include <limits>
 #include <span>
 
 #include "gp/friction_envelope.h"
@@ -42,8 +43,9 @@ struct AmplitudeStep {
   double delta = 0.0;
 };
 
-/// a(s) = (base + Σ_k delta_k σ_k(s)) / c_cam(s − ego_m); the camera factor is applied
-/// only when `camera` is true (c_view < 1). Cheap to copy (views the step list).
+/// a(s) = (base + Σ_k delta_k σ_k(s)) / c_cam(s − ego_m), evaluated at min(s, hold_m)
+/// (occlusion: constant beyond hold_m); the camera factor is applied only when `camera`
+/// is true (c_view < 1). Cheap to copy (views the step list).
 struct AmplitudeModel {
   double base = 0.0;
   std::span<const AmplitudeStep> steps;
@@ -52,8 +54,10 @@ struct AmplitudeModel {
   double view_m = 1.0;
   double slope_per_m = 0.0;  // (1 − c_view)/S_view
   double at_view = 1.0;      // c_view
+  double hold_m = std::numeric_limits<double>::infinity();
 
   double At(double s_m) const {
+    if (s_m > hold_m) s_m = hold_m;
     double a = base;
     for (const AmplitudeStep& step : steps) {
       a += step.delta * SigmoidStep(s_m, step.at_m, step.width_m);

@@ -93,7 +93,7 @@ TEST_CASE("camera confidence (11)-(12) inflates the planning std ahead only") {
   CHECK(wb.mean_J_per_kg == Approx(ws.mean_J_per_kg).epsilon(1e-14));
 }
 
-TEST_CASE("occlusion hold evaluates the field at min(s, hold)") {
+TEST_CASE("occlusion holds mean and amplitude at the lead and keeps the Matérn correlation") {
   const gp::FrictionField field(Acc(0.6));
   const double ego = 150.0, hold = 190.0;
   for (double s : {195.0, 230.0, 500.0}) {
@@ -102,8 +102,18 @@ TEST_CASE("occlusion hold evaluates the field at min(s, hold)") {
     CHECK(field.Lower(s, ego, 0.1, hold) == field.Lower(hold, ego, 0.1));
   }
   CHECK(field.PosteriorMean(170.0, ego, hold) == field.PosteriorMean(170.0, ego));
+  // Held amplitude, true distance: k = a(170) a(hold) k0(|400 − 170|), not k(170, hold).
+  const double lambda = std::sqrt(3.0) / 15.0;
+  const double r = lambda * (400.0 - 170.0);
   CHECK(field.PosteriorCovariance(170.0, 400.0, ego, hold) ==
-        Approx(field.PosteriorCovariance(170.0, hold, ego)).epsilon(1e-15));
+        Approx(field.PlanningAmplitude(170.0, ego) * field.PlanningAmplitude(hold, ego) *
+               (1.0 + r) * std::exp(-r))
+            .epsilon(1e-13));
+  const double r2 = lambda * (260.0 - 230.0);
+  CHECK(field.PosteriorCovariance(230.0, 260.0, ego, hold) ==
+        Approx(field.PosteriorStd(hold, ego) * field.PosteriorStd(hold, ego) * (1.0 + r2) *
+               std::exp(-r2))
+            .epsilon(1e-13));
 }
 
 TEST_CASE("option validation names the bad field") {

@@ -1,6 +1,7 @@
 // Tests of the friction-work statistics (22)-(23) (gp::FrictionField::Work): the sweep
 // against the closed form (47), the nonstationary quadrature against an independent
-// brute-force double sum, the occlusion hold, and the spatially uniform case.
+// brute-force double sum, the occlusion hold (held mean and amplitude, Matérn correlation
+// kept), and the spatially uniform case.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -92,22 +93,64 @@ TEST_CASE("nonstationary Work matches a brute-force double sum to 1e-9") {
   CheckAgainstBruteForce(short_ell, 10.0, 5.0, 130.0, gp::kNoHold, 0.1, 3e-8);
 }
 
-TEST_CASE("occlusion hold: the part beyond the hold is (to − hold)·μ(hold)") {
+TEST_CASE("occlusion hold: the held tail matches the brute-force held prior") {
   const gp::FrictionModelOptions o = Nonstationary();
   CheckAgainstBruteForce(o, 10.0, 20.0, 120.0, 75.0, 0.1, 1e-9);
+  CheckAgainstBruteForce(o, 10.0, 20.0, 120.0, 15.0, 0.1, 1e-9);
   const gp::FrictionField field(o);
-  // Hold beyond the interval: no effect. Hold before it: the whole tail is μ(hold).
+  // Hold beyond the interval: no effect.
   const gp::WorkStats none = field.Work(20.0, 80.0, 10.0);
   const gp::WorkStats far = field.Work(20.0, 80.0, 10.0, 500.0);
   CHECK(far.mean_J_per_kg == none.mean_J_per_kg);
   CHECK(far.std_J_per_kg == none.std_J_per_kg);
-  const gp::WorkStats held = field.Work(20.0, 80.0, 10.0, 15.0);
-  CHECK(held.mean_J_per_kg == Approx(kG * 60.0 * field.PriorMean(15.0)).epsilon(1e-14));
-  CHECK(held.std_J_per_kg ==
-        Approx(kG * 60.0 * field.PlanningAmplitude(15.0, 10.0)).epsilon(1e-14));
-  // Stationary case with a hold: closed form pieces.
   gp::FrictionModelOptions st;
   CheckAgainstBruteForce(st, 0.0, 0.0, 50.0, 20.0, 0.1, 1e-9);
+}
+
+TEST_CASE("occlusion with a constant envelope ahead leaves the tail work unchanged") {
+  // Snow ahead, no step and no camera degradation: what is held equals what is there.
+  gp::FrictionModelOptions o;
+  o.envelope.lower = 0.3;
+  o.envelope.upper = 0.5;
+  const gp::FrictionField field(o);
+  for (double hold : {130.0, 150.0, 200.0}) {
+    const gp::WorkStats open = field.Work(130.0, 190.0, 120.0);
+    const gp::WorkStats held = field.Work(130.0, 190.0, 120.0, hold);
+    INFO("hold " << hold);
+    CHECK(held.mean_J_per_kg == Approx(open.mean_J_per_kg).epsilon(1e-13));
+    CHECK(held.std_J_per_kg == Approx(open.std_J_per_kg).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("beyond a step the held tail has the Matérn std with the held amplitude, not the fully correlated one") {
+  // Snow → ice at 175 m (5 m sigmoid), lead (hold) at 150 m still on snow; the tail lies
+  // wholly beyond the lead.
+  gp::FrictionModelOptions o;
+  o.envelope.lower = 0.3;
+  o.envelope.upper = 0.5;
+  o.envelope.steps.push_back({175.0, 5.0, 0.1, 0.3});
+  const gp::FrictionField field(o);
+  const double hold = 150.0, from = 155.0, to = 215.0, length = to - from;
+  const gp::WorkStats w = field.Work(from, to, 130.0, hold);
+  // Independent: half-width at 150 m from the sigmoid by hand (both bounds shift by −0.2,
+  // so h = 0.1 everywhere), mean 0.4 − 0.2 σ(150), and the Matérn double integral
+  // 2∫_0^L (L − r)(1 + λr)e^{−λr} dr by Simpson's rule.
+  const double sig = 1.0 / (1.0 + std::exp(-(hold - 175.0) / 5.0));
+  const double mean_h = 0.4 - 0.2 * sig, amp_h = 0.1 / kZ975;
+  const double lambda = std::sqrt(3.0) / 15.0;
+  const int cells = 20000;
+  double sum = 0.0;
+  for (int k = 0; k <= cells; ++k) {
+    const double r = length * k / cells;
+    const double f = (length - r) * (1.0 + lambda * r) * std::exp(-lambda * r);
+    sum += (k == 0 || k == cells ? 1.0 : (k % 2 ? 4.0 : 2.0)) * f;
+  }
+  const double double_integral = 2.0 * sum * (length / cells) / 3.0;
+  CHECK(w.mean_J_per_kg == Approx(kG * mean_h * length).epsilon(1e-12));
+  CHECK(w.std_J_per_kg == Approx(kG * amp_h * std::sqrt(double_integral)).epsilon(1e-9));
+  // The old reading (one fully correlated value over the held part) is ~1.5× larger here.
+  const double fully_correlated = kG * amp_h * length;
+  CHECK(fully_correlated / w.std_J_per_kg > 1.3);
 }
 
 TEST_CASE("spatially uniform work std is g·∫a (fully correlated)") {

@@ -2,12 +2,16 @@
 // from the paper's formulas, dense GP regression (16) with an explicit matrix inverse,
 // and brute-force midpoint double sums (with Richardson extrapolation) for the work
 // integrals (22)-(23). Shares no code with gp/ beyond the option structs.
+// Occlusion (§X-A) is the held prior of gp/friction_field.h written out: mean and
+// amplitude evaluated at min(s, hold), the Matérn correlation at the true distance, and
+// only observations at x_i <= hold.
 #pragma once
 
 #include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "gp/friction_field.h"
@@ -23,8 +27,17 @@ struct Field {
   FrictionModelOptions o;
   double z;  // z_{(1+c)/2}, passed in so the reference does not use gp::NormalQuantile
   double ego;
+  double hold = std::numeric_limits<double>::infinity();
+
+  std::vector<FrictionObservation> Seen() const {
+    std::vector<FrictionObservation> seen;
+    for (const auto& ob : o.observations)
+      if (ob.at_m <= hold) seen.push_back(ob);
+    return seen;
+  }
 
   double Lower(double s) const {
+    s = std::min(s, hold);
     double v = o.envelope.lower, prev = o.envelope.lower;
     for (const auto& st : o.envelope.steps) {
       v += (st.lower - prev) * Sigmoid(s, st.at_m, st.width_m);
@@ -33,6 +46,7 @@ struct Field {
     return v;
   }
   double Upper(double s) const {
+    s = std::min(s, hold);
     double v = o.envelope.upper, prev = o.envelope.upper;
     for (const auto& st : o.envelope.steps) {
       v += (st.upper - prev) * Sigmoid(s, st.at_m, st.width_m);
@@ -42,6 +56,7 @@ struct Field {
   }
   double Mean(double s) const { return 0.5 * (Lower(s) + Upper(s)); }
   double Camera(double s) const {
+    s = std::min(s, hold);
     const double rho = s - ego;
     if (rho <= 0) return 1.0;
     if (rho >= o.camera.view_distance_m) return o.camera.confidence_at_view;
@@ -57,32 +72,35 @@ struct Field {
 
   // Dense regression pieces.
   Eigen::MatrixXd ObsInverse() const {
-    const int n = static_cast<int>(o.observations.size());
+    const auto obs = Seen();
+    const int n = static_cast<int>(obs.size());
     Eigen::MatrixXd k(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        k(i, j) = K(o.observations[i].at_m, o.observations[j].at_m) +
-                  (i == j ? o.observations[i].noise_std * o.observations[i].noise_std : 0.0);
+        k(i, j) = K(obs[i].at_m, obs[j].at_m) +
+                  (i == j ? obs[i].noise_std * obs[i].noise_std : 0.0);
     return k.inverse();
   }
   Eigen::VectorXd Cross(double s) const {
-    const int n = static_cast<int>(o.observations.size());
+    const auto obs = Seen();
+    const int n = static_cast<int>(obs.size());
     Eigen::VectorXd v(n);
-    for (int i = 0; i < n; ++i) v[i] = K(s, o.observations[i].at_m);
+    for (int i = 0; i < n; ++i) v[i] = K(s, obs[i].at_m);
     return v;
   }
   Eigen::VectorXd Residual() const {
-    const int n = static_cast<int>(o.observations.size());
+    const auto obs = Seen();
+    const int n = static_cast<int>(obs.size());
     Eigen::VectorXd r(n);
-    for (int i = 0; i < n; ++i) r[i] = o.observations[i].mu - Mean(o.observations[i].at_m);
+    for (int i = 0; i < n; ++i) r[i] = obs[i].mu - Mean(obs[i].at_m);
     return r;
   }
   double PostMean(double s) const {
-    if (o.observations.empty()) return Mean(s);
+    if (Seen().empty()) return Mean(s);
     return Mean(s) + Cross(s).dot(ObsInverse() * Residual());
   }
   double PostCov(double s, double t) const {
-    if (o.observations.empty()) return K(s, t);
+    if (Seen().empty()) return K(s, t);
     return K(s, t) - Cross(s).dot(ObsInverse() * Cross(t));
   }
 };
@@ -113,31 +131,28 @@ struct BruteWork {
   double var = 0.0;   // ∫∫ k_post [m²]
 };
 
-// Work functional over [from, to] of the field evaluated at min(s, hold), one grid size.
-inline BruteWork BruteForceOnce(const Field& f, double from, double to, double hold,
+// Work functional over [from, to] of the (held) field, one grid size.
+inline BruteWork BruteForceOnce(const Field& f, double from, double to,
                                 const std::vector<double>& cuts, double h, int refine) {
   std::vector<double> x, w;
   std::vector<double> all = cuts;
-  if (hold > from && hold < to) all.push_back(hold);
+  if (f.hold > from && f.hold < to) all.push_back(f.hold);
   Cells(from, to, all, h, refine, x, w);
   const std::size_t n = x.size();
-  std::vector<double> s(n), amp(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i] = std::min(x[i], hold);
-    amp[i] = f.Amp(s[i]);
-  }
+  std::vector<double> amp(n);
+  for (std::size_t i = 0; i < n; ++i) amp[i] = f.Amp(x[i]);
   BruteWork out;
   double prior = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    out.mean += w[i] * f.Mean(s[i]);
+    out.mean += w[i] * f.Mean(x[i]);
     prior += w[i] * w[i] * amp[i] * amp[i];
-    for (std::size_t j = 0; j < i; ++j) prior += 2.0 * w[i] * w[j] * amp[i] * amp[j] * f.K0(s[i], s[j]);
+    for (std::size_t j = 0; j < i; ++j) prior += 2.0 * w[i] * w[j] * amp[i] * amp[j] * f.K0(x[i], x[j]);
   }
   out.var = prior;
-  const int m = static_cast<int>(f.o.observations.size());
+  const int m = static_cast<int>(f.Seen().size());
   if (m > 0) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(m);
-    for (std::size_t i = 0; i < n; ++i) v += w[i] * f.Cross(s[i]);
+    for (std::size_t i = 0; i < n; ++i) v += w[i] * f.Cross(x[i]);
     const Eigen::MatrixXd inv = f.ObsInverse();
     out.mean += v.dot(inv * f.Residual());
     out.var -= v.dot(inv * v);
@@ -146,15 +161,18 @@ inline BruteWork BruteForceOnce(const Field& f, double from, double to, double h
 }
 
 // Richardson-extrapolated midpoint sums (h and h/2): error O(h⁴) on the cut pieces.
-inline BruteWork BruteForce(const Field& f, double from, double to, double hold,
+// `hold` (occlusion, §X-A) replaces f.hold when smaller.
+inline BruteWork BruteForce(const Field& field, double from, double to, double hold,
                             std::vector<double> cuts, double h) {
+  Field f = field;
+  f.hold = std::min(f.hold, hold);
   for (const auto& ob : f.o.observations) cuts.push_back(ob.at_m);
   for (const auto& st : f.o.envelope.steps)
     if (st.width_m == 0.0) cuts.push_back(st.at_m);
   cuts.push_back(f.ego);
   cuts.push_back(f.ego + f.o.camera.view_distance_m);
-  const BruteWork coarse = BruteForceOnce(f, from, to, hold, cuts, h, 1);
-  const BruteWork fine = BruteForceOnce(f, from, to, hold, cuts, h, 2);
+  const BruteWork coarse = BruteForceOnce(f, from, to, cuts, h, 1);
+  const BruteWork fine = BruteForceOnce(f, from, to, cuts, h, 2);
   return BruteWork{(4.0 * fine.mean - coarse.mean) / 3.0, (4.0 * fine.var - coarse.var) / 3.0};
 }
 

@@ -59,3 +59,34 @@ TEST_CASE("bad arguments throw naming the argument") {
   CHECK_THROWS_WITH(gp::StoppingRisk(w, -1.0, 0.0), Catch::Contains("speed_mps = -1"));
   CHECK_THROWS_AS(gp::StoppingRisk(gp::WorkStats{1.0, -1.0}, 1.0, 0.0), std::invalid_argument);
 }
+
+TEST_CASE("the paper's 3 % example: 70 km/h over 30 m on damp asphalt is ~3 % with the Matérn kernel") {
+  // §IX: "70 km/h corresponds to an approximate 3% stopping risk over 30 m for the
+  // considered uncertainty profile" (0.6 .. 1.0, V_f = 5 km/h). The Matérn-3/2 reading
+  // (ℓ = 15 m, §V-c) reproduces it; the spatially uniform one (k0 ≡ 1) gives ~5.7 %.
+  const double vf = 5.0 * kKph, v0 = 70.0 * kKph, g = 9.81;
+  gp::FrictionModelOptions o;  // 0.6 .. 1.0, ℓ = 15 m
+  o.spatially_uniform = false;
+  const gp::WorkStats w = gp::FrictionField(o).Work(50.0, 80.0, 50.0);
+  // Independent: σ_W² = g² a0² · 2∫_0^L (L − r)(1 + λr)e^{−λr} dr, Simpson's rule.
+  const double a0 = 0.2 / 1.959963984540054, lambda = std::sqrt(3.0) / 15.0, length = 30.0;
+  const int cells = 6000;
+  double sum = 0.0;
+  for (int k = 0; k <= cells; ++k) {
+    const double r = length * k / cells;
+    sum += (k == 0 || k == cells ? 1.0 : (k % 2 ? 4.0 : 2.0)) * (length - r) * (1.0 + lambda * r) *
+           std::exp(-lambda * r);
+  }
+  const double sigma = g * a0 * std::sqrt(2.0 * sum * (length / cells) / 3.0);
+  CHECK(w.std_J_per_kg == Approx(sigma).epsilon(1e-9));
+  CHECK(w.std_J_per_kg == Approx(24.9).margin(0.05));
+  const double risk = gp::StoppingRisk(w, v0, vf);
+  const double by_hand = 0.5 * std::erfc(-((0.5 * (v0 * v0 - vf * vf) - g * 0.8 * length) / sigma) /
+                                         std::sqrt(2.0));
+  CHECK(risk == Approx(by_hand).epsilon(1e-9));
+  CHECK(risk == Approx(0.029).margin(0.001));
+  // The uniform reading does not reproduce the paper's number.
+  o.spatially_uniform = true;
+  const double uniform = gp::StoppingRisk(gp::FrictionField(o).Work(50.0, 80.0, 50.0), v0, vf);
+  CHECK(uniform == Approx(0.057).margin(0.001));
+}
