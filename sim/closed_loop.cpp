@@ -171,7 +171,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         in.ego_speed_mps = v;
         in.lead_position_m = lead.position_m();
         in.lead_speed_mps = lead.speed_mps();
-        controller::RssOutput out = controller::RssBaselineCommand(co, sc.rss.k1, sc.rss.k2, field_, in, sc.rss.clip_at_lower_bound);
+        controller::RssOutput out = controller::RssBaselineCommand(co, sc.rss.k1, sc.rss.k2, field_, in, sc.rss.reading);
         command = out.command_mps2;
         last_mu_lower0 = out.mean_lower_bound;
         if (options.keep_log) {

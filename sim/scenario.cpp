@@ -385,7 +385,13 @@ void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
   TableReader r(ctx, root.SubTable("rss"), "rss");
   s.rss.k1 = r.Number("k1", 15.0, NonNegative());
   s.rss.k2 = r.Number("k2", 0.2, NonNegative());
-  s.rss.clip_at_lower_bound = r.String("clip", "lower_bound", {"lower_bound", "none"}) == "lower_bound";
+  const std::string clip = r.String("clip", "lower_bound", {"lower_bound", "ego_lower_bound", "none"});
+  s.rss.reading.clip = clip == "lower_bound"       ? controller::RssClip::kMeanLowerBound
+                       : clip == "ego_lower_bound" ? controller::RssClip::kLowerBoundAtEgo
+                                                   : controller::RssClip::kNone;
+  s.rss.reading.window = r.String("window", "to_lead", {"to_lead", "to_stop"}) == "to_lead"
+                             ? controller::RssWindow::kToLead
+                             : controller::RssWindow::kToStop;
   r.Finish();
 }
 

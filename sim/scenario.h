@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "controller/rss_baseline.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 
@@ -48,9 +49,11 @@ struct RssOptions {
   /// k1, k2 of (44) (§X-B: [15, 0.2]).
   double k1 = 15.0;
   double k2 = 0.2;
-  /// (44) clips the PD command at −m̄_lower g ("lower_bound", as written) or not at all
-  /// ("none": braking limited only by the tyres/ABS). See table4_acc_baseline.toml.
-  bool clip_at_lower_bound = true;
+  /// Reading of (41)-(44): rss.clip = "lower_bound" (−m̄_lower g, as written),
+  /// "ego_lower_bound" (−m_lower(s) g) or "none" (tyres/ABS only); rss.window = "to_lead"
+  /// ([s, s_lead], as written) or "to_stop" (the ego's stopping stretch of (29)). See
+  /// controller/rss_baseline.h and table4_acc_baseline.toml.
+  controller::RssReading reading;
 };
 
 struct SimOptions {

@@ -87,3 +87,84 @@ TEST_CASE("baseline: m_lower average is the trapezoid mean of (37) over [s, s_le
   CHECK(out.mean_lower_bound < field.Lower(100.0, 100.0, o.risk));
   CHECK(out.mean_lower_bound > field.Lower(140.0, 100.0, o.risk));
 }
+
+TEST_CASE("baseline readings: on constant friction the window and the clip point do not matter") {
+  const auto field = Road();
+  fc::SupervisorOptions o;
+  o.standstill_gap_m = 2.0;
+  const fc::RssInputs in{100.0, 70.0 / 3.6, 130.0, 50.0 / 3.6};
+  fc::RssReading literal;
+  const auto a = fc::RssBaselineCommand(o, 15.0, 0.2, field, in, literal);
+  for (fc::RssClip clip : {fc::RssClip::kMeanLowerBound, fc::RssClip::kLowerBoundAtEgo}) {
+    for (fc::RssWindow window : {fc::RssWindow::kToLead, fc::RssWindow::kToStop}) {
+      const auto b = fc::RssBaselineCommand(o, 15.0, 0.2, field, in, fc::RssReading{clip, window});
+      INFO(fc::ToString(clip) << " " << fc::ToString(window));
+      CHECK(b.mean_lower_bound == Approx(a.mean_lower_bound).epsilon(1e-12));
+      CHECK(b.min_distance_m == Approx(a.min_distance_m).epsilon(1e-12));
+      CHECK(b.command_mps2 == Approx(a.command_mps2).epsilon(1e-12));
+    }
+  }
+  // Unclipped: the PD value itself, far below −m̄_lower g here.
+  const auto u = fc::RssBaselineCommand(o, 15.0, 0.2, field, in, fc::RssReading{fc::RssClip::kNone});
+  const double pd = 15.0 * (30.0 - a.min_distance_m) + 0.2 * (in.lead_speed_mps - in.ego_speed_mps);
+  CHECK(u.command_mps2 == Approx(pd).epsilon(1e-12));
+  CHECK(u.command_mps2 < a.command_mps2);
+  CHECK(std::isnan(u.clip_friction));
+}
+
+TEST_CASE("baseline readings across a snow → ice step equal a hand computation") {
+  // Snow 0.4 ± 0.1 → ice 0.2 ± 0.1 at 150 m with a 1 m sigmoid scale; ego on snow at 100 m,
+  // lead at 140 m (still on snow), ice ahead of the lead. Both bounds shift by −0.2, so the
+  // amplitude is a0 = 0.1 / z_0.975 everywhere and m_lower(x) = m(x) − z_0.9 a0.
+  fg::FrictionModelOptions road;
+  road.envelope.lower = 0.3;
+  road.envelope.upper = 0.5;
+  road.envelope.steps.push_back(fg::EnvelopeStep{150.0, 1.0, 0.1, 0.3});
+  const fg::FrictionField field(road);
+  fc::SupervisorOptions o;
+  o.risk = 0.10;
+  o.standstill_gap_m = 2.0;
+  o.lag_s = 0.15;
+  o.actuator_buffer = true;
+  const double z = 1.2815515655446004, a0 = 0.1 / 1.959963984540054;
+  auto mean = [](double x) { return 0.4 - 0.2 / (1.0 + std::exp(-(x - 150.0) / 1.0)); };
+  auto lower = [&](double x) { return mean(x) - z * a0; };
+  auto average = [&](double from, double to) {  // fine midpoint rule
+    const int n = 200000;
+    double sum = 0.0;
+    for (int k = 0; k < n; ++k) sum += lower(from + (k + 0.5) * (to - from) / n);
+    return sum / n;
+  };
+  const double v = 20.0, vl = 15.0;
+  const fc::RssInputs in{100.0, v, 140.0, vl};
+  const double m_lead = mean(140.0) + z * a0;  // (38) at the lead
+  auto dmin = [&](double mbar) { return (v * v / mbar - vl * vl / m_lead) / (2 * kG) + v * 0.15 + 2.0; };
+
+  // As written: window [s, s_lead], clip −m̄_lower g.
+  const auto lit = fc::RssBaselineCommand(o, 15.0, 0.2, field, in, fc::RssReading{});
+  const double mbar_lead = average(100.0, 140.0);
+  CHECK(lit.lead_friction == Approx(m_lead).epsilon(1e-12));
+  CHECK(lit.mean_lower_bound == Approx(mbar_lead).epsilon(1e-5));
+  CHECK(lit.min_distance_m == Approx(dmin(mbar_lead)).epsilon(1e-5));
+  REQUIRE(lit.active);
+  CHECK(lit.command_mps2 == Approx(-lit.mean_lower_bound * kG).epsilon(1e-12));
+
+  // Window to the ego's stopping point of (29): [s, s_lead + V_L²/(2 g m_lead) − Δd_min],
+  // which reaches onto the ice: a smaller m̄_lower and a larger Δs_min.
+  const auto stop = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
+                                           fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
+  const double end = 140.0 + vl * vl / (2 * kG * m_lead) - 2.0;
+  CHECK(stop.window_end_m == Approx(end).epsilon(1e-12));
+  CHECK(stop.mean_lower_bound == Approx(average(100.0, end)).epsilon(1e-4));
+  CHECK(stop.mean_lower_bound < lit.mean_lower_bound);
+  CHECK(stop.min_distance_m == Approx(dmin(stop.mean_lower_bound)).epsilon(1e-12));
+  CHECK(stop.min_distance_m > lit.min_distance_m);
+
+  // Clip at the ego's own lower bound (snow): brakes harder than the averaged clip.
+  const auto ego = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
+                                          fc::RssReading{fc::RssClip::kLowerBoundAtEgo, fc::RssWindow::kToLead});
+  CHECK(ego.clip_friction == Approx(lower(100.0)).epsilon(1e-12));
+  CHECK(ego.min_distance_m == Approx(lit.min_distance_m).epsilon(1e-12));
+  CHECK(ego.command_mps2 == Approx(-lower(100.0) * kG).epsilon(1e-12));
+  CHECK(ego.command_mps2 < lit.command_mps2);
+}
