@@ -1,13 +1,17 @@
 // `fasp run`: one closed-loop run (run k of the batch with seed S, exactly), its metrics,
 // and with --out its log (log.csv, control.csv, summary.json).
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
 #include "app/commands.h"
 #include "gp/friction_field.h"
 #include "render/video_frames.h"
+#include "render/video_mp4.h"
 #include "sim/atomic_file.h"
 #include "sim/closed_loop.h"
 #include "sim/monte_carlo.h"
@@ -42,7 +46,8 @@ Action RegisterRun(CLI::App& app) {
   cmd->add_option("--frames", args->frames, "Write video frames frame_00000.png ... (1280x720) into this directory");
   cmd->add_option("--fps", args->fps, "Frames per second of simulated time (default 30)")->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--jobs", args->jobs, "Frame rendering threads (default: all cores)")->check(CLI::Range(0, 1024));
-  cmd->add_option("--video", args->video, "Also assemble the frames into this MP4 with ffmpeg (if installed)");
+  cmd->add_option("--video", args->video,
+                  "Write an H.264 MP4 of the frames (ffmpeg); without --frames the PNGs go to a temporary folder");
 
   return [args]() {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
@@ -53,9 +58,15 @@ Action RegisterRun(CLI::App& app) {
     if (!args->solver.empty()) s.solver = args->solver;
     if (!args->out.empty()) sim::RequireOutputDir(args->out, true);
     if (!args->frames.empty()) sim::RequireOutputDir(args->frames, true);
-    if (!args->video.empty() && args->frames.empty()) throw UsageError("--video needs --frames DIR");
-    if (!args->video.empty() && std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
-      throw UsageError("--video: ffmpeg is not installed (apt-get install ffmpeg); the frames are the product");
+    if (!args->video.empty()) {
+      const std::filesystem::path v(args->video);
+      const std::filesystem::path vdir = v.has_parent_path() ? v.parent_path() : std::filesystem::path(".");
+      if (!std::filesystem::is_directory(vdir)) {
+        throw UsageError("--video " + args->video + ": folder " + vdir.string() + " does not exist");
+      }
+      if (!render::FfmpegAvailable()) {
+        throw UsageError("--video: the ffmpeg program is not installed (Debian: apt-get install ffmpeg)");
+      }
     }
     const std::uint64_t base = args->seed.value_or(s.monte_carlo.seed);
     const std::uint64_t seed = sim::MixSeed(base, static_cast<std::uint64_t>(args->run_index));
@@ -64,18 +75,26 @@ Action RegisterRun(CLI::App& app) {
     sim::RunOptions ro;
     sim::RunLog log = loop.Run(seed, args->run_index, ro);
     if (!args->out.empty()) sim::WriteRunLog(log, args->out);
-    if (!args->frames.empty()) {
+    if (!args->frames.empty() || !args->video.empty()) {
       render::FrameOptions fo;
       fo.fps = args->fps;
       fo.jobs = args->jobs;
-      const int count = render::WriteRunFrames(log, s, args->frames, fo);
-      std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
+      // Without --frames the PNGs are only the video's input: a temporary folder beside it.
+      std::filesystem::path frames = args->frames;
+      const bool temporary = frames.empty();
+      if (temporary) frames = args->video + ".frames-tmp-" + std::to_string(::getpid());
+      struct Cleanup {
+        std::filesystem::path dir;
+        ~Cleanup() {
+          std::error_code ec;
+          if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+        }
+      } cleanup{temporary ? frames : std::filesystem::path()};
+      const int count = render::WriteRunFrames(log, s, frames, fo);
+      if (!temporary) std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
       if (!args->video.empty()) {
-        char fps[32];
-        std::snprintf(fps, sizeof fps, "%g", args->fps);
-        std::string cmd = "ffmpeg -loglevel error -y -framerate " + std::string(fps) + " -i '" + args->frames +
-                          "/frame_%05d.png' -c:v libx264 -pix_fmt yuv420p '" + args->video + "'";
-        if (std::system(cmd.c_str()) != 0) throw std::runtime_error("ffmpeg failed to assemble " + args->video);
+        render::EncodeMp4(frames, count, args->video, render::Mp4Options{.fps = args->fps});
+        std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
       }
     }
     if (args->json) {

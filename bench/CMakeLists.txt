@@ -7,3 +7,6 @@ foreach(src ${bench_srcs})
   target_link_libraries(fasp_${stem} PRIVATE benchmark::benchmark fasp_all_modules)
   target_compile_definitions(fasp_${stem} PRIVATE FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The render benchmark keeps the previous PNG encoder (stb_image_write + zlib) beside the
+# current one (libdeflate) for comparison.
+target_link_libraries(fasp_render_bench PRIVATE ZLIB::ZLIB PkgConfig::IMGUI)

@@ -1,24 +1,97 @@
-// Cost of one 1280×720 video frame (issue 6 §4): layout + ImGui draw lists + llvmpipe
-// rasterisation + readback, and PNG encoding (stb_image_write with zlib level 1 and a fixed
-// filter). The frame has a realistic amount of content on synthetic data: two time-series
-// panels with 2,000 points each, a band, a friction panel, a road strip of 200 coloured
-// quads, a vehicle outline, arrows and ~60 text items. Reports the median per frame and
-// the split. Target: <= 15 ms render + encode (median).
+// Cost of one 1280×720 video frame (issue 6 §4, issue 15 §4): layout + ImGui draw lists +
+// llvmpipe rasterisation + readback, and PNG encoding. The frame has a realistic amount of
+// content on synthetic data: two time-series panels with 2,000 points each, a band, a
+// friction panel, a road strip of 200 coloured quads, a vehicle outline, arrows and ~60
+// text items. Reports the median per frame and the split.
 //
-//   /work/build-render/bench/fasp_render_bench --benchmark_min_time=3
+// Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame):
+//  - BM_FrameSequence/old:       render, then encode with the previous encoder (stb_image_write
+//                                with zlib's compress2 at level 1 as its zlib hook, filter "up",
+//                                under stb's process-global options lock; kept here verbatim
+//                                as OldEncodePng), then write — one frame after the other;
+//  - BM_FrameSequence/new:       render, then render::EncodePng (libdeflate level 1), write;
+//  - BM_FrameSequence/pipelined: render, then AsyncPngWriter::Submit — frame k is encoded and
+//                                written on a second thread while frame k+1 renders (what
+//                                render::WriteRunFrames does per worker).
+// All three cycle through the same 30 prebuilt frames (Figure layout is idempotent), write
+// to the same temporary folder, and time render + encode + write per frame.
+//  - BM_PngEncode/old|new:       encoding alone of one rendered frame (and a check that the
+//                                new bytes decode to the same pixels).
+//  - BM_Mp4/<preset>:            H.264 encoding of 60 rendered frames with ffmpeg (x264 preset).
+//
+//   build/bench/fasp_render_bench --benchmark_min_time=3
 #include <benchmark/benchmark.h>
+
+#include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "render/async_png_writer.h"
 #include "render/figure.h"
 #include "render/image.h"
 #include "render/renderer.h"
+#include "render/video_mp4.h"
+
+// ---- The previous PNG encoder (render/image.cpp before issue 15), for comparison only ----
+namespace old_png {
+unsigned char* ZlibCompress(unsigned char* data, int data_len, int* out_len, int quality) {
+  uLongf bound = compressBound(static_cast<uLong>(data_len));
+  auto* out = static_cast<unsigned char*>(std::malloc(bound));
+  if (out == nullptr) return nullptr;
+  if (compress2(out, &bound, data, static_cast<uLong>(data_len), quality) != Z_OK) {
+    std::free(out);
+    return nullptr;
+  }
+  *out_len = static_cast<int>(bound);
+  return out;
+}
+}  // namespace old_png
+
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#pragma GCC diagnostic ignored "-Wunused-but-set-variable"
+#endif
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STBI_WRITE_NO_STDIO
+#define STBIW_ZLIB_COMPRESS old_png::ZlibCompress
+#include <stb_image_write.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+namespace old_png {
+std::mutex& StbOptionsMutex() {
+  static std::mutex m;
+  return m;
+}
+/// The old EncodePng: stb_image_write, zlib level 1, forced filter, global-options lock.
+std::vector<std::uint8_t> OldEncodePng(const fasp::render::Image& image, int filter = 2, int level = 1) {
+  std::lock_guard<std::mutex> lock(StbOptionsMutex());
+  stbi_write_force_png_filter = filter;
+  stbi_write_png_compression_level = level;
+  int len = 0;
+  unsigned char* png = stbi_write_png_to_mem(image.rgb.data(), image.width * 3, image.width, image.height, 3, &len);
+  if (png == nullptr) throw std::runtime_error("stb_image_write failed");
+  std::vector<std::uint8_t> out(png, png + len);
+  STBIW_FREE(png);
+  return out;
+}
+}  // namespace old_png
 
 namespace {
 
@@ -170,6 +243,108 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
 }
 // Argument: the forced PNG filter (0 none, 1 sub, 2 up; 2 is the default).
 BENCHMARK(BM_RenderFrame1280x720)->Arg(2)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+std::filesystem::path BenchDir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("fasp_render_bench_" + std::to_string(::getpid())) / name;
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// Render + encode + write of a frame sequence: 0 old encoder, 1 new encoder, 2 new pipelined.
+void BM_FrameSequence(benchmark::State& state) {
+  const int variant = static_cast<int>(state.range(0));
+  Renderer renderer;
+  std::vector<Figure> frames;
+  for (int k = 0; k < 30; ++k) frames.push_back(BuildFrame(3.0 + k / 30.0));
+  {  // warm-up: llvmpipe compiles its shaders on the first frame
+    Image img = renderer.Render(frames[0]);
+    EncodePng(img);
+    old_png::OldEncodePng(img);
+  }
+  const auto dir = BenchDir("seq" + std::to_string(variant));
+  AsyncPngWriter writer;
+  std::vector<double> per_frame, per_frame_cpu;
+  std::size_t i = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    const double c0 = ProcessCpu();
+    const auto t0 = std::chrono::steady_clock::now();
+    Figure& f = frames[i % frames.size()];
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05zu.png", i % 100);
+    const auto path = dir / name;
+    if (variant == 0) {
+      Image img = renderer.Render(f);
+      fasp::render::WriteFileAtomic(path, old_png::OldEncodePng(img));
+    } else if (variant == 1) {
+      WritePng(path, renderer.Render(f));
+    } else {
+      writer.Submit(path, renderer.Render(f));
+    }
+    per_frame.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    per_frame_cpu.push_back(ProcessCpu() - c0);
+    ++i;
+  }
+  writer.Finish();  // the last frame's encode counts in the total
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  state.counters["median_frame_ms"] = Median(per_frame) * 1e3;
+  state.counters["min_frame_ms"] = *std::min_element(per_frame.begin(), per_frame.end()) * 1e3;
+  state.counters["mean_frame_ms_incl_drain"] = total / static_cast<double>(i) * 1e3;
+  state.counters["cpu_frame_ms"] = Median(per_frame_cpu) * 1e3;
+  std::filesystem::remove_all(dir.parent_path());
+}
+// 0 old (stb + zlib), 1 new (libdeflate), 2 new pipelined (encode k while rendering k+1).
+BENCHMARK(BM_FrameSequence)->ArgName("old0_new1_pipelined2")->Arg(0)->Arg(1)->Arg(2)
+    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
+
+// PNG encoding alone of one rendered frame: 0 old, 1 new.
+void BM_PngEncode(benchmark::State& state) {
+  Renderer renderer;
+  Figure f = BuildFrame(3.0);
+  const Image img = renderer.Render(f);
+  const bool old = state.range(0) == 0;
+  if (DecodePng(EncodePng(img)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img)).rgb != img.rgb) {
+    state.SkipWithError("PNG round trip differs");
+    return;
+  }
+  std::vector<double> t;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img) : EncodePng(img);
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    bytes = out.size();
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["median_encode_ms"] = Median(t) * 1e3;
+  state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
+}
+BENCHMARK(BM_PngEncode)->ArgName("old0_new1")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// H.264 encoding of 60 rendered frames with ffmpeg, per x264 preset.
+void BM_Mp4(benchmark::State& state) {
+  static const char* presets[] = {"ultrafast", "veryfast", "medium"};
+  const std::string preset = presets[state.range(0)];
+  if (!FfmpegAvailable()) {
+    state.SkipWithError("ffmpeg is not installed");
+    return;
+  }
+  const auto dir = BenchDir("mp4_" + preset);
+  {
+    Renderer renderer;
+    for (int k = 0; k < 60; ++k) {
+      Figure f = BuildFrame(3.0 + k / 30.0);
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05d.png", k);
+      WritePng(dir / name, renderer.Render(f));
+    }
+  }
+  for (auto _ : state) EncodeMp4(dir, 60, dir / "v.mp4", Mp4Options{.fps = 30.0, .preset = preset});
+  state.counters["mp4_kB"] = static_cast<double>(std::filesystem::file_size(dir / "v.mp4")) / 1024.0;
+  state.SetLabel(preset);
+  std::filesystem::remove_all(dir.parent_path());
+}
+BENCHMARK(BM_Mp4)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 

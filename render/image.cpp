@@ -1,40 +1,25 @@
-// PNG encode/decode and atomic writes (see image.h). The only translation unit that
-// compiles the stb_image_write and stb_image implementations, both `static` so they
-// cannot clash with the copies inside Debian's libstb.
+// PNG encode/decode and atomic writes (see image.h). The encoder is ours (the PNG container
+// is three chunks); deflate, Adler-32 and CRC-32 are libdeflate's. The only translation
+// unit that compiles the stb_image implementation (decoding), `static` so it cannot clash
+// with the copy inside Debian's libstb.
 #include "render/image.h"
 
 #include "sim/atomic_file.h"
 
 #include "render/allocator_internal.h"
 
+#include <libdeflate.h>
 #include <unistd.h>
-#include <zlib.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <mutex>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <system_error>
-
-namespace {
-// stb's zlib hook: compress2 at the level stb passes as `quality` (we pass ours through
-// stbi_write_png_compression_level, see EncodePng). Returns a malloc'd buffer (stb frees it
-// with STBIW_FREE = free).
-unsigned char* ZlibCompress(unsigned char* data, int data_len, int* out_len, int quality) {
-  uLongf bound = compressBound(static_cast<uLong>(data_len));
-  auto* out = static_cast<unsigned char*>(std::malloc(bound));
-  if (out == nullptr) return nullptr;
-  if (compress2(out, &bound, data, static_cast<uLong>(data_len), quality) != Z_OK) {
-    std::free(out);
-    return nullptr;
-  }
-  *out_len = static_cast<int>(bound);
-  return out;
-}
-}  // namespace
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -43,11 +28,6 @@ unsigned char* ZlibCompress(unsigned char* data, int data_len, int* out_len, int
 #pragma GCC diagnostic ignored "-Wsign-compare"
 #pragma GCC diagnostic ignored "-Wunused-but-set-variable"
 #endif
-#define STB_IMAGE_WRITE_STATIC
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STBI_WRITE_NO_STDIO
-#define STBIW_ZLIB_COMPRESS ZlibCompress
-#include <stb_image_write.h>
 #define STB_IMAGE_STATIC
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
@@ -60,12 +40,80 @@ unsigned char* ZlibCompress(unsigned char* data, int data_len, int* out_len, int
 namespace fasp::render {
 
 namespace {
-// stb's filter and level are process globals; we set them under a lock per encode so
-// concurrent encodes with different options stay correct.
-std::mutex& StbOptionsMutex() {
-  static std::mutex m;
-  return m;
+
+struct CompressorDeleter {
+  void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+};
+
+/// One compressor per thread and level (a libdeflate compressor must not be shared between
+/// threads; allocating one costs more than compressing a small figure).
+libdeflate_compressor* ThreadCompressor(int level) {
+  thread_local std::array<std::unique_ptr<libdeflate_compressor, CompressorDeleter>, 13> compressors;
+  auto& c = compressors[static_cast<std::size_t>(level)];
+  if (!c) {
+    c.reset(libdeflate_alloc_compressor(level));
+    if (!c) throw std::runtime_error("EncodePng: libdeflate_alloc_compressor failed (out of memory?)");
+  }
+  return c.get();
 }
+
+int Paeth(int a, int b, int c) {
+  const int p = a + b - c;
+  const int pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  if (pa <= pb && pa <= pc) return a;
+  return pb <= pc ? b : c;
+}
+
+/// Row `row` (bytes) filtered with PNG filter `type` into out (prior = previous row or null).
+void FilterRow(int type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n, std::uint8_t* out) {
+  constexpr std::size_t bpp = 3;
+  switch (type) {
+    case 0:
+      std::memcpy(out, row, n);
+      break;
+    case 1:
+      for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
+      break;
+    case 2:
+      if (!prior) {
+        std::memcpy(out, row, n);
+      } else {
+        for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - prior[i]);
+      }
+      break;
+    case 3:
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= bpp ? row[i - bpp] : 0, b = prior ? prior[i] : 0;
+        out[i] = static_cast<std::uint8_t>(row[i] - ((a + b) >> 1));
+      }
+      break;
+    default:
+      for (std::size_t i = 0; i < n; ++i) {
+        const int a = i >= bpp ? row[i - bpp] : 0, b = prior ? prior[i] : 0;
+        const int c = (i >= bpp && prior) ? prior[i - bpp] : 0;
+        out[i] = static_cast<std::uint8_t>(row[i] - Paeth(a, b, c));
+      }
+      break;
+  }
+}
+
+void PutU32(std::vector<std::uint8_t>& v, std::uint32_t x) {
+  v.push_back(static_cast<std::uint8_t>(x >> 24));
+  v.push_back(static_cast<std::uint8_t>(x >> 16));
+  v.push_back(static_cast<std::uint8_t>(x >> 8));
+  v.push_back(static_cast<std::uint8_t>(x));
+}
+
+/// Appends a chunk: length, type, data, CRC-32 over type and data.
+void PutChunk(std::vector<std::uint8_t>& png, const char type[4], const std::uint8_t* data, std::size_t n) {
+  PutU32(png, static_cast<std::uint32_t>(n));
+  const std::size_t type_at = png.size();
+  png.insert(png.end(), type, type + 4);
+  png.insert(png.end(), data, data + n);
+  const std::uint32_t crc = libdeflate_crc32(0, png.data() + type_at, n + 4);
+  PutU32(png, crc);
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& options) {
@@ -76,34 +124,59 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
                                 std::to_string(image.rgb.size()) +
                                 " bytes; need width, height > 0 and width*height*3 bytes");
   }
-  if (options.zlib_level < 0 || options.zlib_level > 9) {
-    throw std::invalid_argument("PngOptions.zlib_level = " + std::to_string(options.zlib_level) +
-                                "; allowed 0..9");
+  if (options.deflate_level < 0 || options.deflate_level > 12) {
+    throw std::invalid_argument("PngOptions.deflate_level = " + std::to_string(options.deflate_level) +
+                                "; allowed 0..12");
   }
   if (options.filter < -1 || options.filter > 4) {
     throw std::invalid_argument("PngOptions.filter = " + std::to_string(options.filter) +
                                 "; allowed -1..4");
   }
   internal::KeepLargeAllocationsInHeap();
-  std::vector<std::uint8_t> out;
-  int ok = 0;
-  {
-    // The two globals are read once at the start of stbi_write_png_to_mem; the lock covers
-    // the whole call because stb offers no per-call options.
-    std::lock_guard<std::mutex> lock(StbOptionsMutex());
-    stbi_write_force_png_filter = options.filter;
-    stbi_write_png_compression_level = options.zlib_level;
-    int len = 0;
-    unsigned char* png = stbi_write_png_to_mem(image.rgb.data(), image.width * 3, image.width,
-                                               image.height, 3, &len);
-    if (png != nullptr) {
-      out.assign(png, png + len);
-      STBIW_FREE(png);
-      ok = 1;
+  const std::size_t stride = static_cast<std::size_t>(image.width) * 3;
+  const std::size_t h = static_cast<std::size_t>(image.height);
+  // The filtered scanlines: one filter-type byte, then the row.
+  thread_local std::vector<std::uint8_t> filtered, trial;
+  filtered.resize(h * (stride + 1));
+  trial.resize(stride);
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::uint8_t* row = image.rgb.data() + y * stride;
+    const std::uint8_t* prior = y ? row - stride : nullptr;
+    std::uint8_t* out = filtered.data() + y * (stride + 1);
+    int type = options.filter;
+    if (type < 0) {
+      // Minimum sum of absolute differences (the PNG specification's heuristic).
+      long best = -1;
+      for (int t = 0; t <= 4; ++t) {
+        FilterRow(t, row, prior, stride, trial.data());
+        long sum = 0;
+        for (std::size_t i = 0; i < stride; ++i) sum += std::abs(static_cast<int>(static_cast<std::int8_t>(trial[i])));
+        if (best < 0 || sum < best) {
+          best = sum;
+          type = t;
+        }
+      }
     }
+    out[0] = static_cast<std::uint8_t>(type);
+    FilterRow(type, row, prior, stride, out + 1);
   }
-  if (!ok) throw std::runtime_error("EncodePng: stb_image_write failed (out of memory?)");
-  return out;
+  libdeflate_compressor* c = ThreadCompressor(options.deflate_level);
+  std::vector<std::uint8_t> z(libdeflate_zlib_compress_bound(c, filtered.size()));
+  const std::size_t zn = libdeflate_zlib_compress(c, filtered.data(), filtered.size(), z.data(), z.size());
+  if (zn == 0) throw std::runtime_error("EncodePng: libdeflate_zlib_compress failed (bound too small)");
+
+  std::vector<std::uint8_t> png;
+  png.reserve(8 + 25 + 12 + zn + 12);
+  static const std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  png.insert(png.end(), kSignature, kSignature + 8);
+  std::vector<std::uint8_t> ihdr;
+  PutU32(ihdr, static_cast<std::uint32_t>(image.width));
+  PutU32(ihdr, static_cast<std::uint32_t>(image.height));
+  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8-bit, truecolour RGB, deflate, adaptive filtering, no interlace
+  PutChunk(png, "IHDR", ihdr.data(), ihdr.size());
+  PutChunk(png, "IDAT", z.data(), zn);
+  PutChunk(png, "IEND", nullptr, 0);
+  return png;
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {

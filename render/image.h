@@ -1,7 +1,8 @@
-// An 8-bit RGB image (rows top to bottom) and its PNG encoding/decoding: stb_image_write
-// with zlib's compress2 at level 1 as its zlib hook and a fixed PNG filter (much faster than
-// stb's built-in deflate), stb_image to decode; atomic file writes (`<name>.tmp-<pid>` then
-// rename). No paper equations.
+// An 8-bit RGB image (rows top to bottom) and its PNG encoding/decoding: a small PNG writer
+// (IHDR, one IDAT, IEND; a fixed row filter) whose zlib stream and CRCs come from libdeflate
+// (libdeflate_zlib_compress at level 1 is ~3× faster than zlib's compress2 at level 1 and
+// needs no process-global options, so frames encode concurrently), stb_image to decode;
+// atomic file writes (`<name>.tmp-<pid>` then rename). No paper equations.
 #pragma once
 
 #include <cstdint>
@@ -20,15 +21,16 @@ struct Image {
 };
 
 struct PngOptions {
-  /// zlib level used by compress2 (1 = fastest). 0..9.
-  int zlib_level = 1;
-  /// PNG filter forced on every row: 0 none, 1 sub, 2 up, 3 average, 4 Paeth; -1 lets stb
-  /// choose per row (slow). Default "up" (2), measured smallest-for-speed on figures
-  /// (bench/render_bench.cpp).
+  /// libdeflate compression level (0 = stored, 1 = fastest, 12 = smallest). 0..12.
+  int deflate_level = 1;
+  /// PNG filter forced on every row: 0 none, 1 sub, 2 up, 3 average, 4 Paeth; -1 chooses
+  /// per row the filter with the smallest sum of |signed bytes| (slower). Default "up" (2),
+  /// measured smallest-for-speed on figures (bench/render_bench.cpp).
   int filter = 2;
 };
 
-/// PNG bytes of the image. Deterministic: no time stamps or text chunks. Throws
+/// PNG bytes of the image. Deterministic: the same image and options give the same bytes
+/// on any thread (no time stamps or text chunks). Thread-safe. Throws
 /// std::invalid_argument for an empty/inconsistent image or bad options.
 std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& options = {});
 

@@ -6,6 +6,8 @@
 // job count.
 #include "render/video_frames.h"
 
+#include "render/async_png_writer.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -252,12 +254,14 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
   auto worker = [&] {
     try {
       Renderer renderer;  // one OSMesa context per thread
+      AsyncPngWriter writer;  // encodes frame i while this thread renders the next one
       for (int i = next++; i < count; i = next++) {
         Figure f = BuildFrame(log, scenario, options, i / options.fps);
         char name[32];
         std::snprintf(name, sizeof name, "frame_%05d.png", i);
-        renderer.RenderToFile(f, dir / name);
+        writer.Submit(dir / name, renderer.Render(f));
       }
+      writer.Finish();
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!error) error = std::current_exception();

@@ -7,7 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev coinor-libipopt-dev
-  libosmesa6-dev libimgui-dev libstb-dev zlib1g-dev fonts-dejavu-core
+  libosmesa6-dev libimgui-dev libstb-dev libdeflate-dev zlib1g-dev fonts-dejavu-core ffmpeg
   catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbenchmark-dev
   chromium
 )
