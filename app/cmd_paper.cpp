@@ -1,5 +1,5 @@
-// `fasp paper`, `fasp figures` and `fasp report`: the paper reproduction, the figure set,
-// and the HTML report from outputs already on disk.
+// `fasp paper` and `fasp figures`: the paper reproduction and the figure set (`fasp report`
+// is app/cmd_report.cpp).
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -40,6 +40,8 @@ Action RegisterPaper(CLI::App& app) {
   cmd->add_option("--fps", o->fps, "Frames per second of simulated time for the video frames (default 30)")
       ->check(CLI::Range(1.0, 240.0));
   cmd->add_flag("--no-frames", *no_frames, "Skip the video-frame sequences");
+  cmd->add_option("--baseline", o->baseline_dir,
+                  "A previous `fasp paper` output: the report flags rows that changed beyond MC error");
   AddCommon(cmd, o.get(), assets.get());
   return [o, out, assets, no_frames]() {
     o->out_dir = *out;
@@ -47,6 +49,13 @@ Action RegisterPaper(CLI::App& app) {
     o->frames = !*no_frames;
     o->command_line = "fasp paper --runs " + std::to_string(o->runs) + " --seed " + std::to_string(o->seed) +
                       " --out " + *out;
+    if (!o->baseline_dir.empty() && !std::filesystem::is_directory(o->baseline_dir)) {
+      throw UsageError("--baseline " + o->baseline_dir.string() + ": not a folder");
+    }
+    std::error_code same_ec;
+    if (!o->baseline_dir.empty() && std::filesystem::equivalent(o->baseline_dir, *out, same_ec)) {
+      throw UsageError("--baseline " + o->baseline_dir.string() + ": is the --out folder, which the run overwrites");
+    }
     if (!std::filesystem::is_directory(o->assets_dir / "scenarios")) {
       throw UsageError(o->assets_dir.string() + ": no scenarios/ folder (use --assets)");
     }
@@ -95,30 +104,6 @@ Action RegisterFigures(CLI::App& app) {
       MakeFigures(*o);
     }
     std::cout << (std::filesystem::path(*out) / "figures").string() << '\n';
-    return 0;
-  };
-}
-
-Action RegisterReport(CLI::App& app) {
-  auto in = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto assets = std::make_shared<std::string>(std::string(FASP_SOURCE_DIR) + "/assets");
-  CLI::App* cmd = app.add_subcommand("report", "Assemble index.html from Monte Carlo outputs and figures on disk");
-  cmd->add_option("--in", *in, "Folder written by `fasp paper` or `fasp mc`")->required();
-  cmd->add_option("--out", *out, "Report folder (may equal --in)")->required();
-  cmd->add_option("--assets", *assets, "Assets folder with paper/tables.json");
-  return [in, out, assets]() {
-    if (!std::filesystem::is_directory(*in)) throw UsageError(*in + ": input folder does not exist");
-    sim::RequireOutputDir(*out, true);
-    reports::ReportOptions ro;
-    ro.title = "fasp — reproduction of Karyotakis et al.";
-    ro.paper_tables_file = std::filesystem::path(*assets) / "paper" / "tables.json";
-    try {
-      reports::BuildReport(*in, *out, ro);
-    } catch (const reports::ReportError& e) {
-      throw UsageError(e.what());
-    }
-    std::cout << (std::filesystem::path(*out) / "index.html").string() << '\n';
     return 0;
   };
 }

@@ -15,6 +15,7 @@
 #include "gp/friction_field.h"
 #include "render/paper_figures.h"
 #include "render/video_frames.h"
+#include "render/video_mp4.h"
 #include "reports/report.h"
 #include "sim/atomic_file.h"
 #include "sim/closed_loop.h"
@@ -277,6 +278,15 @@ void MakeFrames(const PaperOptions& o) {
     fo.fps = o.fps;
     fo.jobs = o.jobs;
     int count = render::WriteRunFrames(log, row.scenario, dir, fo);
+    // The H.264 video of the sequence (issue 15 §3); without ffmpeg the frames remain.
+    std::string video;
+    if (render::FfmpegAvailable()) {
+      render::EncodeMp4(dir, count, dir / "video.mp4", render::Mp4Options{.fps = fo.fps});
+      video = "video.mp4";
+    } else {
+      std::fprintf(stderr, "fasp paper: ffmpeg is not installed: no video for frames/%s (apt-get install ffmpeg)\n",
+                   p.name.c_str());
+    }
     Json j;
     j["title"] = std::string(p.table == "table1" ? "AEB" : "ACC") + (p.hit ? " — a hit" : " — a safe run") +
                  " (" + p.label + ")";
@@ -287,6 +297,7 @@ void MakeFrames(const PaperOptions& o) {
     j["count"] = count;
     j["width"] = fo.width_px;
     j["height"] = fo.height_px;
+    if (!video.empty()) j["video"] = video;
     j["source"] = Source(row, o.seed, k);
     sim::WriteFileAtomic(dir / "frames.json", j.dump(2) + "\n");
   }
@@ -343,6 +354,7 @@ int RunPaper(const PaperOptions& o) {
     reports::ReportOptions ro;
     ro.title = "fasp — reproduction of Karyotakis et al.";
     ro.paper_tables_file = o.assets_dir / "paper" / "tables.json";
+    ro.baseline_dir = o.baseline_dir;
     reports::BuildReport(o.out_dir, o.out_dir, ro);
     return true;
   });
@@ -351,6 +363,7 @@ int RunPaper(const PaperOptions& o) {
   reports::ReportOptions ro;
   ro.title = "fasp — reproduction of Karyotakis et al.";
   ro.paper_tables_file = o.assets_dir / "paper" / "tables.json";
+  ro.baseline_dir = o.baseline_dir;
   reports::BuildReport(o.out_dir, o.out_dir, ro);
   std::cout << (fs::absolute(o.out_dir) / "index.html").string() << '\n';
   return 0;

@@ -21,6 +21,8 @@ struct PaperOptions {
   bool frames = true;
   double fps = 30.0;
   std::string command_line;
+  /// A previous run's output folder to compare the report with ("" = none).
+  std::filesystem::path baseline_dir;
 };
 
 /// Runs one table sweep (`scenario_file` under assets_dir/scenarios) into out_dir/<table>.

@@ -14,9 +14,11 @@
 #include <sstream>
 
 #include "reports/atomic_file.h"
+#include "reports/baseline_compare_internal.h"
 #include "reports/html_escape.h"
 #include "reports/json_file_internal.h"
 #include "reports/paper_tables_internal.h"
+#include "reports/reduced_run_internal.h"
 #include "reports/wilson.h"
 
 namespace fasp::reports {
@@ -542,10 +544,18 @@ void RenderFrames(std::ostringstream& o, const Context& cx) {
          "<button type=\"button\" data-act=\"last\" aria-label=\"last frame\" disabled>»</button>"
          "<input type=\"range\" min=\"0\" max=\""
       << (s.count - 1) << "\" value=\"0\" aria-label=\"frame\" disabled><span class=\"fv-pos\">frame 1 / " << s.count
-      << "</span></div><figcaption><span class=\"t\">" << E(s.title) << "</span> " << E(s.caption)
+      << "</span></div>";
+    if (!s.video.empty()) {
+      // The H.264 video beside the frame-by-frame viewer (same frames, played by the browser).
+      o << "<video class=\"fv-video\" controls preload=\"metadata\" width=\"" << s.width << "\" height=\""
+        << s.height << "\" src=\"" << Href(base + s.video) << "\"><a href=\"" << Href(base + s.video)
+        << "\">" << E(s.video) << "</a></video>";
+    }
+    o << "<figcaption><span class=\"t\">" << E(s.title) << "</span> " << E(s.caption)
       << "<span class=\"src\">" << (src.empty() ? "Source: not recorded" : "Source: " + src) << " · " << s.count
       << " frames at " << General(s.fps, 4) << " fps, " << s.width << "×" << s.height << " · <code>" << E(base)
-      << "</code></span></figcaption></figure>\n";
+      << "</code>" << (s.video.empty() ? std::string() : " · " + FileLink(base + s.video, s.video + " (H.264)"))
+      << "</span></figcaption></figure>\n";
   }
   o << "</div>\n</section>\n";
 }
@@ -591,7 +601,8 @@ std::string RenderReportHtml(const ReportInputs& inputs, const ReportOptions& op
           : internal::ParsePaperTables(internal::ReadTextFile(options.paper_tables_file),
                                        options.paper_tables_file.string());
   Context cx{inputs, paper, inputs.warnings, {}};
-  std::set<std::string> used_anchors = {"run", "verdict", "checks", "figures", "frames", "provenance", "img-status"};
+  std::set<std::string> used_anchors = {"run",        "verdict",    "checks",      "figures",         "frames",
+                                        "provenance", "img-status", "reduced-run", "baseline-summary", "baseline"};
   for (const auto& t : inputs.tables) {
     std::string a = "tab-" + Anchor(t.folder.empty() ? t.name : t.folder);
     while (!used_anchors.insert(a).second) a += "-x";
@@ -625,11 +636,20 @@ std::string RenderReportHtml(const ReportInputs& inputs, const ReportOptions& op
     o << "<a href=\"#" << E(cx.table_anchor.at(t.folder + "/" + t.name)) << "\">"
       << E(p ? ShortRef(*p) : t.name) << "</a>";
   }
+  std::optional<internal::Comparison> comparison;
+  if (!options.baseline_dir.empty()) {
+    comparison = internal::CompareWithBaseline(inputs, ReadReportInputs(options.baseline_dir),
+                                               options.baseline_z_threshold);
+    o << "<a href=\"#baseline\">Baseline</a>";
+  }
   o << "<a href=\"#figures\">Figures</a><a href=\"#frames\">Frames</a><a href=\"#provenance\">Provenance</a>"
        "</nav></div></header>\n<main>\n<div id=\"img-status\" class=\"img-status\"></div>\n";
+  internal::RenderReducedRunNotice(o, inputs, paper);
+  if (comparison) internal::RenderBaselineBanner(o, *comparison);
   RenderRunSection(o, cx);
   RenderVerdictSection(o, cx, pairings);
   RenderChecks(o, cx);
+  if (comparison) internal::RenderBaselineSection(o, *comparison);
   for (std::size_t i = 0; i < inputs.tables.size(); ++i) RenderTableSection(o, cx, inputs.tables[i], pairings[i]);
   RenderFigures(o, cx);
   RenderFrames(o, cx);
@@ -659,6 +679,7 @@ std::vector<std::string> LinkedFiles(const ReportInputs& in) {
   for (const auto& f : in.figures) files.push_back("figures/" + f.file);
   for (const auto& s : in.frames) {
     files.push_back("frames/" + s.dir + "/frames.json");
+    if (!s.video.empty()) files.push_back("frames/" + s.dir + "/" + s.video);
     for (std::int64_t k = 0; k < s.count; ++k) {
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05lld.png", static_cast<long long>(k));

@@ -35,6 +35,12 @@ struct ReportOptions {
   /// the temporary file and flushed. A hook that throws or kills the process simulates an
   /// interrupted build; the previous index.html must survive either.
   std::function<void(const std::filesystem::path& temp_file)> after_partial_write;
+  /// A baseline run's folder (an older commit's output, same layout): each row is shown
+  /// beside the baseline's and changes beyond Monte Carlo error are flagged
+  /// (reports/baseline_compare_internal.h). Empty = no comparison.
+  std::filesystem::path baseline_dir;
+  /// |z| above which a baseline comparison flags a change. > 0.
+  double baseline_z_threshold = 3.0;
 };
 
 /// `summary.json` of one Monte Carlo batch (one table row). Optional metrics are null in
@@ -114,6 +120,8 @@ struct FrameSequence {
   double fps = 30.0;
   std::int64_t count = 0;
   std::int64_t width = 0, height = 0;
+  /// The sequence's H.264 MP4 relative to its folder ("video.mp4"), "" when there is none.
+  std::string video;
   nlohmann::json source = nlohmann::json::object();
 };
 
@@ -139,6 +147,8 @@ struct ReportInputs {
   std::vector<FrameSequence> frames;     // sorted by folder name
   /// Consistency problems found while reading (shown in the report, never hidden).
   std::vector<std::string> warnings;
+  /// The folder these inputs were read from (runs.csv files are read from it on demand).
+  std::filesystem::path source_dir;
 };
 
 /// Reads the layout of `fasp paper --out DIR` (tables in DIR/<table>/table.json) or of

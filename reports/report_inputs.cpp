@@ -250,6 +250,10 @@ std::vector<FrameSequence> ReadFrames(const fs::path& in_dir) {
     s.height = f.Integer("height");
     if (s.width < 1 || s.height < 1) f.Fail("width", "width and height must be >= 1");
     if (f.Has("source")) s.source = f.Object("source");
+    if (f.Has("video")) {
+      s.video = CheckedRelativePath(f, "video");
+      RequireFile(dir / name / s.video);
+    }
     for (std::int64_t k = 0; k < s.count; ++k) {
       char frame[32];
       std::snprintf(frame, sizeof frame, "frame_%05lld.png", static_cast<long long>(k));
@@ -272,6 +276,7 @@ ReportInputs ReadReportInputs(const fs::path& in_dir) {
   std::error_code ec;
   if (!fs::is_directory(in_dir, ec)) throw ReportError(in_dir.string() + ": not a folder");
   ReportInputs in;
+  in.source_dir = in_dir;
   const fs::path prov = in_dir / "provenance.json";
   if (fs::exists(prov, ec)) {
     in.provenance = ReadProvenance(prov);
