@@ -36,7 +36,7 @@ Action RegisterGp(CLI::App& app) {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
     const sim::Scenario& s = set.base;
     double risk = args->risk.value_or(s.controller.risk);
-    if (!(risk > 0.0 && risk < 1.0)) throw UsageError("--risk must be in (0, 1)");
+    if (!(risk >= sim::kMinRisk && risk < 1.0)) throw UsageError(RiskRangeMessage(risk));
     std::filesystem::path out(args->csv);
     std::filesystem::path dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
     sim::RequireOutputDir(dir, false);

@@ -11,6 +11,25 @@
 #include "sim/scenario.h"
 
 namespace fasp::app {
+namespace {
+
+// Failed runs (an exception inside a run) do not stop the batch; say so on stderr.
+// Returns false when every run of the summary failed.
+bool ReportFailedRuns(const nlohmann::ordered_json& sm, const std::string& where) {
+  const int failed = sm.value("runs_failed", 0);
+  if (failed == 0) return true;
+  const auto& list = sm["failed_runs"];
+  std::fprintf(stderr, "fasp: warning: %s: %d run(s) failed and are left out of the statistics", where.c_str(),
+               failed);
+  if (!list.empty()) {
+    std::fprintf(stderr, " (first: run %d: %s)", list[0]["run_index"].get<int>(),
+                 list[0]["error"].get<std::string>().c_str());
+  }
+  std::fprintf(stderr, "; see failed_runs in summary.json and status in runs.csv\n");
+  return sm["runs"].get<int>() > 0;
+}
+
+}  // namespace
 
 Action RegisterMc(CLI::App& app) {
   struct Args {
@@ -53,6 +72,10 @@ Action RegisterMc(CLI::App& app) {
         std::cerr << "fasp: interrupted; checkpoint in " << args->out << "/runs.partial.csv (continue with --resume)\n";
         return 130;
       }
+      if (!ReportFailedRuns(r.summary, set.base.name)) {
+        std::cerr << "fasp: failure: every run failed; results in " << args->out << "\n";
+        return 1;
+      }
       if (args->json) {
         std::cout << r.summary.dump(2) << '\n';
       } else {
@@ -71,6 +94,14 @@ Action RegisterMc(CLI::App& app) {
     if (!sim::RunSweep(set, o, args->out, name, &table)) {
       std::cerr << "fasp: interrupted; rerun with --resume to continue\n";
       return 130;
+    }
+    bool any_completed = false;
+    for (const auto& row : table["rows"]) {
+      any_completed = ReportFailedRuns(row["summary"], row["label"].get<std::string>()) || any_completed;
+    }
+    if (!any_completed) {
+      std::cerr << "fasp: failure: every run of every row failed; results in " << args->out << "\n";
+      return 1;
     }
     if (args->json) {
       std::cout << table.dump(2) << '\n';

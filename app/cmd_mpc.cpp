@@ -50,7 +50,7 @@ Action RegisterMpc(CLI::App& app) {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
     sim::Scenario s = set.base;
     if (args->risk) {
-      if (!(*args->risk > 0.0 && *args->risk < 1.0)) throw UsageError("--risk must be in (0, 1)");
+      if (!(*args->risk >= sim::kMinRisk && *args->risk < 1.0)) throw UsageError(RiskRangeMessage(*args->risk));
       s.controller.risk = *args->risk;
     }
     if (!args->solver.empty()) s.solver = args->solver;

@@ -43,7 +43,7 @@ Action RegisterRisk(CLI::App& app) {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
     const sim::Scenario& s = set.base;
     double risk = args->risk.value_or(s.controller.risk);
-    if (!(risk > 0.0 && risk < 1.0)) throw UsageError("--risk " + std::to_string(risk) + " must be in (0, 1)");
+    if (!(risk >= sim::kMinRisk && risk < 1.0)) throw UsageError(RiskRangeMessage(risk));
     gp::FrictionField field(s.friction);
     const double v0 = args->speed_kph / 3.6;
     const double vf = args->target_speed_kph / 3.6;

@@ -101,7 +101,7 @@ Action RegisterRun(CLI::App& app) {
       std::cout << sim::RunSummaryJson(log).dump(2) << '\n';
       return 0;
     }
-    sim::RunRow row{args->run_index, seed, log.metrics};
+    sim::RunRow row{args->run_index, seed, log.metrics, sim::RunStatus::kOk, {}};
     std::printf("scenario         %s\n", s.name.c_str());
     std::printf("run              %d of seed %llu (run seed %llu)\n", args->run_index,
                 static_cast<unsigned long long>(base), static_cast<unsigned long long>(seed));

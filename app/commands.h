@@ -16,6 +16,9 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// "--risk X must be in [1e-12, 1) ..." for a --risk option outside sim::kMinRisk..1.
+std::string RiskRangeMessage(double risk);
+
 /// A registered subcommand: returns the process exit status.
 using Action = std::function<int()>;
 
@@ -27,5 +30,6 @@ Action RegisterMc(CLI::App& app);
 Action RegisterFigures(CLI::App& app);
 Action RegisterReport(CLI::App& app);
 Action RegisterPaper(CLI::App& app);
+Action RegisterCalibrate(CLI::App& app);
 
 }  // namespace fasp::app

@@ -8,6 +8,19 @@
 #include "render/render_error.h"
 #include "sim/scenario.h"
 
+namespace fasp::app {
+
+std::string RiskRangeMessage(double risk) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "--risk %.6g must be in [%g, 1) (below %g, 1 - risk is too coarse in double precision for "
+                "the quantile z_{1-risk})",
+                risk, sim::kMinRisk, sim::kMinRisk);
+  return buf;
+}
+
+}  // namespace fasp::app
+
 int main(int argc, char** argv) {
   CLI::App app{
       "fasp — friction-aware speed planning with Gaussian-process friction and a "
@@ -29,6 +42,7 @@ int main(int argc, char** argv) {
   add(&fasp::app::RegisterFigures);
   add(&fasp::app::RegisterReport);
   add(&fasp::app::RegisterPaper);
+  add(&fasp::app::RegisterCalibrate);
 
   try {
     app.parse(argc, argv);

@@ -134,7 +134,21 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         const controller::ControlOutput& out = supervisor_->Update(ego, req);
         command = out.command_mps2;
         last_mu_lower0 = supervisor_->problem().mu_lower.empty() ? kNaN : supervisor_->problem().mu_lower[0];
-        if (out.fallback) ++m.fallback_steps;
+        if (out.fallback) {
+          ++m.fallback_steps;
+          FallbackReasons& why = m.fallback_reasons;
+          if (out.skipped_infeasible) {
+            ++why.proven_infeasible;
+          } else if (out.status == controller::SolveStatus::kInfeasible) {
+            ++why.solver_infeasible;
+          } else if (out.status == controller::SolveStatus::kIterationLimit) {
+            ++why.iteration_limit;
+          } else if (out.status == controller::SolveStatus::kNonFinite) {
+            ++why.non_finite;
+          } else {
+            ++why.other;
+          }
+        }
         if (out.solved && options.solve_times_s) options.solve_times_s->push_back(supervisor_->plan().solve_time_s);
         if (out.solved) m.solve_time_s_total += supervisor_->plan().solve_time_s;
         if (options.keep_log) {

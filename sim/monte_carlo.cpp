@@ -87,6 +87,60 @@ std::optional<RunRow> ParseCheckpointLine(const std::string& line) {
   return r;
 }
 
+// Checkpoint extension owned by the robustness code: the fallback reasons ride as one
+// trailing field "p/i/l/n/o" after CheckpointLine's columns, so those columns can grow.
+std::string ReasonsField(const FallbackReasons& w) {
+  return std::to_string(w.proven_infeasible) + "/" + std::to_string(w.solver_infeasible) + "/" +
+         std::to_string(w.iteration_limit) + "/" + std::to_string(w.non_finite) + "/" + std::to_string(w.other);
+}
+
+std::optional<FallbackReasons> ParseReasonsField(const std::string& f) {
+  FallbackReasons w;
+  int* out[5] = {&w.proven_infeasible, &w.solver_infeasible, &w.iteration_limit, &w.non_finite, &w.other};
+  std::size_t pos = 0;
+  for (int k = 0; k < 5; ++k) {
+    const std::size_t end = k < 4 ? f.find('/', pos) : f.size();
+    if (end == std::string::npos || end == pos || end - pos > 9) return std::nullopt;
+    int v = 0;
+    for (std::size_t c = pos; c < end; ++c) {
+      if (f[c] < '0' || f[c] > '9') return std::nullopt;
+      v = 10 * v + (f[c] - '0');
+    }
+    *out[k] = v;
+    pos = end + 1;
+  }
+  return w;
+}
+
+std::string FullCheckpointLine(const RunRow& r) {
+  return CheckpointLine(r) + ',' + ReasonsField(r.metrics.fallback_reasons);
+}
+
+std::optional<RunRow> ParseFullCheckpointLine(const std::string& line) {
+  const std::size_t comma = line.rfind(',');
+  if (comma == std::string::npos) return std::nullopt;
+  auto reasons = ParseReasonsField(line.substr(comma + 1));
+  auto row = ParseCheckpointLine(line.substr(0, comma));
+  if (!reasons || !row) return std::nullopt;
+  row->metrics.fallback_reasons = *reasons;
+  return row;
+}
+
+// First line of runs.partial.csv: which batch the rows belong to.
+std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs) {
+  return "checkpoint v2,scenario_hash=" + ContentHash(s.source_text) + ",seed=" + std::to_string(seed) +
+         ",runs=" + std::to_string(runs);
+}
+
+// The metrics of a run that threw: unknown, not zero.
+RunMetrics FailedRunMetrics() {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  RunMetrics m;
+  m.pre_braking_speed_mps = m.impact_speed_mps = m.pre_braking_gap_m = m.friction_bound = kNaN;
+  m.true_mu_min = m.true_mu_mean = m.rms_jerk_mps3 = m.p95_abs_jerk_mps3 = m.solve_time_s_total = kNaN;
+  return m;
+}
+
 double MeanOf(const std::vector<double>& v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   double s = 0.0;
@@ -108,6 +162,8 @@ std::string FormatDuration(double s) {
 
 }  // namespace
 
+const char* ToString(RunStatus status) { return status == RunStatus::kOk ? "ok" : "failed"; }
+
 std::atomic<bool>& InterruptFlag() {
   static std::atomic<bool> flag{false};
   return flag;
@@ -120,13 +176,15 @@ std::string RunsCsvLine(const RunRow& r) {
     << (m.hit ? 1 : 0) << ',' << Fmt(m.pre_braking_speed_mps * kKph) << ',' << Fmt(m.impact_speed_mps * kKph)
     << ',' << Fmt(m.pre_braking_gap_m) << ',' << Fmt(m.friction_bound) << ',' << Fmt(m.rms_jerk_mps3) << ','
     << Fmt(m.p95_abs_jerk_mps3) << ',' << m.solver_failures << ',' << m.fallback_steps;
+  o << ',' << ToString(r.status);
   return o.str();
 }
 
 std::string RunsCsv(const std::vector<RunRow>& rows) {
   std::string out =
       "run_index,seed,true_mu_min,true_mu_mean,hit,pre_braking_speed_kph,impact_speed_kph,"
-      "pre_braking_gap_m,friction_bound,rms_jerk_mps3,p95_abs_jerk_mps3,solver_failures,fallback_steps\n";
+      "pre_braking_gap_m,friction_bound,rms_jerk_mps3,p95_abs_jerk_mps3,solver_failures,fallback_steps"
+      ",status\n";
   for (const RunRow& r : rows) out += RunsCsvLine(r) + "\n";
   return out;
 }
@@ -135,8 +193,21 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
   long hits = 0;
   int failures = 0, fallbacks = 0;
   std::vector<double> pre_speed, impact, gap, bound, rms, p95;
+  // Failed runs (an exception) have unknown outcomes: counted and listed, left out of the
+  // statistics; "runs" is the number of completed runs, the denominator of hit_rate.
+  std::vector<const RunRow*> failed_rows;
+  FallbackReasons why;
   for (const RunRow& r : rows) {
+    if (r.status != RunStatus::kOk) {
+      failed_rows.push_back(&r);
+      continue;
+    }
     const RunMetrics& m = r.metrics;
+    why.proven_infeasible += m.fallback_reasons.proven_infeasible;
+    why.solver_infeasible += m.fallback_reasons.solver_infeasible;
+    why.iteration_limit += m.fallback_reasons.iteration_limit;
+    why.non_finite += m.fallback_reasons.non_finite;
+    why.other += m.fallback_reasons.other;
     if (m.hit) {
       ++hits;
       if (std::isfinite(m.impact_speed_mps)) impact.push_back(m.impact_speed_mps * kKph);
@@ -150,7 +221,8 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
     fallbacks += m.fallback_steps;
   }
   const bool aeb = s.mode == Mode::kAeb;
-  auto [lo, hi] = WilsonInterval(hits, static_cast<long>(rows.size()));
+  const long completed = static_cast<long>(rows.size() - failed_rows.size());
+  auto [lo, hi] = WilsonInterval(hits, completed);
   nlohmann::ordered_json j;
   j["name"] = s.name;
   j["label"] = s.label;
@@ -159,9 +231,9 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
   j["controller"] = s.controller_kind == ControllerKind::kMpc ? "mpc" : "rss_baseline";
   j["solver"] = s.solver;
   j["seed"] = seed;
-  j["runs"] = rows.size();
+  j["runs"] = completed;
   j["hits"] = hits;
-  j["hit_rate"] = rows.empty() ? 0.0 : static_cast<double>(hits) / rows.size();
+  j["hit_rate"] = completed == 0 ? 0.0 : static_cast<double>(hits) / completed;
   j["hit_rate_ci95"] = {lo, hi};
   j["risk"] = s.controller.risk;
   j["pre_braking_speed_kph_mean"] = aeb ? NumberOrNull(MeanOf(pre_speed)) : nlohmann::ordered_json(nullptr);
@@ -173,6 +245,19 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
   j["p95_jerk_mps3_mean"] = NumberOrNull(MeanOf(p95));
   j["solver_failures"] = failures;
   j["fallback_steps"] = fallbacks;
+  j["fallback_reasons"] = {{"proven_infeasible", why.proven_infeasible},
+                           {"solver_infeasible", why.solver_infeasible},
+                           {"iteration_limit", why.iteration_limit},
+                           {"non_finite", why.non_finite},
+                           {"other", why.other}};
+  j["runs_failed"] = failed_rows.size();
+  nlohmann::ordered_json failed_list = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < failed_rows.size() && k < 100; ++k) {
+    failed_list.push_back({{"run_index", failed_rows[k]->run_index},
+                           {"seed", failed_rows[k]->seed},
+                           {"error", failed_rows[k]->error}});
+  }
+  j["failed_runs"] = failed_list;  // the first 100
   nlohmann::ordered_json params = nlohmann::ordered_json::object();
   for (const auto& [k, v] : EffectiveParameters(s)) {
     params[k] = nlohmann::ordered_json::parse(v, nullptr, false);
@@ -196,20 +281,37 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   for (int i = 0; i < runs; ++i) done[i].store(false);
   int resumed = 0;
   const std::filesystem::path partial = out_dir.empty() ? "" : out_dir / "runs.partial.csv";
+  const std::string header = CheckpointHeader(scenario, options.seed, runs);
   if (options.resume && !partial.empty() && std::filesystem::exists(partial)) {
     std::ifstream in(partial);
     std::string line;
-    std::getline(in, line);  // header
+    std::getline(in, line);
+    if (line != header) {
+      throw std::invalid_argument(partial.string() + ":1: checkpoint belongs to another batch (scenario, seed or "
+                                  "run count differ): '" + line.substr(0, 200) + "', this batch is '" + header +
+                                  "'; remove it or rerun without --resume");
+    }
+    int line_no = 1;
     while (std::getline(in, line)) {
-      auto row = ParseCheckpointLine(line);
+      ++line_no;
+      auto row = ParseFullCheckpointLine(line);
       if (!row || row->run_index < 0 || row->run_index >= runs ||
-          row->seed != MixSeed(options.seed, row->run_index)) {
-        throw std::invalid_argument(partial.string() +
-                                    ": checkpoint does not belong to this batch (seed or run count differ)");
+          row->seed != MixSeed(options.seed, row->run_index) || done[row->run_index].load()) {
+        throw std::invalid_argument(partial.string() + ":" + std::to_string(line_no) +
+                                    ": not a checkpoint row of this batch (format, run index or seed)");
       }
       rows[row->run_index] = *row;
       done[row->run_index].store(true);
       ++resumed;
+    }
+  }
+  if (!partial.empty()) {
+    // Temporary files of a writer that was killed mid-write (the checkpoint itself is
+    // always whole: it only ever appears by rename).
+    std::error_code ec;
+    const std::string prefix = partial.filename().string() + ".tmp-";
+    for (std::filesystem::directory_iterator it(out_dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (it->path().filename().string().rfind(prefix, 0) == 0) std::filesystem::remove(it->path(), ec);
     }
   }
 
@@ -226,7 +328,7 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   for (int w = 0; w < jobs; ++w) {
     workers.emplace_back([&, w]() {
       try {
-        ClosedLoop loop(scenario, field);
+        auto loop = std::make_unique<ClosedLoop>(scenario, field);
         RunOptions ro;
         ro.keep_log = false;
         ro.keep_plans = false;
@@ -236,10 +338,21 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
           if (i >= runs) break;
           if (done[i].load()) continue;
           const std::uint64_t seed = MixSeed(options.seed, i);
-          RunLog log = loop.Run(seed, i, ro);
           rows[i].run_index = i;
           rows[i].seed = seed;
-          rows[i].metrics = log.metrics;
+          try {
+            if (options.before_run) options.before_run(i);
+            RunLog log = loop->Run(seed, i, ro);
+            rows[i].metrics = log.metrics;
+            rows[i].status = RunStatus::kOk;
+          } catch (const std::exception& e) {
+            // One run's fault does not end the batch: record it, start the next run on
+            // a fresh runner (the failed one may hold a half-updated state).
+            rows[i].metrics = FailedRunMetrics();
+            rows[i].status = RunStatus::kFailed;
+            rows[i].error = e.what();
+            loop = std::make_unique<ClosedLoop>(scenario, field);
+          }
           done[i].store(true, std::memory_order_release);
           completed.fetch_add(1);
         }
@@ -251,17 +364,27 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     });
   }
 
+  // Completed runs only; a failed run is not checkpointed, so --resume runs it again
+  // (deterministically, to the same failure) and its error text needs no escaping here.
+  int checkpointed = -1;
   auto write_checkpoint = [&]() {
     if (partial.empty()) return;
-    std::string text = "checkpoint\n";
+    std::string text = header + "\n";
+    int n = 0;
     for (int i = 0; i < runs; ++i) {
-      if (done[i].load(std::memory_order_acquire)) text += CheckpointLine(rows[i]) + "\n";
+      if (done[i].load(std::memory_order_acquire)) {
+        ++n;
+        if (rows[i].status == RunStatus::kOk) text += FullCheckpointLine(rows[i]) + "\n";
+      }
     }
+    if (n == checkpointed) return;
     WriteFileAtomic(partial, text);
+    checkpointed = n;
   };
 
   const bool tty = options.progress && ::isatty(2);
   auto last_checkpoint = Clock::now();
+  double checkpoint_interval_s = options.checkpoint_interval_s;
   while (true) {
     bool all = completed.load() >= runs || interrupted.load();
     if (tty) {
@@ -274,11 +397,22 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
       std::fflush(stderr);
     }
     if (all) break;
-    if (Clock::now() - last_checkpoint > std::chrono::seconds(10)) {
-      write_checkpoint();
+    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= checkpoint_interval_s) {
+      const auto t0 = Clock::now();
+      try {
+        write_checkpoint();
+      } catch (...) {
+        // A checkpoint that cannot be written (disk full) stops the batch with the reason.
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!worker_error) worker_error = std::current_exception();
+        interrupted.store(true);
+        continue;
+      }
       last_checkpoint = Clock::now();
+      checkpoint_interval_s = std::max(options.checkpoint_interval_s,
+                                       20.0 * std::chrono::duration<double>(last_checkpoint - t0).count());
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   for (auto& t : workers) t.join();
   std::signal(SIGINT, previous_handler);
@@ -330,7 +464,9 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
   std::string csv =
       "label,runs,hits,hit_rate,hit_rate_ci95_low,hit_rate_ci95_high,risk,pre_braking_speed_kph_mean,"
       "impact_speed_kph_mean,friction_bound,pre_braking_gap_m_mean,relative_impact_speed_kph_mean,"
-      "rms_jerk_mps3_mean,p95_jerk_mps3_mean,solver_failures,fallback_steps\n";
+      "rms_jerk_mps3_mean,p95_jerk_mps3_mean,solver_failures,fallback_steps"
+      ",runs_failed,fallback_proven_infeasible,fallback_solver_infeasible,fallback_iteration_limit,"
+      "fallback_non_finite,fallback_other\n";
   WriteFileAtomic(out_dir / "scenario.toml", set.base.source_text);
   int index = 0;
   for (const Scenario& s : set.combinations) {
@@ -367,8 +503,10 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
            num(sm["pre_braking_speed_kph_mean"]) + "," + num(sm["impact_speed_kph_mean"]) + "," +
            num(sm["friction_bound"]) + "," + num(sm["pre_braking_gap_m_mean"]) + "," +
            num(sm["relative_impact_speed_kph_mean"]) + "," + num(sm["rms_jerk_mps3_mean"]) + "," +
-           num(sm["p95_jerk_mps3_mean"]) + "," + num(sm["solver_failures"]) + "," + num(sm["fallback_steps"]) +
-           "\n";
+           num(sm["p95_jerk_mps3_mean"]) + "," + num(sm["solver_failures"]) + "," + num(sm["fallback_steps"]);
+    const auto& why = sm["fallback_reasons"];
+    csv += "," + num(sm["runs_failed"]) + "," + num(why["proven_infeasible"]) + "," + num(why["solver_infeasible"]) +
+           "," + num(why["iteration_limit"]) + "," + num(why["non_finite"]) + "," + num(why["other"]) + "\n";
   }
   WriteFileAtomic(out_dir / "table.csv", csv);
   WriteFileAtomic(out_dir / "table.json", table.dump(2) + "\n");

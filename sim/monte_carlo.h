@@ -1,13 +1,17 @@
 // The Monte Carlo engine (§IX, §X): N independent closed-loop runs over worker threads,
 // run k seeded with MixSeed(seed, k), results gathered in run order so the output is
 // byte-identical for any job count; sweeps run each combination into its own folder and
-// add table.csv / table.json. Outputs are written atomically; an interrupted batch
-// (SIGINT) leaves a checkpoint (runs.partial.csv) that --resume continues.
+// add table.csv / table.json. Outputs are written atomically. While a batch runs, the
+// finished runs are checkpointed atomically (runs.partial.csv, at most ~1 s of work
+// behind, so SIGKILL, an OOM kill or a power loss lose little); --resume continues from
+// it and gives byte-identical outputs. A run that throws is recorded as failed (status
+// column, summary counts) and the batch goes on.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -29,13 +33,31 @@ struct McOptions {
   bool resume = false;
   /// Label printed in the progress line.
   std::string progress_label;
+  /// Shortest time between two checkpoints [s] (the interval grows to 20× the time one
+  /// checkpoint write takes, so checkpointing costs at most ~5 % of a worker).
+  double checkpoint_interval_s = 1.0;
+  /// Fault injection for tests: called in the worker before run k (an exception thrown
+  /// here is handled like one thrown by the run itself).
+  std::function<void(int run_index)> before_run;
 };
+
+enum class RunStatus {
+  kOk,
+  /// The run threw (a broken precondition or a numerical fault that escaped the
+  /// solver's status path); its metrics are unknown and it is left out of the statistics.
+  kFailed,
+};
+/// "ok", "failed".
+const char* ToString(RunStatus status);
 
 /// One row of runs.csv.
 struct RunRow {
   int run_index = 0;
   std::uint64_t seed = 0;
   RunMetrics metrics;
+  RunStatus status = RunStatus::kOk;
+  /// kFailed: what the exception said.
+  std::string error;
 };
 
 struct McResult {

@@ -61,6 +61,16 @@ struct ControlRecord {
   std::vector<PlanNode> plan;     // empty for full braking / baseline
 };
 
+/// Why the supervisor fell back to full braking, per control update (issue 13 §4).
+/// The counts sum to RunMetrics::fallback_steps.
+struct FallbackReasons {
+  int proven_infeasible = 0;  // the supervisor proved the problem infeasible (no solve)
+  int solver_infeasible = 0;  // the solver reported infeasible
+  int iteration_limit = 0;    // iteration or time budget exhausted
+  int non_finite = 0;         // NaN/Inf in the data, the iterates or the plan
+  int other = 0;              // any other solver failure
+};
+
 struct RunMetrics {
   bool hit = false;
   double pre_braking_speed_mps = 0.0;   // AEB: speed at braking start; ACC: NaN
@@ -71,6 +81,7 @@ struct RunMetrics {
   double rms_jerk_mps3 = 0.0, p95_abs_jerk_mps3 = 0.0;
   int solver_failures = 0;
   int fallback_steps = 0;
+  FallbackReasons fallback_reasons;
   double solve_time_s_total = 0.0;
 };
 

@@ -280,7 +280,8 @@ void ReadFriction(Context& ctx, TableReader& root, Scenario& s) {
              "lower " + FormatValue(o.envelope.lower) + " must be <= upper " +
                  FormatValue(o.envelope.upper) + " (0 < lower <= upper)");
   }
-  o.confidence_level = f.Number("confidence_level", 0.95, Open(0.0, 1.0));
+  // (1 + c)/2 must stay inside (0.5, 1) in double precision (z_{(1+c)/2} finite, non-zero).
+  o.confidence_level = f.Number("confidence_level", 0.95, Closed(kMinRisk, 1.0 - kMinRisk));
   o.length_scale_m = f.Number("length_scale_m", 15.0, Positive());
   o.spatially_uniform = f.Boolean("spatially_uniform", false);
   int i = 0;
@@ -332,7 +333,9 @@ void ReadController(Context& ctx, TableReader& root, Scenario& s) {
   std::string kind = c.String("kind", "mpc", {"mpc", "rss_baseline"});
   s.controller_kind = kind == "mpc" ? ControllerKind::kMpc : ControllerKind::kRssBaseline;
   s.solver = c.String("solver", "fast", {"ipopt", "fast"});
-  o.risk = c.Number("risk", 0.10, Open(0.0, 1.0));
+  // Below kMinRisk, 1 − risk rounds (to a multiple of 2^-53) so coarsely that z_{1−risk}
+  // is no longer the quantile asked for (1e-320 even rounds to 1: z = inf).
+  o.risk = c.Number("risk", 0.10, {kMinRisk, 1.0, false, true});
   o.horizon_m = c.Number("horizon_m", 10.0, Positive());
   o.intervals = c.Integer("intervals", 20, 2, 400);
   o.target_speed_mps = c.Number("target_speed_kph", 5.0, Positive(), kKph);

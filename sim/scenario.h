@@ -23,6 +23,11 @@ class ScenarioError : public std::runtime_error {
 };
 
 enum class Mode { kAeb, kAcc };
+
+/// Smallest accepted risk (controller.risk, --risk) [-]. Assumption, not from the paper:
+/// the quantile z_{1−ε} is computed from 1 − ε, which double precision resolves only to
+/// ~1.1e-16, so below 1e-12 ε is off by more than 1e-4 of itself (and 1e-320 gives z = inf).
+inline constexpr double kMinRisk = 1e-12;
 enum class ControllerKind { kMpc, kRssBaseline };
 
 /// AEB reading of §IX: until braking_start_m the controller must always be able to stop

@@ -56,7 +56,7 @@ TEST_CASE("bad scenario files exit 2 with key and line") {
       {"lower > upper", Replace(kGood, "lower = 0.6", "lower = 1.2"),
        {"friction.lower", ":7:", "must be <= upper"}},
       {"risk = 1.5", Replace(kGood, "risk = 0.1", "risk = 1.5"),
-       {"controller.risk", ":12:8", "1.5", "(0, 1)"}},
+       {"controller.risk", ":12:8", "1.5", "[1e-12, 1)"}},
       {"negative length scale", Replace(kGood, "upper = 1.0", "upper = 1.0\nlength_scale_m = -3"),
        {"friction.length_scale_m", ":9:", "-3", "(0, inf)"}},
       {"transitions out of order",

@@ -2,6 +2,7 @@
 // the closed loop's hit logic at the extremes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -87,7 +88,10 @@ TEST_CASE("one job and two jobs give byte-identical summary.json and runs.csv, a
   fasp::gp::FrictionField field(s.friction);
   fasp::sim::ClosedLoop loop(s, field);
   auto log = loop.Run(fasp::sim::MixSeed(11, 4), 4, {});
-  fasp::sim::RunRow row{4, fasp::sim::MixSeed(11, 4), log.metrics};
+  fasp::sim::RunRow row;
+  row.run_index = 4;
+  row.seed = fasp::sim::MixSeed(11, 4);
+  row.metrics = log.metrics;
   CHECK(fasp::sim::RunsCsvLine(row) == fasp::sim::RunsCsvLine(r1.rows[4]));
   std::filesystem::remove_all(d1);
   std::filesystem::remove_all(d2);
@@ -124,4 +128,185 @@ TEST_CASE("the Ipopt backend runs a two-job batch (MUMPS serialised) with the sa
   o.jobs = 1;
   auto one = fasp::sim::RunMonteCarlo(s, o, {});
   CHECK(fasp::sim::RunsCsv(two.rows) == fasp::sim::RunsCsv(one.rows));
+}
+
+TEST_CASE("a run that throws is recorded as failed, the batch goes on and the summary counts it") {
+  auto s = Aeb(0.5);
+  fasp::sim::McOptions o;
+  o.runs = 5;
+  o.seed = 21;
+  o.progress = false;
+  o.jobs = 2;
+  auto clean_dir = TempDir("fault-ref"), dir = TempDir("fault");
+  auto clean = fasp::sim::RunMonteCarlo(s, o, clean_dir);
+  o.before_run = [](int i) {
+    if (i == 2) throw std::domain_error("injected: non-finite friction work");
+  };
+  auto r = fasp::sim::RunMonteCarlo(s, o, dir);
+  REQUIRE(r.rows.size() == 5);
+  CHECK(r.rows[2].status == fasp::sim::RunStatus::kFailed);
+  CHECK(r.rows[2].error == "injected: non-finite friction work");
+  for (int i : {0, 1, 3, 4}) {
+    CHECK(r.rows[i].status == fasp::sim::RunStatus::kOk);
+    // The failure does not disturb its neighbours (the worker restarts on a fresh runner).
+    CHECK(fasp::sim::RunsCsvLine(r.rows[i]) == fasp::sim::RunsCsvLine(clean.rows[i]));
+  }
+  const auto& sm = r.summary;
+  CHECK(sm["runs"] == 4);
+  CHECK(sm["runs_failed"] == 1);
+  REQUIRE(sm["failed_runs"].size() == 1);
+  CHECK(sm["failed_runs"][0]["run_index"] == 2);
+  CHECK(sm["failed_runs"][0]["error"] == "injected: non-finite friction work");
+  long hits = 0;
+  for (int i : {0, 1, 3, 4}) hits += clean.rows[i].metrics.hit ? 1 : 0;
+  CHECK(sm["hits"] == hits);
+  CHECK(sm["hit_rate"].get<double>() == Approx(hits / 4.0));
+  CHECK(clean.summary["runs_failed"] == 0);
+  // runs.csv: a status column (found by name: other columns may follow); the failed row
+  // has no metrics.
+  auto split = [](const std::string& line) {
+    std::vector<std::string> f(1);
+    for (char c : line) {
+      if (c == ',') {
+        f.emplace_back();
+      } else {
+        f.back() += c;
+      }
+    }
+    return f;
+  };
+  std::istringstream csv(Slurp(dir / "runs.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  const auto names = split(header);
+  const auto col = std::find(names.begin(), names.end(), "status") - names.begin();
+  REQUIRE(col < static_cast<long>(names.size()));
+  const auto impact_col = std::find(names.begin(), names.end(), "impact_speed_kph") - names.begin();
+  REQUIRE(impact_col < static_cast<long>(names.size()));
+  int n = 0, failed = 0;
+  while (std::getline(csv, line)) {
+    ++n;
+    const auto f = split(line);
+    REQUIRE(f.size() == names.size());
+    CHECK((f[col] == "ok" || f[col] == "failed"));
+    if (f[col] == "failed") {
+      ++failed;
+      CHECK(f[0] == "2");
+      CHECK(f[impact_col].empty());
+    }
+  }
+  CHECK(n == 5);
+  CHECK(failed == 1);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(clean_dir);
+}
+
+TEST_CASE("an interrupted batch resumes from its checkpoint to byte-identical outputs") {
+  auto s = Aeb(0.3);
+  fasp::sim::McOptions o;
+  o.runs = 6;
+  o.seed = 9;
+  o.progress = false;
+  o.jobs = 1;
+  auto ref = TempDir("resume-ref"), dir = TempDir("resume");
+  fasp::sim::RunMonteCarlo(s, o, ref);
+  // Interrupt (as SIGINT does) when run 3 starts; runs 0-2 are done, 3 is finished too
+  // (the worker completes the run it is in), 4-5 are not started.
+  o.before_run = [](int i) {
+    if (i == 3) fasp::sim::InterruptFlag().store(true);
+  };
+  auto first = fasp::sim::RunMonteCarlo(s, o, dir);
+  CHECK(first.interrupted);
+  REQUIRE(std::filesystem::exists(dir / "runs.partial.csv"));
+  CHECK_FALSE(std::filesystem::exists(dir / "runs.csv"));
+  std::istringstream cp(Slurp(dir / "runs.partial.csv"));
+  std::string line;
+  std::getline(cp, line);
+  CHECK(line.rfind("checkpoint v2,scenario_hash=", 0) == 0);
+  int rows = 0;
+  while (std::getline(cp, line)) ++rows;
+  CHECK(rows == 4);
+  // A leftover temporary of a killed writer is cleaned up, never read.
+  std::ofstream(dir / "runs.partial.csv.tmp-1-0") << "garbage";
+
+  o.before_run = nullptr;
+  o.resume = true;
+  auto second = fasp::sim::RunMonteCarlo(s, o, dir);
+  CHECK_FALSE(second.interrupted);
+  CHECK(second.timing["runs_resumed"] == 4);
+  CHECK(Slurp(dir / "runs.csv") == Slurp(ref / "runs.csv"));
+  CHECK(Slurp(dir / "summary.json") == Slurp(ref / "summary.json"));
+  CHECK_FALSE(std::filesystem::exists(dir / "runs.partial.csv"));
+  CHECK_FALSE(std::filesystem::exists(dir / "runs.partial.csv.tmp-1-0"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(ref);
+}
+
+TEST_CASE("resume refuses a checkpoint of another batch or a corrupt one, naming the file and line") {
+  auto s = Aeb(0.3);
+  fasp::sim::McOptions o;
+  o.runs = 3;
+  o.seed = 4;
+  o.progress = false;
+  o.jobs = 1;
+  o.resume = true;
+  auto dir = TempDir("resume-bad");
+  o.before_run = [](int i) {
+    if (i == 1) fasp::sim::InterruptFlag().store(true);
+  };
+  o.resume = false;
+  REQUIRE(fasp::sim::RunMonteCarlo(s, o, dir).interrupted);
+  o.before_run = nullptr;
+  o.resume = true;
+  const std::string good = Slurp(dir / "runs.partial.csv");
+  o.seed = 5;  // another batch
+  CHECK_THROWS_WITH(fasp::sim::RunMonteCarlo(s, o, dir),
+                    Catch::Contains("runs.partial.csv:1:") && Catch::Contains("another batch"));
+  o.seed = 4;
+  std::ofstream(dir / "runs.partial.csv") << good << "1,2,3\n";
+  CHECK_THROWS_WITH(fasp::sim::RunMonteCarlo(s, o, dir),
+                    Catch::Contains("runs.partial.csv:4:") && Catch::Contains("not a checkpoint row"));
+  CHECK_THROWS_AS(fasp::sim::RunMonteCarlo(s, o, dir), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("fallback reasons are counted per run, sum to the fallback steps, and reach the summary") {
+  // A low, uncertain road at 90 km/h with a strict risk: the controller is driven into
+  // plans it cannot meet (the supervisor proves many of them infeasible).
+  std::string text = R"([scenario]
+name = "aeb trouble"
+mode = "aeb"
+initial_speed_kph = 90
+
+[friction]
+lower = 0.15
+upper = 0.9
+spatially_uniform = true
+
+[controller]
+risk = 0.01
+)";
+  auto s = fasp::sim::ParseScenario(text, "inline.toml").base;
+  fasp::sim::McOptions o;
+  o.runs = 3;
+  o.seed = 2;
+  o.progress = false;
+  o.jobs = 1;
+  auto r = fasp::sim::RunMonteCarlo(s, o, {});
+  long fallbacks = 0, reasons = 0;
+  for (const auto& row : r.rows) {
+    const auto& w = row.metrics.fallback_reasons;
+    const int sum = w.proven_infeasible + w.solver_infeasible + w.iteration_limit + w.non_finite + w.other;
+    CHECK(sum == row.metrics.fallback_steps);
+    // Solver failures are the fallbacks that did go through a solve.
+    CHECK(row.metrics.solver_failures == sum - w.proven_infeasible);
+    fallbacks += row.metrics.fallback_steps;
+    reasons += sum;
+  }
+  CHECK(fallbacks > 0);
+  const auto& why = r.summary["fallback_reasons"];
+  CHECK(why["proven_infeasible"].get<long>() + why["solver_infeasible"].get<long>() +
+            why["iteration_limit"].get<long>() + why["non_finite"].get<long>() + why["other"].get<long>() ==
+        r.summary["fallback_steps"].get<long>());
+  CHECK(r.summary["fallback_steps"].get<long>() == fallbacks);
 }

@@ -82,7 +82,7 @@ TEST_CASE("bad sweeps are errors naming the key and the line") {
              Catch::Contains("controller.risk") && Catch::Contains("expected a number") &&
                  Catch::Contains("x.toml:12:"));
   CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = [0.1, 1.5]\n"),
-             Catch::Contains("1.5") && Catch::Contains("(0, 1)"));
+             Catch::Contains("1.5") && Catch::Contains("[1e-12, 1)"));
   CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = 0.1\n"),
              Catch::Contains("sweep[0].values"));
   CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"nosuch.key\"\nvalues = [1]\n"),
