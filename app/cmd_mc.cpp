@@ -39,6 +39,7 @@ Action RegisterMc(CLI::App& app) {
     int jobs = 0;
     std::string out;
     std::string solver;
+    std::string braking_model;
     bool resume = false;
     bool json = false;
   };
@@ -51,6 +52,9 @@ Action RegisterMc(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   cmd->add_option("--solver", args->solver, "MPC solver backend (default: controller.solver)")
       ->check(CLI::IsMember({"ipopt", "fast"}));
+  cmd->add_option("--braking-model", args->braking_model,
+                  "Override controller.braking_model (paper, abs, pointwise_tail, pointwise_tail_abs, whole_stop)")
+      ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
   cmd->add_flag("--resume", args->resume, "Continue an interrupted batch from its checkpoint");
   cmd->add_flag("--json", args->json, "Print the summary (or the table) as JSON");
 
@@ -59,6 +63,12 @@ Action RegisterMc(CLI::App& app) {
     if (!args->solver.empty()) {
       set.base.solver = args->solver;
       for (sim::Scenario& c : set.combinations) c.solver = args->solver;
+    }
+    if (!args->braking_model.empty()) {
+      controller::BrakingModel model{};
+      controller::ParseBrakingModel(args->braking_model, &model);
+      set.base.controller.braking_model = model;
+      for (sim::Scenario& c : set.combinations) c.controller.braking_model = model;
     }
     sim::RequireOutputDir(args->out, true);
     sim::McOptions o;

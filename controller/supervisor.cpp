@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
+#include "gp/normal.h"
 
 namespace fasp::controller {
 namespace {
@@ -40,6 +42,28 @@ double Interpolate(const std::vector<double>& v, double f) {
 
 }  // namespace
 
+std::string_view ToString(BrakingModel model) {
+  switch (model) {
+    case BrakingModel::kPaper: return "paper";
+    case BrakingModel::kAbs: return "abs";
+    case BrakingModel::kPointwiseTail: return "pointwise_tail";
+    case BrakingModel::kPointwiseTailAbs: return "pointwise_tail_abs";
+    case BrakingModel::kWholeStop: return "whole_stop";
+  }
+  return "paper";
+}
+
+bool ParseBrakingModel(std::string_view name, BrakingModel* model) {
+  for (BrakingModel m : {BrakingModel::kPaper, BrakingModel::kAbs, BrakingModel::kPointwiseTail,
+                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop}) {
+    if (ToString(m) == name) {
+      *model = m;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::string_view ToString(ControlMode mode) {
   switch (mode) {
     case ControlMode::kTail: return "tail";
@@ -68,6 +92,8 @@ void SupervisorOptions::Validate() const {
   if (!(full_braking_below_m >= 0.0)) Bad("full_braking_below_m", full_braking_below_m, ">= 0");
   if (!(standstill_gap_m >= 0.0)) Bad("standstill_gap_m", standstill_gap_m, ">= 0");
   if (!(lead_grid_step_m > 0.0)) Bad("lead_grid_step_m", lead_grid_step_m, "> 0");
+  if (!(abs_demand_mps2 > 0.0) || !std::isfinite(abs_demand_mps2))
+    Bad("abs_demand_mps2", abs_demand_mps2, "(0, inf)");
 }
 
 Supervisor::Supervisor(SupervisorOptions options, const gp::FrictionField& field,
@@ -96,10 +122,43 @@ Supervisor::~Supervisor() = default;
 
 void Supervisor::Reset() {
   have_warm_ = false;
+  abs_latched_ = false;
   output_ = ControlOutput{};
 }
 
+bool Supervisor::UsesAbs() const {
+  return options_.braking_model == BrakingModel::kAbs ||
+         options_.braking_model == BrakingModel::kPointwiseTailAbs ||
+         options_.braking_model == BrakingModel::kWholeStop;
+}
+
+double Supervisor::WorkQuantile(double ego_m, double from_m, double to_m, double hold) const {
+  if (!(to_m > from_m)) return 0.0;
+  const gp::WorkStats w = field_.Work(from_m, to_m, ego_m, hold);
+  return w.mean_J_per_kg - gp::NormalQuantile(1.0 - options_.risk) * w.std_J_per_kg;
+}
+
+double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m,
+                                          double hold) const {
+  // g ∫ max(0, m_lower) by composite Simpson on panels of at most 0.25 m (m_lower is smooth
+  // on the scale of ℓ and of the sigmoid widths; the clamp at 0 only bites where no
+  // braking can be guaranteed).
+  if (!(to_m > from_m)) return 0.0;
+  const int panels = 2 * std::max(1, static_cast<int>(std::ceil((to_m - from_m) / 0.5)));
+  const double h = (to_m - from_m) / panels;
+  double sum = 0.0;
+  for (int k = 0; k <= panels; ++k) {
+    const double w = (k == 0 || k == panels) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+    sum += w * std::max(0.0, field_.Lower(from_m + k * h, ego_m, options_.risk, hold));
+  }
+  return problem_.gravity_mps2 * sum * h / 3.0;
+}
+
 void Supervisor::FullBrakingCommand(double speed_mps, double position_m) {
+  if (UsesAbs()) {
+    output_.command_mps2 = speed_mps > options_.target_speed_mps ? -options_.abs_demand_mps2 : 0.0;
+    return;
+  }
   // m_lower at the ego; should the GP give a non-finite value there, the perception lower
   // envelope μ_envL (finite by construction) stands in, so the fallback never commands NaN.
   double mu = problem_.mu_lower[0];
@@ -170,11 +229,21 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   const double hold = OcclusionHold(o, req);
 
   // 2. Per-node data.
+  const bool whole_stop = o.braking_model == BrakingModel::kWholeStop;
+  double quantile_prev = 0.0;  // W_q(s, s + ρ_i), kWholeStop
   for (int i = 0; i <= n; ++i) {
     problem_.ref_speed_mps[i] = o.ref_speed_mps;
     problem_.max_speed_mps[i] = o.ref_speed_mps + o.max_speed_offset_mps;
+    double lower;
+    if (whole_stop) {
+      // g m_eff,i δs = W_q(s, s + ρ_{i+1}) − W_q(s, s + ρ_i) (see BrakingModel).
+      const double quantile_next = WorkQuantile(s, s, s + (i + 1) * ds, hold);
+      lower = (quantile_next - quantile_prev) / (problem_.gravity_mps2 * ds);
+      quantile_prev = quantile_next;
+    } else {
+      lower = field_.Lower(s + i * ds, s, o.risk, hold);
+    }
     // NaN stays NaN (the solver reports kNonFinite); std::max would turn it into 0.
-    const double lower = field_.Lower(s + i * ds, s, o.risk, hold);
     problem_.mu_lower[i] = std::isfinite(lower) ? std::max(0.0, lower) : lower;
   }
   const double accel_limit = std::isfinite(problem_.mu_lower[0])
@@ -185,7 +254,16 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   problem_.initial_accel_mps2 = std::clamp(ego.accel_mps2, -accel_limit, accel_limit);
 
   // 3. Mode.
-  if (avail.effective_m < o.full_braking_below_m || ego.speed_mps < o.min_speed_mps) {
+  if (UsesAbs()) {
+    if (ego.speed_mps <= o.target_speed_mps ||
+        req.kind == StoppingRequirement::Kind::kConstantDistance) {
+      abs_latched_ = false;
+    } else if (ego.abs_active) {
+      abs_latched_ = true;
+    }
+  }
+  if (abs_latched_ || avail.effective_m < o.full_braking_below_m ||
+      ego.speed_mps < o.min_speed_mps) {
     output_.mode = ControlMode::kFullBraking;
     FullBrakingCommand(ego.speed_mps, s);
     return output_;
@@ -201,6 +279,20 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
     output_.mode = ControlMode::kTail;
     output_.tail = ComputeTail(field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps,
                                o.risk, hold);
+    const double vf2 = o.target_speed_mps * o.target_speed_mps;
+    if (o.braking_model == BrakingModel::kPointwiseTail ||
+        o.braking_model == BrakingModel::kPointwiseTailAbs) {
+      output_.tail.terminal_speed_sq_bound =
+          vf2 + 2.0 * PointwiseLowerIntegral(s, output_.tail.from_m, output_.tail.to_m, hold);
+    } else if (whole_stop) {
+      output_.tail.terminal_speed_sq_bound =
+          vf2 + 2.0 * (WorkQuantile(s, s, output_.tail.to_m, hold) -
+                       WorkQuantile(s, s, output_.tail.from_m, hold));
+    }
+    output_.tail.terminal_speed_bound_mps =
+        output_.tail.terminal_speed_sq_bound >= 0.0
+            ? std::sqrt(output_.tail.terminal_speed_sq_bound)
+            : std::numeric_limits<double>::quiet_NaN();
     problem_.terminal = TerminalKind::kTailBound;
     problem_.terminal_speed_sq_bound = output_.tail.terminal_speed_sq_bound;
   }

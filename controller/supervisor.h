@@ -18,6 +18,32 @@ namespace fasp::controller {
 
 enum class LeadFriction { kUpper, kMean };
 
+/// How the controller models and uses its braking capability (issue 11: the risk must hold
+/// on every road). kPaper is the paper's literal scheme; the others are the candidates of
+/// the calibration study (docs/calibration.md), none of them in the paper:
+///  - kPaper: stagewise |u_i| <= g m_lower,i (40e), tail bound (32) from the work quantile
+///    of (33)-(34), full braking u = −g m_lower(s) (§VII-D-2).
+///  - kAbs: as kPaper, but full braking (S*_eff below the threshold, a failed solve or a
+///    certainly infeasible problem) demands abs_demand_mps2, so that the brakes saturate
+///    and ABS delivers what the tyres have — the friction-limited braking a_v = −g μ̃ the
+///    work relation (17)-(18) assumes. While a stop is required (obstacle or lead), the
+///    first sign that the tyres cannot deliver the planned braking (ABS active: the true
+///    friction is below the command here, so the plan is already being lost) also switches
+///    to full braking, latched until V <= V_f: the controller then brakes harder wherever
+///    the road is better than its bound and recovers what the low patch cost.
+///  - kPointwiseTail: tail bound V_N² <= V_f² + 2 g ∫_tail m_lower (the same pointwise
+///    bound the horizon uses, so the plan is executable by the controller itself).
+///  - kPointwiseTailAbs: kPointwiseTail with kAbs's full braking.
+///  - kWholeStop: one chance constraint on the whole stopping work from the ego: node i
+///    may brake at g m_eff,i with g m_eff,i δs = W_q(s, s+ρ_{i+1}) − W_q(s, s+ρ_i) and the
+///    tail gets V_N² <= V_f² + 2 (W_q(s, s+S*_eff) − W_q(s, s+S)), where
+///    W_q(a, b) = m_W − z σ_W over [a, b]; full braking as kAbs.
+enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop };
+/// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop".
+std::string_view ToString(BrakingModel model);
+/// Inverse of ToString; false when the name is unknown.
+bool ParseBrakingModel(std::string_view name, BrakingModel* model);
+
 struct SupervisorOptions {
   /// α_T (eqs. 32, 37-38) in (0, 1).
   double risk = 0.10;
@@ -58,6 +84,14 @@ struct SupervisorOptions {
   /// infeasibility detection (~40 Ipopt iterations, restoration phase); the command is the
   /// same full-braking fallback. Assumption (implementation choice, not in the paper).
   bool skip_certainly_infeasible = true;
+  /// See BrakingModel. The struct default is the paper's scheme; scenario files default to
+  /// the calibrated design (sim/scenario.cpp).
+  BrakingModel braking_model = BrakingModel::kPaper;
+  /// Deceleration demanded by full braking under the ABS models [m/s²]. > 0. Assumption:
+  /// 12 m/s² (≈ 1.2 g), above the friction limit of any road in the envelopes used, so the
+  /// brakes saturate and ABS limits the deceleration to what the tyres can transmit (as a
+  /// production AEB requests full brake pressure).
+  double abs_demand_mps2 = 12.0;
   /// Throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
@@ -67,6 +101,10 @@ struct EgoState {
   double speed_mps = 0.0;
   /// a_v, the model's acceleration state (x_init of (40g)).
   double accel_mps2 = 0.0;
+  /// The vehicle's ABS is regulating a wheel: the tyres cannot deliver the current demand,
+  /// i.e. the true friction here is below the commanded deceleration (a CAN signal of
+  /// every ABS-equipped car; used by the ABS braking models only).
+  bool abs_active = false;
 };
 
 /// Where the available distance S* comes from (§VII-A).
@@ -175,6 +213,12 @@ class Supervisor {
   bool have_warm_ = false;
   double warm_position_m_ = 0.0;  // ego position of the solution held in solution_
   void FullBrakingCommand(double speed_mps, double position_m);
+  bool UsesAbs() const;
+  bool abs_latched_ = false;  // ABS models: full braking latched until V <= V_f
+  // W_q(a, b) = m_W − z_{1−α} σ_W over [a, b] (25) [J/kg]; 0 when b <= a.
+  double WorkQuantile(double ego_m, double from_m, double to_m, double hold) const;
+  // g ∫_a^b max(0, m_lower) [J/kg].
+  double PointwiseLowerIntegral(double ego_m, double from_m, double to_m, double hold) const;
   void ShiftWarmStart(double distance_m);
   ControlOutput output_;
   int solver_failures_ = 0;

@@ -8,6 +8,8 @@
 
 #include "controller/mpc_solver.h"
 #include "controller/rss_baseline.h"
+#include "controller/stopping_distance.h"
+#include "gp/normal.h"
 #include "gp/friction_sampler.h"
 #include "sim/lead_vehicle.h"
 #include "sim/statistics.h"
@@ -36,6 +38,30 @@ void JerkMetrics(const std::vector<double>& accel, double dt, RunMetrics* m) {
   }
   m->rms_jerk_mps3 = std::sqrt(sq / jerk.size());
   m->p95_abs_jerk_mps3 = Quantile(std::move(jerk), 0.95);
+}
+
+// g ∫_from^to μ for the piecewise-linear truth (exact: trapezoids between the grid nodes).
+double TrueWork(const gp::FrictionProfile& truth, double from_m, double to_m) {
+  if (!(to_m > from_m)) return 0.0;
+  double sum = 0.0, a = from_m;
+  double fa = truth.At(a);
+  const double k0 = std::floor((from_m - truth.start_m) / truth.step_m) + 1.0;
+  for (double k = k0;; k += 1.0) {
+    const double b = std::min(to_m, truth.start_m + k * truth.step_m);
+    const double fb = truth.At(b);
+    sum += 0.5 * (fa + fb) * (b - a);
+    a = b;
+    fa = fb;
+    if (b >= to_m) break;
+  }
+  return gp::kGravity_mps2 * sum;
+}
+
+// W_q = m_W − z_{1−α} σ_W (25) over [from, to] as the planner sees it from ego_m.
+double WorkQuantile(const gp::FrictionField& field, double from_m, double to_m, double ego_m,
+                    double hold_m, double risk) {
+  const gp::WorkStats w = field.Work(from_m, to_m, ego_m, hold_m);
+  return w.mean_J_per_kg - gp::NormalQuantile(1.0 - risk) * w.std_J_per_kg;
 }
 
 }  // namespace
@@ -84,6 +110,15 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
   m.friction_bound = kNaN;
   m.true_mu_min = truth.min();
   m.true_mu_mean = truth.mean();
+  m.braking_work_true_J_per_kg = kNaN;
+  m.braking_work_quantile_J_per_kg = kNaN;
+  if (aeb) {
+    m.braking_work_true_J_per_kg = TrueWork(truth, sc.aeb.braking_start_m, sc.aeb.stop_at_m);
+    m.braking_work_quantile_J_per_kg =
+        WorkQuantile(field_, sc.aeb.braking_start_m, sc.aeb.stop_at_m, sc.aeb.braking_start_m,
+                     gp::kNoHold, co.risk);
+    m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
+  }
 
   VehiclePlant plant{VehicleParams{}};
   plant.Reset(sc.initial_position_m, sc.initial_speed_mps);
@@ -116,7 +151,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
       rec.position_m = s;
       rec.speed_mps = v;
       if (mpc) {
-        controller::EgoState ego{s, v, plant.tangential_accel_mps2()};  // a_v = dV/dt + k_d V² (3)
+        controller::EgoState ego{s, v, plant.tangential_accel_mps2(), plant.abs_active()};  // a_v = dV/dt + k_d V² (3)
         controller::StoppingRequirement req;
         if (aeb) {
           if (s < sc.aeb.braking_start_m) {
@@ -247,6 +282,22 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         lead_was_braking = true;
         m.pre_braking_gap_m = gap;
         m.friction_bound = last_mu_lower0;
+        // Attribution: the lead's true stop point (its own simulation continued on a copy)
+        // against the stop point the planner predicts now (28)-(29).
+        LeadVehicle ahead = lead;
+        for (long j = 0; j < max_steps && !ahead.final_speed_reached(); ++j) ahead.Step(dt, truth);
+        controller::StoppingRequirement req;
+        req.kind = controller::StoppingRequirement::Kind::kLead;
+        req.lead_position_m = lead.position_m();
+        req.lead_speed_mps = lead.speed_mps();
+        const controller::AvailableDistance predicted = controller::ComputeAvailableDistance(
+            co, field_, controller::EgoState{s1, v1, 0.0, false}, req);
+        const double hold = controller::OcclusionHold(co, req);
+        m.braking_work_true_J_per_kg =
+            TrueWork(truth, s1, ahead.position_m() - co.standstill_gap_m);
+        m.braking_work_quantile_J_per_kg =
+            WorkQuantile(field_, s1, s1 + predicted.required_m, s1, hold, co.risk);
+        m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
       }
       if (gap < gap_min) {
         m.hit = true;

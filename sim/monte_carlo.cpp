@@ -48,7 +48,8 @@ std::string CheckpointLine(const RunRow& r) {
     << Fmt(m.impact_speed_mps, f) << ',' << Fmt(m.pre_braking_gap_m, f) << ',' << Fmt(m.friction_bound, f) << ','
     << Fmt(m.true_mu_min, f) << ',' << Fmt(m.true_mu_mean, f) << ',' << Fmt(m.rms_jerk_mps3, f) << ','
     << Fmt(m.p95_abs_jerk_mps3, f) << ',' << m.solver_failures << ',' << m.fallback_steps << ','
-    << Fmt(m.solve_time_s_total, f);
+    << Fmt(m.solve_time_s_total, f) << ',' << Fmt(m.braking_work_true_J_per_kg, f) << ','
+    << Fmt(m.braking_work_quantile_J_per_kg, f) << ',' << (m.friction_event ? 1 : 0);
   return o.str();
 }
 
@@ -68,7 +69,7 @@ std::optional<RunRow> ParseCheckpointLine(const std::string& line) {
     }
   }
   f.push_back(cur);
-  if (f.size() != 14) return std::nullopt;
+  if (f.size() != 17) return std::nullopt;
   RunRow r;
   r.run_index = std::atoi(f[0].c_str());
   r.seed = std::strtoull(f[1].c_str(), nullptr, 10);
@@ -84,6 +85,9 @@ std::optional<RunRow> ParseCheckpointLine(const std::string& line) {
   r.metrics.solver_failures = std::atoi(f[11].c_str());
   r.metrics.fallback_steps = std::atoi(f[12].c_str());
   r.metrics.solve_time_s_total = ParseOrNan(f[13]);
+  r.metrics.braking_work_true_J_per_kg = ParseOrNan(f[14]);
+  r.metrics.braking_work_quantile_J_per_kg = ParseOrNan(f[15]);
+  r.metrics.friction_event = f[16] == "1";
   return r;
 }
 
@@ -177,6 +181,8 @@ std::string RunsCsvLine(const RunRow& r) {
     << ',' << Fmt(m.pre_braking_gap_m) << ',' << Fmt(m.friction_bound) << ',' << Fmt(m.rms_jerk_mps3) << ','
     << Fmt(m.p95_abs_jerk_mps3) << ',' << m.solver_failures << ',' << m.fallback_steps;
   o << ',' << ToString(r.status);
+  o << ',' << Fmt(m.braking_work_true_J_per_kg, "%.4f") << ',' << Fmt(m.braking_work_quantile_J_per_kg, "%.4f")
+    << ',' << (m.friction_event ? 1 : 0) << ',' << HitCause(m);
   return o.str();
 }
 
@@ -184,7 +190,7 @@ std::string RunsCsv(const std::vector<RunRow>& rows) {
   std::string out =
       "run_index,seed,true_mu_min,true_mu_mean,hit,pre_braking_speed_kph,impact_speed_kph,"
       "pre_braking_gap_m,friction_bound,rms_jerk_mps3,p95_abs_jerk_mps3,solver_failures,fallback_steps"
-      ",status\n";
+      ",status,braking_work_true_J_per_kg,braking_work_quantile_J_per_kg,friction_event,hit_cause\n";
   for (const RunRow& r : rows) out += RunsCsvLine(r) + "\n";
   return out;
 }
@@ -197,6 +203,7 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
   // statistics; "runs" is the number of completed runs, the denominator of hit_rate.
   std::vector<const RunRow*> failed_rows;
   FallbackReasons why;
+  long friction_events = 0, friction_hits = 0, controller_hits = 0;
   for (const RunRow& r : rows) {
     if (r.status != RunStatus::kOk) {
       failed_rows.push_back(&r);
@@ -208,8 +215,10 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
     why.iteration_limit += m.fallback_reasons.iteration_limit;
     why.non_finite += m.fallback_reasons.non_finite;
     why.other += m.fallback_reasons.other;
+    if (m.friction_event) ++friction_events;
     if (m.hit) {
       ++hits;
+      ++(m.friction_event ? friction_hits : controller_hits);
       if (std::isfinite(m.impact_speed_mps)) impact.push_back(m.impact_speed_mps * kKph);
     }
     if (std::isfinite(m.pre_braking_speed_mps)) pre_speed.push_back(m.pre_braking_speed_mps * kKph);
@@ -236,6 +245,13 @@ nlohmann::ordered_json Summarize(const Scenario& s, const std::vector<RunRow>& r
   j["hit_rate"] = completed == 0 ? 0.0 : static_cast<double>(hits) / completed;
   j["hit_rate_ci95"] = {lo, hi};
   j["risk"] = s.controller.risk;
+  j["braking_model"] = std::string(controller::ToString(s.controller.braking_model));
+  // Hit attribution (issue 11, sim/run_log.h): friction events are runs whose true friction
+  // work over the braking segment fell below the planner's quantile (expected <= risk).
+  j["friction_events"] = friction_events;
+  j["friction_event_rate"] = completed == 0 ? 0.0 : static_cast<double>(friction_events) / completed;
+  j["hits_friction"] = friction_hits;
+  j["hits_controller"] = controller_hits;
   j["pre_braking_speed_kph_mean"] = aeb ? NumberOrNull(MeanOf(pre_speed)) : nlohmann::ordered_json(nullptr);
   j["impact_speed_kph_mean"] = aeb ? NumberOrNull(MeanOf(impact)) : nlohmann::ordered_json(nullptr);
   j["friction_bound"] = NumberOrNull(MeanOf(bound));

@@ -83,7 +83,23 @@ struct RunMetrics {
   int fallback_steps = 0;
   FallbackReasons fallback_reasons;
   double solve_time_s_total = 0.0;
+  // Hit attribution (issue 11). The braking segment is where the stop had to happen:
+  // AEB [braking_start_m, stop_at_m]; ACC from the ego's position when the lead starts
+  // braking to where the lead actually reaches V_f minus Δd_min. The quantile is the
+  // planner's W_q = m_W − z_{1−α} σ_W (25) of the friction work over that segment as
+  // predicted at its start (camera from the ego there; ACC: to the lead's predicted stop
+  // point (28)-(29)). friction_event: the true work fell below the quantile — an outcome
+  // in the α tail the user accepted (P <= α by construction). A hit with a friction
+  // event is a "friction" hit, without one a "controller" hit.
+  double braking_work_true_J_per_kg = 0.0;
+  double braking_work_quantile_J_per_kg = 0.0;
+  bool friction_event = false;
 };
+
+/// "friction", "controller", or "" when the run did not hit.
+inline const char* HitCause(const RunMetrics& m) {
+  return !m.hit ? "" : (m.friction_event ? "friction" : "controller");
+}
 
 struct RunLog {
   std::string scenario_name;

@@ -357,6 +357,13 @@ void ReadController(Context& ctx, TableReader& root, Scenario& s) {
   o.drag_per_m = c.Number("drag_per_m", 2.46e-4, NonNegative());
   o.actuator_buffer = c.Boolean("actuator_buffer", false);
   o.full_braking_below_m = c.Number("full_braking_below_m", 10.0, NonNegative());
+  {
+    const std::string model =
+        c.String("braking_model", std::string(controller::ToString(kDefaultBrakingModel)),
+                 {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"});
+    controller::ParseBrakingModel(model, &o.braking_model);
+  }
+  o.abs_demand_mps2 = c.Number("abs_demand_mps2", 12.0, Positive());
   s.sim.control_rate_hz = c.Number("control_rate_hz", 20.0, Closed(0.5, 1000.0));
   c.Finish();
 }

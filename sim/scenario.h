@@ -28,6 +28,10 @@ enum class Mode { kAeb, kAcc };
 /// the quantile z_{1−ε} is computed from 1 − ε, which double precision resolves only to
 /// ~1.1e-16, so below 1e-12 ε is off by more than 1e-4 of itself (and 1e-320 gives z = inf).
 inline constexpr double kMinRisk = 1e-12;
+
+/// `controller.braking_model` when a file does not set it (see controller::BrakingModel and
+/// docs/calibration.md for the measurement that chose it). The paper's files set "paper".
+inline constexpr controller::BrakingModel kDefaultBrakingModel = controller::BrakingModel::kPaper;
 enum class ControllerKind { kMpc, kRssBaseline };
 
 /// AEB reading of §IX: until braking_start_m the controller must always be able to stop

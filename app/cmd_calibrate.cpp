@@ -1,0 +1,81 @@
+// `fasp calibrate`: the calibration suite (issue 11) — every road of a suite folder at every
+// risk it sweeps, hit rate against the prescribed risk, with the verdict per row, a table
+// (calibration.csv/json) and a figure (calibration.png).
+#include <cstdio>
+#include <iostream>
+#include <optional>
+
+#include "app/commands.h"
+#include "render/calibration_suite_figure.h"
+#include "sim/atomic_file.h"
+#include "sim/calibration.h"
+
+namespace fasp::app {
+
+Action RegisterCalibrate(CLI::App& app) {
+  struct Args {
+    std::string suite = std::string(FASP_SOURCE_DIR) + "/assets/calibration";
+    int runs = 1000;
+    std::uint64_t seed = 1;
+    int jobs = 0;
+    std::string out;
+    std::string solver;
+    std::string braking_model;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Calibration suite: hit rate against prescribed risk on many roads (issue 11)");
+  cmd->add_option("--suite", args->suite, "Folder of road files (*.toml, each sweeping controller.risk)")
+      ->capture_default_str();
+  cmd->add_option("--runs", args->runs, "Runs per road and risk")->check(CLI::Range(1, 100000000))->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Base seed")->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
+  cmd->add_option("--solver", args->solver, "Override controller.solver")->check(CLI::IsMember({"ipopt", "fast"}));
+  cmd->add_option("--braking-model", args->braking_model,
+                  "Override controller.braking_model (paper, abs, pointwise_tail, pointwise_tail_abs, whole_stop)")
+      ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
+  cmd->add_flag("--json", args->json, "Print calibration.json");
+
+  return [args]() {
+    const auto files = sim::SuiteFiles(args->suite);
+    sim::RequireOutputDir(args->out, true);
+    sim::CalibrationOptions o;
+    o.mc.runs = args->runs;
+    o.mc.seed = args->seed;
+    o.mc.jobs = args->jobs;
+    o.solver = args->solver;
+    if (!args->braking_model.empty()) {
+      controller::BrakingModel m{};
+      controller::ParseBrakingModel(args->braking_model, &m);
+      o.braking_model = m;
+    }
+    const sim::CalibrationResult r = sim::RunCalibration(files, o, args->out);
+    if (r.interrupted) {
+      std::cerr << "fasp: interrupted; rerun with the same arguments to continue\n";
+      return 130;
+    }
+    render::DrawCalibrationSuiteFigure(r.rows, "Calibration across roads",
+                                       std::filesystem::path(args->out) / "calibration.png");
+    if (args->json) {
+      std::cout << sim::CalibrationJson(r.rows).dump(2) << '\n';
+      return 0;
+    }
+    int holding = 0;
+    std::printf("%-44s %-10s %6s %9s %17s %8s %8s %9s  %s\n", "road", "risk", "runs", "hit rate", "95 % CI",
+                "friction", "control.", "pre-brk", "verdict");
+    for (const sim::CalibrationRow& row : r.rows) {
+      holding += row.holds ? 1 : 0;
+      std::printf("%-44s %-10s %6ld %8.2f%% %7.2f–%6.2f%% %8ld %8ld %9.2f  %s\n", row.road.c_str(),
+                  row.label.c_str(), row.runs, 100 * row.hit_rate, 100 * row.ci95_low, 100 * row.ci95_high,
+                  row.hits_friction, row.hits_controller, row.pre_braking,
+                  !row.holds ? "ABOVE RISK" : (row.too_conservative ? "holds, conservative" : "holds"));
+    }
+    std::printf("%d of %zu rows keep hit rate <= risk + 3 sigma; wall time %.1f s; table: %s/calibration.csv\n",
+                holding, r.rows.size(), r.wall_time_s, args->out.c_str());
+    return 0;
+  };
+}
+
+}  // namespace fasp::app

@@ -1,0 +1,18 @@
+// The calibration-suite figure (issue 11): hit rate against prescribed risk for every road
+// of the suite (one marker per road and risk, 95 % Wilson intervals), the identity line and
+// the Monte Carlo tolerance α + 3 sqrt(α(1−α)/N) the promise is judged against.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/calibration.h"
+
+namespace fasp::render {
+
+/// Throws std::invalid_argument when rows is empty; RenderError on output failures.
+void DrawCalibrationSuiteFigure(const std::vector<sim::CalibrationRow>& rows, const std::string& title,
+                                const std::filesystem::path& png);
+
+}  // namespace fasp::render
