@@ -18,6 +18,8 @@
 #include "reports/html_escape.h"
 #include "reports/json_file_internal.h"
 #include "reports/paper_tables_internal.h"
+#include "reports/table3_internal.h"
+#include "reports/calibration_section_internal.h"
 #include "reports/reduced_run_internal.h"
 #include "reports/wilson.h"
 
@@ -602,7 +604,8 @@ std::string RenderReportHtml(const ReportInputs& inputs, const ReportOptions& op
                                        options.paper_tables_file.string());
   Context cx{inputs, paper, inputs.warnings, {}};
   std::set<std::string> used_anchors = {"run",        "verdict",    "checks",      "figures",         "frames",
-                                        "provenance", "img-status", "reduced-run", "baseline-summary", "baseline"};
+                                        "provenance", "img-status", "reduced-run", "baseline-summary", "baseline",
+                                        "table3",     "sensitivity", "rss-reading"};
   for (const auto& t : inputs.tables) {
     std::string a = "tab-" + Anchor(t.folder.empty() ? t.name : t.folder);
     while (!used_anchors.insert(a).second) a += "-x";
@@ -642,6 +645,8 @@ std::string RenderReportHtml(const ReportInputs& inputs, const ReportOptions& op
                                                options.baseline_z_threshold);
     o << "<a href=\"#baseline\">Baseline</a>";
   }
+  o << "<a href=\"#table3\">Table III</a><a href=\"#sensitivity\">Sensitivity</a>";
+  o << "<a href=\"#calibration\">Calibration</a>";
   o << "<a href=\"#figures\">Figures</a><a href=\"#frames\">Frames</a><a href=\"#provenance\">Provenance</a>"
        "</nav></div></header>\n<main>\n<div id=\"img-status\" class=\"img-status\"></div>\n";
   internal::RenderReducedRunNotice(o, inputs, paper);
@@ -651,6 +656,16 @@ std::string RenderReportHtml(const ReportInputs& inputs, const ReportOptions& op
   RenderChecks(o, cx);
   if (comparison) internal::RenderBaselineSection(o, *comparison);
   for (std::size_t i = 0; i < inputs.tables.size(); ++i) RenderTableSection(o, cx, inputs.tables[i], pairings[i]);
+  // Issue 12: Table III from the rows, and the sensitivity to unstated parameters.
+  internal::RenderTable3Section(o, inputs,
+                                options.paper_tables_file.empty()
+                                    ? std::string(internal::EmbeddedPaperTablesJson())
+                                    : internal::ReadTextFile(options.paper_tables_file),
+                                options.paper_tables_file.empty() ? "assets/paper/tables.json (built in)"
+                                                                  : options.paper_tables_file.string());
+  internal::RenderRssReadingSection(o, inputs);
+  internal::RenderSensitivitySection(o, inputs);
+  internal::RenderCalibrationSection(o, inputs);  // issue 11
   RenderFigures(o, cx);
   RenderFrames(o, cx);
   RenderProvenance(o, cx);
@@ -675,6 +690,8 @@ std::vector<std::string> LinkedFiles(const ReportInputs& in) {
       for (const char* f : {"summary.json", "timing.json", "runs.csv"}) files.push_back(Join(t.folder, r.dir + "/" + f));
     }
   }
+  for (const std::string& f : internal::SensitivityFiles(in)) files.push_back(f);
+  for (const std::string& f : internal::CalibrationFiles(in)) files.push_back(f);
   if (!in.figures.empty()) files.push_back("figures/figures.json");
   for (const auto& f : in.figures) files.push_back("figures/" + f.file);
   for (const auto& s : in.frames) {

@@ -101,3 +101,20 @@ TEST_CASE("fasp --help and --version") {
   auto bad = RunFasp("no-such-command");
   CHECK(bad.status == 2);
 }
+
+TEST_CASE("fasp risk: the paper's 3 % example (70 km/h over 30 m) on a Matérn scenario") {
+  // §IX: ~3 % stopping risk at 70 km/h over 30 m; reproduced with the Matérn-3/2 kernel
+  // (ℓ = 15 m), not with the spatially uniform one (~5.7 %). See gp/stopping_risk_test.cpp.
+  TempDir dir;
+  auto f = dir.Write("matern.toml", "[scenario]\nname = \"damp asphalt, Matérn\"\nmode = \"aeb\"\n"
+                                    "initial_speed_kph = 60\n[friction]\nlower = 0.6\nupper = 1.0\n"
+                                    "length_scale_m = 15.0\nspatially_uniform = false\n");
+  auto r = RunFasp("risk --scenario " + f.string() + " --speed-kph 70 --distance-m 30 --json");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  auto j = nlohmann::json::parse(r.out);
+  CHECK(j["work_std_J_per_kg"].get<double>() == Approx(24.9).margin(0.05));
+  CHECK(j["stopping_risk"].get<double>() == Approx(0.029).margin(0.001));
+  auto u = RiskJson("--speed-kph 70 --distance-m 30");
+  CHECK(u["stopping_risk"].get<double>() == Approx(0.057).margin(0.001));
+}

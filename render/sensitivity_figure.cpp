@@ -1,0 +1,65 @@
+// Hit rate against an unstated parameter (see sensitivity_figure.h).
+#include "render/sensitivity_figure.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "render/figure.h"
+#include "render/renderer.h"
+
+namespace fasp::render {
+
+void DrawSensitivityFigure(const SensitivityPlot& plot, const std::filesystem::path& png) {
+  if (plot.series.empty()) throw std::invalid_argument("DrawSensitivityFigure: no series");
+  double x_lo = INFINITY, x_hi = -INFINITY, top = 0.0;
+  for (const auto& s : plot.series) {
+    const std::size_t n = s.value.size();
+    if (n == 0 || s.hit_rate.size() != n || s.ci95_low.size() != n || s.ci95_high.size() != n) {
+      throw std::invalid_argument("DrawSensitivityFigure: series \"" + s.label +
+                                  "\" is empty or its columns differ in length");
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      x_lo = std::min(x_lo, s.value[i]);
+      x_hi = std::max(x_hi, s.value[i]);
+      top = std::max(top, s.ci95_high[i]);
+    }
+  }
+  if (std::isfinite(plot.chosen)) {
+    x_lo = std::min(x_lo, plot.chosen);
+    x_hi = std::max(x_hi, plot.chosen);
+  }
+  if (std::isfinite(plot.risk)) top = std::max(top, plot.risk);
+  top = std::min(1.0, std::max(0.05, top * 1.1));
+  const double span = x_hi > x_lo ? x_hi - x_lo : std::max(1.0, std::fabs(x_lo));
+  FigureOptions fo;
+  fo.supersample = 2;
+  fo.theme = Theme::Paper();
+  Figure f(1200, 800, fo);
+  Axes& a = f.AddAxes(PixelRect{8, 8, 1192, 792});
+  const Color colors[] = {palette::kBlue, palette::kRed, palette::kGreen, palette::kPurple, palette::kOrange};
+  const MarkerShape shapes[] = {MarkerShape::kCircle, MarkerShape::kSquare, MarkerShape::kTriangle,
+                                MarkerShape::kDiamond, MarkerShape::kCross};
+  if (std::isfinite(plot.risk)) {
+    a.HLine(plot.risk, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed,
+                                 .label = "prescribed risk α_T"});
+  }
+  if (std::isfinite(plot.chosen)) {
+    a.VLine(plot.chosen, LineStyle{.color = palette::kText, .width_px = 1.5f, .dash = Dash::kDotted,
+                                   .label = "value used in the tables"});
+  }
+  for (std::size_t k = 0; k < plot.series.size(); ++k) {
+    const auto& s = plot.series[k];
+    const Color c = colors[k % 5];
+    a.Line(s.value, s.hit_rate, LineStyle{.color = c, .width_px = 2.0f});
+    a.ErrorBars(s.value, s.ci95_low, s.ci95_high, LineStyle{.color = c, .width_px = 1.5f}, 5.0f);
+    a.Scatter(s.value, s.hit_rate, MarkerStyle{.shape = shapes[k % 5], .size_px = 11.0f, .color = c, .label = s.label});
+  }
+  a.SetXLimits(x_lo - 0.06 * span, x_hi + 0.06 * span).SetYLimits(-0.02 * top, top);
+  a.SetXLabel(plot.x_label).SetYLabel("hit rate [−]").SetTitle(plot.title);
+  a.Legend(LegendOptions{.corner = Corner::kBest});
+  thread_local Renderer renderer;
+  renderer.RenderToFile(f, png);
+}
+
+}  // namespace fasp::render
