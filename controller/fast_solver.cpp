@@ -42,14 +42,21 @@
 //     level of x are not fed to the Newton system (σ = y/s ~ 1e12 at active bounds would
 //     turn them into multiplier noise).
 // Memory is sized on the first solve for a given N; a solve itself does not allocate.
-// Warm start: the caller's shifted solution, pushed 1e-5 into the interior, initial
-// barrier 1e-5; cold start: a drag-compensating constant-speed RK4 rollout clipped into
-// the bounds, pushed 1e-2, initial barrier 0.1. Termination: scaled KKT error <= tol
-// (stationarity, dynamics, complementarity); kInfeasible when converged with a state-
-// constraint violation above infeasibility_tolerance, or not converged with a clear one.
-// Typical: 4-6 Newton iterations warm, median ≈ 35-50 µs per solve on the closed-loop
-// sequences (bench/solver_compare_bench.cpp).
+// Warm start: the caller's shifted solution, pushed warm_start_push (1e-8) into the
+// interior, initial barrier 1e-5, and — when the warm start carries this backend's
+// multipliers (MpcSolution::multipliers, returned by every solve and shifted by
+// ShiftSolution) — the dynamics multipliers λ and the bound duals y, ζ from it (clipped
+// to [1, 1e4] × the central value μ0/s); cold start: a drag-compensating constant-speed
+// RK4 rollout clipped into the bounds, pushed 1e-2, initial barrier 0.1. Termination:
+// scaled KKT error <= tol (stationarity, dynamics, complementarity); kInfeasible when
+// converged with a state-constraint violation above infeasibility_tolerance, or not
+// converged with a clear one. Budget: max_iterations Newton steps and max_solve_time_s
+// of wall time per Solve (both runs of the penalty retry together) → kIterationLimit.
+// Typical: median 3 Newton iterations warm (4 with primal-only warm starts), median
+// ≈ 30-40 µs per solve on the closed-loop sequences (bench/solver_compare_bench.cpp).
 #include "controller/fast_solver.h"
+
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -96,9 +103,20 @@ enum Row : int {
   kRows
 };
 constexpr int kSoftRows = 4;
+// Dual warm-start layout per node (MpcSolution::multipliers): λ_V, λ_a (stage i; zero at
+// node N), y for the kRows rows, ζ for the kSoftRows softened rows.
+constexpr int kDualsPerNode = 2 + kRows + kSoftRows;
+constexpr const char* kBackendName = "fast";
+constexpr double kWarmDualSpread = 1e4;
 // Variable of each row (0 = V, 1 = a, 2 = u) and its coefficient (±1).
 constexpr int kVar[kRows] = {0, 0, 1, 1, 2, 2};
 constexpr double kSign[kRows] = {1.0, -1.0, -1.0, 1.0, 1.0, -1.0};
+
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 bool Finite(const std::vector<double>& v) {
   for (double x : v)
@@ -124,8 +142,11 @@ bool ProblemFinite(const MpcProblem& p) {
 void FastSolverOptions::Validate() const {
   if (!(tolerance > 0.0)) Bad("tolerance", tolerance, "> 0");
   if (max_iterations < 1) Bad("max_iterations", max_iterations, ">= 1");
+  if (!(max_solve_time_s > 0.0)) Bad("max_solve_time_s", max_solve_time_s, "> 0");
   if (!(initial_barrier_cold > 0.0)) Bad("initial_barrier_cold", initial_barrier_cold, "> 0");
   if (!(initial_barrier_warm > 0.0)) Bad("initial_barrier_warm", initial_barrier_warm, "> 0");
+  if (!(warm_start_push > 0.0 && warm_start_push < 0.5))
+    Bad("warm_start_push", warm_start_push, "(0, 0.5)");
   if (!(violation_penalty > 0.0)) Bad("violation_penalty", violation_penalty, "> 0");
   if (!(infeasibility_tolerance > 0.0))
     Bad("infeasibility_tolerance", infeasibility_tolerance, "> 0");
@@ -177,6 +198,19 @@ struct FastSolver::Impl {
   FastSolverMultipliers mult;
   double last_dyn = 0.0, last_viol = 0.0, delta_last = 0.0, last_step = kInf;
   double penalty = 1.0;  // ρ of the current run
+  // Budget of the current Solve: Newton steps left, start times (wall, thread CPU).
+  int iteration_budget = 0;
+  std::chrono::steady_clock::time_point wall_start;
+  double cpu_start = 0.0;
+  bool time_exceeded = false;
+
+  bool OutOfTime() {
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    if (wall <= opt.max_solve_time_s) return false;
+    time_exceeded = ThreadCpuSeconds() - cpu_start > opt.max_solve_time_s;
+    return time_exceeded;
+  }
 
   static int Idx(int node, int row) { return node * kRows + row; }
 
@@ -577,7 +611,7 @@ struct FastSolver::Impl {
     const MpcProblem& pr = *p;
     v[0] = pr.initial_speed_mps;
     a[0] = pr.initial_accel_mps2;
-    const double push = warm ? 1e-5 : 1e-2;
+    const double push = warm ? opt.warm_start_push : 1e-2;
     if (warm) {
       for (int i = 1; i <= n; ++i) {
         v[i] = warm->speed_mps[i];
@@ -624,6 +658,34 @@ struct FastSolver::Impl {
       }
     }
     for (int i = 0; i < n; ++i) lam[i].setZero();
+    if (warm && WarmDualsUsable(*warm)) {
+      // Dual warm start: λ as given; y, ζ from the warm start clipped to [1, 1e4] times the
+      // central value μ0/s (μ0/t) of the new slacks: rows inactive before start centred,
+      // and an active row's large multiplier does not make s·y so far from μ0 that the
+      // first steps are spent re-centring (1e4: measured on the closed-loop sequences,
+      // median 4 → 3 Newton steps with the push below; 1e2 or no clip were worse).
+      const double* m = warm->multipliers.data();
+      for (int i = 0; i <= n; ++i) {
+        const double* d = m + static_cast<std::size_t>(i) * kDualsPerNode;
+        if (i < n) lam[i] << d[0], d[1];
+        for (int r = 0; r < kRows; ++r) {
+          const int k = Idx(i, r);
+          if (!on[k]) continue;
+          y[k] = std::clamp(d[2 + r], mu0 / s[k], kWarmDualSpread * mu0 / s[k]);
+          if (r < kSoftRows)
+            z[k] = std::clamp(d[2 + kRows + r], mu0 / t[k], kWarmDualSpread * mu0 / t[k]);
+        }
+      }
+    }
+  }
+
+  bool WarmDualsUsable(const MpcSolution& w) const {
+    if (w.multipliers_backend != kBackendName || w.multipliers_per_node != kDualsPerNode ||
+        w.multipliers.size() != static_cast<std::size_t>(n + 1) * kDualsPerNode)
+      return false;
+    for (double x : w.multipliers)
+      if (!std::isfinite(x)) return false;
+    return true;
   }
 
   SolveStatus Run(const MpcProblem& pr, const MpcSolution* warm, int* iterations) {
@@ -662,7 +724,7 @@ struct FastSolver::Impl {
                                                              : SolveStatus::kSuccess;
         break;
       }
-      if (it >= opt.max_iterations) break;
+      if (it >= iteration_budget || OutOfTime()) break;
       // Barrier update, possibly several times.
       while (mu > mu_min &&
              std::max({er.stationarity, er.dynamics, ComplementarityError(mu, er.scale)}) <=
@@ -813,12 +875,25 @@ struct FastSolver::Impl {
     // No convergence and still violating the state constraints although violation costs
     // ρ per unit: no feasible point was found (Ipopt's "restoration failed").
     if ((status == SolveStatus::kIterationLimit || status == SolveStatus::kFailure) &&
-        er.violation > 1e3 * opt.infeasibility_tolerance)
+        !time_exceeded && er.violation > 1e3 * opt.infeasibility_tolerance)
       status = SolveStatus::kInfeasible;
     return status;
   }
 
   void Export(MpcSolution* sol) {
+    sol->multipliers_backend = kBackendName;
+    sol->multipliers_per_node = kDualsPerNode;
+    sol->multipliers.resize(static_cast<std::size_t>(n + 1) * kDualsPerNode);
+    for (int i = 0; i <= n; ++i) {
+      double* d = sol->multipliers.data() + static_cast<std::size_t>(i) * kDualsPerNode;
+      d[0] = i < n ? lam[i](0) : 0.0;
+      d[1] = i < n ? lam[i](1) : 0.0;
+      for (int r = 0; r < kRows; ++r) {
+        const int k = Idx(i, r);
+        d[2 + r] = on[k] ? y[k] : 0.0;
+        if (r < kSoftRows) d[2 + kRows + r] = on[k] ? z[k] : 0.0;
+      }
+    }
     for (int i = 0; i <= n; ++i) {
       sol->speed_mps[i] = v[i];
       sol->accel_mps2[i] = a[i];
@@ -873,6 +948,9 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
                     &solution->slack})
       std::fill(x->begin(), x->end(), nan);
     solution->objective = nan;
+    solution->multipliers.clear();
+    solution->multipliers_per_node = 0;
+    solution->multipliers_backend.clear();
     finish(SolveStatus::kNonFinite);
     return;
   }
@@ -888,9 +966,15 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
   // iterations add up.
   int iterations = 0;
   impl_->penalty = impl_->opt.violation_penalty;
+  impl_->iteration_budget = impl_->opt.max_iterations;
+  impl_->wall_start = t0;
+  impl_->cpu_start = ThreadCpuSeconds();
+  impl_->time_exceeded = false;
   SolveStatus status = impl_->Run(problem, warm_ok ? warm_start : nullptr, &iterations);
-  if (status == SolveStatus::kInfeasible && impl_->last_viol < 1e-3) {
+  if (status == SolveStatus::kInfeasible && impl_->last_viol < 1e-3 &&
+      iterations < impl_->opt.max_iterations && !impl_->time_exceeded) {
     impl_->penalty *= 1e4;
+    impl_->iteration_budget = impl_->opt.max_iterations - iterations;
     int more = 0;
     status = impl_->Run(problem, warm_ok ? warm_start : nullptr, &more);
     iterations += more;

@@ -16,11 +16,24 @@ struct FastSolverOptions {
   /// Convergence tolerance on the (scaled) KKT error: stationarity, dynamics residual
   /// and complementarity. > 0.
   double tolerance = 1e-9;
-  /// Iteration limit (Newton steps). >= 1.
+  /// Iteration limit: Newton steps per Solve (the penalty retry included); reaching it
+  /// gives kIterationLimit. >= 1.
   int max_iterations = 150;
+  /// Time budget per Solve: CPU time of the calling thread [s] (checked once per Newton
+  /// step; the wall clock is read first and the thread's CPU clock only once the wall time
+  /// exceeds the budget, so preemption on a loaded machine neither costs clock reads nor
+  /// ends a solve). Exceeding it gives kIterationLimit. A safety net: a warm solve takes
+  /// ~30 µs and 150 steps ~2 ms, so the default is never reached by a healthy problem and
+  /// results stay independent of load and --jobs. > 0.
+  double max_solve_time_s = 0.05;
   /// Initial barrier parameter without / with a warm start. > 0.
   double initial_barrier_cold = 1e-1;
   double initial_barrier_warm = 1e-5;
+  /// Distance a warm-started primal point is pushed into its bounds (relative to
+  /// max(1, |bound|)); the cold start uses 1e-2. With the dual warm start a small push
+  /// keeps the point where the previous solve left it (1e-8: median 3 Newton steps on
+  /// the closed-loop sequences, 1e-5 gave 4). > 0.
+  double warm_start_push = 1e-8;
   /// Exact ℓ1 penalty on the violation of the state constraints (40c), (40d), (40f).
   /// They are softened only to detect infeasibility: a converged plan whose violation
   /// exceeds `infeasibility_tolerance` is reported as kInfeasible. Must exceed the

@@ -35,6 +35,15 @@ struct MpcSolution {
   /// Size N.
   std::vector<double> command_mps2;
   std::vector<double> slack;
+  /// Multipliers of the plan for a dual warm start, node-major: `multipliers_per_node`
+  /// values for each of the N+1 nodes, in a layout owned by the backend named
+  /// `multipliers_backend` (empty: none). A backend fills them with its plan and starts
+  /// its duals from a warm start that carries its own layout (others are ignored, as is
+  /// a size mismatch); ShiftSolution shifts them with the nodes. A caller that builds a
+  /// warm start by interpolation may interpolate them linearly per node, or clear them.
+  std::vector<double> multipliers;
+  int multipliers_per_node = 0;
+  std::string multipliers_backend;
 
   bool ok() const { return status == SolveStatus::kSuccess; }
 };
@@ -53,8 +62,8 @@ class MpcSolver {
 /// "ipopt" or "fast"; throws std::invalid_argument for an unknown name.
 std::unique_ptr<MpcSolver> MakeSolver(std::string_view name);
 
-/// Shifts a solution one node forward in place (x_i <- x_{i+1}, last repeated),
-/// for warm starts.
+/// Shifts a solution one node forward in place (x_i <- x_{i+1}, last repeated; the
+/// multipliers node by node), for warm starts.
 void ShiftSolution(MpcSolution* solution);
 
 }  // namespace fasp::controller

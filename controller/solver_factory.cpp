@@ -37,6 +37,13 @@ void ShiftSolution(MpcSolution* s) {
   shift(s->accel_mps2);
   shift(s->command_mps2);
   shift(s->slack);
+  const int k = s->multipliers_per_node;
+  if (k > 0 && s->multipliers.size() % static_cast<std::size_t>(k) == 0 &&
+      s->multipliers.size() >= 2 * static_cast<std::size_t>(k)) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    for (std::size_t i = 0; i + kk < s->multipliers.size(); ++i)
+      s->multipliers[i] = s->multipliers[i + kk];
+  }
 }
 
 }  // namespace fasp::controller

@@ -508,3 +508,52 @@ TEST_CASE("fast solver: a solve depends only on its inputs (byte-identical after
   CHECK(a.speed_mps == b.speed_mps);
   CHECK(a.command_mps2 == b.command_mps2);
 }
+
+TEST_CASE("fast solver: dual warm start — multipliers returned, shifted with the nodes, foreign ones ignored") {
+  fc::FastSolver solver;
+  const auto p = TailProblem(0.6, 60.0 / 3.6, -0.5, 210.0);
+  fc::MpcSolution cold;
+  solver.Solve(p, nullptr, &cold);
+  REQUIRE(cold.ok());
+  const std::size_t k = static_cast<std::size_t>(cold.multipliers_per_node);
+  REQUIRE(cold.multipliers_backend == "fast");
+  REQUIRE(k > 0);
+  REQUIRE(cold.multipliers.size() == k * static_cast<std::size_t>(p.intervals + 1));
+  // The layout holds λ first: node i's first two entries are the dynamics multipliers.
+  const auto& m = solver.multipliers();
+  for (int i = 0; i < p.intervals; ++i) {
+    CHECK(cold.multipliers[k * i] == m.dynamics_speed[i]);
+    CHECK(cold.multipliers[k * i + 1] == m.dynamics_accel[i]);
+  }
+  fc::MpcSolution shifted = cold;
+  fc::ShiftSolution(&shifted);
+  for (std::size_t j = 0; j + k < cold.multipliers.size(); ++j)
+    CHECK(shifted.multipliers[j] == cold.multipliers[j + k]);
+  // Next state of a closed loop: with, without and with foreign duals, same optimum.
+  auto next = p;
+  next.initial_speed_mps = cold.speed_mps[1];
+  next.initial_accel_mps2 = cold.accel_mps2[1];
+  fc::MpcSolution primal_only = shifted, foreign = shifted;
+  primal_only.multipliers.clear();
+  foreign.multipliers_backend = "ipopt";
+  fc::MpcSolution a, b, c;
+  solver.Solve(next, &shifted, &a);
+  solver.Solve(next, &primal_only, &b);
+  solver.Solve(next, &foreign, &c);
+  REQUIRE(a.ok());
+  REQUIRE(b.ok());
+  REQUIRE(c.ok());
+  CheckPlan(next, a);
+  for (int i = 0; i <= p.intervals; ++i) {
+    CHECK(std::abs(a.speed_mps[i] - b.speed_mps[i]) <= 1e-7);
+    CHECK(c.speed_mps[i] == b.speed_mps[i]);  // ignored: exactly the primal-only solve
+  }
+  CHECK(c.iterations == b.iterations);
+  // Non-finite multipliers are ignored too.
+  fc::MpcSolution bad = shifted;
+  bad.multipliers[3] = std::numeric_limits<double>::quiet_NaN();
+  fc::MpcSolution d;
+  solver.Solve(next, &bad, &d);
+  REQUIRE(d.ok());
+  CHECK(d.speed_mps == b.speed_mps);
+}

@@ -224,3 +224,55 @@ TEST_CASE("conformance: a cold solve does not depend on the solver's history") {
   CHECK(a.speed_mps == b.speed_mps);
   CHECK(a.command_mps2 == b.command_mps2);
 }
+
+TEST_CASE("conformance: every solve ends within its iteration and time budgets") {
+  const auto name = Backend();
+  INFO("backend " << name);
+  // A cold solve of the §IX braking problem needs several iterations.
+  auto p = UniformTailProblem(fc::testing::kZ90, 60.0 / 3.6);
+  fc::MpcSolution s;
+  {
+    auto solver = fc::testing::MakeBackend(name, {1, 10.0});
+    solver->Solve(p, nullptr, &s);
+    CHECK(s.status == fc::SolveStatus::kIterationLimit);
+    CHECK(s.iterations <= 1);
+    CHECK(s.speed_mps.size() == static_cast<std::size_t>(p.intervals + 1));
+  }
+  {
+    // A budget far below one iteration's time: the solve stops at its first check.
+    auto solver = fc::testing::MakeBackend(name, {1000, 1e-12});
+    solver->Solve(p, nullptr, &s);
+    CHECK(s.status == fc::SolveStatus::kIterationLimit);
+    CHECK(s.iterations <= 1);
+  }
+  {
+    // Generous budget: the same problem is solved (the budget does not change results).
+    auto solver = fc::testing::MakeBackend(name, {200, 10.0});
+    fc::MpcSolution ref;
+    auto plain = fc::MakeSolver(name);
+    solver->Solve(p, nullptr, &s);
+    plain->Solve(p, nullptr, &ref);
+    REQUIRE(s.ok());
+    CHECK(s.speed_mps == ref.speed_mps);
+    CheckPlan(p, s);
+  }
+}
+
+TEST_CASE("conformance: a problem whose RK4 step amplifies (tiny τ_av) ends with a status") {
+  // Issue 13: controller.lag_s = 0.00015 s. δs/(τ_av V) ≈ 200 ≫ 2.785, RK4's real
+  // stability limit: the discrete lag mode grows by ~1e8 per node. Whatever the backend
+  // makes of it, it returns within its default budget with a status (no hang, no throw),
+  // and a plan it calls solved satisfies (40).
+  const auto name = Backend();
+  INFO("backend " << name);
+  auto solver = fc::MakeSolver(name);
+  for (double lag : {1.5e-4, 1e-3, 1e-2}) {
+    auto p = UniformTailProblem(fc::testing::kZ90, 60.0 / 3.6);
+    p.lag_s = lag;
+    fc::MpcSolution s;
+    REQUIRE_NOTHROW(solver->Solve(p, nullptr, &s));
+    INFO("lag " << lag << " status " << fc::ToString(s.status) << " iterations " << s.iterations);
+    CHECK(s.iterations <= 300);
+    if (s.ok()) CheckPlan(p, s);
+  }
+}
