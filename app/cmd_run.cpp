@@ -1,7 +1,5 @@
 // `fasp run`: one closed-loop run (run k of the batch with seed S, exactly), its metrics,
 // and with --out its log (log.csv, control.csv, summary.json).
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -47,7 +45,7 @@ Action RegisterRun(CLI::App& app) {
   cmd->add_option("--fps", args->fps, "Frames per second of simulated time (default 30)")->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--jobs", args->jobs, "Frame rendering threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--video", args->video,
-                  "Write an H.264 MP4 of the frames (ffmpeg); without --frames the PNGs go to a temporary folder");
+                  "Write an H.264 MP4 of the frames (ffmpeg), with or without --frames");
 
   return [args]() {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
@@ -79,23 +77,11 @@ Action RegisterRun(CLI::App& app) {
       render::FrameOptions fo;
       fo.fps = args->fps;
       fo.jobs = args->jobs;
-      // Without --frames the PNGs are only the video's input: a temporary folder beside it.
-      std::filesystem::path frames = args->frames;
-      const bool temporary = frames.empty();
-      if (temporary) frames = args->video + ".frames-tmp-" + std::to_string(::getpid());
-      struct Cleanup {
-        std::filesystem::path dir;
-        ~Cleanup() {
-          std::error_code ec;
-          if (!dir.empty()) std::filesystem::remove_all(dir, ec);
-        }
-      } cleanup{temporary ? frames : std::filesystem::path()};
-      const int count = render::WriteRunFrames(log, s, frames, fo);
-      if (!temporary) std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
-      if (!args->video.empty()) {
-        render::EncodeMp4(frames, count, args->video, render::Mp4Options{.fps = args->fps});
-        std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
-      }
+      fo.png = !args->frames.empty();
+      fo.video = args->video;  // streamed while the frames render; "" = none
+      const int count = render::WriteRunFrames(log, s, args->frames, fo);
+      if (fo.png) std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
+      if (!args->video.empty()) std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
     }
     if (args->json) {
       std::cout << sim::RunSummaryJson(log).dump(2) << '\n';

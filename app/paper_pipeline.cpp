@@ -278,16 +278,17 @@ void MakeFrames(const PaperOptions& o) {
     render::FrameOptions fo;
     fo.fps = o.fps;
     fo.jobs = o.jobs;
-    int count = render::WriteRunFrames(log, row.scenario, dir, fo);
-    // The H.264 video of the sequence (issue 15 §3); without ffmpeg the frames remain.
+    // The H.264 video of the sequence (issue 15 §3), streamed while the frames render;
+    // without ffmpeg the frames remain.
     std::string video;
     if (render::FfmpegAvailable()) {
-      render::EncodeMp4(dir, count, dir / "video.mp4", render::Mp4Options{.fps = fo.fps});
       video = "video.mp4";
+      fo.video = dir / video;
     } else {
       std::fprintf(stderr, "fasp paper: ffmpeg is not installed: no video for frames/%s (apt-get install ffmpeg)\n",
                    p.name.c_str());
     }
+    int count = render::WriteRunFrames(log, row.scenario, dir, fo);
     Json j;
     j["title"] = std::string(p.table == "table1" ? "AEB" : "ACC") + (p.hit ? " — a hit" : " — a safe run") +
                  " (" + p.label + ")";

@@ -1,8 +1,10 @@
 // An 8-bit RGB image (rows top to bottom) and its PNG encoding/decoding: a small PNG writer
-// (IHDR, one IDAT, IEND; a fixed row filter) whose zlib stream and CRCs come from libdeflate
-// (libdeflate_zlib_compress at level 1 is ~3× faster than zlib's compress2 at level 1 and
-// needs no process-global options, so frames encode concurrently), stb_image to decode;
-// atomic file writes (`<name>.tmp-<pid>` then rename). No paper equations.
+// (IHDR, one IDAT, IEND; a fixed row filter) whose zlib stream and CRCs come from libdeflate,
+// stb_image to decode; atomic file writes (`<name>.tmp-<pid>` then rename). On our frames
+// libdeflate is not faster than zlib's compress2 at level 1 (bench/render_bench.cpp,
+// BM_PngEncode: level 2 about as fast, level 1 slower) but gives ~15 % smaller files and,
+// unlike stb_image_write, needs no process-global options, so frames encode concurrently.
+// No paper equations.
 #pragma once
 
 #include <cstdint>
@@ -21,8 +23,9 @@ struct Image {
 };
 
 struct PngOptions {
-  /// libdeflate compression level (0 = stored, 1 = fastest, 12 = smallest). 0..12.
-  int deflate_level = 1;
+  /// libdeflate compression level (0 = stored, 12 = smallest). Default 2: the fastest level
+  /// on our frames, faster than 1 (bench/render_bench.cpp, BM_PngEncode). 0..12.
+  int deflate_level = 2;
   /// PNG filter forced on every row: 0 none, 1 sub, 2 up, 3 average, 4 Paeth; -1 chooses
   /// per row the filter with the smallest sum of |signed bytes| (slower). Default "up" (2),
   /// measured smallest-for-speed on figures (bench/render_bench.cpp).

@@ -6,21 +6,23 @@
 // job count.
 #include "render/video_frames.h"
 
-#include "render/async_png_writer.h"
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "render/async_png_writer.h"
 #include "render/figure.h"
 #include "render/renderer.h"
+#include "render/video_mp4.h"
 #include "render/vehicle_shape.h"
 
 namespace fasp::render {
@@ -243,11 +245,22 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
     throw std::invalid_argument("FrameOptions.fps = " + std::to_string(options.fps) + "; allowed (0, 240]");
   }
   if (log.samples.empty()) throw std::invalid_argument("WriteRunFrames: the log has no plant samples");
-  std::filesystem::create_directories(dir);  // throws filesystem_error naming the path
+  if (!options.png && options.video.empty()) throw std::invalid_argument("FrameOptions: neither png nor video");
+  if (options.png) std::filesystem::create_directories(dir);  // throws filesystem_error naming the path
   const double t_end = log.samples.back().time_s;
   const int count = static_cast<int>(std::floor(t_end * options.fps + 1e-9)) + 1;
   int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = std::min(jobs, count);
+  // The video takes the frames in order: a frame that finishes early waits in `pending`
+  // (at most one per worker, since workers take frames in order) until its turn.
+  std::unique_ptr<Mp4Writer> video;
+  if (!options.video.empty()) {
+    video = std::make_unique<Mp4Writer>(options.video, options.width_px, options.height_px,
+                                        Mp4Options{.fps = options.fps});
+  }
+  std::mutex video_mutex;
+  std::map<int, Image> pending;
+  int next_video = 0;
   std::atomic<int> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
@@ -257,9 +270,21 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
       AsyncPngWriter writer;  // encodes frame i while this thread renders the next one
       for (int i = next++; i < count; i = next++) {
         Figure f = BuildFrame(log, scenario, options, i / options.fps);
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05d.png", i);
-        writer.Submit(dir / name, renderer.Render(f));
+        Image img = renderer.Render(f);
+        if (video) {
+          std::lock_guard<std::mutex> lock(video_mutex);
+          pending.emplace(i, options.png ? img : std::move(img));
+          for (auto it = pending.find(next_video); it != pending.end(); it = pending.find(next_video)) {
+            video->Write(it->second);
+            pending.erase(it);
+            ++next_video;
+          }
+        }
+        if (options.png) {
+          char name[32];
+          std::snprintf(name, sizeof name, "frame_%05d.png", i);
+          writer.Submit(dir / name, std::move(img));
+        }
       }
       writer.Finish();
     } catch (...) {
@@ -272,7 +297,8 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (auto& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  if (error) std::rethrow_exception(error);  // ~Mp4Writer removes an unfinished video
+  if (video) video->Finish();
   return count;
 }
 

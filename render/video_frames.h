@@ -17,9 +17,15 @@ struct FrameOptions {
   double fps = 30.0;
   /// Worker threads; <= 0 means all cores.
   int jobs = 0;
+  /// Write the PNG frames into the folder (false: only the video).
+  bool png = true;
+  /// Also stream the frames, in order, into this H.264 MP4 (render/video_mp4.h, x264
+  /// preset and CRF of Mp4Options); "" = no video. The bytes of the PNGs do not change.
+  std::filesystem::path video;
 };
 
-/// Writes dir/frame_00000.png ... for the whole run; returns the number of frames.
+/// Writes dir/frame_00000.png ... for the whole run (and the video); returns the number of
+/// frames. Byte-identical PNGs, and the same video stream, for any job count.
 /// Each frame: the road ahead coloured by true friction with the GP envelopes, ego (and
 /// lead) drawn to scale with speed and force arrows, the current MPC prediction and tail
 /// bound, live traces of speed and acceleration so far, and a header with time, position,

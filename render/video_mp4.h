@@ -1,5 +1,6 @@
-// H.264 MP4 videos of frame sequences (issue 15 §3): the frames frame_00000.png ...
-// written by WriteRunFrames, assembled by the ffmpeg program (Debian package `ffmpeg`,
+// H.264 MP4 videos of frame sequences (issue 15 §3): frames streamed from memory while they
+// render (Mp4Writer, what WriteRunFrames uses) or the PNGs frame_00000.png ... on disk
+// (EncodeMp4), assembled by the ffmpeg program (Debian package `ffmpeg`,
 // libx264) into yuv420p H.264 in an MP4 container with the index at the front (plays in a
 // browser's <video> while loading). Written atomically: `<out>.tmp-<pid>`, then rename.
 // No paper equations.
@@ -7,6 +8,8 @@
 
 #include <filesystem>
 #include <string>
+
+#include "render/image.h"
 
 namespace fasp::render {
 
@@ -24,6 +27,35 @@ struct Mp4Options {
 
 /// True when an `ffmpeg` executable is on PATH.
 bool FfmpegAvailable();
+
+/// Streams frames straight from memory into ffmpeg (raw RGB on its stdin: no PNG decoding)
+/// and writes the MP4 atomically on Finish. Frames must be written in order, all of the
+/// size given at construction. One writer per video; not thread-safe.
+class Mp4Writer {
+ public:
+  /// Starts ffmpeg writing `<out>.tmp-<pid>`. Throws like EncodeMp4 (RenderError without
+  /// ffmpeg, std::invalid_argument for bad options, sizes or a missing folder).
+  Mp4Writer(const std::filesystem::path& out, int width, int height, const Mp4Options& options = {});
+  /// Abandons an unfinished video: ffmpeg is stopped and the temporary removed.
+  ~Mp4Writer();
+  Mp4Writer(const Mp4Writer&) = delete;
+  Mp4Writer& operator=(const Mp4Writer&) = delete;
+
+  /// Appends one frame (RGB, width × height). Throws std::invalid_argument for another size,
+  /// std::runtime_error with ffmpeg's message if it has failed.
+  void Write(const Image& frame);
+  /// Closes the stream, waits for ffmpeg and renames the file into place; returns the
+  /// number of frames written. Throws std::runtime_error with ffmpeg's message on failure.
+  int Finish();
+
+ private:
+  void Abort();
+  std::filesystem::path out_, tmp_, log_;
+  int width_ = 0, height_ = 0;
+  int fd_ = -1;      // write end of ffmpeg's stdin
+  int pid_ = -1;
+  int frames_ = 0;
+};
 
 /// Encodes frames_dir/frame_00000.png .. frame_<count-1>.png into `out`. Throws
 /// RenderError when ffmpeg is not installed, std::invalid_argument for bad options or a

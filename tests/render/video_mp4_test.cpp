@@ -9,13 +9,19 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "gp/friction_field.h"
 #include "render/image.h"
+#include "render/video_frames.h"
+#include "sim/closed_loop.h"
+#include "sim/scenario.h"
 
 namespace fs = std::filesystem;
 using namespace fasp::render;
@@ -47,6 +53,19 @@ void WriteFrames(const fs::path& dir, int count, int w, int h) {
 }
 
 // ffprobe's key=value lines for the first video stream (frames counted by decoding).
+std::vector<char> Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+Image Bar(int w, int h, int k) {
+  Image img{w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * 3, 255)};
+  for (int y = h / 4; y < h / 2; ++y) {
+    for (int x = (k * 5) % w; x < std::min(w, (k * 5) % w + 16); ++x) img.rgb[3 * (static_cast<std::size_t>(y) * w + x)] = 0;
+  }
+  return img;
+}
+
 std::map<std::string, std::string> Probe(const fs::path& mp4) {
   const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
                           "stream=codec_name,width,height,nb_read_frames,duration,pix_fmt,r_frame_rate "
@@ -115,5 +134,68 @@ TEST_CASE("bad video input is refused with the offending value and leaves no fil
   CHECK_THROWS_AS(EncodeMp4(dir, 0, dir / "v.mp4"), std::invalid_argument);
   CHECK_THROWS_AS(EncodeMp4(dir, 3, dir / "no_such_folder" / "v.mp4"), std::invalid_argument);
   CHECK_FALSE(fs::exists(dir / "v.mp4"));
+  fs::remove_all(dir.parent_path());
+}
+
+TEST_CASE("frames streamed from memory make the same kind of MP4, with the count written") {
+  REQUIRE(FfmpegAvailable());
+  const fs::path dir = TempDir("stream");
+  {
+    Mp4Writer w(dir / "s.mp4", 640, 360, Mp4Options{.fps = 20.0});
+    for (int k = 0; k < 30; ++k) w.Write(Bar(640, 360, k));
+    CHECK_THROWS_AS(w.Write(Bar(320, 180, 0)), std::invalid_argument);  // another size
+    CHECK(w.Finish() == 30);
+  }
+  const auto kv = Probe(dir / "s.mp4");
+  CHECK(kv.at("codec_name") == "h264");
+  CHECK(kv.at("width") == "640");
+  CHECK(kv.at("height") == "360");
+  CHECK(kv.at("nb_read_frames") == "30");
+  CHECK(std::stod(kv.at("duration")) == Approx(1.5).margin(0.5 / 20.0));
+  // No frames: an error, and no file.
+  {
+    Mp4Writer w(dir / "empty.mp4", 64, 36);
+    CHECK_THROWS_AS(w.Finish(), std::invalid_argument);
+  }
+  // Abandoned (destroyed before Finish): no file, no temporary.
+  {
+    Mp4Writer w(dir / "abandoned.mp4", 64, 36);
+    w.Write(Bar(64, 36, 0));
+  }
+  for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename() == "s.mp4");
+  CHECK_THROWS_AS(Mp4Writer(dir / "x.mp4", 1, 36), std::invalid_argument);
+  fs::remove_all(dir.parent_path());
+}
+
+TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same bytes for any job count") {
+  REQUIRE(FfmpegAvailable());
+  using namespace fasp;
+  sim::ScenarioSet set = sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "aeb_damp_asphalt.toml");
+  sim::Scenario sc = set.base;
+  sc.solver = "fast";
+  gp::FrictionField field(sc.friction);
+  sim::ClosedLoop loop(sc, field);
+  const sim::RunLog log = loop.Run(7, 0, sim::RunOptions{});
+  const fs::path dir = TempDir("run");
+  FrameOptions fo;
+  fo.fps = 4.0;
+  fo.jobs = 1;
+  fo.video = dir / "j1.mp4";
+  const int n1 = WriteRunFrames(log, sc, dir / "png", fo);  // PNGs and video
+  fo.jobs = 3;
+  fo.png = false;
+  fo.video = dir / "j3.mp4";
+  const int n3 = WriteRunFrames(log, sc, dir / "unused", fo);  // video only
+  CHECK(n1 == n3);
+  CHECK_FALSE(fs::exists(dir / "unused"));
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "png")) pngs += e.path().extension() == ".png";
+  CHECK(pngs == n1);
+  const auto kv = Probe(dir / "j1.mp4");
+  CHECK(kv.at("nb_read_frames") == std::to_string(n1));
+  CHECK(kv.at("width") == "1280");
+  CHECK(kv.at("height") == "720");
+  CHECK(std::stod(kv.at("duration")) == Approx(n1 / 4.0).margin(0.5 / 4.0));
+  CHECK(Bytes(dir / "j1.mp4") == Bytes(dir / "j3.mp4"));
   fs::remove_all(dir.parent_path());
 }
