@@ -4,22 +4,23 @@
 // friction panel, a road strip of 200 coloured quads, a vehicle outline, arrows and ~60
 // text items. Reports the median per frame and the split.
 //
-// Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame):
-//  - BM_FrameSequence/old:       render, then encode with the previous encoder (stb_image_write
-//                                with zlib's compress2 at level 1 as its zlib hook, filter "up",
-//                                under stb's process-global options lock; kept here verbatim
-//                                as OldEncodePng), then write — one frame after the other;
-//  - BM_FrameSequence/new:       render, then render::EncodePng (libdeflate level 1), write;
-//  - BM_FrameSequence/pipelined: render, then AsyncPngWriter::Submit — frame k is encoded and
-//                                written on a second thread while frame k+1 renders (what
-//                                render::WriteRunFrames does per worker).
-// All three cycle through the same 30 prebuilt frames (Figure layout is idempotent), write
-// to the same temporary folder, and time render + encode + write per frame.
-//  - BM_PngEncode/old|new:       encoding alone of one rendered frame (and a check that the
-//                                new bytes decode to the same pixels).
-//  - BM_Mp4/<preset>:            H.264 encoding of 60 rendered frames with ffmpeg (x264 preset).
+// Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame), in one
+// benchmark that interleaves them in blocks of 10 frames so that load from other processes
+// on a shared machine hits all three alike:
+//  - old:       render, then encode with the previous encoder (stb_image_write with zlib's
+//               compress2 at level 1 as its zlib hook, filter "up", under stb's process-global
+//               options lock; kept here verbatim as OldEncodePng), then write;
+//  - new:       render, then render::EncodePng (libdeflate, default level), then write;
+//  - pipelined: render, then AsyncPngWriter::Submit — frame k is encoded and written on a
+//               second thread while frame k+1 renders (what render::WriteRunFrames does per
+//               worker).
+// All cycle through the same 30 prebuilt frames (Figure layout is idempotent), write to the
+// same temporary folder, and time render + encode + write per frame (wall and process CPU).
+//  - BM_PngEncode/<L>: encoding alone of one rendered frame: 0 the old encoder, L >= 1 ours
+//                      at libdeflate level L (and a check that both decode to the pixels).
+//  - BM_Mp4/<preset>:  H.264 encoding of 60 rendered PNG frames with ffmpeg (x264 preset).
 //
-//   build/bench/fasp_render_bench --benchmark_min_time=3
+//   build/bench/fasp_render_bench --benchmark_filter='BM_FrameSequence|BM_PngEncode'
 #include <benchmark/benchmark.h>
 
 #include <unistd.h>
@@ -250,9 +251,13 @@ std::filesystem::path BenchDir(const std::string& name) {
   return d;
 }
 
-// Render + encode + write of a frame sequence: 0 old encoder, 1 new encoder, 2 new pipelined.
+// Render + encode + write of a frame sequence, old and new code interleaved in blocks of 10
+// frames (old sequential, new sequential, new pipelined, repeat) so that load from other
+// processes on a shared machine hits all three alike. Per-frame wall time = from the start
+// of the render to the return of the write (sequential) or of Submit (pipelined: that
+// includes waiting for the previous frame's encode); a pipelined block's final drain is
+// added to its last frame.
 void BM_FrameSequence(benchmark::State& state) {
-  const int variant = static_cast<int>(state.range(0));
   Renderer renderer;
   std::vector<Figure> frames;
   for (int k = 0; k < 30; ++k) frames.push_back(BuildFrame(3.0 + k / 30.0));
@@ -261,48 +266,51 @@ void BM_FrameSequence(benchmark::State& state) {
     EncodePng(img);
     old_png::OldEncodePng(img);
   }
-  const auto dir = BenchDir("seq" + std::to_string(variant));
+  const auto dir = BenchDir("seq");
   AsyncPngWriter writer;
-  std::vector<double> per_frame, per_frame_cpu;
+  std::vector<double> wall[3], cpu[3];
   std::size_t i = 0;
-  const auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
   for (auto _ : state) {
-    const double c0 = ProcessCpu();
-    const auto t0 = std::chrono::steady_clock::now();
-    Figure& f = frames[i % frames.size()];
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%05zu.png", i % 100);
-    const auto path = dir / name;
-    if (variant == 0) {
-      Image img = renderer.Render(f);
-      fasp::render::WriteFileAtomic(path, old_png::OldEncodePng(img));
-    } else if (variant == 1) {
-      WritePng(path, renderer.Render(f));
-    } else {
-      writer.Submit(path, renderer.Render(f));
+    for (int variant = 0; variant < 3; ++variant) {
+      for (int k = 0; k < 10; ++k, ++i) {
+        const double c0 = ProcessCpu();
+        const auto t0 = Clock::now();
+        Figure& f = frames[i % frames.size()];
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05zu.png", i % 100);
+        const auto path = dir / name;
+        if (variant == 0) {
+          Image img = renderer.Render(f);
+          fasp::render::WriteFileAtomic(path, old_png::OldEncodePng(img));
+        } else if (variant == 1) {
+          WritePng(path, renderer.Render(f));
+        } else {
+          writer.Submit(path, renderer.Render(f));
+          if (k == 9) writer.Finish();
+        }
+        wall[variant].push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        cpu[variant].push_back(ProcessCpu() - c0);
+      }
     }
-    per_frame.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    per_frame_cpu.push_back(ProcessCpu() - c0);
-    ++i;
   }
-  writer.Finish();  // the last frame's encode counts in the total
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  state.counters["median_frame_ms"] = Median(per_frame) * 1e3;
-  state.counters["min_frame_ms"] = *std::min_element(per_frame.begin(), per_frame.end()) * 1e3;
-  state.counters["mean_frame_ms_incl_drain"] = total / static_cast<double>(i) * 1e3;
-  state.counters["cpu_frame_ms"] = Median(per_frame_cpu) * 1e3;
+  const char* names[3] = {"old", "new", "pipelined"};
+  for (int v = 0; v < 3; ++v) {
+    state.counters[std::string(names[v]) + "_median_ms"] = Median(wall[v]) * 1e3;
+    state.counters[std::string(names[v]) + "_cpu_ms"] = Median(cpu[v]) * 1e3;
+  }
+  state.counters["pipelined_over_old"] = Median(wall[2]) / Median(wall[0]);
   std::filesystem::remove_all(dir.parent_path());
 }
-// 0 old (stb + zlib), 1 new (libdeflate), 2 new pipelined (encode k while rendering k+1).
-BENCHMARK(BM_FrameSequence)->ArgName("old0_new1_pipelined2")->Arg(0)->Arg(1)->Arg(2)
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
+BENCHMARK(BM_FrameSequence)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 
-// PNG encoding alone of one rendered frame: 0 old, 1 new.
+// PNG encoding alone of one rendered frame: 0 old (stb + zlib 1), L >= 1 new at libdeflate level L.
 void BM_PngEncode(benchmark::State& state) {
   Renderer renderer;
   Figure f = BuildFrame(3.0);
   const Image img = renderer.Render(f);
   const bool old = state.range(0) == 0;
+  const PngOptions png{.deflate_level = static_cast<int>(std::max<std::int64_t>(1, state.range(0)))};
   if (DecodePng(EncodePng(img)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img)).rgb != img.rgb) {
     state.SkipWithError("PNG round trip differs");
     return;
@@ -311,7 +319,7 @@ void BM_PngEncode(benchmark::State& state) {
   std::size_t bytes = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img) : EncodePng(img);
+    std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img) : EncodePng(img, png);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     bytes = out.size();
     benchmark::DoNotOptimize(out.data());
@@ -319,7 +327,7 @@ void BM_PngEncode(benchmark::State& state) {
   state.counters["median_encode_ms"] = Median(t) * 1e3;
   state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
 }
-BENCHMARK(BM_PngEncode)->ArgName("old0_new1")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PngEncode)->ArgName("old0_newlevel")->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // H.264 encoding of 60 rendered frames with ffmpeg, per x264 preset.
 void BM_Mp4(benchmark::State& state) {
