@@ -63,6 +63,8 @@ void MpcProblem::Validate() const {
   }
 }
 
+double MinStableLagS(double step, double speed) { return step / (kRk4StabilityLimit * speed); }
+
 void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next,
              double* a_next) {
   internal::Rk4(problem.drag_per_m, problem.lag_s, problem.step_m, v, a, u, v_next, a_next);

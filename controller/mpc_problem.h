@@ -72,6 +72,19 @@ struct MpcProblem {
   void Validate() const;
 };
 
+/// Real-axis stability limit of the classic RK4 step: its amplification factor
+/// R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 on y' = λ y (z = h λ) has |R(z)| <= 1 for real z in
+/// [−kRk4StabilityLimit, 0] and R(z) > 1 below; the limit is the real root of
+/// z³ + 4 z² + 12 z + 24 = 0 (R(z) = 1, z ≠ 0).
+inline constexpr double kRk4StabilityLimit = 2.785293563405282;
+
+/// Smallest actuator lag τ_av [s] for which one RK4 step of length `step` of the lag mode
+/// of (3) decays instead of growing: in time (da/dt = −a/τ_av, step h [s], speed 1) or
+/// in space (da/ds = −a/(τ_av V) of (6), step δs [m] at speed V [m/s]):
+/// τ_av >= step / (kRk4StabilityLimit · speed). Below it the discrete model predicts an
+/// acceleration that runs away from its command, growing by R(−step/(τ_av V)) per step.
+double MinStableLagS(double step, double speed = 1.0);
+
 /// One RK4 step over δs of (6): returns x_{i+1} for x_i = (v, a), input u.
 void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next,
              double* a_next);

@@ -405,6 +405,46 @@ void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
   r.Finish();
 }
 
+// controller.lag_s against the RK4 steps that integrate the lag mode of (3) (issue 13):
+// the MPC's spatial step over δs at speeds down to V_f (the speed it is asked to reach;
+// (6) at V: da/ds = −a/(τ_av V)) and, in ACC, the lead vehicle's step in time over
+// plant_step_s. Below controller::MinStableLagS one RK4 step amplifies the lag mode
+// instead of damping it, the prediction (or the lead) runs away from its command, and a
+// lead integrated that way overflows within milliseconds of braking (a 2.7e256 m
+// position, then an unbounded tail integral: the hang of issue 13).
+void CheckLagAgainstRk4(Context& ctx, TableReader& root, const Scenario& s) {
+  const double lag = s.controller.lag_s;
+  const double ds = s.controller.horizon_m / s.controller.intervals;
+  const double vf = s.controller.target_speed_mps;
+  const bool mpc = s.controller_kind == ControllerKind::kMpc;
+  const bool acc = s.mode == Mode::kAcc;
+  const double mpc_min = mpc ? controller::MinStableLagS(ds, vf) : 0.0;
+  const double lead_min = acc ? controller::MinStableLagS(s.sim.plant_step_s) : 0.0;
+  if (lag >= mpc_min && lag >= lead_min) return;
+  toml::source_region region = root.region();
+  if (const toml::node* ct = root.Get("controller"); ct && ct->as_table()) {
+    region = ct->source();
+    if (const toml::node* n = ct->as_table()->get("lag_s")) region = n->source();
+  }
+  auto g3 = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", x);
+    return std::string(b);
+  };
+  std::string why;
+  if (lag < mpc_min) {
+    why = "one RK4 step over δs = " + g3(ds) + " m of the lag mode of (3)/(6) amplifies at speeds below δs/(2.785 τ_av) = " +
+          g3(ds / (controller::kRk4StabilityLimit * lag)) + " m/s, above V_f = " + g3(vf) +
+          " m/s, so the MPC's predictions run away from their command; the model needs lag_s >= δs/(2.785 V_f) = " +
+          g3(mpc_min) + " s (or more intervals, or a higher target_speed_kph)";
+  } else {
+    why = "the lead vehicle integrates (3) with RK4 over plant_step_s = " + g3(s.sim.plant_step_s) +
+          " s, which amplifies its lag mode below plant_step_s/2.785 = " + g3(lead_min) +
+          " s (its state overflows once it brakes); decrease sim.plant_step_s or increase lag_s";
+  }
+  ctx.Fail("controller.lag_s", region, "τ_av = " + FormatValue(lag) + " s is too small: " + why);
+}
+
 void ReadSimAndMc(Context& ctx, TableReader& root, Scenario& s) {
   TableReader m(ctx, root.SubTable("sim"), "sim");
   s.sim.plant_step_s = m.Number("plant_step_s", 0.001, {0.0, 0.001, true, false});
@@ -439,6 +479,7 @@ Scenario ReadScenario(Context& ctx, const toml::table& root_table) {
   ReadController(ctx, root, s);
   ReadModes(ctx, root, s);
   ReadSimAndMc(ctx, root, s);
+  CheckLagAgainstRk4(ctx, root, s);
   root.Get("sweep");  // handled by the caller
   root.Finish();
   s.controller.Validate();
