@@ -276,3 +276,109 @@ TEST_CASE("conformance: a problem whose RK4 step amplifies (tiny τ_av) ends wit
     if (s.ok()) CheckPlan(p, s);
   }
 }
+
+namespace {
+
+// Two problems met by the closed loop (issue 11, steep friction steps), written inline:
+// the §IX road with a Matérn field and an ice patch (0.1–0.3) from 72 m with a hard step,
+// ego at 62.5 m braking at −5.6 m/s² (m_lower 0.669 → 0.135 at nodes 19–20); and the §X
+// ACC road with its snow→ice step made hard (0.335 → 0.135 from node 18), lead braking.
+// Data as the supervisor built them (bench/solver_failures_bench --dump), rounded to 17
+// significant digits.
+fc::MpcProblem SteepStepProblem(double v0, double a0, double mu_before, int nodes_before,
+                                double mu_after, double terminal_bound) {
+  fc::MpcProblem p;
+  p.Resize(20);
+  p.step_m = 0.5;
+  p.gravity_mps2 = 9.81;
+  p.drag_per_m = 2.46e-4;
+  p.lag_s = 0.15;
+  p.comfort_accel_mps2 = 2.0;
+  p.min_speed_mps = 0.5;
+  p.weights = {1.0, 0.25, 10.0, 2.5};
+  p.initial_speed_mps = v0;
+  p.initial_accel_mps2 = a0;
+  for (int i = 0; i <= 20; ++i) {
+    p.ref_speed_mps[i] = 70.0 / 3.6;
+    p.max_speed_mps[i] = 80.0 / 3.6;
+    p.mu_lower[i] = i < nodes_before ? mu_before : mu_after;
+  }
+  p.terminal = fc::TerminalKind::kTailBound;
+  p.terminal_speed_sq_bound = terminal_bound;
+  return p;
+}
+
+struct SteepCase {
+  const char* name;
+  fc::MpcProblem problem;
+  double least_feasible_bound;  // smallest V_N² bound (40) can meet, both backends (bisection)
+};
+
+std::vector<SteepCase> SteepCases() {
+  return {{"AEB ice patch, hard step at 72 m",
+           SteepStepProblem(12.856007359277401, -5.6023000376586456, 0.66922702910325738, 19,
+                            0.13461351455162865, 42.964445058328359),
+           44.07885},
+          {"ACC snow to ice, hard step",
+           SteepStepProblem(14.954371262252987, -3.2040524572803637, 0.33461351455162869, 18,
+                            0.1346135145516287, 160.77324461846541),
+           160.91289}};
+}
+
+// The supervisor's certificate (controller/supervisor.h, skip_certainly_infeasible): full
+// braking u_i = −g m_i with a_v projected onto the (40d) limit at each node. Returns V_N².
+double ProjectedFullBrakingSq(const fc::MpcProblem& p) {
+  double v = p.initial_speed_mps, a = p.initial_accel_mps2;
+  for (int i = 0; i < p.intervals; ++i) {
+    double vn = 0.0, an = 0.0;
+    fc::Rk4Step(p, v, a, -p.gravity_mps2 * p.mu_lower[i], &vn, &an);
+    if (i + 1 < p.intervals)
+      an = std::max(an, -std::max(p.comfort_accel_mps2, p.gravity_mps2 * p.mu_lower[i + 1]));
+    v = vn;
+    a = an;
+  }
+  return v * v;
+}
+
+}  // namespace
+
+TEST_CASE("conformance: a steep friction step entering the horizon is infeasible for every backend (issue 11)") {
+  // Root cause of the closed-loop "solver failures" on steep steps: (40) itself has no
+  // feasible point. (40d) caps |a_v| at max(a_cmax, g m_lower) node by node, so at the step
+  // the acceleration state must already have risen to −max(a_cmax, g m_low); with the lag
+  // (3) that costs braking before the step, and V_N² cannot reach the tail bound (32) that
+  // was computed as if the deceleration followed m_lower instantly. Both backends agree on
+  // the status and on the least feasible bound; the supervisor's full-braking certificate
+  // projects a_v onto the (40d) limit instantly, so it cannot prove these infeasible.
+  const auto name = Backend();
+  INFO("backend " << name);
+  auto solver = fc::MakeSolver(name);
+  for (const SteepCase& c : SteepCases()) {
+    INFO(c.name);
+    const fc::MpcProblem& p = c.problem;
+    fc::MpcSolution s;
+    solver->Solve(p, nullptr, &s);
+    CHECK(s.status == fc::SolveStatus::kInfeasible);
+    // The certificate's relaxation reaches the bound: it cannot skip this problem.
+    CHECK(ProjectedFullBrakingSq(p) < p.terminal_speed_sq_bound);
+    // Just above the least feasible bound: solved, and the plan satisfies (40).
+    auto above = p;
+    above.terminal_speed_sq_bound = c.least_feasible_bound + 0.02;
+    solver->Solve(above, nullptr, &s);
+    REQUIRE(s.ok());
+    CheckPlan(above, s);
+    CHECK(s.speed_mps[20] * s.speed_mps[20] > c.least_feasible_bound - 0.03);
+    // Just below it: infeasible.
+    auto below = p;
+    below.terminal_speed_sq_bound = c.least_feasible_bound - 0.02;
+    solver->Solve(below, nullptr, &s);
+    CHECK(s.status == fc::SolveStatus::kInfeasible);
+    // Without the pointwise acceleration cap (40d) the original bound is met: the cap at
+    // the step is what makes the problem infeasible.
+    auto no_cap = p;
+    no_cap.comfort_accel_mps2 = 50.0;
+    solver->Solve(no_cap, nullptr, &s);
+    REQUIRE(s.ok());
+    CheckPlan(no_cap, s);
+  }
+}
