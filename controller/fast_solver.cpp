@@ -201,14 +201,22 @@ struct FastSolver::Impl {
   // Budget of the current Solve: Newton steps left, start times (wall, thread CPU).
   int iteration_budget = 0;
   std::chrono::steady_clock::time_point wall_start;
-  double cpu_start = 0.0;
+  double cpu_mark = -1.0;  // thread CPU time when the wall time first exceeded the budget
   bool time_exceeded = false;
 
+  // Reading the thread's CPU clock is a system call (~4 µs here, a tenth of a solve), so
+  // it is only read once the wall time exceeds the budget: the solve then ends when it has
+  // used another max_solve_time_s of CPU time from that moment on (at most 2× the budget
+  // in CPU time in all). A healthy solve delayed by preemption is never cut.
   bool OutOfTime() {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     if (wall <= opt.max_solve_time_s) return false;
-    time_exceeded = ThreadCpuSeconds() - cpu_start > opt.max_solve_time_s;
+    if (cpu_mark < 0.0) {
+      cpu_mark = ThreadCpuSeconds();
+      return false;
+    }
+    time_exceeded = ThreadCpuSeconds() - cpu_mark > opt.max_solve_time_s;
     return time_exceeded;
   }
 
@@ -968,7 +976,7 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
   impl_->penalty = impl_->opt.violation_penalty;
   impl_->iteration_budget = impl_->opt.max_iterations;
   impl_->wall_start = t0;
-  impl_->cpu_start = ThreadCpuSeconds();
+  impl_->cpu_mark = -1.0;
   impl_->time_exceeded = false;
   SolveStatus status = impl_->Run(problem, warm_ok ? warm_start : nullptr, &iterations);
   if (status == SolveStatus::kInfeasible && impl_->last_viol < 1e-3 &&

@@ -19,12 +19,12 @@ struct FastSolverOptions {
   /// Iteration limit: Newton steps per Solve (the penalty retry included); reaching it
   /// gives kIterationLimit. >= 1.
   int max_iterations = 150;
-  /// Time budget per Solve: CPU time of the calling thread [s] (checked once per Newton
-  /// step; the wall clock is read first and the thread's CPU clock only once the wall time
-  /// exceeds the budget, so preemption on a loaded machine neither costs clock reads nor
-  /// ends a solve). Exceeding it gives kIterationLimit. A safety net: a warm solve takes
-  /// ~30 µs and 150 steps ~2 ms, so the default is never reached by a healthy problem and
-  /// results stay independent of load and --jobs. > 0.
+  /// Time budget per Solve [s], checked once per Newton step: the solve ends with
+  /// kIterationLimit once its wall time exceeds the budget and it has then used another
+  /// max_solve_time_s of the calling thread's CPU time (so preemption on a loaded machine
+  /// never ends a solve, and the CPU clock, a system call, is not read in a normal solve).
+  /// A safety net: a warm solve takes ~30 µs and 150 steps ~2 ms, so the default is never
+  /// reached by a healthy problem and results stay independent of load and --jobs. > 0.
   double max_solve_time_s = 0.05;
   /// Initial barrier parameter without / with a warm start. > 0.
   double initial_barrier_cold = 1e-1;
