@@ -2,10 +2,14 @@
 #   make run    dependencies, the fasp executable only, then the paper reproduction
 #   make test   dependencies, everything (library, app, tests, benchmarks), then ctest
 #   make build  everything, without running anything
+#   make sanitize   ASan + UBSan build of everything in build-asan/, then the whole suite
+#                   (SANITIZE_LABELS=sim runs one label; see DEVELOPERS.md "Sanitizers")
+#   make fuzz FUZZ_TIME=600   libFuzzer campaign on the scenario reader + a short closed
+#                   loop (clang, build-fuzz/), FUZZ_TIME seconds
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: deps configure build build-app run test clean
+.PHONY: deps configure build build-app run test clean sanitize fuzz
 
 deps:
 	@bash scripts/install-deps.sh
@@ -26,6 +30,29 @@ run: build-app
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# Sanitizers (issue 13 §2): every library, the app and the tests under ASan + UBSan in a
+# folder of their own; any report fails the test that triggered it.
+SANITIZE_DIR ?= build-asan
+SANITIZE_FLAGS = -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+SANITIZE_LABELS ?=
+sanitize: deps
+	@cmake -S . -B $(SANITIZE_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" >/dev/null
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@cd $(SANITIZE_DIR) && ASAN_OPTIONS=$(ASAN_OPTIONS_FASP) UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
+	  ctest --output-on-failure -j $(JOBS) $(if $(SANITIZE_LABELS),-L $(SANITIZE_LABELS),)
+ASAN_OPTIONS_FASP = detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+
+# libFuzzer (issue 13 §3): Debian clang, -fsanitize=fuzzer,address,undefined.
+FUZZ_DIR ?= build-fuzz
+FUZZ_TIME ?= 60
+fuzz: deps
+	@command -v clang++ >/dev/null || { echo "make fuzz needs clang (apt-get install clang)"; exit 2; }
+	@CC=clang CXX=clang++ cmake -S fuzz -B $(FUZZ_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fasp_scenario_fuzzer
+	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_TIME)
 
 clean:
 	@rm -rf $(BUILD_DIR)

@@ -387,10 +387,29 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
   o << "<h3>Solver, timing and run statistics</h3>\n<div class=\"scroll\"><table>\n<thead><tr>"
        "<th class=\"l\">Row</th><th class=\"l\">Scenario name</th><th class=\"l\">Mode</th><th class=\"l\">Controller</th>"
        "<th class=\"l\">Solver</th><th>Seed</th><th>RMS jerk [m/s³]</th><th>p95 |jerk| [m/s³]</th>"
-       "<th>Solver failures</th><th>Fallback steps</th><th>Solves</th><th>Solve median [ms]</th>"
+       "<th>Solver failures</th><th>Fallback steps</th>"
+       "<th title=\"fallback updates by reason: proven infeasible by the supervisor / solver infeasible / "
+       "iteration limit / non-finite / other\">Fallback reasons<br>(proven inf. / solver inf. / iter. limit / "
+       "non-finite / other)</th><th>Failed runs</th><th>Solves</th><th>Solve median [ms]</th>"
        "<th>Solve p95 [ms]</th><th>Solve max [ms]</th><th>Runs/s</th><th>Wall time [s]</th><th>Jobs</th>"
        "<th>Cores</th><th class=\"l\">Raw files</th></tr></thead>\n<tbody>\n";
   auto opt = [](const std::optional<double>& v, int d) { return v ? Fixed(*v, d) : std::string("—"); };
+  // Issue 13 §4: why the supervisor fell back, and runs that threw (absent in older summaries).
+  auto reasons = [](const nlohmann::json& raw) {
+    const auto it = raw.find("fallback_reasons");
+    if (it == raw.end() || !it->is_object()) return std::string("—");
+    std::string text;
+    for (const char* k : {"proven_infeasible", "solver_infeasible", "iteration_limit", "non_finite", "other"}) {
+      if (!text.empty()) text += " / ";
+      const auto v = it->find(k);
+      text += v != it->end() && v->is_number_integer() ? std::to_string(v->get<long long>()) : std::string("—");
+    }
+    return text;
+  };
+  auto failed_runs = [](const nlohmann::json& raw) {
+    const auto it = raw.find("runs_failed");
+    return it != raw.end() && it->is_number_integer() ? std::to_string(it->get<long long>()) : std::string("—");
+  };
   for (const auto& r : t.rows) {
     const auto& s = r.summary;
     const auto& tm = r.timing;
@@ -399,7 +418,7 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
       << E(s.mode) << "</td><td class=\"l\">" << E(s.controller) << "</td><td class=\"l\">" << E(s.solver)
       << "</td><td>" << s.seed << "</td><td>" << opt(s.rms_jerk_mps3_mean, 2) << "</td><td>"
       << opt(s.p95_jerk_mps3_mean, 2) << "</td><td>" << s.solver_failures << "</td><td>" << s.fallback_steps
-      << "</td><td>" << tm.solves << "</td><td>" << opt(tm.solve_time_ms_median, 2) << "</td><td>"
+      << "</td><td>" << reasons(s.raw) << "</td><td>" << failed_runs(s.raw) << "</td><td>" << tm.solves << "</td><td>" << opt(tm.solve_time_ms_median, 2) << "</td><td>"
       << opt(tm.solve_time_ms_p95, 2) << "</td><td>" << opt(tm.solve_time_ms_max, 2) << "</td><td>"
       << General(tm.runs_per_s, 4) << "</td><td>" << Fixed(tm.wall_time_s, 1) << "</td><td>" << tm.jobs
       << "</td><td>" << tm.cores << "</td><td class=\"l files\">" << FileLink(base + "summary.json", "summary.json")

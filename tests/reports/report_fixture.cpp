@@ -132,6 +132,12 @@ json Summary(const RowSpec& r, const std::string& name, int runs, const json& ba
   s["p95_jerk_mps3_mean"] = 2.7 + 0.02 * r.hits;
   s["solver_failures"] = r.controller == "mpc" ? 1 : 0;
   s["fallback_steps"] = r.controller == "mpc" ? 3 : 0;
+  s["fallback_reasons"] = {{"proven_infeasible", r.controller == "mpc" ? 2 : 0},
+                           {"solver_infeasible", r.controller == "mpc" ? 1 : 0},
+                           {"iteration_limit", 0},
+                           {"non_finite", 0},
+                           {"other", 0}};
+  s["runs_failed"] = 0;
   json p = base_params;
   for (const auto& [k, v] : r.values.items()) p[k] = v;
   for (const auto& [k, v] : r.params_override.items()) p[k] = v;

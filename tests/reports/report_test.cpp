@@ -171,6 +171,8 @@ TEST_CASE("report from a small fixture shows every row, figure, verdict and the 
     CHECK(RowContaining(t4, ">baseline<").find("<td class=\"paper\">0.6</td>") != std::string::npos);
     // Solver statistics, failures/fallbacks, parameters and the scenario text.
     CHECK(t1.find("Solver failures") != std::string::npos);
+    CHECK(t1.find("Fallback reasons") != std::string::npos);
+    CHECK(t1.find("<td>2 / 1 / 0 / 0 / 0</td><td>0</td>") != std::string::npos);  // reasons, failed runs
     CHECK(t1.find("21.50") != std::string::npos);  // solve time median [ms]
     CHECK(t1.find("aeb.braking_start_m") != std::string::npos);
     CHECK(t1.find("<pre class=\"toml\">[scenario]") != std::string::npos);
