@@ -191,6 +191,7 @@ struct FastSolver::Impl {
 
   std::vector<double> v, a, u, vt, at, ut;         // primal (node 0 = x_init), trial
   std::vector<double> s, y, t, z, s_try, t_try;    // per node × kRows
+  std::vector<double> inv_s, inv_t, sigma, sigma_t, inv_sum;  // per row, set by Assemble
   std::vector<char> on;
   std::vector<double> ub, amax, gm, cc, inv_c2;    // per node data
   std::vector<Vec2> lam, lam_new;
@@ -230,7 +231,9 @@ struct FastSolver::Impl {
     st.assign(static_cast<std::size_t>(n), Stage{});
     for (auto* x : {&v, &a, &u, &vt, &at, &ut, &dv, &da, &du, &ub, &amax, &gm, &cc, &inv_c2})
       x->assign(n1, 0.0);
-    for (auto* x : {&s, &y, &t, &z, &s_try, &t_try, &ds, &dt, &dy, &dz}) x->assign(rows, 0.0);
+    for (auto* x : {&s, &y, &t, &z, &s_try, &t_try, &ds, &dt, &dy, &dz, &inv_s, &inv_t, &sigma,
+                    &sigma_t, &inv_sum})
+      x->assign(rows, 0.0);
     on.assign(rows, 0);
     lam.assign(static_cast<std::size_t>(n), Vec2::Zero());
     lam_new.assign(static_cast<std::size_t>(n), Vec2::Zero());
@@ -362,17 +365,27 @@ struct FastSolver::Impl {
       for (int r = 0; r < kRows; ++r) {
         const int k = Idx(i, r);
         if (!on[k]) continue;
-        const double sig = y[k] / s[k];
+        // Reciprocals cached for RecoverSteps and the merit slope at this iterate (the
+        // divisions were a fifth of an iteration's time).
+        const double is = 1.0 / s[k];
+        const double sig = y[k] * is;
+        inv_s[k] = is;
+        sigma[k] = sig;
         double seff, geff;
         if (r < kSoftRows) {
           // h + t − s = 0, t >= 0 with cost ρ t: eliminate dt (see RecoverSteps).
-          const double sigt = z[k] / t[k];
-          const double res = mu / s[k] + mu / t[k] - rho;
-          seff = sig * sigt / (sig + sigt);
-          geff = -(mu / s[k] - sig * res / (sig + sigt));
+          const double it = 1.0 / t[k];
+          const double sigt = z[k] * it;
+          const double res = mu * is + mu * it - rho;
+          const double w = 1.0 / (sig + sigt);
+          inv_t[k] = it;
+          sigma_t[k] = sigt;
+          inv_sum[k] = w;
+          seff = sig * sigt * w;
+          geff = -(mu * is - sig * res * w);
         } else {
           seff = sig;
-          geff = -mu / s[k];
+          geff = -mu * is;
         }
         const int j = kVar[r];
         hl(j, j) += seff;  // coef² = 1
@@ -473,18 +486,21 @@ struct FastSolver::Impl {
         if (!on[k]) continue;
         const int j = kVar[r];
         const double dzc = kSign[r] * (j == 0 ? dv[i] : (j == 1 ? da[i] : du[i]));
-        const double sig = y[k] / s[k];
+        // Same iterate and μ as the last Assemble: its cached reciprocals.
+        const double is = inv_s[k];
+        const double sig = sigma[k];
         if (r < kSoftRows) {
-          const double sigt = z[k] / t[k];
-          const double res = mu / s[k] + mu / t[k] - rho;
-          dt[k] = (res - sig * dzc) / (sig + sigt);
+          const double it = inv_t[k];
+          const double sigt = sigma_t[k];
+          const double res = mu * is + mu * it - rho;
+          dt[k] = (res - sig * dzc) * inv_sum[k];
           ds[k] = dzc + dt[k];
-          dz[k] = mu / t[k] - z[k] - sigt * dt[k];
+          dz[k] = mu * it - z[k] - sigt * dt[k];
         } else {
           dt[k] = 0.0;
           ds[k] = dzc;
         }
-        dy[k] = mu / s[k] - y[k] - sig * ds[k];
+        dy[k] = mu * is - y[k] - sig * ds[k];
       }
     }
   }
@@ -552,7 +568,7 @@ struct FastSolver::Impl {
         const int k = Idx(i, r);
         if (!on[k]) continue;
         gr(kVar[r]) -= y[k] * kSign[r];
-        sigma_max = std::max(sigma_max, y[k] / s[k]);
+        if (last_step < 1e-7) sigma_max = std::max(sigma_max, y[k] / s[k]);  // used below only
         comp = std::max(comp, s[k] * y[k]);
         dual_sum += y[k];
         ++dual_count;
@@ -796,8 +812,8 @@ struct FastSolver::Impl {
         for (int r = 0; r < kRows; ++r) {
           const int k = Idx(i, r);
           if (!on[k]) continue;
-          dphi -= mu * ds[k] / s[k];
-          if (r < kSoftRows) dphi += (rho - mu / t[k]) * dt[k];
+          dphi -= mu * ds[k] * inv_s[k];
+          if (r < kSoftRows) dphi += (rho - mu * inv_t[k]) * dt[k];
         }
       }
       auto trial = [&](double al) {
@@ -864,10 +880,12 @@ struct FastSolver::Impl {
         if (!on[k]) continue;
         // s and t advance by their own steps (see the file comment).
         s[k] = s_try[k];
-        y[k] = std::clamp(y[k] + ad * dy[k], mu / (kappa * s[k]), kappa * mu / s[k]);
+        const double ms = mu / s[k];
+        y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
         if (k % kRows < kSoftRows) {
           t[k] = t_try[k];
-          z[k] = std::clamp(z[k] + ad * dz[k], mu / (kappa * t[k]), kappa * mu / t[k]);
+          const double mt = mu / t[k];
+          z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
         }
       }
       for (int i = 0; i < n; ++i) lam[i] += alpha * (lam_new[i] - lam[i]);
