@@ -40,6 +40,11 @@ Action RegisterPaper(CLI::App& app) {
   cmd->add_option("--fps", o->fps, "Frames per second of simulated time for the video frames (default 30)")
       ->check(CLI::Range(1.0, 240.0));
   cmd->add_flag("--no-frames", *no_frames, "Skip the video-frame sequences");
+  cmd->add_option("--calibration-runs", o->calibration_runs,
+                  "Runs per road and risk of the calibration suite (default 200, capped at --runs; 0 skips it)")
+      ->check(CLI::Range(0, 10000000));
+  cmd->add_flag("--calibration-paper", o->calibration_paper,
+                "Also run the calibration suite under the paper's literal braking scheme, beside ours");
   cmd->add_option("--baseline", o->baseline_dir,
                   "A previous `fasp paper` output: the report flags rows that changed beyond MC error");
   AddCommon(cmd, o.get(), assets.get());

@@ -1,5 +1,10 @@
 // `fasp paper` / `fasp figures` wiring (see paper_pipeline.h).
 #include "app/paper_pipeline.h"
+
+#include <optional>
+
+#include "render/calibration_suite_figure.h"
+#include "sim/calibration.h"
 #include "app/paper_sensitivity.h"
 
 #include <unistd.h>
@@ -331,6 +336,28 @@ int RunPaper(const PaperOptions& o) {
              [&] { return RunTable(o, "table4_rss_readings", "table4_rss_readings.toml"); }))
     return 130;
   if (!stage("sensitivity", [&] { return RunSensitivity(o); })) return 130;
+  // Issue 11: the calibration suite (hit rate against risk on many roads), timed apart.
+  const int calibration_runs = std::min(o.calibration_runs, o.runs);
+  if (calibration_runs > 0) {
+    auto suite = [&](const char* folder, std::optional<controller::BrakingModel> model) {
+      sim::CalibrationOptions co;
+      co.mc.runs = calibration_runs;
+      co.mc.seed = o.seed;
+      co.mc.jobs = o.jobs;
+      co.solver = o.solver;
+      co.braking_model = model;
+      const sim::CalibrationResult r =
+          sim::RunCalibration(sim::SuiteFiles(o.assets_dir / "calibration"), co, o.out_dir / folder);
+      if (r.interrupted) return false;
+      render::DrawCalibrationSuiteFigure(r.rows, "Calibration across roads",
+                                         o.out_dir / folder / "calibration.png");
+      return true;
+    };
+    if (!stage("calibration", [&] { return suite("calibration", std::nullopt); })) return 130;
+    if (o.calibration_paper &&
+        !stage("calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); }))
+      return 130;
+  }
   stage("figures", [&] {
     MakeFigures(o);
     return true;

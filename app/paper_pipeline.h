@@ -21,6 +21,11 @@ struct PaperOptions {
   bool frames = true;
   double fps = 30.0;
   std::string command_line;
+  /// Runs per road and risk of the calibration suite (assets/calibration, issue 11); capped
+  /// at `runs`; 0 skips the suite.
+  int calibration_runs = 200;
+  /// Also run the suite under the paper's literal braking scheme (calibration_paper/).
+  bool calibration_paper = false;
   /// A previous run's output folder to compare the report with ("" = none).
   std::filesystem::path baseline_dir;
 };

@@ -43,6 +43,9 @@ struct Range {
   }
 };
 Range Open(double lo, double hi) { return {lo, hi, true, true}; }
+// Road positions [m]. Assumption (issue 13): within ±1000 km, where double precision still
+// resolves 1e-10 m and the GP integrals stay bounded; 1e300 made runs hang.
+Range Position() { return {-1e6, 1e6, false, false}; }
 Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
 Range Positive() { return {0.0, kInf, true, true}; }
 Range NonNegative() { return {0.0, kInf, false, true}; }
@@ -290,7 +293,7 @@ void ReadFriction(Context& ctx, TableReader& root, Scenario& s) {
     std::string prefix = "friction.transitions[" + std::to_string(i) + "]";
     TableReader r(ctx, t, prefix);
     gp::EnvelopeStep step;
-    step.at_m = r.Number("at_m", std::nullopt, Range{});
+    step.at_m = r.Number("at_m", std::nullopt, Position());
     step.width_m = r.Number("width_m", 0.0, NonNegative());
     step.lower = r.Number("lower", std::nullopt, Open(0.0, 10.0));
     step.upper = r.Number("upper", std::nullopt, Open(0.0, 10.0));
@@ -312,7 +315,7 @@ void ReadFriction(Context& ctx, TableReader& root, Scenario& s) {
   for (const toml::table* t : f.TableArray("observations")) {
     TableReader r(ctx, t, "friction.observations[" + std::to_string(i) + "]");
     gp::FrictionObservation ob;
-    ob.at_m = r.Number("at_m", std::nullopt, Range{});
+    ob.at_m = r.Number("at_m", std::nullopt, Position());
     ob.mu = r.Number("mu", std::nullopt, Open(0.0, 10.0));
     ob.noise_std = r.Number("noise_std", std::nullopt, Positive());
     r.Finish();
@@ -370,8 +373,8 @@ void ReadController(Context& ctx, TableReader& root, Scenario& s) {
 
 void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
   TableReader a(ctx, root.SubTable("aeb"), "aeb");
-  s.aeb.braking_start_m = a.Number("braking_start_m", 50.0, Range{});
-  s.aeb.stop_at_m = a.Number("stop_at_m", 80.0, Range{});
+  s.aeb.braking_start_m = a.Number("braking_start_m", 50.0, Position());
+  s.aeb.stop_at_m = a.Number("stop_at_m", 80.0, Position());
   s.aeb.cruise_stopping_distance_m = a.Number("cruise_stopping_distance_m", 30.0, Positive());
   if (!(s.aeb.stop_at_m > s.aeb.braking_start_m)) {
     ctx.Fail("aeb.stop_at_m", a.region(),
@@ -381,9 +384,9 @@ void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
   a.Finish();
 
   TableReader c(ctx, root.SubTable("acc"), "acc");
-  s.acc.initial_gap_m = c.Number("initial_gap_m", 50.0, Positive());
+  s.acc.initial_gap_m = c.Number("initial_gap_m", 50.0, {0.0, 1e6, true, false});
   s.acc.lead_speed_mps = c.Number("lead_speed_kph", 60.0, Open(0.0, 400.0), kKph);
-  s.acc.lead_brake_at_m = c.Number("lead_brake_at_m", 175.0, Range{});
+  s.acc.lead_brake_at_m = c.Number("lead_brake_at_m", 175.0, Position());
   std::string lf = c.String("lead_friction", "upper", {"upper", "mean"});
   s.controller.lead_friction =
       lf == "upper" ? controller::LeadFriction::kUpper : controller::LeadFriction::kMean;
@@ -449,9 +452,21 @@ void ReadSimAndMc(Context& ctx, TableReader& root, Scenario& s) {
   TableReader m(ctx, root.SubTable("sim"), "sim");
   s.sim.plant_step_s = m.Number("plant_step_s", 0.001, {0.0, 0.001, true, false});
   s.sim.log_step_s = m.Number("log_step_s", 0.01, Closed(s.sim.plant_step_s, 10.0));
-  s.sim.max_time_s = m.Number("max_time_s", 60.0, Positive());
-  s.sim.friction_grid_step_m = m.Number("friction_grid_step_m", 0.25, Positive());
-  s.sim.road_length_m = m.Number("road_length_m", 400.0, Positive());
+  s.sim.max_time_s = m.Number("max_time_s", 60.0, {0.0, 3600.0, true, false});
+  s.sim.friction_grid_step_m = m.Number("friction_grid_step_m", 0.25, Closed(1e-3, 100.0));
+  s.sim.road_length_m = m.Number("road_length_m", 400.0, {0.0, 1e6, true, false});
+  // Budgets (assumptions, issue 13): a run is at most 1e7 plant steps (~10 s of CPU) and
+  // the true friction at most 1e7 grid points (80 MB); beyond, exit 2 instead of a hang
+  // or an allocation failure.
+  if (const double steps = s.sim.max_time_s / s.sim.plant_step_s; !(steps <= 1e7)) {
+    ctx.Fail("sim.max_time_s", m.region(),
+             "max_time_s / plant_step_s = " + FormatValue(steps) + " plant steps exceeds the budget of 1e7");
+  }
+  if (const double points = (s.sim.road_length_m + 10.0) / s.sim.friction_grid_step_m; !(points <= 1e7)) {
+    ctx.Fail("sim.road_length_m", m.region(),
+             "(road_length_m + 10) / friction_grid_step_m = " + FormatValue(points) +
+                 " friction grid points exceeds the budget of 1e7");
+  }
   m.Finish();
 
   TableReader mc(ctx, root.SubTable("monte_carlo"), "monte_carlo");
@@ -473,7 +488,7 @@ Scenario ReadScenario(Context& ctx, const toml::table& root_table) {
   std::string mode = sc.String("mode", std::nullopt, {"aeb", "acc"});
   s.mode = mode == "aeb" ? Mode::kAeb : Mode::kAcc;
   s.initial_speed_mps = sc.Number("initial_speed_kph", std::nullopt, Open(0.0, 400.0), kKph);
-  s.initial_position_m = sc.Number("initial_position_m", 0.0, Range{});
+  s.initial_position_m = sc.Number("initial_position_m", 0.0, Position());
   sc.Finish();
   ReadFriction(ctx, root, s);
   ReadController(ctx, root, s);

@@ -1,0 +1,166 @@
+// "Calibration across roads" (issue 11). See calibration_section_internal.h.
+#include "reports/calibration_section_internal.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "reports/html_escape.h"
+
+namespace fasp::reports::internal {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string E(std::string_view s) { return HtmlEscape(s); }
+
+std::string Pct(double p, int decimals = 1) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f %%", decimals, 100.0 * p);
+  return buf;
+}
+
+std::string Num(double v, int decimals) {
+  if (!std::isfinite(v)) return "–";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// calibration.json of a folder, or a discarded value.
+json ReadJson(const fs::path& file) {
+  std::ifstream f(file);
+  if (!f) return json(json::value_t::discarded);
+  return json::parse(f, nullptr, false);
+}
+
+bool ValidRows(const json& j) {
+  if (j.is_discarded() || !j.is_object() || !j.contains("rows") || !j["rows"].is_array()) return false;
+  for (const json& r : j["rows"]) {
+    for (const char* k : {"road", "label", "mode", "risk", "runs", "hits", "hit_rate", "holds", "braking_model"}) {
+      if (!r.contains(k)) return false;
+    }
+  }
+  return true;
+}
+
+std::string Key(const json& r) { return r["road"].get<std::string>() + "\x1f" + r["label"].get<std::string>(); }
+
+std::string Cell(const json& r) {
+  const bool holds = r.value("holds", false);
+  const bool conservative = r.value("too_conservative", false);
+  std::string s = "<td class=\"" + std::string(holds ? (conservative ? "warn" : "ok") : "bad") + "\">" +
+                  Pct(r.value("hit_rate", 0.0)) + "<br><span class=\"muted\">" +
+                  Pct(r["hit_rate_ci95"].at(0).get<double>()) + "–" + Pct(r["hit_rate_ci95"].at(1).get<double>()) +
+                  "</span></td>";
+  s += "<td>" + std::to_string(r.value("hits_friction", 0)) + " / " + std::to_string(r.value("hits_controller", 0)) +
+       "</td>";
+  s += "<td>" + (r["pre_braking"].is_number() ? Num(r["pre_braking"].get<double>(), 1) : std::string("–")) + "</td>";
+  return s;
+}
+
+}  // namespace
+
+void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
+  o << "<section id=\"calibration\"><h2>Calibration across roads</h2>\n";
+  const json ours = ReadJson(in.source_dir / "calibration" / "calibration.json");
+  if (ours.is_discarded() && !fs::exists(in.source_dir / "calibration" / "calibration.json")) {
+    o << "<p class=\"muted\">No calibration suite in this run (no calibration/calibration.json; "
+         "<code>fasp calibrate</code> and <code>fasp paper</code> write it).</p></section>\n";
+    return;
+  }
+  if (!ValidRows(ours)) {
+    o << "<p class=\"warn\">calibration/calibration.json is corrupt and was skipped.</p></section>\n";
+    return;
+  }
+  const json paper = ReadJson(in.source_dir / "calibration_paper" / "calibration.json");
+  const bool with_paper = ValidRows(paper);
+  std::map<std::string, const json*> paper_rows;
+  if (with_paper) {
+    for (const json& r : paper["rows"]) paper_rows[Key(r)] = &r;
+  }
+  const json& rows = ours["rows"];
+  long holding = 0, total = 0, friction = 0, controller = 0, hits = 0;
+  std::string model;
+  for (const json& r : rows) {
+    ++total;
+    holding += r.value("holds", false) ? 1 : 0;
+    friction += r.value("hits_friction", 0L);
+    controller += r.value("hits_controller", 0L);
+    hits += r.value("hits", 0L);
+    model = r["braking_model"].get<std::string>();
+  }
+  const long runs = rows.empty() ? 0 : rows[0].value("runs", 0L);
+  o << "<p>The product's promise is that the hit rate does not exceed the prescribed risk on <em>any</em> road, "
+       "not only on the paper's. Each road of the suite (<code>assets/calibration/</code>; any scenario file added "
+       "there joins it) is run at each risk it sweeps with "
+    << runs << " runs. A row <span class=\"ok\">holds</span> when its hit rate is at most α + 3σ_MC, "
+       "σ_MC = √(α(1−α)/N); a uniform road below 0.3 α − 3σ_MC is marked <span class=\"warn\">conservative</span>. "
+       "Hits are attributed: a <em>friction</em> hit had true friction work over the braking segment below the "
+       "planner's α-quantile (the risk the user accepted), a <em>controller</em> hit did not (the controller's own "
+       "shortfall).</p>\n";
+  o << "<p class=\"" << (holding == total ? "ok" : "bad") << "\"><strong>" << holding << " of " << total
+    << " rows hold</strong> with braking model <code>" << E(model) << "</code>; " << hits << " hits: " << friction
+    << " friction, " << controller << " controller.";
+  if (with_paper) {
+    long p_hold = 0, p_total = 0;
+    for (const json& r : paper["rows"]) {
+      ++p_total;
+      p_hold += r.value("holds", false) ? 1 : 0;
+    }
+    o << " The paper's literal scheme (<code>braking_model = \"paper\"</code>) on the same roads: " << p_hold
+      << " of " << p_total << " hold.";
+  }
+  o << "</p>\n";
+  const json timing = ReadJson(in.source_dir / "calibration" / "calibration_timing.json");
+  if (!timing.is_discarded() && timing.contains("wall_time_s") && timing["wall_time_s"].is_number()) {
+    o << "<p class=\"muted\">Suite wall time " << Num(timing["wall_time_s"].get<double>(), 1)
+      << " s (reported apart from the tables').</p>\n";
+  }
+  if (fs::exists(in.source_dir / "calibration" / "calibration.png")) {
+    o << "<div class=\"figs\"><figure><a href=\"calibration/calibration.png\"><img src=\"calibration/calibration.png\" "
+         "alt=\"hit rate against prescribed risk for every road\"></a><figcaption><span class=\"t\">Hit rate against "
+         "prescribed risk</span> One marker per road and risk (roads spread sideways), Wilson 95 % intervals, the "
+         "identity line and the α + 3σ_MC tolerance; red markers break the promise.</figcaption></figure></div>\n";
+  }
+  o << "<div class=\"scroll\"><table class=\"data\"><thead><tr><th>road</th><th>risk</th><th>hit rate (95 % CI)</th>"
+       "<th>hits friction / controller</th><th>pre-braking [km/h | m]</th>";
+  if (with_paper) o << "<th>paper scheme: hit rate</th><th>friction / controller</th><th>pre-braking</th>";
+  o << "</tr></thead><tbody>\n";
+  for (const json& r : rows) {
+    o << "<tr><td>" << E(r["road"].get<std::string>()) << " <span class=\"muted\">(" << E(r["mode"].get<std::string>())
+      << (r.value("spatially_uniform", false) ? ", uniform" : "") << ")</span></td><td>"
+      << Pct(r["risk"].get<double>(), 0) << "</td>" << Cell(r);
+    if (with_paper) {
+      const auto it = paper_rows.find(Key(r));
+      if (it != paper_rows.end()) {
+        o << Cell(*it->second);
+      } else {
+        o << "<td colspan=\"3\" class=\"muted\">not in the paper-scheme run</td>";
+      }
+    }
+    o << "</tr>\n";
+  }
+  o << "</tbody></table></div>\n<p class=\"muted\">Pre-braking: mean speed at the braking point (AEB, km/h) or mean "
+       "gap when the lead starts braking (ACC, m). Per-road folders hold runs.csv with the attribution columns "
+       "(braking_work_true_J_per_kg, braking_work_quantile_J_per_kg, friction_event, hit_cause). "
+       "<a href=\"calibration/calibration.csv\">calibration.csv</a></p>\n</section>\n";
+}
+
+std::vector<std::string> CalibrationFiles(const ReportInputs& in) {
+  std::vector<std::string> files;
+  for (const char* dir : {"calibration", "calibration_paper"}) {
+    const fs::path d = in.source_dir / dir;
+    for (const char* f : {"calibration.json", "calibration.csv", "calibration_timing.json", "calibration.png"}) {
+      if (fs::exists(d / f)) files.push_back(std::string(dir) + "/" + f);
+    }
+  }
+  return files;
+}
+
+}  // namespace fasp::reports::internal
