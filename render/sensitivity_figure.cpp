@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "render/figure.h"
 #include "render/renderer.h"
@@ -51,9 +52,13 @@ void DrawSensitivityFigure(const SensitivityPlot& plot, const std::filesystem::p
   for (std::size_t k = 0; k < plot.series.size(); ++k) {
     const auto& s = plot.series[k];
     const Color c = colors[k % 5];
-    a.Line(s.value, s.hit_rate, LineStyle{.color = c, .width_px = 2.0f});
-    a.ErrorBars(s.value, s.ci95_low, s.ci95_high, LineStyle{.color = c, .width_px = 1.5f}, 5.0f);
-    a.Scatter(s.value, s.hit_rate, MarkerStyle{.shape = shapes[k % 5], .size_px = 11.0f, .color = c, .label = s.label});
+    // Series side by side (±0.8 % of the span) so that their error bars do not cover each other.
+    std::vector<double> x = s.value;
+    const double shift = (static_cast<double>(k) - 0.5 * static_cast<double>(plot.series.size() - 1)) * 0.008 * span;
+    for (double& v : x) v += shift;
+    a.Line(x, s.hit_rate, LineStyle{.color = c, .width_px = 2.0f});
+    a.ErrorBars(x, s.ci95_low, s.ci95_high, LineStyle{.color = c, .width_px = 1.5f}, 5.0f);
+    a.Scatter(x, s.hit_rate, MarkerStyle{.shape = shapes[k % 5], .size_px = 11.0f, .color = c, .label = s.label});
   }
   a.SetXLimits(x_lo - 0.06 * span, x_hi + 0.06 * span).SetYLimits(-0.02 * top, top);
   a.SetXLabel(plot.x_label).SetYLabel("hit rate [−]").SetTitle(plot.title);
