@@ -5,6 +5,9 @@ target_include_directories(fasp PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fasp PRIVATE FASP_VERSION="${PROJECT_VERSION}"
   FASP_GIT_COMMIT="${FASP_GIT_COMMIT}" FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fasp PRIVATE fasp_all_modules CLI11::CLI11)
+# CLI11 2.1 (Debian 12) is header-only and costs ~9 s of compiler time per subcommand file at
+# -O3; one precompiled header shortens the fresh build of `make run` (issue 15 §4).
+target_precompile_headers(fasp PRIVATE <CLI/CLI.hpp>)
 
 # Everything, for the app, benchmarks and end-to-end tests.
 add_library(fasp_all_modules INTERFACE)
