@@ -10,6 +10,11 @@
 //   fasp_solver_failures_bench --scenario F [--runs 50] [--seed S] [--solver fast] [--dump]
 //                              [--verbose]
 //
+// Roads with steep friction steps: bench/solver_failures_roads/*.toml. Finding (issue 11):
+// every failing problem there is infeasible for both backends, cold and warm, with the same
+// least feasible terminal bound (--verbose bisects it); see the conformance test "a steep
+// friction step entering the horizon is infeasible for every backend".
+//
 // Not a timing benchmark (no Google Benchmark registration): a tool that shares the
 // bench/ build rule. AEB (obstacle) and ACC (lead) as in sim/closed_loop.cpp.
 #include <cmath>
