@@ -154,7 +154,8 @@ RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const Table
     const auto so = ours_samples.find(m.field), sb = base_samples.find(m.field);
     if (so != ours_samples.end() && sb != base_samples.end()) {
       c.z = MeanDifferenceZ(so->second, sb->second);
-      c.test = c.z ? "difference of means" : "too few runs for a standard error";
+      c.test = c.z ? "difference of means"
+                   : "fewer than " + std::to_string(kMinSamplesForMeanTest) + " samples on a side: not tested";
     } else if (c.identical) {
       c.z = 0.0;
       c.test = "identical (no per-run data)";
@@ -235,7 +236,7 @@ double TwoProportionZ(std::int64_t hits1, std::int64_t n1, std::int64_t hits2, s
 std::optional<double> MeanDifferenceZ(const SampleStats& ours, const SampleStats& base) {
   if (ours.n < 1 || base.n < 1) return std::nullopt;
   if (ours.mean == base.mean) return 0.0;
-  if (ours.n < 2 || base.n < 2) return std::nullopt;
+  if (ours.n < kMinSamplesForMeanTest || base.n < kMinSamplesForMeanTest) return std::nullopt;
   const double se = std::sqrt(ours.std * ours.std / static_cast<double>(ours.n) +
                               base.std * base.std / static_cast<double>(base.n));
   const double d = ours.mean - base.mean;
@@ -338,7 +339,9 @@ void RenderBaselineSection(std::ostringstream& o, const Comparison& c) {
     << "</p>\n<div class=\"rule\"><strong>Rule.</strong> Hit rates: two-proportion z-test, z = (p̂ − p̂<sub>b</sub>) / "
        "√(p̄(1 − p̄)(1/n + 1/n<sub>b</sub>)) with the pooled rate p̄ = (h + h<sub>b</sub>)/(n + n<sub>b</sub>). Means: "
        "difference over its standard error, z = (m − m<sub>b</sub>) / √(s²/n + s<sub>b</sub>²/n<sub>b</sub>), s the "
-       "standard deviation over the row's runs (runs.csv; impact speeds over hit runs only). A cell is "
+       "standard deviation over the row's runs (runs.csv; impact speeds over hit runs only; not tested with fewer "
+       "than "
+    << kMinSamplesForMeanTest << " samples on a side, n/a). A cell is "
        "<span class=\"badge exceeded\">changed</span> when |z| &gt; "
     << Fixed(c.z_threshold, 1)
     << " (two-sided p ≈ 0.3 %, so a report of ~100 cells flags an unchanged distribution run with other seeds less "

@@ -46,9 +46,16 @@ std::map<std::string, SampleStats> ReadRowSamples(const std::filesystem::path& r
 /// z of the two-proportion test (ours − baseline); 0 when both rates are equal.
 double TwoProportionZ(std::int64_t hits1, std::int64_t n1, std::int64_t hits2, std::int64_t n2);
 
+/// Fewer samples than this on a side: a difference of means is not tested (the normal
+/// approximation with estimated standard deviations is anti-conservative for tiny n; at
+/// n = 10, |z| > 3 is still p < 0.02 under Student's t with 9 degrees of freedom).
+/// Assumption, not from the paper.
+inline constexpr std::int64_t kMinSamplesForMeanTest = 10;
+
 /// z of the difference of means (ours − baseline): 0 for equal means; ±infinity when both
 /// standard errors are zero and the means differ (no Monte Carlo error: any difference is
-/// a change); nullopt when a side has no samples, or fewer than 2 while the means differ.
+/// a change); nullopt when a side has no samples, or fewer than kMinSamplesForMeanTest
+/// while the means differ.
 std::optional<double> MeanDifferenceZ(const SampleStats& ours, const SampleStats& base);
 
 struct CellCompare {

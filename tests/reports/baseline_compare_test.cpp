@@ -112,9 +112,13 @@ TEST_CASE("two-proportion z and difference-of-means z equal hand-computed values
   CHECK(*MeanDifferenceZ(a, b) == Approx(4.0).epsilon(1e-12));
   CHECK(*MeanDifferenceZ(b, a) == Approx(-4.0).epsilon(1e-12));
   CHECK(*MeanDifferenceZ(a, a) == 0.0);
-  CHECK(std::isinf(*MeanDifferenceZ(SampleStats{5, 1.0, 0.0}, SampleStats{5, 2.0, 0.0})));
+  CHECK(std::isinf(*MeanDifferenceZ(SampleStats{20, 1.0, 0.0}, SampleStats{20, 2.0, 0.0})));
   CHECK_FALSE(MeanDifferenceZ(SampleStats{0, 0.0, 0.0}, a).has_value());
   CHECK_FALSE(MeanDifferenceZ(SampleStats{1, 3.0, 0.0}, a).has_value());
+  // Too few samples for the normal approximation: not tested, unless the means are equal.
+  CHECK_FALSE(MeanDifferenceZ(SampleStats{9, 12.0, 2.0}, a).has_value());
+  CHECK(*MeanDifferenceZ(SampleStats{3, 10.0, 2.0}, a) == 0.0);
+  CHECK(MeanDifferenceZ(SampleStats{10, 12.0, 2.0}, a).has_value());
 }
 
 TEST_CASE("runs.csv samples: mean and sample standard deviation per metric, impacts over hits only") {
