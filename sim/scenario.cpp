@@ -384,7 +384,9 @@ void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
   a.Finish();
 
   TableReader c(ctx, root.SubTable("acc"), "acc");
-  s.acc.initial_gap_m = c.Number("initial_gap_m", 50.0, {0.0, 1e6, true, false});
+  // Assumption (issue 13): a lead within 10 km (far beyond sensing); the tail integrals grow
+  // with the gap (1e6 m took > 20 s per run).
+  s.acc.initial_gap_m = c.Number("initial_gap_m", 50.0, {0.0, 1e4, true, false});
   s.acc.lead_speed_mps = c.Number("lead_speed_kph", 60.0, Open(0.0, 400.0), kKph);
   s.acc.lead_brake_at_m = c.Number("lead_brake_at_m", 175.0, Position());
   std::string lf = c.String("lead_friction", "upper", {"upper", "mean"});

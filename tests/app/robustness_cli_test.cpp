@@ -80,6 +80,26 @@ TEST_CASE("controller.risk = 1e-320 exits 2 naming the key and the range; 1e-12 
   CHECK(r.status == 0);
 }
 
+TEST_CASE("values that used to hang or exhaust memory exit 2 naming the key (fuzz/regressions/)") {
+  const std::string dir = std::string(FASP_SOURCE_DIR) + "/fuzz/regressions/";
+  const std::pair<const char*, const char*> cases[] = {
+      {"max_time_1e300_reserve_length_error.toml", "sim.max_time_s"},
+      {"plant_step_1e-300_reserve_length_error.toml", "plant steps exceeds the budget of 1e7"},
+      {"road_length_1e12_bad_alloc.toml", "sim.road_length_m"},
+      {"stop_at_1e300_hang.toml", "aeb.stop_at_m"},
+      {"initial_position_1e300_hang.toml", "scenario.initial_position_m"},
+      {"acc_initial_gap_1e6_hang.toml", "acc.initial_gap_m"},
+      {"risk_1e-320_quantile_p_1.toml", "controller.risk"},
+      {"confidence_1e-320_z_0.toml", "friction.confidence_level"},
+  };
+  for (const auto& [file, key] : cases) {
+    auto r = RunFasp("run --scenario " + dir + file);
+    INFO(file << "\n" << r.err);
+    CHECK(r.status == 2);
+    CHECK(r.err.find(key) != std::string::npos);
+  }
+}
+
 TEST_CASE("--risk 1e-320 on the command line exits 2 naming the option") {
   TempDir dir;
   const std::string f = Asset("aeb_damp_asphalt.toml");
