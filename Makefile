@@ -9,17 +9,24 @@
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: deps configure build build-app run test clean sanitize fuzz
+.PHONY: deps deps-run configure configure-run build build-app run test clean sanitize fuzz
 
 deps:
 	@bash scripts/install-deps.sh
 
+# Without chromium (only the report's browser test needs it; the largest download).
+deps-run:
+	@bash scripts/install-deps.sh run
+
 configure: deps
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
+
+configure-run: deps-run
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release >/dev/null
 
 # What `make run` needs: the fasp executable (and the module libraries it links), not the
 # tests and benchmarks.
-build-app: configure
+build-app: configure-run
 	@cmake --build $(BUILD_DIR) -j $(JOBS) --target fasp
 
 build: configure

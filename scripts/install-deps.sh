@@ -2,15 +2,21 @@
 # Installs the Debian 12 packages fasp needs (list and reasons: DEVELOPERS.md).
 # Idempotent and quiet: checks each package with dpkg and only calls apt-get
 # (and so only touches the network) when at least one is missing.
+#   install-deps.sh        everything (build, tests, benchmarks, the browser test)
+#   install-deps.sh run    what `make run` needs: without chromium, which only the report's
+#                          browser test uses (the largest download by far)
 set -euo pipefail
+profile=${1:-all}
 
 packages=(
   build-essential cmake pkg-config
   libeigen3-dev coinor-libipopt-dev
   libosmesa6-dev libimgui-dev libstb-dev libdeflate-dev zlib1g-dev fonts-dejavu-core ffmpeg
   catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbenchmark-dev
-  chromium
 )
+if [ "$profile" != "run" ]; then
+  packages+=(chromium)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
