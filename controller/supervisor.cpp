@@ -258,7 +258,9 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
     if (ego.speed_mps <= o.target_speed_mps ||
         req.kind == StoppingRequirement::Kind::kConstantDistance) {
       abs_latched_ = false;
-    } else if (ego.abs_active) {
+    } else if (ego.abs_active && output_.command_mps2 < 0.0) {
+      // ABS while braking (not traction control while driving): output_ still holds the
+      // previous update's command here.
       abs_latched_ = true;
     }
   }

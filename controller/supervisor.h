@@ -27,7 +27,8 @@ enum class LeadFriction { kUpper, kMean };
 ///    certainly infeasible problem) demands abs_demand_mps2, so that the brakes saturate
 ///    and ABS delivers what the tyres have — the friction-limited braking a_v = −g μ̃ the
 ///    work relation (17)-(18) assumes. While a stop is required (obstacle or lead), the
-///    first sign that the tyres cannot deliver the planned braking (ABS active: the true
+///    first sign that the tyres cannot deliver the planned braking (ABS active while the
+///    command brakes — traction control while driving does not count: the true
 ///    friction is below the command here, so the plan is already being lost) also switches
 ///    to full braking, latched until V <= V_f: the controller then brakes harder wherever
 ///    the road is better than its bound and recovers what the low patch cost.

@@ -54,8 +54,10 @@ std::string Key(const json& r) { return r["road"].get<std::string>() + "\x1f" + 
 std::string Cell(const json& r) {
   const bool holds = r.value("holds", false);
   const bool conservative = r.value("too_conservative", false);
-  std::string s = "<td class=\"" + std::string(holds ? (conservative ? "warn" : "ok") : "bad") + "\">" +
-                  Pct(r.value("hit_rate", 0.0)) + "<br><span class=\"muted\">" +
+  const char* badge = holds ? (conservative ? "conservative" : "met") : "exceeded";
+  const char* word = holds ? (conservative ? "conservative" : "holds") : "above risk";
+  std::string s = "<td>" + Pct(r.value("hit_rate", 0.0)) + " <span class=\"badge " + badge + "\">" + word +
+                  "</span><br><span class=\"muted\">" +
                   Pct(r["hit_rate_ci95"].at(0).get<double>()) + "–" + Pct(r["hit_rate_ci95"].at(1).get<double>()) +
                   "</span></td>";
   s += "<td>" + std::to_string(r.value("hits_friction", 0)) + " / " + std::to_string(r.value("hits_controller", 0)) +
@@ -99,13 +101,13 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
   o << "<p>The product's promise is that the hit rate does not exceed the prescribed risk on <em>any</em> road, "
        "not only on the paper's. Each road of the suite (<code>assets/calibration/</code>; any scenario file added "
        "there joins it) is run at each risk it sweeps with "
-    << runs << " runs. A row <span class=\"ok\">holds</span> when its hit rate is at most α + 3σ_MC, "
-       "σ_MC = √(α(1−α)/N); a uniform road below 0.3 α − 3σ_MC is marked <span class=\"warn\">conservative</span>. "
+    << runs << " runs. A row <span class=\"badge met\">holds</span> when its hit rate is at most α + 3σ_MC, "
+       "σ_MC = √(α(1−α)/N); a uniform road below 0.3 α − 3σ_MC is marked <span class=\"badge conservative\">conservative</span>. "
        "Hits are attributed: a <em>friction</em> hit had true friction work over the braking segment below the "
        "planner's α-quantile (the risk the user accepted), a <em>controller</em> hit did not (the controller's own "
        "shortfall).</p>\n";
-  o << "<p class=\"" << (holding == total ? "ok" : "bad") << "\"><strong>" << holding << " of " << total
-    << " rows hold</strong> with braking model <code>" << E(model) << "</code>; " << hits << " hits: " << friction
+  o << "<p><span class=\"badge " << (holding == total ? "met" : "exceeded") << "\">" << holding << " of " << total
+    << " rows hold</span> with braking model <code>" << E(model) << "</code>; " << hits << " hits: " << friction
     << " friction, " << controller << " controller.";
   if (with_paper) {
     long p_hold = 0, p_total = 0;

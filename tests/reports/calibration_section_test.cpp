@@ -1,0 +1,73 @@
+// "Calibration across roads" report section (issue 11): counts, verdict badges, the paper
+// scheme beside ours, and honest notes for a missing or corrupt calibration.json.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "reports/calibration_section_internal.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Row(const std::string& road, double risk, int hits, bool holds, const char* model) {
+  std::ostringstream o;
+  o << "{\"road\":\"" << road << "\",\"name\":\"n\",\"label\":\"risk " << risk * 100 << " %\",\"mode\":\"aeb\","
+    << "\"spatially_uniform\":false,\"braking_model\":\"" << model << "\",\"risk\":" << risk
+    << ",\"runs\":1000,\"hits\":" << hits << ",\"hit_rate\":" << hits / 1000.0
+    << ",\"hit_rate_ci95\":[0.01,0.2],\"upper_tolerance\":0.13,\"holds\":" << (holds ? "true" : "false")
+    << ",\"too_conservative\":false,\"friction_events\":90,\"hits_friction\":" << hits - 7
+    << ",\"hits_controller\":7,\"pre_braking\":60.1,\"solver_failures\":0,\"fallback_steps\":0}";
+  return o.str();
+}
+
+fs::path Fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("fasp-calsec-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string Render(const fs::path& dir) {
+  fasp::reports::ReportInputs in;
+  in.source_dir = dir;
+  std::ostringstream o;
+  fasp::reports::internal::RenderCalibrationSection(o, in);
+  return o.str();
+}
+
+}  // namespace
+
+TEST_CASE("calibration section counts rows that hold and shows the paper scheme beside ours") {
+  const fs::path d = Fresh("ok");
+  fs::create_directories(d / "calibration");
+  fs::create_directories(d / "calibration_paper");
+  std::ofstream(d / "calibration" / "calibration.json")
+      << "{\"rows\":[" << Row("road_a", 0.1, 95, true, "abs") << "," << Row("road_b", 0.1, 120, true, "abs") << "]}";
+  std::ofstream(d / "calibration_paper" / "calibration.json")
+      << "{\"rows\":[" << Row("road_a", 0.1, 180, false, "paper") << "," << Row("road_b", 0.1, 110, true, "paper")
+      << "]}";
+  const std::string html = Render(d);
+  CHECK(html.find("<section id=\"calibration\">") != std::string::npos);
+  CHECK(html.find("2 of 2 rows hold") != std::string::npos);
+  CHECK(html.find("215 hits: 201 friction, 14 controller") != std::string::npos);
+  CHECK(html.find("on the same roads: 1 of 2 hold") != std::string::npos);
+  CHECK(html.find("18.0 %") != std::string::npos);  // the paper scheme's road_a
+  CHECK(html.find("badge exceeded") != std::string::npos);
+  const auto files = fasp::reports::internal::CalibrationFiles(fasp::reports::ReportInputs{.source_dir = d});
+  CHECK(files.size() == 2);
+  fs::remove_all(d);
+}
+
+TEST_CASE("calibration section says so when the suite is missing or its file is corrupt") {
+  const fs::path d = Fresh("bad");
+  CHECK(Render(d).find("No calibration suite in this run") != std::string::npos);
+  fs::create_directories(d / "calibration");
+  std::ofstream(d / "calibration" / "calibration.json") << "{\"rows\": [ {\"road\": 3}";
+  CHECK(Render(d).find("is corrupt and was skipped") != std::string::npos);
+  fs::remove_all(d);
+}
