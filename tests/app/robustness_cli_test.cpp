@@ -100,7 +100,7 @@ TEST_CASE("values that used to hang or exhaust memory exit 2 naming the key (fuz
   }
 }
 
-TEST_CASE("--risk 1e-320 on the command line exits 2 naming the option") {
+TEST_CASE("a risk of 1e-320 on the command line (--risk) exits 2 naming the option") {
   TempDir dir;
   const std::string f = Asset("aeb_damp_asphalt.toml");
   for (const std::string cmd : {"risk --scenario " + f + " --speed-kph 50 --distance-m 30 --risk 1e-320",
