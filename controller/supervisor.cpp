@@ -12,7 +12,6 @@
 
 #include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
-#include "gp/normal.h"
 
 namespace fasp::controller {
 namespace {
@@ -134,8 +133,7 @@ bool Supervisor::UsesAbs() const {
 
 double Supervisor::WorkQuantile(double ego_m, double from_m, double to_m, double hold) const {
   if (!(to_m > from_m)) return 0.0;
-  const gp::WorkStats w = field_.Work(from_m, to_m, ego_m, hold);
-  return w.mean_J_per_kg - gp::NormalQuantile(1.0 - options_.risk) * w.std_J_per_kg;
+  return controller::WorkQuantile(field_.Work(from_m, to_m, ego_m, hold), options_.risk);
 }
 
 double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m,

@@ -8,10 +8,12 @@
 
 namespace fasp::controller {
 
+double WorkQuantile(const gp::WorkStats& work, double risk) {
+  return work.mean_J_per_kg - gp::NormalQuantile(1.0 - risk) * work.std_J_per_kg;
+}
+
 double TerminalSpeedSqBound(const gp::WorkStats& work, double target_speed_mps, double risk) {
-  const double z = gp::NormalQuantile(1.0 - risk);
-  return target_speed_mps * target_speed_mps +
-         2.0 * (work.mean_J_per_kg - z * work.std_J_per_kg);
+  return target_speed_mps * target_speed_mps + 2.0 * WorkQuantile(work, risk);
 }
 
 TailStats ComputeTail(const gp::FrictionField& field, double ego_m, double horizon_m,

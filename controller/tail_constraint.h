@@ -9,6 +9,10 @@
 
 namespace fasp::controller {
 
+/// W_q = m_W − z_{1−risk} σ_W, the (1 − risk) lower quantile of the friction work, the left
+/// side of (25) [J/kg].
+double WorkQuantile(const gp::WorkStats& work, double risk);
+
 /// Right side of (32)/(26): V_f² + 2 (m_W − z_{1−risk} σ_W) [m²/s²].
 double TerminalSpeedSqBound(const gp::WorkStats& work, double target_speed_mps, double risk);
 

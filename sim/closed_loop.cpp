@@ -9,7 +9,7 @@
 #include "controller/mpc_solver.h"
 #include "controller/rss_baseline.h"
 #include "controller/stopping_distance.h"
-#include "gp/normal.h"
+#include "controller/tail_constraint.h"
 #include "gp/friction_sampler.h"
 #include "sim/lead_vehicle.h"
 #include "sim/statistics.h"
@@ -57,11 +57,10 @@ double TrueWork(const gp::FrictionProfile& truth, double from_m, double to_m) {
   return gp::kGravity_mps2 * sum;
 }
 
-// W_q = m_W − z_{1−α} σ_W (25) over [from, to] as the planner sees it from ego_m.
-double WorkQuantile(const gp::FrictionField& field, double from_m, double to_m, double ego_m,
-                    double hold_m, double risk) {
-  const gp::WorkStats w = field.Work(from_m, to_m, ego_m, hold_m);
-  return w.mean_J_per_kg - gp::NormalQuantile(1.0 - risk) * w.std_J_per_kg;
+// W_q (25) over [from, to] as the planner sees it from ego_m.
+double PlannedWorkQuantile(const gp::FrictionField& field, double from_m, double to_m,
+                           double ego_m, double hold_m, double risk) {
+  return controller::WorkQuantile(field.Work(from_m, to_m, ego_m, hold_m), risk);
 }
 
 }  // namespace
@@ -115,7 +114,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
   if (aeb) {
     m.braking_work_true_J_per_kg = TrueWork(truth, sc.aeb.braking_start_m, sc.aeb.stop_at_m);
     m.braking_work_quantile_J_per_kg =
-        WorkQuantile(field_, sc.aeb.braking_start_m, sc.aeb.stop_at_m, sc.aeb.braking_start_m,
+        PlannedWorkQuantile(field_, sc.aeb.braking_start_m, sc.aeb.stop_at_m, sc.aeb.braking_start_m,
                      gp::kNoHold, co.risk);
     m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
   }
@@ -296,7 +295,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         m.braking_work_true_J_per_kg =
             TrueWork(truth, s1, ahead.position_m() - co.standstill_gap_m);
         m.braking_work_quantile_J_per_kg =
-            WorkQuantile(field_, s1, s1 + predicted.required_m, s1, hold, co.risk);
+            PlannedWorkQuantile(field_, s1, s1 + predicted.required_m, s1, hold, co.risk);
         m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
       }
       if (gap < gap_min) {
