@@ -7,6 +7,7 @@
 
 #include "app/commands.h"
 #include "render/calibration_suite_figure.h"
+#include "scene/builders.h"
 #include "sim/atomic_file.h"
 #include "sim/calibration.h"
 
@@ -56,7 +57,7 @@ Action RegisterCalibrate(CLI::App& app) {
       std::cerr << "fasp: interrupted; rerun with the same arguments to continue\n";
       return 130;
     }
-    render::DrawCalibrationSuiteFigure(r.rows, "Calibration across roads",
+    render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows), "Calibration across roads",
                                        std::filesystem::path(args->out) / "calibration.png");
     if (args->json) {
       std::cout << sim::CalibrationJson(r.rows).dump(2) << '\n';

@@ -10,6 +10,7 @@
 #include "gp/friction_field.h"
 #include "render/video_frames.h"
 #include "render/video_mp4.h"
+#include "scene/builders.h"
 #include "sim/atomic_file.h"
 #include "sim/closed_loop.h"
 #include "sim/monte_carlo.h"
@@ -79,7 +80,7 @@ Action RegisterRun(CLI::App& app) {
       fo.jobs = args->jobs;
       fo.png = !args->frames.empty();
       fo.video = args->video;  // streamed while the frames render; "" = none
-      const int count = render::WriteRunFrames(log, s, args->frames, fo);
+      const int count = render::WriteRunFrames(scene::RunFrameSource(log, s), args->frames, fo);
       if (fo.png) std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
       if (!args->video.empty()) std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
     }

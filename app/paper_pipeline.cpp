@@ -22,6 +22,7 @@
 #include "render/paper_figures.h"
 #include "render/video_frames.h"
 #include "render/video_mp4.h"
+#include "scene/builders.h"
 #include "reports/report.h"
 #include "sim/atomic_file.h"
 #include "sim/closed_loop.h"
@@ -171,7 +172,7 @@ void MakeFigures(const PaperOptions& o) {
   {
     sim::SurveyOptions so;
     sim::SurveyResult survey = sim::RunFrictionSurvey(so);
-    render::DrawGpRegressionFigure(survey, dir / "fig2_gp_regression.png");
+    render::DrawGpRegressionFigure(scene::BuildGpRegressionScene(survey), dir / "fig2_gp_regression.png");
     Json src;
     src["generator"] = "sim::RunFrictionSurvey";
     src["seed"] = so.seed;
@@ -189,7 +190,7 @@ void MakeFigures(const PaperOptions& o) {
     const bool have_hit = HasRunWith(row, true);
     const int k = PickRun(row, true);
     sim::RunLog log = Replay(o, row.scenario, k);
-    render::DrawAebRunFigure(log, row.scenario, dir / "fig3_aeb_run.png");
+    render::DrawAebRunFigure(scene::BuildAebRunScene(log, row.scenario), dir / "fig3_aeb_run.png");
     add("fig3_aeb_run.png", "Fig. 3 — AEB run at 10 % risk",
         std::string(have_hit ? "A failed (hit) AEB run" : "An AEB run (no hit occurred in this batch)") +
             " at risk 10 %: (a) velocity with the safe speed envelope, the terminal target and the MPC "
@@ -205,7 +206,7 @@ void MakeFigures(const PaperOptions& o) {
     RowRef row = FindRow(o, "table2", "table2_acc_factors.toml", "camera 100 % · not occluded · lead upper");
     const int k = PickRun(row, false);
     sim::RunLog log = Replay(o, row.scenario, k);
-    render::DrawAccRunFigure(log, row.scenario, dir / "fig4_acc_run.png");
+    render::DrawAccRunFigure(scene::BuildAccRunScene(log, row.scenario), dir / "fig4_acc_run.png");
     add("fig4_acc_run.png", "Fig. 4 — ACC run across the snow → ice transition",
         "ACC behind a braking lead (camera 100 %, not occluded, m_lead = upper bound): (a) true friction, GP "
         "posterior envelopes and camera confidence at five positions; (b) ego (blue) and lead (red) at the same "
@@ -293,7 +294,7 @@ void MakeFrames(const PaperOptions& o) {
       std::fprintf(stderr, "fasp paper: ffmpeg is not installed: no video for frames/%s (apt-get install ffmpeg)\n",
                    p.name.c_str());
     }
-    int count = render::WriteRunFrames(log, row.scenario, dir, fo);
+    int count = render::WriteRunFrames(scene::RunFrameSource(log, row.scenario), dir, fo);
     Json j;
     j["title"] = std::string(p.table == "table1" ? "AEB" : "ACC") + (p.hit ? " — a hit" : " — a safe run") +
                  " (" + p.label + ")";
@@ -349,7 +350,7 @@ int RunPaper(const PaperOptions& o) {
       const sim::CalibrationResult r =
           sim::RunCalibration(sim::SuiteFiles(o.assets_dir / "calibration"), co, o.out_dir / folder);
       if (r.interrupted) return false;
-      render::DrawCalibrationSuiteFigure(r.rows, "Calibration across roads",
+      render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows), "Calibration across roads",
                                          o.out_dir / folder / "calibration.png");
       return true;
     };

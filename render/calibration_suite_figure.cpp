@@ -25,7 +25,7 @@ std::string Percent(double p) {
 
 }  // namespace
 
-void DrawCalibrationSuiteFigure(const std::vector<sim::CalibrationRow>& rows, const std::string& title,
+void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows, const std::string& title,
                                 const std::filesystem::path& png) {
   if (rows.empty()) throw std::invalid_argument("DrawCalibrationSuiteFigure: no rows");
   std::map<std::string, int> road_index;
@@ -70,7 +70,7 @@ void DrawCalibrationSuiteFigure(const std::vector<sim::CalibrationRow>& rows, co
   std::map<int, Series> series;  // key = holds*4 + acc*2 + zero
   for (const auto& r : rows) {
     const double jitter = roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
-    const int key = (r.holds ? 4 : 0) + (r.mode == "acc" ? 2 : 0) + (r.hits == 0 ? 1 : 0);
+    const int key = (r.holds ? 4 : 0) + (r.acc ? 2 : 0) + (r.hits == 0 ? 1 : 0);
     Series& s = series[key];
     s.x.push_back(L(r.risk) + jitter);
     s.y.push_back(L(r.hit_rate));

@@ -7,12 +7,13 @@
 #include <string>
 #include <vector>
 
-#include "sim/calibration.h"
+#include "scene/scene.h"
 
 namespace fasp::render {
 
-/// Throws std::invalid_argument when rows is empty; RenderError on output failures.
-void DrawCalibrationSuiteFigure(const std::vector<sim::CalibrationRow>& rows, const std::string& title,
+/// Points from scene::BuildCalibrationSuitePoints. Throws std::invalid_argument when rows is
+/// empty; RenderError on output failures.
+void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows, const std::string& title,
                                 const std::filesystem::path& png);
 
 }  // namespace fasp::render

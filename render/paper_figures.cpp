@@ -1,7 +1,8 @@
 // The paper's figure set from our own runs (see paper_figures.h): Fig. 2 GP regression
 // (posterior (16) on binned ABS data, prior (8)-(10)), Fig. 3 an AEB run, Fig. 4 an ACC run
 // (posterior bounds (37)-(38), camera confidence (11)-(12)), and the Monte Carlo
-// calibration / distribution plots of Table I. Only reads sim's logs and gp's field.
+// calibration / distribution plots of Table I. Draws scene data only: every curve and band
+// was computed by scene/ (issue 14 §5).
 #include "render/paper_figures.h"
 
 #include <algorithm>
@@ -12,18 +13,18 @@
 #include <string>
 #include <vector>
 
-#include "gp/friction_field.h"
-#include "gp/normal.h"
 #include "render/figure.h"
 #include "render/renderer.h"
+#include "render/scene_draw_internal.h"
 #include "render/vehicle_shape.h"
 
 namespace fasp::render {
 
 namespace {
 
+using internal::Draw;
+
 constexpr double kKph = 3.6;  // m/s → km/h (figures are an edge: km/h on the axes)
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 FigureOptions PaperOptions() {
   FigureOptions o;
@@ -37,10 +38,11 @@ void Save(Figure& f, const std::filesystem::path& png) {
   renderer.RenderToFile(f, png);
 }
 
-std::vector<double> Linspace(double a, double b, int n) {
-  std::vector<double> v(n);
-  for (int i = 0; i < n; ++i) v[i] = a + (b - a) * i / (n - 1);
-  return v;
+/// m/s → km/h, element by element.
+std::vector<double> Kph(const std::vector<double>& v) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * kKph;
+  return out;
 }
 
 std::string Fmt(const char* fmt, double v) {
@@ -53,136 +55,69 @@ std::string Fmt(const char* fmt, double v) {
 
 // ---- Fig. 2 ---------------------------------------------------------------------------------
 
-void DrawGpRegressionFigure(const sim::SurveyResult& survey, const std::filesystem::path& png) {
-  if (survey.truth.mu.empty()) throw std::invalid_argument("DrawGpRegressionFigure: survey.truth is empty");
-  gp::FrictionModelOptions opt = survey.prior;
-  opt.observations = survey.bins;
-  const gp::FrictionField prior_field(survey.prior);
-  const gp::FrictionField field(opt);
-  const double s0 = survey.truth.start_m;
-  const double s1 = survey.truth.start_m + survey.truth.step_m * static_cast<double>(survey.truth.mu.size() - 1);
-  // Show the surveyed stretch: up to 25 m beyond the last bin (the rest is prior only).
-  double last_bin = s0;
-  for (const auto& b : survey.bins) last_bin = std::max(last_bin, b.at_m);
-  const double s_end = survey.bins.empty() ? s1 : std::min(s1, last_bin + 25.0);
-  const std::vector<double> s = Linspace(s0, s_end, 600);
-  std::vector<double> truth, prior, prior_lo, prior_hi, post, post_lo, post_hi;
-  const double z = gp::NormalQuantile(0.975);
-  const gp::PlanningPosterior posterior = field.Posterior(s0);
-  for (double x : s) {
-    truth.push_back(survey.truth.At(x));
-    prior.push_back(prior_field.PriorMean(x));
-    prior_lo.push_back(opt.envelope.Lower(x));
-    prior_hi.push_back(opt.envelope.Upper(x));
-    const double m = posterior.Mean(x), sd = posterior.Std(x);
-    post.push_back(m);
-    post_lo.push_back(m - z * sd);
-    post_hi.push_back(m + z * sd);
-  }
-  std::vector<double> bx, by, blo, bhi;
-  for (const auto& b : survey.bins) {
-    bx.push_back(b.at_m);
-    by.push_back(b.mu);
-    blo.push_back(b.mu - z * b.noise_std);
-    bhi.push_back(b.mu + z * b.noise_std);
-  }
+void DrawGpRegressionFigure(const scene::GpRegressionScene& sc, const std::filesystem::path& png) {
   Figure f(1600, 900, PaperOptions());
   Axes& a = f.AddAxes(PixelRect{8, 8, 1592, 892});
-  a.Band(s, prior_lo, prior_hi, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "prior bounds (±0.1)"});
-  a.Band(s, post_lo, post_hi, FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = "posterior 95 %"});
-  a.Line(s, prior, LineStyle{.color = palette::kAxis, .width_px = 1.5f, .dash = Dash::kDashed, .label = "prior mean (double sigmoid)"});
-  a.Line(s, truth, LineStyle{.color = palette::kBlack, .width_px = 1.5f, .dash = Dash::kDotted, .label = "true friction"});
-  a.Line(s, post, LineStyle{.color = palette::kBlue, .label = "GP posterior mean (Matérn-3/2)"});
-  a.ErrorBars(bx, blo, bhi, LineStyle{.color = palette::kRed, .width_px = 1.5f}, 5.0f);
-  a.Scatter(bx, by, MarkerStyle{.size_px = 9.0f, .color = palette::kRed, .label = "ABS estimate, 5 m bins (±2 s.e.)"});
+  Draw(a, sc.prior_bounds, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "prior bounds (±0.1)"});
+  Draw(a, sc.posterior, FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = Fmt("posterior %.0f %%", 100.0 * sc.posterior.level)});
+  Draw(a, sc.prior_mean, LineStyle{.color = palette::kAxis, .width_px = 1.5f, .dash = Dash::kDashed, .label = "prior mean (double sigmoid)"});
+  Draw(a, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.5f, .dash = Dash::kDotted, .label = "true friction"});
+  Draw(a, sc.posterior_mean, LineStyle{.color = palette::kBlue, .label = "GP posterior mean (Matérn-3/2)"});
+  a.ErrorBars(sc.bins.x, sc.bins.lower, sc.bins.upper, LineStyle{.color = palette::kRed, .width_px = 1.5f}, 5.0f);
+  a.Scatter(sc.bins.x, sc.bins.y, MarkerStyle{.size_px = 9.0f, .color = palette::kRed, .label = "ABS estimate, 5 m bins (±2 s.e.)"});
   a.SetXLabel("position s [m]").SetYLabel("friction μ [−]");
   a.SetTitle("GP regression on ABS-braking friction data (synthetic: our plant, known profile)");
-  a.SetXLimits(s0, s_end);
+  a.SetXLimits(sc.x.min, sc.x.max);
   a.Legend();
   Save(f, png);
 }
 
 // ---- Fig. 3 ---------------------------------------------------------------------------------
 
-void DrawAebRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, const std::filesystem::path& png) {
-  if (log.samples.empty()) throw std::invalid_argument("DrawAebRunFigure: log has no plant samples");
-  const double g = gp::kGravity_mps2;
-  const double stop_m = scenario.aeb.stop_at_m;
-  std::vector<double> s, v, acc, cmd;
-  for (const auto& p : log.samples) {
-    s.push_back(p.position_m);
-    v.push_back(p.speed_mps * kKph);
-    acc.push_back(p.accel_mps2);
-    cmd.push_back(p.command_mps2);
-  }
-  const double x0 = s.front(), x1 = std::max(s.back(), stop_m) + 5.0;
-  // Safe speed envelope from the bound the controller used: the speed from which a full
-  // stop at deceleration g·m_lower ends at the stop point, √(2 g m_lower (s_stop − s)).
-  std::vector<double> cs, vsafe, zero, bound;
-  for (const auto& c : log.controls) {
-    if (c.plan.empty()) continue;
-    const double mu = c.plan.front().mu_lower;
-    cs.push_back(c.position_m);
-    bound.push_back(mu);
-    vsafe.push_back(std::sqrt(2.0 * g * std::max(0.0, mu) * std::max(0.0, stop_m - c.position_m)) * kKph);
-    zero.push_back(0.0);
-  }
+void DrawAebRunFigure(const scene::AebRunScene& sc, const std::filesystem::path& png) {
+  if (sc.speed.empty()) throw std::invalid_argument("DrawAebRunFigure: the scene has no speed trace");
   FigureOptions fo = PaperOptions();
   Figure f(1600, 1150, fo);
   auto ax = f.Subplots(3, 1, GridSpec{.hspace_px = 6.0f, .height_ratios = {1.5f, 1.0f, 1.0f}});
-  for (Axes* a : ax) a->SetXLimits(x0, x1);
+  for (Axes* a : ax) a->SetXLimits(sc.x.min, sc.x.max);
   // (a) velocity.
   Axes& va = *ax[0];
-  if (!cs.empty()) va.Band(cs, zero, vsafe, FillStyle{.color = palette::kGreen.WithAlpha(0.14), .edge = palette::kGreen.WithAlpha(0.8), .label = "safe speed envelope √(2g·m_lower·(s_stop − s))"});
-  // MPC predictions every 10 m (first update at or after each multiple of 10 m).
-  bool first = true;
-  for (double mark = std::ceil(x0 / 10.0) * 10.0; mark <= x1; mark += 10.0) {
-    for (const auto& c : log.controls) {
-      if (c.position_m < mark || c.plan.empty()) continue;
-      if (c.position_m > mark + 10.0) break;
-      std::vector<double> px, pv;
-      for (const auto& n : c.plan) {
-        px.push_back(n.s_m);
-        pv.push_back(n.speed_mps * kKph);
-      }
-      va.Line(px, pv, LineStyle{.color = palette::kOrange, .width_px = 1.6f, .label = first ? "MPC predictions (every 10 m)" : ""});
-      const double sx[] = {px.front()}, sv[] = {pv.front()};
-      va.Scatter(sx, sv, MarkerStyle{.size_px = 5.0f, .color = palette::kOrange});
-      first = false;
-      break;
-    }
+  if (!sc.safe_speed.empty()) {
+    const std::vector<double> lo = Kph(sc.safe_speed.lower), hi = Kph(sc.safe_speed.upper);
+    va.Band(sc.safe_speed.x, lo, hi, FillStyle{.color = palette::kGreen.WithAlpha(0.14), .edge = palette::kGreen.WithAlpha(0.8), .label = "safe speed envelope √(2g·m_lower·(s_stop − s))"});
   }
-  va.Line(s, v, LineStyle{.color = palette::kBlue, .label = "velocity"});
-  va.VLine(scenario.aeb.braking_start_m, LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted, .label = "braking start"});
-  va.VLine(stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed, .label = "terminal target (stop point)"});
+  bool first = true;
+  for (const scene::Polyline& p : sc.predictions) {
+    const std::vector<double> pv = Kph(p.y);
+    va.Line(p.x, pv, LineStyle{.color = palette::kOrange, .width_px = 1.6f, .label = first ? "MPC predictions (every 10 m)" : ""});
+    const double sx[] = {p.x.front()}, sv[] = {pv.front()};
+    va.Scatter(sx, sv, MarkerStyle{.size_px = 5.0f, .color = palette::kOrange});
+    first = false;
+  }
+  va.Line(sc.speed.x, Kph(sc.speed.y), LineStyle{.color = palette::kBlue, .label = "velocity"});
+  va.VLine(sc.braking_start_m, LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted, .label = "braking start"});
+  va.VLine(sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed, .label = "terminal target (stop point)"});
   va.SetYLabel("velocity v [km/h]").SetPanelLabel("(a)").ShowXTickLabels(false);
-  std::string title = std::string(log.metrics.hit ? "AEB run with a hit" : "AEB run without a hit") +
-                      " at prescribed risk " + Fmt("%.0f %%", 100.0 * scenario.controller.risk);
-  if (std::isfinite(log.metrics.impact_speed_mps)) {
-    title += Fmt(" — speed at the stop point %.1f km/h", log.metrics.impact_speed_mps * kKph);
+  std::string title = std::string(sc.hit ? "AEB run with a hit" : "AEB run without a hit") +
+                      " at prescribed risk " + Fmt("%.0f %%", 100.0 * sc.risk);
+  if (std::isfinite(sc.impact_speed_mps)) {
+    title += Fmt(" — speed at the stop point %.1f km/h", sc.impact_speed_mps * kKph);
   }
   va.SetTitle(title);
   va.Legend(LegendOptions{.corner = Corner::kUpperRight});
   // (b) friction.
   Axes& fa = *ax[1];
-  const std::vector<double> fs = Linspace(x0, x1, 800);
-  std::vector<double> lo, hi, tr;
-  for (double x : fs) {
-    lo.push_back(scenario.friction.envelope.Lower(x));
-    hi.push_back(scenario.friction.envelope.Upper(x));
-    tr.push_back(log.true_friction.mu.empty() ? kNaN : log.true_friction.At(x));
-  }
-  fa.Band(fs, lo, hi, FillStyle{.color = palette::kGrey.WithAlpha(0.35), .label = "envelopes μ_envL … μ_envU"});
-  fa.Line(fs, tr, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
-  if (!cs.empty()) fa.Line(cs, bound, LineStyle{.color = palette::kRed, .dash = Dash::kDashDot, .label = "bound used m_lower"});
-  fa.VLine(stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed});
+  Draw(fa, sc.envelope, FillStyle{.color = palette::kGrey.WithAlpha(0.35), .label = "envelopes μ_envL … μ_envU"});
+  Draw(fa, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
+  if (!sc.bound.empty()) Draw(fa, sc.bound, LineStyle{.color = palette::kRed, .dash = Dash::kDashDot, .label = "bound used m_lower"});
+  fa.VLine(sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed});
   fa.SetYLabel("friction μ [−]").SetPanelLabel("(b)").ShowXTickLabels(false);
   fa.Legend(LegendOptions{.columns = 3});
   // (c) acceleration.
   Axes& aa = *ax[2];
-  aa.Line(s, cmd, LineStyle{.color = palette::kPurple, .dash = Dash::kDashed, .label = "command"});
-  aa.Line(s, acc, LineStyle{.color = palette::kBlue, .label = "actual"});
-  aa.VLine(stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed});
+  Draw(aa, sc.command, LineStyle{.color = palette::kPurple, .dash = Dash::kDashed, .label = "command"});
+  Draw(aa, sc.accel, LineStyle{.color = palette::kBlue, .label = "actual"});
+  aa.VLine(sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed});
   aa.SetYLabel("accel. a [m/s²]").SetXLabel("position s [m]").SetPanelLabel("(c)");
   aa.Legend(LegendOptions{.columns = 2});
   Save(f, png);
@@ -190,21 +125,12 @@ void DrawAebRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, con
 
 // ---- Fig. 4 ---------------------------------------------------------------------------------
 
-void DrawAccRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, const std::filesystem::path& png) {
-  if (log.samples.size() < 5) throw std::invalid_argument("DrawAccRunFigure: log has fewer than 5 plant samples");
-  const gp::FrictionField field(scenario.friction);
-  const double risk = scenario.controller.risk;
-  const double view = scenario.friction.camera.view_distance_m;
-  // Five snapshots evenly spaced in time over the run.
-  std::vector<const sim::PlantSample*> snap;
-  for (int k = 0; k < 5; ++k) {
-    const std::size_t i = (log.samples.size() - 1) * static_cast<std::size_t>(k) / 4;
-    snap.push_back(&log.samples[i]);
+void DrawAccRunFigure(const scene::AccRunScene& sc, const std::filesystem::path& png) {
+  if (sc.snapshots.size() != 5) {
+    throw std::invalid_argument("DrawAccRunFigure: the scene has " + std::to_string(sc.snapshots.size()) +
+                                " snapshots; need 5");
   }
-  double x0 = log.samples.front().position_m - 5.0;
-  double x1 = x0 + 10.0;
-  for (const auto& p : log.samples) x1 = std::max(x1, std::isfinite(p.lead_position_m) ? p.lead_position_m + 10.0 : p.position_m + 10.0);
-  x1 = std::max(x1, snap.back()->position_m + view);
+  const double x0 = sc.x.min, x1 = sc.x.max;
   const Color colors[] = {palette::kBlue, palette::kGreen, palette::kOrange, palette::kPurple, palette::kDarkRed};
 
   Figure f(1600, 1250, PaperOptions());
@@ -213,37 +139,19 @@ void DrawAccRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, con
   // (a) friction: true bounds (envelopes), true friction, posterior bounds (37)-(38) seen
   // from each snapshot over the camera range.
   Axes& fa = *ax[0];
-  const std::vector<double> fs = Linspace(x0, x1, 900);
-  std::vector<double> lo, hi, tr;
-  for (double x : fs) {
-    lo.push_back(scenario.friction.envelope.Lower(x));
-    hi.push_back(scenario.friction.envelope.Upper(x));
-    tr.push_back(log.true_friction.mu.empty() ? kNaN : log.true_friction.At(x));
-  }
-  fa.Band(fs, lo, hi, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "true friction bounds μ_envL … μ_envU"});
+  Draw(fa, sc.envelope, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "true friction bounds μ_envL … μ_envU"});
   for (int k = 0; k < 5; ++k) {
-    const double ego = snap[k]->position_m;
-    const gp::PlanningPosterior post = field.Posterior(ego);
-    const std::vector<double> ps = Linspace(ego, std::min(x1, ego + view), 200);
-    std::vector<double> pl, pu;
-    for (double x : ps) {
-      pl.push_back(post.Lower(x, risk));
-      pu.push_back(post.Upper(x, risk));
-    }
-    fa.Band(ps, pl, pu, FillStyle{.color = colors[k].WithAlpha(0.08), .edge = colors[k], .edge_width_px = 1.5f,
-                                  .label = k == 0 ? Fmt("GP posterior bounds (risk %.0f %%) from each position", 100.0 * risk) : ""});
+    Draw(fa, sc.snapshots[k].posterior_bounds,
+         FillStyle{.color = colors[k].WithAlpha(0.08), .edge = colors[k], .edge_width_px = 1.5f,
+                   .label = k == 0 ? Fmt("GP posterior bounds (risk %.0f %%) from each position", 100.0 * sc.risk) : ""});
   }
-  fa.Line(fs, tr, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
+  Draw(fa, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
   fa.SetYLabel("friction μ [−]").SetPanelLabel("(a)").ShowXTickLabels(false).Legend(LegendOptions{.columns = 1});
   // Camera confidence c_cam(s − ego) (11) for each snapshot.
   Axes& ca = *ax[1];
   for (int k = 0; k < 5; ++k) {
-    const double ego = snap[k]->position_m;
-    const std::vector<double> ps = Linspace(ego, std::min(x1, ego + 1.5 * view), 200);
-    std::vector<double> c;
-    for (double x : ps) c.push_back(scenario.friction.camera.At(x - ego));
-    ca.Line(ps, c, LineStyle{.color = colors[k], .width_px = 2.0f});
-    const double ex[] = {ego}, ey[] = {1.0};
+    Draw(ca, sc.snapshots[k].camera, LineStyle{.color = colors[k], .width_px = 2.0f});
+    const double ex[] = {sc.snapshots[k].ego.s_m}, ey[] = {1.0};
     ca.Scatter(ex, ey, MarkerStyle{.shape = MarkerShape::kTriangle, .size_px = 9.0f, .color = colors[k]});
   }
   ca.SetYLimits(0.0, 1.1).SetYLabel("camera c_cam [−]").ShowXTickLabels(false);
@@ -251,11 +159,10 @@ void DrawAccRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, con
   // (up) and braking-force arrows (towards −s) scaled in pixels.
   Axes& va = *ax[2];
   va.SetYLimits(-0.5, 4.6).SetGrid(true, false);
-  std::vector<double> rows, names;
   const VehicleShape ego_shape{.body = palette::kBlue, .label = "ego"};
   const VehicleShape lead_shape{.body = palette::kRed, .label = "lead"};
   for (int k = 0; k < 5; ++k) {
-    const sim::PlantSample& p = *snap[k];
+    const scene::AccSnapshot& p = sc.snapshots[k];
     const double y = 4.0 - k;
     VehicleShape e = ego_shape, l = lead_shape;
     if (k > 0) {
@@ -264,21 +171,22 @@ void DrawAccRunFigure(const sim::RunLog& log, const sim::Scenario& scenario, con
     }
     // Row height 1: the top view is drawn with a 0.5-unit width, length to scale in s.
     e.width_m = l.width_m = 0.45;
-    DrawVehicleTop(va, p.position_m, y, e);
-    va.ArrowPx(p.position_m, y + 0.32, static_cast<float>(p.speed_mps * 2.5), 0.0f,
+    DrawVehicleTop(va, p.ego.s_m, y, e);
+    va.ArrowPx(p.ego.s_m, y + 0.32, static_cast<float>(p.ego.speed_mps * 2.5), 0.0f,
                ArrowStyle{.color = palette::kDarkBlue, .width_px = 2.5f, .label = k == 0 ? "velocity (2.5 px per m/s)" : ""});
-    if (p.accel_mps2 < 0.0) {
-      va.ArrowPx(p.position_m - ego_shape.length_m, y - 0.32, static_cast<float>(p.accel_mps2 * 12.0), 0.0f,
+    if (p.ego.accel_mps2 < 0.0) {
+      va.ArrowPx(p.ego.s_m - ego_shape.length_m, y - 0.32, static_cast<float>(p.ego.accel_mps2 * 12.0), 0.0f,
                  ArrowStyle{.color = palette::kOrange, .width_px = 2.5f, .label = k == 0 ? "braking force (12 px per m/s²)" : ""});
     }
-    if (std::isfinite(p.lead_position_m)) {
-      DrawVehicleTop(va, p.lead_position_m + lead_shape.length_m, y, l);
-      va.ArrowPx(p.lead_position_m + lead_shape.length_m, y + 0.32, static_cast<float>(p.lead_speed_mps * 2.5), 0.0f,
+    if (p.lead) {
+      // The lead's logged position is its rear bumper.
+      DrawVehicleTop(va, p.lead->s_m + lead_shape.length_m, y, l);
+      va.ArrowPx(p.lead->s_m + lead_shape.length_m, y + 0.32, static_cast<float>(p.lead->speed_mps * 2.5), 0.0f,
                  ArrowStyle{.color = palette::kDarkRed, .width_px = 2.5f});
     }
-    const double right = std::isfinite(p.lead_position_m) ? p.lead_position_m + lead_shape.length_m : p.position_m;
+    const double right = p.lead ? p.lead->s_m + lead_shape.length_m : p.ego.s_m;
     va.Text(right + 0.03 * (x1 - x0), y,
-            Fmt("t = %.1f s", p.time_s) + Fmt(", v = %.0f km/h", p.speed_mps * kKph) +
+            Fmt("t = %.1f s", p.time_s) + Fmt(", v = %.0f km/h", p.ego.speed_mps * kKph) +
                 (std::isfinite(p.gap_m) ? Fmt(", gap %.1f m", p.gap_m) : std::string()),
             TextStyle{.color = colors[k], .v_align = VAlign::kMiddle, .bold = true});
   }

@@ -1,34 +1,32 @@
 // The paper's figure set, regenerated from our own runs (issue: off-screen rendering §2).
-// Every function reads only sim's logs/results and gp's envelopes/posterior, draws with the
-// plotting layer (render/figure.h) and writes one PNG atomically. Throws on I/O errors.
+// Every function draws plain scene data (scene/scene.h, built by scene/builders.h from
+// sim's logs and gp's field; issue 14 §5) with the plotting layer (render/figure.h) and
+// writes one PNG atomically. Throws on I/O errors.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "sim/friction_survey.h"
-#include "sim/run_log.h"
-#include "sim/scenario.h"
+#include "scene/scene.h"
 
 namespace fasp::render {
 
 /// Fig. 2: GP regression (Matérn-3/2) with the double-sigmoid prior mean on binned ABS
 /// braking friction data (5 m bins), prior bounds ±0.1; the data come from our plant
-/// (sim::RunFrictionSurvey), which the caption must say.
-void DrawGpRegressionFigure(const sim::SurveyResult& survey, const std::filesystem::path& png);
+/// (sim::RunFrictionSurvey → scene::BuildGpRegressionScene), which the caption must say.
+void DrawGpRegressionFigure(const scene::GpRegressionScene& scene, const std::filesystem::path& png);
 
 /// Fig. 3: one AEB run: (a) velocity with the safe speed envelope, the terminal target and
 /// the MPC predictions every 10 m; (b) friction profile (true, bound used, envelopes);
-/// (c) longitudinal acceleration (command and actual). `log` was recorded with plans.
-void DrawAebRunFigure(const sim::RunLog& log, const sim::Scenario& scenario,
-                      const std::filesystem::path& png);
+/// (c) longitudinal acceleration (command and actual). Scene: scene::BuildAebRunScene.
+void DrawAebRunFigure(const scene::AebRunScene& scene, const std::filesystem::path& png);
 
 /// Fig. 4: one ACC run: (a) true friction, GP posterior envelopes and camera confidence at
 /// five positions along the route; (b) ego and lead at the same five positions with force
-/// and velocity arrows.
-void DrawAccRunFigure(const sim::RunLog& log, const sim::Scenario& scenario,
-                      const std::filesystem::path& png);
+/// and velocity arrows. Scene: scene::BuildAccRunScene. Throws std::invalid_argument
+/// unless it has five snapshots.
+void DrawAccRunFigure(const scene::AccRunScene& scene, const std::filesystem::path& png);
 
 struct CalibrationPoint {
   double risk = 0.0;

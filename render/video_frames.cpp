@@ -1,4 +1,5 @@
-// Per-run video frames (see video_frames.h): frame k shows the run at simulated time k/fps —
+// Per-run video frames (see video_frames.h): frame k draws the scene (scene::FrameScene) of
+// the run at simulated time k/fps —
 // the road ahead coloured by true friction, ego (and lead) to scale with speed and force
 // arrows, the friction envelopes and the bound m_lower (37) the MPC used, the current MPC
 // prediction and its terminal (tail) bound, and live traces so far. Frames are independent,
@@ -22,6 +23,7 @@
 #include "render/async_png_writer.h"
 #include "render/figure.h"
 #include "render/renderer.h"
+#include "render/scene_draw_internal.h"
 #include "render/video_mp4.h"
 #include "render/vehicle_shape.h"
 
@@ -29,13 +31,9 @@ namespace fasp::render {
 
 namespace {
 
+using internal::Draw;
+
 constexpr double kKph = 3.6;
-// Road window around the ego [m] (assumption: 20 m behind, 100 m ahead covers the MPC
-// horizon, the tail and a stop point at AEB distances).
-constexpr double kBehind_m = 20.0, kAhead_m = 100.0;
-// At most this many points per live trace (older samples are strided; simplification in
-// the painter makes the rest free).
-constexpr std::size_t kMaxTracePoints = 3000;
 
 std::string Fmt(const char* fmt, double v) {
   char buf[96];
@@ -43,41 +41,45 @@ std::string Fmt(const char* fmt, double v) {
   return buf;
 }
 
-std::size_t SampleAt(const sim::RunLog& log, double t_s) {
-  auto it = std::upper_bound(log.samples.begin(), log.samples.end(), t_s,
-                             [](double t, const sim::PlantSample& p) { return t < p.time_s; });
-  return it == log.samples.begin() ? 0 : static_cast<std::size_t>(it - log.samples.begin() - 1);
+std::vector<double> Kph(const std::vector<double>& v) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * kKph;
+  return out;
 }
 
-const sim::ControlRecord* ControlAt(const sim::RunLog& log, double t_s) {
-  auto it = std::upper_bound(log.controls.begin(), log.controls.end(), t_s,
-                             [](double t, const sim::ControlRecord& c) { return t < c.time_s; });
-  return it == log.controls.begin() ? nullptr : &*(it - 1);
+/// Style and legend text of a friction band in the friction-ahead panel.
+FillStyle FrictionBandStyle(const scene::Band& b) {
+  switch (b.kind) {
+    case scene::BandKind::kPosterior:
+      return FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = Fmt("posterior %.0f %%", 100.0 * b.level)};
+    case scene::BandKind::kPosteriorBounds:
+      return FillStyle{.color = palette::kBlue.WithAlpha(0.12), .edge = palette::kBlue, .label = Fmt("posterior bounds (risk %.0f %%)", 100.0 * b.level)};
+    default:
+      return FillStyle{.color = palette::kGrey.WithAlpha(0.40), .label = "envelopes"};
+  }
 }
 
-Figure BuildFrame(const sim::RunLog& log, const sim::Scenario& sc, const FrameOptions& o, double t_s) {
-  const bool aeb = sc.mode == sim::Mode::kAeb;
-  const std::size_t si = SampleAt(log, t_s);
-  const sim::PlantSample& p = log.samples[si];
-  const sim::ControlRecord* c = ControlAt(log, t_s);
+}  // namespace
+
+Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
+  const bool aeb = sc.aeb;
   const float W = static_cast<float>(o.width_px), H = static_cast<float>(o.height_px);
   const float k = std::min(W / 1280.0f, H / 720.0f);  // layout scale relative to 1280×720
   FigureOptions fo;
   fo.theme = Theme::Screen().Scaled(k);
   Figure f(o.width_px, o.height_px, fo);
-  const Theme& th = f.theme();
 
   // Header.
   const float header = std::round(34.0f * k);
   f.Rect(PixelRect{0, 0, W, header}, Color::Hex(0xEFF1F4));
-  std::string h = Fmt("t = %.2f s", p.time_s) + Fmt("    s = %.1f m", p.position_m) +
-                  Fmt("    v = %.1f km/h", p.speed_mps * kKph) + "    mode: " + (c ? c->mode : std::string("—")) +
-                  Fmt("    risk %.0f %%", 100.0 * sc.controller.risk);
-  if (!aeb && std::isfinite(p.gap_m)) h += Fmt("    gap %.1f m", p.gap_m);
-  if (p.abs_active) h += "    ABS";
+  std::string h = Fmt("t = %.2f s", sc.time_s) + Fmt("    s = %.1f m", sc.ego.s_m) +
+                  Fmt("    v = %.1f km/h", sc.ego.speed_mps * kKph) + "    mode: " + (sc.mode.empty() ? std::string("—") : sc.mode) +
+                  Fmt("    risk %.0f %%", 100.0 * sc.risk);
+  if (!aeb && std::isfinite(sc.gap_m)) h += Fmt("    gap %.1f m", sc.gap_m);
+  if (sc.abs_active) h += "    ABS";
   f.Text(12.0f * k, 0.5f * header, h, TextStyle{.size_px = 16.0f * k, .v_align = VAlign::kMiddle, .bold = true});
   const std::string right_text =
-      std::string(aeb ? "AEB" : "ACC") + " · " + log.scenario_name + Fmt(" · run %.0f", log.run_index);
+      std::string(aeb ? "AEB" : "ACC") + " · " + sc.scenario_name + Fmt(" · run %.0f", sc.run_index);
   f.Text(W - 12.0f * k, 0.5f * header, right_text,
          TextStyle{.size_px = 13.0f * k, .h_align = HAlign::kRight, .v_align = VAlign::kMiddle});
   const float right_w = MeasureText(right_text, 13.0f * k).x;
@@ -103,41 +105,39 @@ Figure BuildFrame(const sim::RunLog& log, const sim::Scenario& sc, const FrameOp
     f.Text(kx1 + 5.0f * k, 0.5f * header, Fmt("%.1f", kFrictionColorMax), right);
   }
 
-  const double x0 = p.position_m - kBehind_m, x1 = p.position_m + kAhead_m;
+  const double x0 = sc.road_x.min, x1 = sc.road_x.max;
   const VehicleShape ego{.body = palette::kBlue, .label = "ego"};
   const VehicleShape lead{.body = palette::kRed, .label = "lead"};
 
-  // Road strip: true friction in 0.5 m cells, lanes, vehicles to scale, arrows.
+  // Road strip: true friction in cells, lanes, vehicles to scale, arrows.
   Axes& road = f.AddAxes(PixelRect{4.0f * k, header + 4.0f * k, W - 4.0f * k, header + 178.0f * k});
   {
-    const int n = static_cast<int>((x1 - x0) / 0.5);
-    std::vector<double> edges(n + 1);
-    std::vector<Color> colors(n);
-    for (int i = 0; i <= n; ++i) edges[i] = x0 + 0.5 * i;
-    for (int i = 0; i < n; ++i) {
-      colors[i] = log.true_friction.mu.empty() ? palette::kGrey : FrictionColor(log.true_friction.At(edges[i] + 0.25));
+    std::vector<Color> colors(sc.cell_mu.size());
+    for (std::size_t i = 0; i < colors.size(); ++i) {
+      colors[i] = std::isnan(sc.cell_mu[i]) ? palette::kGrey : FrictionColor(sc.cell_mu[i]);
     }
     road.SetXLimits(x0, x1).SetYLimits(-4.2, 4.2).SetGrid(false, false);
-    road.ColorStrip(edges, colors, -3.6, 3.6);
+    road.ColorStrip(sc.cell_edges_m, colors, -3.6, 3.6);
     road.HLine(0.0, LineStyle{.color = palette::kWhite, .width_px = 2.0f * k, .dash = Dash::kDashed});
     road.HLine(-3.6, LineStyle{.color = palette::kAxis, .width_px = 2.0f * k});
     road.HLine(3.6, LineStyle{.color = palette::kAxis, .width_px = 2.0f * k});
-    if (aeb) {
-      road.VLine(sc.aeb.stop_at_m, LineStyle{.color = palette::kRed, .width_px = 2.5f * k, .dash = Dash::kDashDot, .label = "stop point"});
+    if (sc.stop_m) {
+      road.VLine(*sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.5f * k, .dash = Dash::kDashDot, .label = "stop point"});
     }
-    if (c && c->has_tail) {
-      road.VLine(c->tail_from_m, LineStyle{.color = palette::kYellow, .width_px = 2.0f * k, .dash = Dash::kDashed, .label = "horizon end / tail"});
+    if (sc.tail_from_m) {
+      road.VLine(*sc.tail_from_m, LineStyle{.color = palette::kYellow, .width_px = 2.0f * k, .dash = Dash::kDashed, .label = "horizon end / tail"});
     }
-    DrawVehicleTop(road, p.position_m, -1.8, ego);
-    if (!aeb && std::isfinite(p.lead_position_m)) {
-      DrawVehicleTop(road, p.lead_position_m + lead.length_m, -1.8, lead);
-      road.ArrowPx(p.lead_position_m + lead.length_m, -1.8, static_cast<float>(p.lead_speed_mps * 3.0 * k), 0.0f,
+    DrawVehicleTop(road, sc.ego.s_m, -1.8, ego);
+    if (sc.lead) {
+      // The lead's logged position is its rear bumper.
+      DrawVehicleTop(road, sc.lead->s_m + lead.length_m, -1.8, lead);
+      road.ArrowPx(sc.lead->s_m + lead.length_m, -1.8, static_cast<float>(sc.lead->speed_mps * 3.0 * k), 0.0f,
                    ArrowStyle{.color = palette::kDarkRed, .width_px = 3.0f * k});
     }
-    road.ArrowPx(p.position_m, -1.8, static_cast<float>(p.speed_mps * 3.0 * k), 0.0f,
+    road.ArrowPx(sc.ego.s_m, -1.8, static_cast<float>(sc.ego.speed_mps * 3.0 * k), 0.0f,
                  ArrowStyle{.color = palette::kDarkBlue, .width_px = 3.0f * k, .head_length_px = 10.0f * k, .head_width_px = 8.0f * k, .label = "velocity"});
-    if (p.accel_mps2 < -0.05) {
-      road.ArrowPx(p.position_m - ego.length_m, -1.8, static_cast<float>(p.accel_mps2 * 12.0 * k), 0.0f,
+    if (sc.ego.accel_mps2 < -0.05) {
+      road.ArrowPx(sc.ego.s_m - ego.length_m, -1.8, static_cast<float>(sc.ego.accel_mps2 * 12.0 * k), 0.0f,
                    ArrowStyle{.color = palette::kOrange, .width_px = 3.0f * k, .head_length_px = 10.0f * k, .head_width_px = 8.0f * k, .label = "braking force"});
     }
     road.SetYTicks({}).ShowYTickLabels(false).SetXLabel("position s [m]");
@@ -146,97 +146,48 @@ Figure BuildFrame(const sim::RunLog& log, const sim::Scenario& sc, const FrameOp
 
   // Bottom row: friction ahead, speed over position with the MPC plan, acceleration.
   auto cells = f.Subplots(1, 3, GridSpec{.area = PixelRect{4.0f * k, header + 184.0f * k, W - 4.0f * k, H - 4.0f * k}});
-  // Friction ahead: envelopes, truth, bound used by the current plan.
+  // Friction ahead: bands (envelopes, then any posterior), truth, bound used by the plan.
   {
     Axes& a = *cells[0];
-    std::vector<double> s, lo, hi, tr;
-    for (int i = 0; i <= 240; ++i) {
-      const double x = x0 + (x1 - x0) * i / 240.0;
-      s.push_back(x);
-      lo.push_back(sc.friction.envelope.Lower(x));
-      hi.push_back(sc.friction.envelope.Upper(x));
-      tr.push_back(log.true_friction.mu.empty() ? NAN : log.true_friction.At(x));
+    for (const scene::Band& b : sc.friction_bands) Draw(a, b, FrictionBandStyle(b));
+    Draw(a, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.5f * k, .label = "true μ"});
+    if (!sc.plan_mu_lower.empty()) {
+      Draw(a, sc.plan_mu_lower, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .label = "m_lower (plan)"});
     }
-    a.Band(s, lo, hi, FillStyle{.color = palette::kGrey.WithAlpha(0.40), .label = "envelopes"});
-    a.Line(s, tr, LineStyle{.color = palette::kBlack, .width_px = 1.5f * k, .label = "true μ"});
-    if (c && !c->plan.empty()) {
-      std::vector<double> ps, pm;
-      for (const auto& n : c->plan) {
-        ps.push_back(n.s_m);
-        pm.push_back(n.mu_lower);
-      }
-      a.Line(ps, pm, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .label = "m_lower (plan)"});
-    }
-    a.VLine(p.position_m, LineStyle{.color = palette::kBlue, .width_px = 1.5f * k, .dash = Dash::kDotted});
-    double top = 0.2;
-    for (double v : hi) top = std::max(top, v);
-    for (double v : tr) top = std::isfinite(v) ? std::max(top, v) : top;
-    a.SetXLimits(x0, x1).SetYLimits(0.0, 1.2 * top).SetXLabel("position s [m]").SetYLabel("friction μ [−]").SetTitle("friction ahead");
+    a.VLine(sc.ego.s_m, LineStyle{.color = palette::kBlue, .width_px = 1.5f * k, .dash = Dash::kDotted});
+    a.SetXLimits(x0, x1).SetYLimits(sc.friction_y.min, sc.friction_y.max).SetXLabel("position s [m]").SetYLabel("friction μ [−]").SetTitle("friction ahead");
     a.Legend(LegendOptions{.corner = Corner::kUpperRight});
   }
   // Speed over position: driven so far, the current MPC prediction, the tail bound.
   {
     Axes& a = *cells[1];
-    const std::size_t stride = std::max<std::size_t>(1, (si + 1) / kMaxTracePoints);
-    std::vector<double> s, v;
-    for (std::size_t i = 0; i <= si; i += stride) {
-      s.push_back(log.samples[i].position_m);
-      v.push_back(log.samples[i].speed_mps * kKph);
-    }
-    s.push_back(p.position_m);
-    v.push_back(p.speed_mps * kKph);
-    double vmax = sc.initial_speed_mps * kKph * 1.1;
-    a.Line(s, v, LineStyle{.color = palette::kBlue, .label = "speed so far"});
+    a.Line(sc.speed_so_far.x, Kph(sc.speed_so_far.y), LineStyle{.color = palette::kBlue, .label = "speed so far"});
     if (!aeb) {
-      std::vector<double> ls, lv;
-      for (std::size_t i = 0; i <= si; i += stride) {
-        if (!std::isfinite(log.samples[i].lead_position_m)) continue;
-        ls.push_back(log.samples[i].lead_position_m);
-        lv.push_back(log.samples[i].lead_speed_mps * kKph);
-        vmax = std::max(vmax, lv.back() * 1.1);
-      }
-      a.Line(ls, lv, LineStyle{.color = palette::kRed, .width_px = 1.5f * k, .label = "lead"});
+      a.Line(sc.lead_speed_so_far.x, Kph(sc.lead_speed_so_far.y), LineStyle{.color = palette::kRed, .width_px = 1.5f * k, .label = "lead"});
     }
-    if (c && !c->plan.empty()) {
-      std::vector<double> ps, pv;
-      for (const auto& n : c->plan) {
-        ps.push_back(n.s_m);
-        pv.push_back(n.speed_mps * kKph);
-      }
-      a.Line(ps, pv, LineStyle{.color = palette::kOrange, .width_px = 2.5f * k, .label = "MPC prediction"});
-      if (c->has_tail && std::isfinite(c->terminal_speed_bound_mps)) {
-        const double bx[] = {c->plan.back().s_m}, by[] = {c->terminal_speed_bound_mps * kKph};
+    if (!sc.plan_speed.empty()) {
+      a.Line(sc.plan_speed.x, Kph(sc.plan_speed.y), LineStyle{.color = palette::kOrange, .width_px = 2.5f * k, .label = "MPC prediction"});
+      if (sc.tail_bound) {
+        const double bx[] = {sc.tail_bound->first}, by[] = {sc.tail_bound->second * kKph};
         a.Scatter(bx, by, MarkerStyle{.shape = MarkerShape::kTriangle, .size_px = 10.0f * k, .color = palette::kRed, .label = "tail bound"});
       }
     }
-    if (aeb) a.VLine(sc.aeb.stop_at_m, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .dash = Dash::kDashDot});
-    a.SetXLimits(x0, x1).SetYLimits(0.0, vmax).SetXLabel("position s [m]").SetYLabel("speed v [km/h]").SetTitle("speed and MPC plan");
+    if (sc.stop_m) a.VLine(*sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .dash = Dash::kDashDot});
+    a.SetXLimits(x0, x1).SetYLimits(sc.speed_y.min * kKph, sc.speed_y.max * kKph).SetXLabel("position s [m]").SetYLabel("speed v [km/h]").SetTitle("speed and MPC plan");
     a.Legend(LegendOptions{.corner = Corner::kLowerLeft});
   }
   // Acceleration over time so far.
   {
     Axes& a = *cells[2];
-    const std::size_t stride = std::max<std::size_t>(1, (si + 1) / kMaxTracePoints);
-    std::vector<double> t, ac, cm;
-    for (std::size_t i = 0; i <= si; i += stride) {
-      t.push_back(log.samples[i].time_s);
-      ac.push_back(log.samples[i].accel_mps2);
-      cm.push_back(log.samples[i].command_mps2);
-    }
-    a.Line(t, cm, LineStyle{.color = palette::kPurple, .width_px = 1.5f * k, .dash = Dash::kDashed, .label = "command"});
-    a.Line(t, ac, LineStyle{.color = palette::kBlue, .label = "actual"});
-    const double t_end = std::max(1.0, log.samples.back().time_s);
-    a.SetXLimits(0.0, t_end).SetYLimits(-10.0, 3.0).SetXLabel("time t [s]").SetYLabel("accel. a [m/s²]").SetTitle("acceleration");
+    Draw(a, sc.command, LineStyle{.color = palette::kPurple, .width_px = 1.5f * k, .dash = Dash::kDashed, .label = "command"});
+    Draw(a, sc.accel, LineStyle{.color = palette::kBlue, .label = "actual"});
+    a.SetXLimits(sc.time_x.min, sc.time_x.max).SetYLimits(-10.0, 3.0).SetXLabel("time t [s]").SetYLabel("accel. a [m/s²]").SetTitle("acceleration");
     a.Legend(LegendOptions{.corner = Corner::kLowerLeft});
   }
-  (void)th;
   return f;
 }
 
-}  // namespace
-
-int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const std::filesystem::path& dir,
-                   const FrameOptions& options) {
+int WriteRunFrames(const scene::FrameSource& frames, const std::filesystem::path& dir, const FrameOptions& options) {
   if (options.width_px < 320 || options.width_px > 3840 || options.height_px < 180 || options.height_px > 2160) {
     throw std::invalid_argument("FrameOptions: size " + std::to_string(options.width_px) + "x" +
                                 std::to_string(options.height_px) + " outside 320x180 .. 3840x2160");
@@ -244,10 +195,9 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
   if (!(options.fps > 0.0) || options.fps > 240.0) {
     throw std::invalid_argument("FrameOptions.fps = " + std::to_string(options.fps) + "; allowed (0, 240]");
   }
-  if (log.samples.empty()) throw std::invalid_argument("WriteRunFrames: the log has no plant samples");
   if (!options.png && options.video.empty()) throw std::invalid_argument("FrameOptions: neither png nor video");
   if (options.png) std::filesystem::create_directories(dir);  // throws filesystem_error naming the path
-  const double t_end = log.samples.back().time_s;
+  const double t_end = frames.end_time_s();
   const int count = static_cast<int>(std::floor(t_end * options.fps + 1e-9)) + 1;
   int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = std::min(jobs, count);
@@ -269,7 +219,7 @@ int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const 
       Renderer renderer;  // one OSMesa context per thread
       AsyncPngWriter writer;  // encodes frame i while this thread renders the next one
       for (int i = next++; i < count; i = next++) {
-        Figure f = BuildFrame(log, scenario, options, i / options.fps);
+        Figure f = FrameFigure(frames.At(i / options.fps), options);
         Image img = renderer.Render(f);
         if (video) {
           std::lock_guard<std::mutex> lock(video_mutex);

@@ -1,12 +1,13 @@
 // Per-run video frames (issue: off-screen rendering §3): one PNG per frame of simulated
 // time, rendered in parallel (one OSMesa context per worker thread), byte-identical for
-// any job count.
+// any job count. Frames are drawn from scene data (scene::FrameSource, e.g.
+// scene::RunFrameSource over a run log; issue 14 §5).
 #pragma once
 
 #include <filesystem>
 
-#include "sim/run_log.h"
-#include "sim/scenario.h"
+#include "render/figure.h"
+#include "scene/scene.h"
 
 namespace fasp::render {
 
@@ -29,8 +30,10 @@ struct FrameOptions {
 /// Each frame: the road ahead coloured by true friction with the GP envelopes, ego (and
 /// lead) drawn to scale with speed and force arrows, the current MPC prediction and tail
 /// bound, live traces of speed and acceleration so far, and a header with time, position,
-/// speed, mode and risk. `log` was recorded with plans.
-int WriteRunFrames(const sim::RunLog& log, const sim::Scenario& scenario, const std::filesystem::path& dir,
-                   const FrameOptions& options);
+/// speed, mode and risk. The log behind `frames` was recorded with plans.
+int WriteRunFrames(const scene::FrameSource& frames, const std::filesystem::path& dir, const FrameOptions& options);
+
+/// The figure of one frame (what WriteRunFrames renders), for benchmarks and tests.
+Figure FrameFigure(const scene::FrameScene& scene, const FrameOptions& options);
 
 }  // namespace fasp::render

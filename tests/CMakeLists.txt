@@ -4,7 +4,7 @@
 add_library(fasp_catch_main STATIC catch_main.cpp)
 target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
 
-foreach(module gp controller sim render reports app)
+foreach(module gp controller sim scene render reports app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   else()

@@ -17,6 +17,7 @@
 #include "gp/friction_field.h"
 #include "render/image.h"
 #include "render/video_frames.h"
+#include "scene/builders.h"
 #include "sim/closed_loop.h"
 #include "sim/friction_survey.h"
 #include "sim/scenario.h"
@@ -81,19 +82,19 @@ TEST_CASE("the paper figures render from closed-loop runs and a friction survey"
   const fs::path dir = OutDir("figures");
   {
     sim::SurveyOptions so;
-    render::DrawGpRegressionFigure(sim::RunFrictionSurvey(so), dir / "fig2_gp_regression.png");
+    render::DrawGpRegressionFigure(scene::BuildGpRegressionScene(sim::RunFrictionSurvey(so)), dir / "fig2_gp_regression.png");
     CheckPng(dir / "fig2_gp_regression.png", 1600, 900);
   }
   sim::Scenario aeb;
   const sim::RunLog aeb_log = RunScenario("aeb_damp_asphalt.toml", &aeb);
   REQUIRE(!aeb_log.samples.empty());
-  render::DrawAebRunFigure(aeb_log, aeb, dir / "fig3_aeb_run.png");
+  render::DrawAebRunFigure(scene::BuildAebRunScene(aeb_log, aeb), dir / "fig3_aeb_run.png");
   CheckPng(dir / "fig3_aeb_run.png", 1600, 1150);
 
   sim::Scenario acc;
   const sim::RunLog acc_log = RunScenario("acc_snow_ice.toml", &acc);
   REQUIRE(acc_log.samples.size() >= 5);
-  render::DrawAccRunFigure(acc_log, acc, dir / "fig4_acc_run.png");
+  render::DrawAccRunFigure(scene::BuildAccRunScene(acc_log, acc), dir / "fig4_acc_run.png");
   CheckPng(dir / "fig4_acc_run.png", 1600, 1250);
 
   std::vector<render::CalibrationPoint> pts;
@@ -120,9 +121,9 @@ TEST_CASE("the paper figures render from closed-loop runs and a friction survey"
   fo.fps = 2.0;
   fo.jobs = 1;
   const fs::path f1 = OutDir("frames_j1"), f3 = OutDir("frames_j3");
-  const int n1 = render::WriteRunFrames(acc_log, acc, f1, fo);
+  const int n1 = render::WriteRunFrames(scene::RunFrameSource(acc_log, acc), f1, fo);
   fo.jobs = 3;
-  const int n3 = render::WriteRunFrames(acc_log, acc, f3, fo);
+  const int n3 = render::WriteRunFrames(scene::RunFrameSource(acc_log, acc), f3, fo);
   CHECK(n1 == n3);
   CHECK(n1 == static_cast<int>(std::floor(acc_log.samples.back().time_s * 2.0 + 1e-9)) + 1);
   for (int i = 0; i < n1; ++i) {
@@ -133,6 +134,6 @@ TEST_CASE("the paper figures render from closed-loop runs and a friction survey"
   }
   CheckPng(f1 / "frame_00000.png", 1280, 720);
   fo.fps = 0.0;
-  CHECK_THROWS_AS(render::WriteRunFrames(acc_log, acc, f1, fo), std::invalid_argument);
+  CHECK_THROWS_AS(render::WriteRunFrames(scene::RunFrameSource(acc_log, acc), f1, fo), std::invalid_argument);
   CleanUp();
 }

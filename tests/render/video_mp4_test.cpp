@@ -1,13 +1,17 @@
 // H.264 MP4 from a frame sequence (render/video_mp4.h): ffprobe, independently of us,
 // reads the expected codec, frame count, size and duration; bad input is refused with the
-// offending value and leaves no partial file.
+// offending value and leaves no partial file. Without ffmpeg or ffprobe on PATH a test that
+// needs them prints "SKIPPED: ..." and returns; CTest reports it as skipped
+// (SKIP_REGULAR_EXPRESSION in tests/render/CMakeLists.txt), never as passed.
 #include "render/video_mp4.h"
 
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -20,6 +24,7 @@
 #include "gp/friction_field.h"
 #include "render/image.h"
 #include "render/video_frames.h"
+#include "scene/builders.h"
 #include "sim/closed_loop.h"
 #include "sim/scenario.h"
 
@@ -27,6 +32,25 @@ namespace fs = std::filesystem;
 using namespace fasp::render;
 
 namespace {
+
+bool OnPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  for (std::size_t at = 0; at <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', at), dirs.size());
+    const std::string dir = end > at ? dirs.substr(at, end - at) : ".";
+    if (::access((fs::path(dir) / program).c_str(), X_OK) == 0) return true;
+    at = end + 1;
+  }
+  return false;
+}
+
+/// True when both ffmpeg and ffprobe can run; otherwise prints the skip marker.
+bool HaveFfmpegAndFfprobe() {
+  if (FfmpegAvailable() && OnPath("ffprobe")) return true;
+  std::printf("SKIPPED: ffmpeg or ffprobe is not on PATH (Debian package ffmpeg)\n");
+  return false;
+}
 
 fs::path TempDir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("fasp_mp4_test_" + std::to_string(::getpid())) / name;
@@ -86,7 +110,7 @@ std::map<std::string, std::string> Probe(const fs::path& mp4) {
 }  // namespace
 
 TEST_CASE("an MP4 of a frame sequence decodes with the expected frame count, size and duration") {
-  REQUIRE(FfmpegAvailable());  // a dependency (scripts/install-deps.sh): its absence is a failure
+  if (!HaveFfmpegAndFfprobe()) return;
   const fs::path dir = TempDir("seq");
   WriteFrames(dir, 45, 1280, 720);
   const fs::path mp4 = dir / "video.mp4";
@@ -113,7 +137,7 @@ TEST_CASE("an MP4 of a frame sequence decodes with the expected frame count, siz
 }
 
 TEST_CASE("an odd-sized frame sequence is padded to even dimensions for yuv420p") {
-  REQUIRE(FfmpegAvailable());
+  if (!HaveFfmpegAndFfprobe()) return;
   const fs::path dir = TempDir("odd");
   WriteFrames(dir, 4, 321, 181);
   EncodeMp4(dir, 4, dir / "odd.mp4", Mp4Options{.fps = 4.0});
@@ -138,7 +162,7 @@ TEST_CASE("bad video input is refused with the offending value and leaves no fil
 }
 
 TEST_CASE("frames streamed from memory make the same kind of MP4, with the count written") {
-  REQUIRE(FfmpegAvailable());
+  if (!HaveFfmpegAndFfprobe()) return;
   const fs::path dir = TempDir("stream");
   {
     Mp4Writer w(dir / "s.mp4", 640, 360, Mp4Options{.fps = 20.0});
@@ -168,7 +192,7 @@ TEST_CASE("frames streamed from memory make the same kind of MP4, with the count
 }
 
 TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same bytes for any job count") {
-  REQUIRE(FfmpegAvailable());
+  if (!HaveFfmpegAndFfprobe()) return;
   using namespace fasp;
   sim::ScenarioSet set = sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "aeb_damp_asphalt.toml");
   sim::Scenario sc = set.base;
@@ -181,11 +205,11 @@ TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same 
   fo.fps = 4.0;
   fo.jobs = 1;
   fo.video = dir / "j1.mp4";
-  const int n1 = WriteRunFrames(log, sc, dir / "png", fo);  // PNGs and video
+  const int n1 = WriteRunFrames(scene::RunFrameSource(log, sc), dir / "png", fo);  // PNGs and video
   fo.jobs = 3;
   fo.png = false;
   fo.video = dir / "j3.mp4";
-  const int n3 = WriteRunFrames(log, sc, dir / "unused", fo);  // video only
+  const int n3 = WriteRunFrames(scene::RunFrameSource(log, sc), dir / "unused", fo);  // video only
   CHECK(n1 == n3);
   CHECK_FALSE(fs::exists(dir / "unused"));
   int pngs = 0;

@@ -1,0 +1,137 @@
+// The scene of one video frame (see builders.h): at simulated time t, the last plant sample
+// and control update at or before t; the road window around the ego with the true friction
+// in 0.5 m cells, the friction envelopes (8)-(10) and the bound m_lower (37) of the current
+// plan, the MPC prediction and its terminal (tail) bound, and the traces so far.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "scene/bands.h"
+#include "scene/builders.h"
+
+namespace fasp::scene {
+
+namespace {
+
+// Road window around the ego [m] (assumption: 20 m behind, 100 m ahead covers the MPC
+// horizon, the tail and a stop point at AEB distances).
+constexpr double kBehind_m = 20.0, kAhead_m = 100.0;
+// Friction cells of the road strip [m] and samples of the friction-ahead panel
+// (assumption: finer than any envelope transition we ship, cheap to draw).
+constexpr double kCell_m = 0.5;
+constexpr int kFrictionSamples = 241;
+// At most this many points per live trace (older samples are strided; simplification in
+// the painter makes the rest free).
+constexpr std::size_t kMaxTracePoints = 3000;
+
+std::size_t SampleAt(const sim::RunLog& log, double t_s) {
+  auto it = std::upper_bound(log.samples.begin(), log.samples.end(), t_s,
+                             [](double t, const sim::PlantSample& p) { return t < p.time_s; });
+  return it == log.samples.begin() ? 0 : static_cast<std::size_t>(it - log.samples.begin() - 1);
+}
+
+const sim::ControlRecord* ControlAt(const sim::RunLog& log, double t_s) {
+  auto it = std::upper_bound(log.controls.begin(), log.controls.end(), t_s,
+                             [](double t, const sim::ControlRecord& c) { return t < c.time_s; });
+  return it == log.controls.begin() ? nullptr : &*(it - 1);
+}
+
+}  // namespace
+
+FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, double t_s) {
+  if (log.samples.empty()) throw std::invalid_argument("BuildFrameScene: the log has no plant samples");
+  const bool aeb = sc.mode == sim::Mode::kAeb;
+  const std::size_t si = SampleAt(log, t_s);
+  const sim::PlantSample& p = log.samples[si];
+  const sim::ControlRecord* c = ControlAt(log, t_s);
+  FrameScene f;
+  f.aeb = aeb;
+  f.time_s = p.time_s;
+  f.mode = c ? c->mode : std::string();
+  f.risk = sc.controller.risk;
+  if (!aeb) f.gap_m = p.gap_m;
+  f.abs_active = p.abs_active;
+  f.scenario_name = log.scenario_name;
+  f.run_index = log.run_index;
+
+  const double x0 = p.position_m - kBehind_m, x1 = p.position_m + kAhead_m;
+  f.road_x = {x0, x1};
+  const int n = static_cast<int>((x1 - x0) / kCell_m);
+  f.cell_edges_m.resize(static_cast<std::size_t>(n) + 1);
+  f.cell_mu.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i <= n; ++i) f.cell_edges_m[i] = x0 + kCell_m * i;
+  for (int i = 0; i < n; ++i) {
+    f.cell_mu[i] = log.true_friction.mu.empty() ? kNaN : log.true_friction.At(f.cell_edges_m[i] + 0.5 * kCell_m);
+  }
+  if (aeb) f.stop_m = sc.aeb.stop_at_m;
+  if (c && c->has_tail) f.tail_from_m = c->tail_from_m;
+  f.ego = {p.position_m, p.speed_mps, p.accel_mps2};
+  if (!aeb && std::isfinite(p.lead_position_m)) f.lead = VehiclePose{p.lead_position_m, p.lead_speed_mps, kNaN};
+
+  // Friction ahead.
+  const std::vector<double> s = Linspace(x0, x1, kFrictionSamples);
+  f.friction_bands.push_back(EnvelopeBand(sc.friction.envelope, s));
+  // Further bands (e.g. an estimator's posterior, BandKind::kPosterior) go here, before the
+  // y range below, which covers every band.
+  f.truth = TrueFriction(log.true_friction, s);
+  if (c && !c->plan.empty()) {
+    for (const auto& node : c->plan) {
+      f.plan_mu_lower.x.push_back(node.s_m);
+      f.plan_mu_lower.y.push_back(node.mu_lower);
+    }
+  }
+  double top = 0.2;
+  for (const Band& b : f.friction_bands) {
+    for (double v : b.upper) top = std::max(top, v);
+  }
+  for (double v : f.truth.y) top = std::isfinite(v) ? std::max(top, v) : top;
+  f.friction_y = {0.0, 1.2 * top};
+
+  // Speed over position so far (strided), the current prediction and the tail bound.
+  const std::size_t stride = std::max<std::size_t>(1, (si + 1) / kMaxTracePoints);
+  for (std::size_t i = 0; i <= si; i += stride) {
+    f.speed_so_far.x.push_back(log.samples[i].position_m);
+    f.speed_so_far.y.push_back(log.samples[i].speed_mps);
+  }
+  f.speed_so_far.x.push_back(p.position_m);
+  f.speed_so_far.y.push_back(p.speed_mps);
+  double vmax = sc.initial_speed_mps * 1.1;
+  if (!aeb) {
+    for (std::size_t i = 0; i <= si; i += stride) {
+      if (!std::isfinite(log.samples[i].lead_position_m)) continue;
+      f.lead_speed_so_far.x.push_back(log.samples[i].lead_position_m);
+      f.lead_speed_so_far.y.push_back(log.samples[i].lead_speed_mps);
+      vmax = std::max(vmax, log.samples[i].lead_speed_mps * 1.1);
+    }
+  }
+  f.speed_y = {0.0, vmax};
+  if (c && !c->plan.empty()) {
+    for (const auto& node : c->plan) {
+      f.plan_speed.x.push_back(node.s_m);
+      f.plan_speed.y.push_back(node.speed_mps);
+    }
+    if (c->has_tail && std::isfinite(c->terminal_speed_bound_mps)) {
+      f.tail_bound = std::make_pair(c->plan.back().s_m, c->terminal_speed_bound_mps);
+    }
+  }
+
+  // Acceleration over time so far.
+  for (std::size_t i = 0; i <= si; i += stride) {
+    f.accel.x.push_back(log.samples[i].time_s);
+    f.accel.y.push_back(log.samples[i].accel_mps2);
+    f.command.y.push_back(log.samples[i].command_mps2);
+  }
+  f.command.x = f.accel.x;
+  f.time_x = {0.0, std::max(1.0, log.samples.back().time_s)};
+  return f;
+}
+
+RunFrameSource::RunFrameSource(const sim::RunLog& log, const sim::Scenario& scenario) : log_(log), scenario_(scenario) {
+  if (log.samples.empty()) throw std::invalid_argument("RunFrameSource: the log has no plant samples");
+}
+
+double RunFrameSource::end_time_s() const { return log_.samples.back().time_s; }
+
+FrameScene RunFrameSource::At(double t_s) const { return BuildFrameScene(log_, scenario_, t_s); }
+
+}  // namespace fasp::scene
