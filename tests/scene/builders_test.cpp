@@ -50,7 +50,7 @@ const sim::PlantSample& SampleAtOrBefore(const sim::RunLog& log, double t) {
 
 }  // namespace
 
-TEST_CASE("Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 σ; bins and prior bounds as given") {
+TEST_CASE("Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 σ, bins and prior bounds as given") {
   const sim::SurveyResult survey = sim::RunFrictionSurvey(sim::SurveyOptions{});
   REQUIRE(survey.bins.size() >= 5);
   const scene::GpRegressionScene sc = scene::BuildGpRegressionScene(survey);
@@ -257,7 +257,7 @@ TEST_CASE("frame scene of an AEB run: the stop point, no lead, the plan and its 
   CHECK(f0.plan_speed.empty());
 }
 
-TEST_CASE("bands: a posterior band is mean ± z σ of the field; bad levels are refused") {
+TEST_CASE("bands: a posterior band is mean ± z σ of the field, bad levels are refused") {
   gp::FrictionModelOptions o;
   o.envelope.lower = 0.3;
   o.envelope.upper = 0.8;
