@@ -6,19 +6,26 @@
 //
 // Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame), in one
 // benchmark that interleaves them in blocks of 10 frames so that load from other processes
-// on a shared machine hits all three alike:
+// on a shared machine hits all of them alike:
 //  - old:       render, then encode with the previous encoder (stb_image_write with zlib's
 //               compress2 at level 1 as its zlib hook, filter "up", under stb's process-global
 //               options lock; kept here verbatim as OldEncodePng), then write;
 //  - new:       render, then render::EncodePng (libdeflate, default level), then write;
 //  - pipelined: render, then AsyncPngWriter::Submit — frame k is encoded and written on a
 //               second thread while frame k+1 renders (what render::WriteRunFrames does per
-//               worker).
+//               worker);
+//  - pipelined_rle: the same with the run-length deflate (PngOptions::run_length), what
+//               render::WriteRunFrames uses by default (FrameOptions::png_options).
 // All cycle through the same 30 prebuilt frames (Figure layout is idempotent), write to the
 // same temporary folder, and time render + encode + write per frame (wall and process CPU).
-//  - BM_PngEncode/<L>: encoding alone of one rendered frame: 0 the old encoder, L >= 1 ours
-//                      at libdeflate level L (and a check that both decode to the pixels).
+//  - BM_PngEncode/<E>: encoding alone of one rendered frame: 0 the old encoder, 1..12 ours at
+//                      libdeflate level E, 13 ours with the run-length deflate (and a check
+//                      that each decodes to the pixels).
 //  - BM_Mp4/<preset>:  H.264 encoding of 60 rendered PNG frames with ffmpeg (x264 preset).
+//  - BM_RunFrames/<jobs>: the real thing — render::WriteRunFrames on a closed-loop ACC run
+//                      (acc_snow_ice.toml, seed 7) at 30 fps into PNGs: scene building
+//                      (scene::RunFrameSource), figure, render, encode, write; wall and
+//                      process CPU per frame over the whole sequence.
 //
 //   build/bench/fasp_render_bench --benchmark_filter='BM_FrameSequence|BM_PngEncode'
 #include <benchmark/benchmark.h>
@@ -42,7 +49,12 @@
 #include "render/figure.h"
 #include "render/image.h"
 #include "render/renderer.h"
+#include "render/video_frames.h"
 #include "render/video_mp4.h"
+#include "scene/builders.h"
+#include "gp/friction_field.h"
+#include "sim/closed_loop.h"
+#include "sim/scenario.h"
 
 // ---- The previous PNG encoder (render/image.cpp before issue 15), for comparison only ----
 namespace old_png {
@@ -252,11 +264,11 @@ std::filesystem::path BenchDir(const std::string& name) {
 }
 
 // Render + encode + write of a frame sequence, old and new code interleaved in blocks of 10
-// frames (old sequential, new sequential, new pipelined, repeat) so that load from other
-// processes on a shared machine hits all three alike. Per-frame wall time = from the start
-// of the render to the return of the write (sequential) or of Submit (pipelined: that
-// includes waiting for the previous frame's encode); a pipelined block's final drain is
-// added to its last frame.
+// frames (old sequential, new sequential, new pipelined, new pipelined with the run-length
+// deflate of the video frames, repeat) so that load from other processes on a shared machine
+// hits all four alike. Per-frame wall time = from the start of the render to the return of
+// the write (sequential) or of Submit (pipelined: that includes waiting for the previous
+// frame's encode); a pipelined block's final drain is added to its last frame.
 void BM_FrameSequence(benchmark::State& state) {
   Renderer renderer;
   std::vector<Figure> frames;
@@ -268,11 +280,13 @@ void BM_FrameSequence(benchmark::State& state) {
   }
   const auto dir = BenchDir("seq");
   AsyncPngWriter writer;
-  std::vector<double> wall[3], cpu[3];
+  AsyncPngWriter fast_writer(PngOptions{.filter = 2, .run_length = true});  // = FrameOptions::png_options
+  constexpr int kVariants = 4;
+  std::vector<double> wall[kVariants], cpu[kVariants];
   std::size_t i = 0;
   using Clock = std::chrono::steady_clock;
   for (auto _ : state) {
-    for (int variant = 0; variant < 3; ++variant) {
+    for (int variant = 0; variant < kVariants; ++variant) {
       for (int k = 0; k < 10; ++k, ++i) {
         const double c0 = ProcessCpu();
         const auto t0 = Clock::now();
@@ -286,48 +300,56 @@ void BM_FrameSequence(benchmark::State& state) {
         } else if (variant == 1) {
           WritePng(path, renderer.Render(f));
         } else {
-          writer.Submit(path, renderer.Render(f));
-          if (k == 9) writer.Finish();
+          AsyncPngWriter& w = variant == 2 ? writer : fast_writer;
+          w.Submit(path, renderer.Render(f));
+          if (k == 9) w.Finish();
         }
         wall[variant].push_back(std::chrono::duration<double>(Clock::now() - t0).count());
         cpu[variant].push_back(ProcessCpu() - c0);
       }
     }
   }
-  const char* names[3] = {"old", "new", "pipelined"};
-  for (int v = 0; v < 3; ++v) {
+  const char* names[kVariants] = {"old", "new", "pipelined", "pipelined_rle"};
+  for (int v = 0; v < kVariants; ++v) {
     state.counters[std::string(names[v]) + "_median_ms"] = Median(wall[v]) * 1e3;
+    state.counters[std::string(names[v]) + "_min_ms"] = *std::min_element(wall[v].begin(), wall[v].end()) * 1e3;
     state.counters[std::string(names[v]) + "_cpu_ms"] = Median(cpu[v]) * 1e3;
   }
-  state.counters["pipelined_over_old"] = Median(wall[2]) / Median(wall[0]);
+  state.counters["pipelined_rle_over_old"] = Median(wall[3]) / Median(wall[0]);
   std::filesystem::remove_all(dir.parent_path());
 }
 BENCHMARK(BM_FrameSequence)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 
-// PNG encoding alone of one rendered frame: 0 old (stb + zlib 1), L >= 1 new at libdeflate level L.
+// PNG encoding alone of one rendered frame: 0 old (stb + zlib 1), 1..12 new at libdeflate level
+// L, 13 new with the run-length deflate (PngOptions::run_length); all filter "up".
 void BM_PngEncode(benchmark::State& state) {
   Renderer renderer;
   Figure f = BuildFrame(3.0);
   const Image img = renderer.Render(f);
-  const bool old = state.range(0) == 0;
-  const PngOptions png{.deflate_level = static_cast<int>(std::max<std::int64_t>(1, state.range(0)))};
-  if (DecodePng(EncodePng(img)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img)).rgb != img.rgb) {
+  const int arg = static_cast<int>(state.range(0));
+  const bool old = arg == 0;
+  const PngOptions png{.deflate_level = std::clamp(arg, 1, 12), .run_length = arg == 13};
+  if (DecodePng(EncodePng(img, png)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img)).rgb != img.rgb) {
     state.SkipWithError("PNG round trip differs");
     return;
   }
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   std::size_t bytes = 0;
   for (auto _ : state) {
+    const double c0 = ProcessCpu();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img) : EncodePng(img, png);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    cpu.push_back(ProcessCpu() - c0);
     bytes = out.size();
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["median_encode_ms"] = Median(t) * 1e3;
+  state.counters["cpu_encode_ms"] = Median(cpu) * 1e3;
   state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
+  state.SetLabel(old ? "old stb+zlib 1" : arg == 13 ? "run-length" : "libdeflate " + std::to_string(arg));
 }
-BENCHMARK(BM_PngEncode)->ArgName("old0_newlevel")->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(6)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PngEncode)->ArgName("encoder")->Arg(0)->Arg(1)->Arg(2)->Arg(6)->Arg(13)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // H.264 encoding of 60 rendered frames with ffmpeg, per x264 preset.
 void BM_Mp4(benchmark::State& state) {
@@ -353,6 +375,37 @@ void BM_Mp4(benchmark::State& state) {
   std::filesystem::remove_all(dir.parent_path());
 }
 BENCHMARK(BM_Mp4)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+// WriteRunFrames on a real run: per-frame wall and CPU over the whole sequence.
+void BM_RunFrames(benchmark::State& state) {
+  using namespace fasp;
+  sim::Scenario sc =
+      sim::LoadScenarioFile(std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "acc_snow_ice.toml").base;
+  sc.solver = "fast";
+  gp::FrictionField field(sc.friction);
+  sim::ClosedLoop loop(sc, field);
+  const sim::RunLog log = loop.Run(7, 0, sim::RunOptions{});
+  const scene::RunFrameSource source(log, sc);
+  const auto dir = BenchDir("run");
+  render::FrameOptions fo;
+  fo.fps = 30.0;
+  fo.jobs = static_cast<int>(state.range(0));
+  std::vector<double> wall, cpu;
+  int frames = 0;
+  for (auto _ : state) {
+    const double c0 = ProcessCpu();
+    const auto t0 = std::chrono::steady_clock::now();
+    frames = render::WriteRunFrames(source, dir, fo);
+    const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall.push_back(w / frames);
+    cpu.push_back((ProcessCpu() - c0) / frames);
+  }
+  state.counters["frames"] = frames;
+  state.counters["wall_per_frame_ms"] = Median(wall) * 1e3;
+  state.counters["cpu_per_frame_ms"] = Median(cpu) * 1e3;
+  std::filesystem::remove_all(dir.parent_path());
+}
+BENCHMARK(BM_RunFrames)->ArgName("jobs")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 

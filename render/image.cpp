@@ -7,6 +7,7 @@
 #include "sim/atomic_file.h"
 
 #include "render/allocator_internal.h"
+#include "render/run_length_deflate_internal.h"
 
 #include <libdeflate.h>
 #include <unistd.h>
@@ -160,10 +161,21 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
     out[0] = static_cast<std::uint8_t>(type);
     FilterRow(type, row, prior, stride, out + 1);
   }
-  libdeflate_compressor* c = ThreadCompressor(options.deflate_level);
-  std::vector<std::uint8_t> z(libdeflate_zlib_compress_bound(c, filtered.size()));
-  const std::size_t zn = libdeflate_zlib_compress(c, filtered.data(), filtered.size(), z.data(), z.size());
-  if (zn == 0) throw std::runtime_error("EncodePng: libdeflate_zlib_compress failed (bound too small)");
+  // The zlib stream, in a per-thread buffer (no zero-filled allocation per frame).
+  thread_local std::vector<std::uint8_t> z;
+  std::size_t zn = 0;
+  if (options.run_length) {
+    z.clear();
+    z.reserve(filtered.size() / 8 + 1024);
+    internal::AppendRunLengthZlib(filtered.data(), filtered.size(), z);
+    zn = z.size();
+  } else {
+    libdeflate_compressor* c = ThreadCompressor(options.deflate_level);
+    const std::size_t bound = libdeflate_zlib_compress_bound(c, filtered.size());
+    if (z.size() < bound) z.resize(bound);
+    zn = libdeflate_zlib_compress(c, filtered.data(), filtered.size(), z.data(), z.size());
+    if (zn == 0) throw std::runtime_error("EncodePng: libdeflate_zlib_compress failed (bound too small)");
+  }
 
   std::vector<std::uint8_t> png;
   png.reserve(8 + 25 + 12 + zn + 12);

@@ -130,9 +130,20 @@ Image Renderer::Render(Figure& figure) {
   if (s == 1) {
     const std::size_t n = static_cast<std::size_t>(w) * h;
     std::uint8_t* out = img.rgb.data();
-    // 4-byte copies that overlap by one byte (the next pixel overwrites it): no byte loop.
-    for (std::size_t i = 0; i + 1 < n; ++i) std::memcpy(out + 3 * i, src + 4 * i, 4);
-    std::memcpy(out + 3 * (n - 1), src + 4 * (n - 1), 3);
+    // Four pixels at a time: two 8-byte loads of RGBA, one 8-byte and one 4-byte store of
+    // RGB (little-endian shifts drop each alpha byte); the rest pixel by pixel.
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the RGBA → RGB shifts assume little-endian words");
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      std::uint64_t a, b;
+      std::memcpy(&a, src + 4 * i, 8);
+      std::memcpy(&b, src + 4 * i + 8, 8);
+      const std::uint64_t lo = (a & 0xFFFFFFull) | ((a >> 8) & 0xFFFFFF000000ull) | (b << 48);
+      const std::uint32_t hi = static_cast<std::uint32_t>(((b >> 16) & 0xFFull) | ((b >> 24) & 0xFFFFFF00ull));
+      std::memcpy(out + 3 * i, &lo, 8);
+      std::memcpy(out + 3 * i + 8, &hi, 4);
+    }
+    for (; i < n; ++i) std::memcpy(out + 3 * i, src + 4 * i, 3);
   } else {
     const std::size_t row = static_cast<std::size_t>(w) * 4;
     for (int y = 0; y < img.height; ++y) {

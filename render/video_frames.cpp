@@ -217,7 +217,7 @@ int WriteRunFrames(const scene::FrameSource& frames, const std::filesystem::path
   auto worker = [&] {
     try {
       Renderer renderer;  // one OSMesa context per thread
-      AsyncPngWriter writer;  // encodes frame i while this thread renders the next one
+      AsyncPngWriter writer(options.png_options);  // encodes frame i while this thread renders the next one
       for (int i = next++; i < count; i = next++) {
         Figure f = FrameFigure(frames.At(i / options.fps), options);
         Image img = renderer.Render(f);

@@ -88,6 +88,41 @@ TEST_CASE("every PNG filter and level round-trips losslessly through stb_image")
   }
 }
 
+TEST_CASE("the run-length deflate round-trips through stb_image for every filter, size and content") {
+  // Sizes: 1×1 (shorter than one match distance), odd widths, a wide image with runs far
+  // longer than the 258-byte maximum match; contents: the mixed test image, flat colour,
+  // a two-colour stripe (runs ending at every offset), pure noise (no matches at all).
+  std::vector<Image> images = {TestImage(1, 1, 0), TestImage(2, 3, 1), TestImage(97, 41, 2), TestImage(1280, 40, 3)};
+  Image flat{300, 7, std::vector<std::uint8_t>(300 * 7 * 3, 200)};
+  images.push_back(flat);
+  Image stripes{257, 5, std::vector<std::uint8_t>(257 * 5 * 3)};
+  for (std::size_t i = 0; i < stripes.rgb.size(); ++i) stripes.rgb[i] = (i / 3) % 7 < 4 ? 10 : 240;
+  images.push_back(stripes);
+  Image noise{64, 64, std::vector<std::uint8_t>(64 * 64 * 3)};
+  std::uint32_t x = 99;
+  for (auto& b : noise.rgb) b = static_cast<std::uint8_t>((x = x * 1664525u + 1013904223u) >> 24);
+  images.push_back(noise);
+  for (const Image& img : images) {
+    for (int filter = -1; filter <= 4; ++filter) {
+      INFO(img.width << "x" << img.height << ", filter " << filter);
+      const std::vector<std::uint8_t> png = EncodePng(img, PngOptions{.filter = filter, .run_length = true});
+      const Image back = DecodePng(png);
+      CHECK(back.width == img.width);
+      CHECK(back.height == img.height);
+      CHECK(back.rgb == img.rgb);
+    }
+  }
+  // Flat colour compresses by far more than 10× (matches of 258 bytes); noise stays within
+  // the fixed codes' worst case (9 bits per byte) plus the container.
+  const std::size_t flat_raw = flat.rgb.size() + flat.height;
+  CHECK(EncodePng(flat, PngOptions{.run_length = true}).size() * 10 < flat_raw);
+  CHECK(EncodePng(noise, PngOptions{.filter = 0, .run_length = true}).size() <= (noise.rgb.size() + 64) * 9 / 8 + 64);
+  // Deterministic and independent of libdeflate's level.
+  const Image mixed = TestImage(320, 30, 5);
+  CHECK(EncodePng(mixed, PngOptions{.deflate_level = 1, .run_length = true}) ==
+        EncodePng(mixed, PngOptions{.deflate_level = 9, .run_length = true}));
+}
+
 TEST_CASE("PNG chunks are well formed: signature, IHDR fields, CRC-32 of every chunk, IEND last") {
   const std::vector<std::uint8_t> png = EncodePng(TestImage(64, 20, 2));
   const std::uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
