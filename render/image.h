@@ -4,7 +4,7 @@
 // libdeflate is not faster than zlib's compress2 at level 1 (bench/render_bench.cpp,
 // BM_PngEncode: level 2 about as fast, level 1 slower) but gives ~15 % smaller files and,
 // unlike stb_image_write, needs no process-global options, so frames encode concurrently.
-// Video frames use PngOptions::run_length instead (our fixed-code run-length deflate, ~6×
+// Video frames use PngOptions::run_length instead (our run-length deflate, ~6×
 // less CPU than libdeflate level 2 for ~1.7× the bytes; issue 15 §4). No paper equations.
 #pragma once
 
@@ -32,7 +32,7 @@ struct PngOptions {
   /// measured smallest-for-speed on figures (bench/render_bench.cpp).
   int filter = 2;
   /// true: compress with our run-length deflate (render/run_length_deflate_internal.h:
-  /// matches one pixel back only, fixed Huffman codes) instead of libdeflate, and
+  /// matches one pixel back only, dynamic Huffman codes) instead of libdeflate, and
   /// deflate_level is not used. Several times faster on plot frames for larger files
   /// (bench/render_bench.cpp, BM_PngEncode); what video frames use (FrameOptions::png_options).
   bool run_length = false;

@@ -22,7 +22,7 @@ struct FrameOptions {
   /// Write the PNG frames into the folder (false: only the video).
   bool png = true;
   /// How the PNG frames are encoded. Assumption: the run-length deflate with the "up"
-  /// filter — ~6× less encoding CPU than libdeflate level 2 on our frames for ~1.7× the
+  /// filter — ~5.6× less encoding CPU than libdeflate level 2 on our frames for ~1.3× the
   /// bytes (bench/render_bench.cpp, BM_PngEncode), to keep a frame within issue 15's 8 ms.
   PngOptions png_options{.filter = 2, .run_length = true};
   /// Also stream the frames, in order, into this H.264 MP4 (render/video_mp4.h, x264
