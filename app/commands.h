@@ -31,5 +31,6 @@ Action RegisterFigures(CLI::App& app);
 Action RegisterReport(CLI::App& app);
 Action RegisterPaper(CLI::App& app);
 Action RegisterCalibrate(CLI::App& app);
+Action RegisterKeys(CLI::App& app);
 
 }  // namespace fasp::app

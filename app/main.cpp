@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   add(&fasp::app::RegisterReport);
   add(&fasp::app::RegisterPaper);
   add(&fasp::app::RegisterCalibrate);
+  add(&fasp::app::RegisterKeys);
 
   try {
     app.parse(argc, argv);

@@ -54,8 +54,9 @@ struct SupervisorOptions {
   int intervals = 20;
   /// V_f (§IX: 5 km/h) [m/s]. > 0.
   double target_speed_mps = 5.0 / 3.6;
-  /// V_ref (§IX, §X: 70 km/h) [m/s]. > 0.
-  double ref_speed_mps = 70.0 / 3.6;
+  /// V_ref (§IX, §X: 70 km/h) [m/s]. > 0. Written as the scenario reader converts km/h
+  /// (kph · (1 / 3.6)), which for 70 is 1 ulp above 70 / 3.6.
+  double ref_speed_mps = 70.0 * (1.0 / 3.6);
   /// V_max,i = V_ref + offset (eq. 39; assumption, not given) [m/s]. > 0.
   double max_speed_offset_mps = 10.0 / 3.6;
   /// V_min (eq. 39; assumption) [m/s]. > 0, < target_speed_mps.
@@ -63,10 +64,16 @@ struct SupervisorOptions {
   /// a_cmax (eq. 35, §VII-D-1) [m/s²].
   double comfort_accel_mps2 = 2.0;
   MpcWeights weights;
-  /// τ_av (eq. 3; assumption) [s]. > 0.
-  double lag_s = 0.2;
-  /// k_d (eq. 3; assumption, from the plant's drag area and mass) [1/m]. >= 0.
-  double drag_per_m = 2.3e-4;
+  /// τ_av (eq. 3) [s]. > 0. Assumption: the paper gives no τ_av; the evaluation plant's
+  /// brake-actuator time constant (sim::VehicleParams::actuator_time_constant_s of the
+  /// built-in vehicle, 0.15 s), which is also what a scenario file gets when it omits
+  /// controller.lag_s (tests/sim/options_schema_test.cpp checks the two agree).
+  double lag_s = 0.15;
+  /// k_d (eq. 3) [1/m]. >= 0. Assumption: the paper gives no k_d; the built-in vehicle's
+  /// ½ ρ c_d A / m = ½ · 1.2 kg/m³ · 0.86 m² / 2100 kg ≈ 2.457e-4 (sim::VehicleParams::
+  /// drag_per_m(), checked equal by the same test). The paper's scenario files set 2.46e-4,
+  /// this value rounded to three digits.
+  double drag_per_m = 0.5 * 1.2 * 0.86 / 2100.0;
   /// ΔS_act = V τ_av when true, 0 when false (eq. 30; §IX, Table II: false).
   bool actuator_buffer = false;
   /// Full braking when S*_eff < this (§VII-D-2: 10 m) [m].

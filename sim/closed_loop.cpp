@@ -119,7 +119,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
     m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
   }
 
-  VehiclePlant plant{VehicleParams{}};
+  VehiclePlant plant{sc.vehicle};  // the scenario's vehicle (scenario.vehicle, [vehicle])
   plant.Reset(sc.initial_position_m, sc.initial_speed_mps);
   LeadVehicleParams lead_params;
   lead_params.tau_av_s = co.lag_s;  // the lead follows the particle model (3) with the ego's τ_av, k_d (§X)

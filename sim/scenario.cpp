@@ -1,15 +1,24 @@
-// Scenario TOML loading: a strict typed reader over toml++ tables (every key known,
-// typed and range-checked, errors at file:line:column) and [[sweep]] expansion.
+// Scenario TOML loading: a strict typed reader driven by the field lists of
+// sim/scenario_schema.h (every key known, typed and range-checked, errors at the
+// file:line:column the value came from), `extends` chains, vehicle files, and [[sweep]]
+// expansion.
+//
+// Files are parsed with toml++ and kept alive for the whole load; what the reader walks is a
+// merged tree (SourceTable) whose leaves point at the parsed nodes of whichever file gave
+// them, so a value inherited from a base file, a vehicle file or a sweep still carries its
+// own file and position (toml++ records the file in every node's source region).
 #include "sim/scenario.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
-#include <limits>
 #include <cstdio>
+#include <cstdlib>
+#include <deque>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -17,38 +26,21 @@
 #define TOML_ENABLE_FORMATTERS 1
 #include <toml++/toml.h>
 
+#include "sim/scenario_schema.h"
+
 namespace fasp::sim {
 namespace {
 
-constexpr double kKph = 1.0 / 3.6;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+namespace fs = std::filesystem;
+using schema::Field;
+using schema::FormatNumber;
+using schema::Range;
+using schema::TableSchema;
+using schema::Type;
+using schema::Value;
 
-struct Range {
-  double lo = -kInf, hi = kInf;
-  bool lo_open = false, hi_open = false;
-  std::string Text() const {
-    auto num = [](double v) {
-      if (std::isinf(v)) return std::string(v < 0 ? "-inf" : "inf");
-      std::ostringstream o;
-      o << v;
-      return o.str();
-    };
-    return std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
-  }
-  bool Contains(double v) const {
-    if (!std::isfinite(v)) return false;
-    if (lo_open ? !(v > lo) : !(v >= lo)) return false;
-    if (hi_open ? !(v < hi) : !(v <= hi)) return false;
-    return true;
-  }
-};
-Range Open(double lo, double hi) { return {lo, hi, true, true}; }
-// Road positions [m]. Assumption (issue 13): within ±1000 km, where double precision still
-// resolves 1e-10 m and the GP integrals stay bounded; 1e300 made runs hang.
-Range Position() { return {-1e6, 1e6, false, false}; }
-Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range Positive() { return {0.0, kInf, true, true}; }
-Range NonNegative() { return {0.0, kInf, false, true}; }
+/// Longest extends chain accepted (a guard; cycles are caught by name before).
+constexpr int kMaxExtendsDepth = 32;
 
 std::string Repr(const toml::node& n) {
   std::ostringstream o;
@@ -76,161 +68,243 @@ std::string TypeName(const toml::node& n) {
   }
 }
 
-std::string FormatValue(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // Shortest representation that round-trips.
-  for (int p = 1; p <= 17; ++p) {
-    char b2[64];
-    std::snprintf(b2, sizeof b2, "%.*g", p, v);
-    if (std::strtod(b2, nullptr) == v) return b2;
-  }
-  return buf;
-}
+// ---------------------------------------------------------------------------------------
+// The merged tree.
 
-/// Context shared by the readers of one file.
-struct Context {
-  std::string file;
-  /// dotted key -> where a sweep overrode it (so errors point at the sweep value).
-  std::map<std::string, toml::source_region> overridden;
-  std::vector<std::pair<std::string, std::string>> effective;
+struct SourceTable;
 
-  std::string Where(const std::string& key, const toml::source_region& r) const {
-    toml::source_region region = r;
-    if (auto it = overridden.find(key); it != overridden.end()) {
-      region = it->second;
-    } else if (region.begin.line == 0) {
-      // A table created by a sweep override has no source: point at the sweep value.
-      for (const auto& [k, r] : overridden) {
-        if (k.rfind(key + ".", 0) == 0) region = r;
-      }
+/// A key's value: a parsed non-table node (scalar, array, array of tables) or a table.
+struct SourceNode {
+  const toml::node* value = nullptr;
+  std::shared_ptr<SourceTable> table;
+  toml::source_region key_region;
+  const toml::source_region& region() const;
+};
+
+struct SourceTable {
+  toml::source_region region;
+  std::vector<std::pair<std::string, SourceNode>> entries;
+  const SourceNode* Find(const std::string& k) const {
+    for (const auto& [key, n] : entries) {
+      if (key == k) return &n;
     }
-    std::ostringstream o;
-    o << file;
-    if (region.begin.line > 0) o << ':' << region.begin.line << ':' << region.begin.column;
-    return o.str();
+    return nullptr;
   }
-  [[noreturn]] void Fail(const std::string& key, const toml::source_region& r,
-                         const std::string& what) const {
-    throw ScenarioError(Where(key, r) + ": key '" + key + "': " + what);
+  SourceNode* Find(const std::string& k) {
+    for (auto& [key, n] : entries) {
+      if (key == k) return &n;
+    }
+    return nullptr;
+  }
+  void Set(const std::string& k, SourceNode n) {
+    if (SourceNode* e = Find(k)) {
+      *e = std::move(n);
+    } else {
+      entries.emplace_back(k, std::move(n));
+    }
+  }
+  void Erase(const std::string& k) {
+    entries.erase(std::remove_if(entries.begin(), entries.end(), [&](const auto& e) { return e.first == k; }),
+                  entries.end());
   }
 };
 
-/// Reads one TOML table: typed getters with defaults and ranges; Finish() rejects
+const toml::source_region& SourceNode::region() const { return table ? table->region : value->source(); }
+
+std::shared_ptr<SourceTable> Build(const toml::table& t) {
+  auto out = std::make_shared<SourceTable>();
+  out->region = t.source();
+  for (auto&& [k, v] : t) {
+    SourceNode n;
+    n.key_region = k.source();
+    if (const toml::table* sub = v.as_table()) {
+      n.table = Build(*sub);
+    } else {
+      n.value = &v;
+    }
+    out->entries.emplace_back(std::string(k.str()), std::move(n));
+  }
+  return out;
+}
+
+std::shared_ptr<SourceTable> Clone(const SourceTable& t) {
+  auto out = std::make_shared<SourceTable>(t);
+  for (auto& [k, n] : out->entries) {
+    if (n.table) n.table = Clone(*n.table);
+  }
+  return out;
+}
+
+/// `over` on top of `base`: tables merge key by key, every other value (numbers, strings,
+/// arrays, arrays of tables such as [[sweep]]) replaces the base's.
+std::shared_ptr<SourceTable> Merge(const SourceTable& base, const SourceTable& over) {
+  auto out = Clone(base);
+  if (over.region.begin.line > 0) out->region = over.region;
+  for (const auto& [k, n] : over.entries) {
+    SourceNode* mine = out->Find(k);
+    if (mine && mine->table && n.table) {
+      mine->table = Merge(*mine->table, *n.table);
+      mine->key_region = n.key_region;
+    } else {
+      SourceNode copy = n;
+      if (copy.table) copy.table = Clone(*copy.table);
+      out->Set(k, std::move(copy));
+    }
+  }
+  return out;
+}
+
+/// file:line:column of a region (the file it came from; `fallback` when it has none).
+std::string Where(const toml::source_region& r, const std::string& fallback) {
+  std::ostringstream o;
+  o << (r.path && !r.path->empty() ? *r.path : fallback);
+  if (r.begin.line > 0) o << ':' << r.begin.line << ':' << r.begin.column;
+  return o.str();
+}
+
+// ---------------------------------------------------------------------------------------
+// Files: parsing, the extends chain, vehicle files.
+
+/// Everything one load reads, kept alive while scenarios are read from it.
+struct LoadState {
+  ReadOptions options;
+  std::deque<toml::table> documents;
+  /// Files in the order first read, and their texts (for the resolved text's header).
+  std::vector<std::pair<std::string, std::string>> files;
+  /// Resolved chains by normalised path (vehicle files are read once for all combinations).
+  std::map<std::string, std::shared_ptr<SourceTable>> chains;
+};
+
+std::string Normal(const fs::path& p) {
+  std::error_code ec;
+  fs::path w = fs::weakly_canonical(p, ec);
+  return (ec ? p.lexically_normal() : w).string();
+}
+
+const toml::table& ParseText(LoadState& st, const std::string& text, const std::string& name,
+                             const std::string& what) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw ScenarioError(name + ": the file is empty (expected " + what + ")");
+  }
+  try {
+    st.documents.push_back(toml::parse(text, name));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream o;
+    o << name << ':' << e.source().begin.line << ':' << e.source().begin.column
+      << ": not a valid TOML file: " << e.description();
+    throw ScenarioError(o.str());
+  }
+  st.files.emplace_back(name, text);
+  return st.documents.back();
+}
+
+/// Reads a file another file refers to; errors point at the referring value.
+std::string ReadReferencedFile(const fs::path& path, const std::string& at, const std::string& key,
+                               const std::string& written) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    throw ScenarioError(at + ": key '" + key + "': no such file \"" + written + "\" (looked for " + path.string() + ")");
+  }
+  if (!fs::is_regular_file(path, ec)) {
+    throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" (" + path.string() + ") is not a regular file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(at + ": key '" + key + "': " + path.string() + " cannot be read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The tree of `root` (the file `name`) with its extends chain resolved beneath it.
+/// `chain` holds the files that extend this one (for the cycle check).
+std::shared_ptr<SourceTable> ResolveExtends(LoadState& st, const toml::table& root, const std::string& name,
+                                            std::vector<std::string> chain, const std::string& what) {
+  auto own = Build(root);
+  const SourceNode* ext = own->Find("extends");
+  if (!ext) return own;
+  const std::string at = Where(ext->region(), name);
+  const toml::node* v = ext->value;
+  if (!v || !v->as_string()) {
+    throw ScenarioError(at + ": key 'extends': expected a string naming the base file (relative to this file), got " +
+                        (v ? TypeName(*v) : std::string("a table")));
+  }
+  const std::string written = v->as_string()->get();
+  const fs::path base_path = (fs::path(name).parent_path() / written).lexically_normal();
+  const std::string base_name = base_path.string();
+  const std::string key = Normal(base_path);
+  chain.push_back(Normal(name));
+  if (std::find(chain.begin(), chain.end(), key) != chain.end()) {
+    std::string text;
+    for (const std::string& c : chain) text += c + " → ";
+    throw ScenarioError(at + ": key 'extends': extends cycle: " + text + key);
+  }
+  if (static_cast<int>(chain.size()) > kMaxExtendsDepth) {
+    throw ScenarioError(at + ": key 'extends': the chain is longer than " + std::to_string(kMaxExtendsDepth) + " files");
+  }
+  const std::string text = ReadReferencedFile(base_path, at, "extends", written);
+  const toml::table& base_root = ParseText(st, text, base_name, what);
+  auto base = ResolveExtends(st, base_root, base_name, chain, what);
+  own->Erase("extends");
+  base->Erase("extends");
+  return Merge(*base, *own);
+}
+
+// ---------------------------------------------------------------------------------------
+// The reader.
+
+/// Context shared by the readers of one scenario (one combination).
+struct Context {
+  std::string file;
+  /// dotted key -> where a sweep set it (rules between keys point there).
+  std::map<std::string, toml::source_region> overridden;
+  std::string At(const toml::source_region& r) const { return Where(r, file); }
+  [[noreturn]] void Fail(const std::string& key, const toml::source_region& r, const std::string& what) const {
+    throw ScenarioError(At(r) + ": key '" + key + "': " + what);
+  }
+};
+
+std::string QuotedList(const std::vector<schema::Choice>& choices) {
+  std::string t;
+  for (size_t i = 0; i < choices.size(); ++i) t += (i ? ", \"" : "\"") + choices[i].name + "\"";
+  return t;
+}
+
+/// Reads one table of the tree: typed fields with defaults and ranges; Finish() rejects
 /// unknown keys.
 class TableReader {
  public:
-  TableReader(Context& ctx, const toml::table* table, std::string prefix)
+  TableReader(const Context& ctx, const SourceTable* table, std::string prefix)
       : ctx_(ctx), table_(table), prefix_(std::move(prefix)) {}
 
   bool present() const { return table_ != nullptr; }
+  const SourceTable* table() const { return table_; }
   const toml::source_region& region() const {
     static const toml::source_region kNone{};
-    return table_ ? table_->source() : kNone;
+    return table_ ? table_->region : kNone;
   }
   std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
 
-  const toml::node* Get(const std::string& k) {
+  const SourceNode* Get(const std::string& k) {
     seen_.insert(k);
-    return table_ ? table_->get(k) : nullptr;
+    return table_ ? table_->Find(k) : nullptr;
   }
 
-  double Number(const std::string& k, std::optional<double> def, Range range,
-                double scale = 1.0) {
-    const toml::node* n = Get(k);
-    double v;
-    if (!n) {
-      if (!def) ctx_.Fail(Key(k), region(), "missing required key (a number in " + range.Text() + ")");
-      v = *def;
-    } else if (auto f = n->as_floating_point()) {
-      v = f->get();
-    } else if (auto i = n->as_integer()) {
-      v = static_cast<double>(i->get());
-    } else {
-      ctx_.Fail(Key(k), n->source(), "expected a number in " + range.Text() + ", got " +
-                                         TypeName(*n) + " (" + Repr(*n) + ")");
-    }
-    if (!range.Contains(v)) {
-      ctx_.Fail(Key(k), n ? n->source() : region(),
-                "value " + FormatValue(v) + " is out of range; allowed " + range.Text());
-    }
-    ctx_.effective.emplace_back(Key(k), FormatValue(v));
-    return v * scale;
-  }
-
-  int Integer(const std::string& k, std::optional<long long> def, long long lo, long long hi) {
-    const toml::node* n = Get(k);
-    long long v;
-    std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    if (!n) {
-      if (!def) ctx_.Fail(Key(k), region(), "missing required key (an integer in " + range + ")");
-      v = *def;
-    } else if (auto i = n->as_integer()) {
-      v = i->get();
-    } else {
-      ctx_.Fail(Key(k), n->source(), "expected an integer in " + range + ", got " + TypeName(*n) +
-                                         " (" + Repr(*n) + ")");
-    }
-    if (v < lo || v > hi) {
-      ctx_.Fail(Key(k), n ? n->source() : region(),
-                "value " + std::to_string(v) + " is out of range; allowed " + range);
-    }
-    ctx_.effective.emplace_back(Key(k), std::to_string(v));
-    return static_cast<int>(v);
-  }
-
-  bool Boolean(const std::string& k, bool def) {
-    const toml::node* n = Get(k);
-    bool v = def;
-    if (n) {
-      auto b = n->as_boolean();
-      if (!b) {
-        ctx_.Fail(Key(k), n->source(),
-                  "expected true or false, got " + TypeName(*n) + " (" + Repr(*n) + ")");
-      }
-      v = b->get();
-    }
-    ctx_.effective.emplace_back(Key(k), v ? "true" : "false");
-    return v;
-  }
-
-  std::string String(const std::string& k, std::optional<std::string> def,
-                     const std::vector<std::string>& allowed = {}) {
-    const toml::node* n = Get(k);
-    std::string v;
-    std::string allowed_text;
-    for (size_t i = 0; i < allowed.size(); ++i) {
-      allowed_text += (i ? ", \"" : "\"") + allowed[i] + "\"";
-    }
-    if (!n) {
-      if (!def) {
-        ctx_.Fail(Key(k), region(),
-                  "missing required key (a string" +
-                      (allowed.empty() ? std::string() : ": one of " + allowed_text) + ")");
-      }
-      v = *def;
-    } else if (auto s = n->as_string()) {
-      v = s->get();
-    } else {
-      ctx_.Fail(Key(k), n->source(), "expected a string" +
-                                         (allowed.empty() ? std::string() : " (one of " + allowed_text + ")") +
-                                         ", got " + TypeName(*n) + " (" + Repr(*n) + ")");
-    }
-    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-      ctx_.Fail(Key(k), n ? n->source() : region(),
-                "value \"" + v + "\" is not allowed; one of " + allowed_text);
-    }
-    ctx_.effective.emplace_back(Key(k), "\"" + v + "\"");
-    return v;
+  /// A sub-table (nullptr when absent; error when not a table).
+  const SourceTable* SubTable(const std::string& k) {
+    const SourceNode* n = Get(k);
+    if (!n) return nullptr;
+    if (!n->table) ctx_.Fail(Key(k), n->region(), "expected a table [" + Key(k) + "], got " + TypeName(*n->value));
+    return n->table.get();
   }
 
   /// An array of tables (e.g. [[friction.transitions]]); empty when absent.
   std::vector<const toml::table*> TableArray(const std::string& k) {
-    const toml::node* n = Get(k);
+    const SourceNode* n = Get(k);
     std::vector<const toml::table*> out;
     if (!n) return out;
-    auto arr = n->as_array();
-    if (!arr) ctx_.Fail(Key(k), n->source(), "expected an array of tables ([[" + Key(k) + "]]), got " + TypeName(*n));
+    if (n->table) ctx_.Fail(Key(k), n->region(), "expected an array of tables ([[" + Key(k) + "]]), got a table");
+    auto arr = n->value->as_array();
+    if (!arr) ctx_.Fail(Key(k), n->region(), "expected an array of tables ([[" + Key(k) + "]]), got " + TypeName(*n->value));
     for (const toml::node& e : *arr) {
       auto t = e.as_table();
       if (!t) ctx_.Fail(Key(k), e.source(), "expected a table in [[" + Key(k) + "]], got " + TypeName(e));
@@ -239,267 +313,276 @@ class TableReader {
     return out;
   }
 
-  /// A sub-table (nullptr when absent; error when not a table).
-  const toml::table* SubTable(const std::string& k) {
-    const toml::node* n = Get(k);
-    if (!n) return nullptr;
-    auto t = n->as_table();
-    if (!t) ctx_.Fail(Key(k), n->source(), "expected a table [" + Key(k) + "], got " + TypeName(*n));
-    return t;
+  /// Reads field f into owner (file units → stored units).
+  template <class Owner>
+  void Read(const Field<Owner>& f, Owner& owner) {
+    const SourceNode* sn = Get(f.key);
+    const std::string key = Key(f.key);
+    if (sn && sn->table) ctx_.Fail(key, sn->region(), "expected " + Expected(f, owner) + ", got a table");
+    const toml::node* n = sn ? sn->value : nullptr;
+    const toml::source_region& where = n ? n->source() : region();
+    Value v;
+    if (!n) {
+      if (f.default_value) {
+        v = *f.default_value;
+      } else if (f.default_of) {
+        v = f.default_of(owner);
+      } else {
+        ctx_.Fail(key, region(), "missing required key (" + Expected(f, owner) + ")");
+      }
+    } else {
+      v = FromNode(f, owner, *n, key);
+    }
+    if (f.type == Type::kNumber) {
+      const double d = std::get<double>(v);
+      const Range r = f.range_of ? f.range_of(owner) : f.range;
+      if (!r.Contains(d)) ctx_.Fail(key, where, "value " + FormatNumber(d) + " is out of range; allowed " + r.Text());
+      v = d * f.scale;
+    } else if (f.type == Type::kInteger) {
+      const long long i = std::get<long long>(v);
+      if (!(static_cast<double>(i) >= f.range.lo && static_cast<double>(i) <= f.range.hi)) {
+        ctx_.Fail(key, where, "value " + std::to_string(i) + " is out of range; allowed " + schema::IntegerRangeText(f.range));
+      }
+    } else if (f.type == Type::kChoice) {
+      const std::string& s = std::get<std::string>(v);
+      bool ok = false;
+      for (const auto& c : f.choices) ok = ok || c.name == s;
+      if (!ok) ctx_.Fail(key, where, "value \"" + s + "\" is not allowed; one of " + QuotedList(f.choices));
+    }
+    f.set(owner, v);
   }
 
   void Finish() const {
     if (!table_) return;
-    for (auto&& [key, node] : *table_) {
-      std::string k(key.str());
+    for (const auto& [k, node] : table_->entries) {
       if (!seen_.count(k)) {
         std::string known;
         for (const auto& s : seen_) known += (known.empty() ? "" : ", ") + s;
-        ctx_.Fail(Key(k), key.source().begin.line > 0 ? key.source() : node.source(),
+        ctx_.Fail(Key(k), node.key_region.begin.line > 0 ? node.key_region : node.region(),
                   "unknown key (known keys here: " + known + ")");
       }
     }
   }
 
  private:
-  Context& ctx_;
-  const toml::table* table_;
+  template <class Owner>
+  std::string Expected(const Field<Owner>& f, const Owner& owner) const {
+    switch (f.type) {
+      case Type::kNumber: return "a number in " + (f.range_of ? f.range_of(owner) : f.range).Text();
+      case Type::kInteger: return "an integer in " + schema::IntegerRangeText(f.range);
+      case Type::kBoolean: return "true or false";
+      case Type::kString: return "a string";
+      case Type::kChoice: return "a string: one of " + QuotedList(f.choices);
+    }
+    return "";
+  }
+
+  template <class Owner>
+  Value FromNode(const Field<Owner>& f, const Owner& owner, const toml::node& n, const std::string& key) const {
+    const std::string got = TypeName(n) + " (" + Repr(n) + ")";
+    switch (f.type) {
+      case Type::kNumber:
+        if (auto d = n.as_floating_point()) return d->get();
+        if (auto i = n.as_integer()) return static_cast<double>(i->get());
+        ctx_.Fail(key, n.source(), "expected " + Expected(f, owner) + ", got " + got);
+      case Type::kInteger:
+        if (auto i = n.as_integer()) return static_cast<long long>(i->get());
+        ctx_.Fail(key, n.source(), "expected " + Expected(f, owner) + ", got " + got);
+      case Type::kBoolean:
+        if (auto b = n.as_boolean()) return b->get();
+        ctx_.Fail(key, n.source(), "expected true or false, got " + got);
+      case Type::kString:
+        if (auto s = n.as_string()) return s->get();
+        ctx_.Fail(key, n.source(), "expected a string, got " + got);
+      case Type::kChoice:
+        if (auto s = n.as_string()) return s->get();
+        ctx_.Fail(key, n.source(), "expected a string (one of " + QuotedList(f.choices) + "), got " + got);
+    }
+    ctx_.Fail(key, n.source(), "unreadable value");
+  }
+
+  const Context& ctx_;
+  const SourceTable* table_;
   std::string prefix_;
   std::set<std::string> seen_;
 };
 
-void ReadFriction(Context& ctx, TableReader& root, Scenario& s) {
-  const toml::table* ft = root.SubTable("friction");
-  if (!ft) {
-    throw ScenarioError(ctx.file + ":1:1: missing required table [friction] (keys lower, upper, ...)");
+/// Rules between keys report at the value (or the table) the tree has for the key.
+class TreeRules : public schema::RuleContext {
+ public:
+  TreeRules(const Context& ctx, const SourceTable& root) : ctx_(ctx), root_(root) {}
+
+  [[noreturn]] void AtKey(const std::string& key, const std::string& message) const override {
+    ctx_.Fail(key, Locate(key, true), message);
   }
-  TableReader f(ctx, ft, "friction");
-  gp::FrictionModelOptions& o = s.friction;
-  // §IX: damp asphalt 0.6–1.0; §X: snow/ice ±0.1. Bounds are required: they are the scenario.
-  o.envelope.lower = f.Number("lower", std::nullopt, Open(0.0, 10.0));
-  o.envelope.upper = f.Number("upper", std::nullopt, Open(0.0, 10.0));
-  if (o.envelope.lower > o.envelope.upper) {
-    ctx.Fail("friction.lower", ft->get("lower")->source(),
-             "lower " + FormatValue(o.envelope.lower) + " must be <= upper " +
-                 FormatValue(o.envelope.upper) + " (0 < lower <= upper)");
+  [[noreturn]] void AtTable(const std::string& key, const std::string& message) const override {
+    ctx_.Fail(key, Locate(key, false), message);
   }
-  // (1 + c)/2 must stay inside (0.5, 1) in double precision (z_{(1+c)/2} finite, non-zero).
-  o.confidence_level = f.Number("confidence_level", 0.95, Closed(kMinRisk, 1.0 - kMinRisk));
-  o.length_scale_m = f.Number("length_scale_m", 15.0, Positive());
-  o.spatially_uniform = f.Boolean("spatially_uniform", false);
-  int i = 0;
-  double prev_at = -kInf;
-  for (const toml::table* t : f.TableArray("transitions")) {
-    std::string prefix = "friction.transitions[" + std::to_string(i) + "]";
-    TableReader r(ctx, t, prefix);
-    gp::EnvelopeStep step;
-    step.at_m = r.Number("at_m", std::nullopt, Position());
-    step.width_m = r.Number("width_m", 0.0, NonNegative());
-    step.lower = r.Number("lower", std::nullopt, Open(0.0, 10.0));
-    step.upper = r.Number("upper", std::nullopt, Open(0.0, 10.0));
-    if (step.lower > step.upper) {
-      ctx.Fail(prefix + ".lower", t->get("lower")->source(),
-               "lower " + FormatValue(step.lower) + " must be <= upper " + FormatValue(step.upper));
+
+ private:
+  // "friction.transitions[1].at_m": the value if present (at_key), else the innermost
+  // table on the path that exists; a swept key: its sweep value.
+  toml::source_region Locate(const std::string& key, bool at_key) const {
+    if (auto it = ctx_.overridden.find(key); it != ctx_.overridden.end()) return it->second;
+    toml::source_region best = root_.region;
+    const SourceTable* t = &root_;
+    const toml::table* elem = nullptr;
+    std::stringstream ss(key);
+    std::string part;
+    std::vector<std::string> parts;
+    while (std::getline(ss, part, '.')) parts.push_back(part);
+    for (size_t i = 0; i < parts.size(); ++i) {
+      std::string name = parts[i];
+      int index = -1;
+      if (const size_t b = name.find('['); b != std::string::npos) {
+        index = std::atoi(name.c_str() + b + 1);
+        name = name.substr(0, b);
+      }
+      const bool last = i + 1 == parts.size();
+      if (elem) {
+        const toml::node* n = elem->get(name);
+        if (n && (at_key || !last)) best = n->source();
+        return best;
+      }
+      const SourceNode* n = t ? t->Find(name) : nullptr;
+      if (!n) return best;
+      if (n->table) {
+        best = n->table->region;
+        t = n->table.get();
+        continue;
+      }
+      if (index >= 0 && n->value->as_array()) {
+        const toml::array& arr = *n->value->as_array();
+        if (index < static_cast<int>(arr.size()) && arr[index].as_table()) {
+          elem = arr[index].as_table();
+          best = elem->source();
+          t = nullptr;
+          continue;
+        }
+        return n->region();
+      }
+      if (at_key || !last) best = n->region();
+      return best;
     }
-    if (!(step.at_m > prev_at)) {
-      ctx.Fail(prefix + ".at_m", t->get("at_m")->source(),
-               "transitions must have increasing at_m: " + FormatValue(step.at_m) +
-                   " is not greater than the previous " + FormatValue(prev_at));
+    return best;
+  }
+
+  const Context& ctx_;
+  const SourceTable& root_;
+};
+
+/// Reads `table`'s fields from the tree into s; Finish() unless arrays follow.
+void ReadTable(const Context& ctx, const TableSchema& t, const SourceTable* tree, Scenario& s) {
+  TableReader r(ctx, tree, t.name);
+  for (const Field<Scenario>& f : t.fields) r.Read(f, s);
+  if (t.name == "friction") {
+    int i = 0;
+    for (const toml::table* e : r.TableArray("transitions")) {
+      auto et = Build(*e);
+      TableReader er(ctx, et.get(), "friction.transitions[" + std::to_string(i++) + "]");
+      gp::EnvelopeStep step;
+      for (const auto& f : schema::TransitionFields()) er.Read(f, step);
+      er.Finish();
+      s.friction.envelope.steps.push_back(step);
     }
-    prev_at = step.at_m;
-    r.Finish();
-    o.envelope.steps.push_back(step);
-    ++i;
+    i = 0;
+    for (const toml::table* e : r.TableArray("observations")) {
+      auto et = Build(*e);
+      TableReader er(ctx, et.get(), "friction.observations[" + std::to_string(i++) + "]");
+      gp::FrictionObservation ob;
+      for (const auto& f : schema::ObservationFields()) er.Read(f, ob);
+      er.Finish();
+      s.friction.observations.push_back(ob);
+    }
   }
-  i = 0;
-  for (const toml::table* t : f.TableArray("observations")) {
-    TableReader r(ctx, t, "friction.observations[" + std::to_string(i) + "]");
-    gp::FrictionObservation ob;
-    ob.at_m = r.Number("at_m", std::nullopt, Position());
-    ob.mu = r.Number("mu", std::nullopt, Open(0.0, 10.0));
-    ob.noise_std = r.Number("noise_std", std::nullopt, Positive());
-    r.Finish();
-    o.observations.push_back(ob);
-    ++i;
-  }
-  f.Finish();
-
-  TableReader c(ctx, root.SubTable("camera"), "camera");
-  o.camera.view_distance_m = c.Number("view_distance_m", 100.0, Positive());
-  o.camera.confidence_at_view = c.Number("confidence_at_view", 1.0, {0.0, 1.0, true, false});
-  c.Finish();
-}
-
-void ReadController(Context& ctx, TableReader& root, Scenario& s) {
-  TableReader c(ctx, root.SubTable("controller"), "controller");
-  controller::SupervisorOptions& o = s.controller;
-  std::string kind = c.String("kind", "mpc", {"mpc", "rss_baseline"});
-  s.controller_kind = kind == "mpc" ? ControllerKind::kMpc : ControllerKind::kRssBaseline;
-  s.solver = c.String("solver", "fast", {"ipopt", "fast"});
-  // Below kMinRisk, 1 − risk rounds (to a multiple of 2^-53) so coarsely that z_{1−risk}
-  // is no longer the quantile asked for (1e-320 even rounds to 1: z = inf).
-  o.risk = c.Number("risk", 0.10, {kMinRisk, 1.0, false, true});
-  o.horizon_m = c.Number("horizon_m", 10.0, Positive());
-  o.intervals = c.Integer("intervals", 20, 2, 400);
-  o.target_speed_mps = c.Number("target_speed_kph", 5.0, Positive(), kKph);
-  o.ref_speed_mps = c.Number("ref_speed_kph", 70.0, Open(0.0, 400.0), kKph);
-  o.max_speed_offset_mps = c.Number("max_speed_offset_kph", 10.0, Positive(), kKph);
-  o.min_speed_mps = c.Number("min_speed_kph", 1.8, Positive(), kKph);
-  if (!(o.min_speed_mps < o.target_speed_mps)) {
-    ctx.Fail("controller.min_speed_kph", c.region(),
-             "V_min " + FormatValue(o.min_speed_mps * 3.6) + " km/h must be below target_speed_kph " +
-                 FormatValue(o.target_speed_mps * 3.6));
-  }
-  o.comfort_accel_mps2 = c.Number("comfort_accel_mps2", 2.0, Positive());
-  o.weights.speed = c.Number("speed_weight", 1.0, NonNegative());
-  o.weights.input = c.Number("input_weight", 0.25, NonNegative());
-  o.weights.slack = c.Number("slack_weight", 10.0, NonNegative());
-  const double ds = o.horizon_m / o.intervals;
-  o.weights.jerk = c.Number("jerk_weight", 10.0 * ds * ds, NonNegative());
-  o.lag_s = c.Number("lag_s", 0.15, Positive());
-  o.drag_per_m = c.Number("drag_per_m", 2.46e-4, NonNegative());
-  o.actuator_buffer = c.Boolean("actuator_buffer", false);
-  o.full_braking_below_m = c.Number("full_braking_below_m", 10.0, NonNegative());
-  {
-    const std::string model =
-        c.String("braking_model", std::string(controller::ToString(kDefaultBrakingModel)),
-                 {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"});
-    controller::ParseBrakingModel(model, &o.braking_model);
-  }
-  o.abs_demand_mps2 = c.Number("abs_demand_mps2", 12.0, Positive());
-  s.sim.control_rate_hz = c.Number("control_rate_hz", 20.0, Closed(0.5, 1000.0));
-  c.Finish();
-}
-
-void ReadModes(Context& ctx, TableReader& root, Scenario& s) {
-  TableReader a(ctx, root.SubTable("aeb"), "aeb");
-  s.aeb.braking_start_m = a.Number("braking_start_m", 50.0, Position());
-  s.aeb.stop_at_m = a.Number("stop_at_m", 80.0, Position());
-  s.aeb.cruise_stopping_distance_m = a.Number("cruise_stopping_distance_m", 30.0, Positive());
-  if (!(s.aeb.stop_at_m > s.aeb.braking_start_m)) {
-    ctx.Fail("aeb.stop_at_m", a.region(),
-             "stop_at_m " + FormatValue(s.aeb.stop_at_m) + " must be greater than braking_start_m " +
-                 FormatValue(s.aeb.braking_start_m));
-  }
-  a.Finish();
-
-  TableReader c(ctx, root.SubTable("acc"), "acc");
-  // Assumption (issue 13): a lead within 10 km (far beyond sensing); the tail integrals grow
-  // with the gap (1e6 m took > 20 s per run).
-  s.acc.initial_gap_m = c.Number("initial_gap_m", 50.0, {0.0, 1e4, true, false});
-  s.acc.lead_speed_mps = c.Number("lead_speed_kph", 60.0, Open(0.0, 400.0), kKph);
-  s.acc.lead_brake_at_m = c.Number("lead_brake_at_m", 175.0, Position());
-  std::string lf = c.String("lead_friction", "upper", {"upper", "mean"});
-  s.controller.lead_friction =
-      lf == "upper" ? controller::LeadFriction::kUpper : controller::LeadFriction::kMean;
-  s.controller.occlusion = c.Boolean("occlusion", false);
-  s.controller.standstill_gap_m = c.Number("standstill_gap_m", s.mode == Mode::kAcc ? 2.0 : 0.0,
-                                           NonNegative());
-  c.Finish();
-
-  TableReader r(ctx, root.SubTable("rss"), "rss");
-  s.rss.k1 = r.Number("k1", 15.0, NonNegative());
-  s.rss.k2 = r.Number("k2", 0.2, NonNegative());
-  const std::string clip = r.String("clip", "lower_bound", {"lower_bound", "ego_lower_bound", "none"});
-  s.rss.reading.clip = clip == "lower_bound"       ? controller::RssClip::kMeanLowerBound
-                       : clip == "ego_lower_bound" ? controller::RssClip::kLowerBoundAtEgo
-                                                   : controller::RssClip::kNone;
-  s.rss.reading.window = r.String("window", "to_lead", {"to_lead", "to_stop"}) == "to_lead"
-                             ? controller::RssWindow::kToLead
-                             : controller::RssWindow::kToStop;
   r.Finish();
 }
 
-// controller.lag_s against the RK4 steps that integrate the lag mode of (3) (issue 13):
-// the MPC's spatial step over δs at speeds down to V_f (the speed it is asked to reach;
-// (6) at V: da/ds = −a/(τ_av V)) and, in ACC, the lead vehicle's step in time over
-// plant_step_s. Below controller::MinStableLagS one RK4 step amplifies the lag mode
-// instead of damping it, the prediction (or the lead) runs away from its command, and a
-// lead integrated that way overflows within milliseconds of braking (a 2.7e256 m
-// position, then an unbounded tail integral: the hang of issue 13).
-void CheckLagAgainstRk4(Context& ctx, TableReader& root, const Scenario& s) {
-  const double lag = s.controller.lag_s;
-  const double ds = s.controller.horizon_m / s.controller.intervals;
-  const double vf = s.controller.target_speed_mps;
-  const bool mpc = s.controller_kind == ControllerKind::kMpc;
-  const bool acc = s.mode == Mode::kAcc;
-  const double mpc_min = mpc ? controller::MinStableLagS(ds, vf) : 0.0;
-  const double lead_min = acc ? controller::MinStableLagS(s.sim.plant_step_s) : 0.0;
-  if (lag >= mpc_min && lag >= lead_min) return;
-  toml::source_region region = root.region();
-  if (const toml::node* ct = root.Get("controller"); ct && ct->as_table()) {
-    region = ct->source();
-    if (const toml::node* n = ct->as_table()->get("lag_s")) region = n->source();
+bool IsVehicleName(const std::string& v) {
+  if (v.empty()) return false;
+  for (unsigned char c : v) {
+    if (!(std::isalnum(c) || c == '_' || c == '-')) return false;
   }
-  auto g3 = [](double x) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3g", x);
-    return std::string(b);
-  };
-  std::string why;
-  if (lag < mpc_min) {
-    why = "one RK4 step over δs = " + g3(ds) + " m of the lag mode of (3)/(6) amplifies at speeds below δs/(2.785 τ_av) = " +
-          g3(ds / (controller::kRk4StabilityLimit * lag)) + " m/s, above V_f = " + g3(vf) +
-          " m/s, so the MPC's predictions run away from their command; the model needs lag_s >= δs/(2.785 V_f) = " +
-          g3(mpc_min) + " s (or more intervals, or a higher target_speed_kph)";
+  return true;
+}
+
+/// The [vehicle] table of the vehicle file `written` (a name or a path), resolved.
+std::shared_ptr<SourceTable> VehicleFileTable(LoadState& st, const Context& ctx, const SourceNode& ref,
+                                              const std::string& written) {
+  const toml::source_region& r = ref.region();
+  const std::string at = ctx.At(r);
+  const fs::path dir = fs::path(r.path && !r.path->empty() ? *r.path : ctx.file).parent_path();
+  fs::path path;
+  if (IsVehicleName(written)) {
+    std::vector<fs::path> candidates = {dir / "vehicles", dir / ".." / "vehicles"};
+    for (const fs::path& d : st.options.vehicle_dirs) candidates.push_back(d);
+    std::string looked;
+    std::error_code ec;
+    for (const fs::path& d : candidates) {
+      const fs::path p = (d / (written + ".toml")).lexically_normal();
+      looked += (looked.empty() ? "" : ", ") + p.string();
+      if (path.empty() && fs::is_regular_file(p, ec)) path = p;
+    }
+    if (path.empty()) {
+      throw ScenarioError(at + ": key 'scenario.vehicle': no vehicle \"" + written + "\" (looked for " + looked + ")");
+    }
+  } else if (written.size() > 5 && written.substr(written.size() - 5) == ".toml") {
+    path = (dir / written).lexically_normal();
   } else {
-    why = "the lead vehicle integrates (3) with RK4 over plant_step_s = " + g3(s.sim.plant_step_s) +
-          " s, which amplifies its lag mode below plant_step_s/2.785 = " + g3(lead_min) +
-          " s (its state overflows once it brakes); decrease sim.plant_step_s or increase lag_s";
+    throw ScenarioError(at + ": key 'scenario.vehicle': \"" + written +
+                        "\" is neither a vehicle name (letters, digits, _ and -, e.g. \"suv\") nor a path ending in .toml");
   }
-  ctx.Fail("controller.lag_s", region, "τ_av = " + FormatValue(lag) + " s is too small: " + why);
+  const std::string key = Normal(path);
+  if (auto it = st.chains.find(key); it != st.chains.end()) return it->second;
+  const std::string text = ReadReferencedFile(path, at, "scenario.vehicle", written);
+  const std::string name = path.string();
+  const toml::table& root = ParseText(st, text, name, "a vehicle file with a [vehicle] table");
+  auto tree = ResolveExtends(st, root, name, {}, "a vehicle file with a [vehicle] table");
+  Context vctx{name, {}};
+  TableReader vr(vctx, tree.get(), "");
+  const SourceTable* vt = vr.SubTable("vehicle");
+  vr.Get("description");
+  if (const SourceNode* d = tree->Find("description"); d && (!d->value || !d->value->as_string())) {
+    vctx.Fail("description", d->region(), "expected a string");
+  }
+  vr.Finish();
+  if (!vt) throw ScenarioError(name + ":1:1: missing required table [vehicle] (a vehicle file holds one)");
+  auto out = Clone(*vt);
+  st.chains[key] = out;
+  return out;
 }
 
-void ReadSimAndMc(Context& ctx, TableReader& root, Scenario& s) {
-  TableReader m(ctx, root.SubTable("sim"), "sim");
-  s.sim.plant_step_s = m.Number("plant_step_s", 0.001, {0.0, 0.001, true, false});
-  s.sim.log_step_s = m.Number("log_step_s", 0.01, Closed(s.sim.plant_step_s, 10.0));
-  s.sim.max_time_s = m.Number("max_time_s", 60.0, {0.0, 3600.0, true, false});
-  s.sim.friction_grid_step_m = m.Number("friction_grid_step_m", 0.25, Closed(1e-3, 100.0));
-  s.sim.road_length_m = m.Number("road_length_m", 400.0, {0.0, 1e6, true, false});
-  // Budgets (assumptions, issue 13): a run is at most 1e7 plant steps (~10 s of CPU) and
-  // the true friction at most 1e7 grid points (80 MB); beyond, exit 2 instead of a hang
-  // or an allocation failure.
-  if (const double steps = s.sim.max_time_s / s.sim.plant_step_s; !(steps <= 1e7)) {
-    ctx.Fail("sim.max_time_s", m.region(),
-             "max_time_s / plant_step_s = " + FormatValue(steps) + " plant steps exceeds the budget of 1e7");
-  }
-  if (const double points = (s.sim.road_length_m + 10.0) / s.sim.friction_grid_step_m; !(points <= 1e7)) {
-    ctx.Fail("sim.road_length_m", m.region(),
-             "(road_length_m + 10) / friction_grid_step_m = " + FormatValue(points) +
-                 " friction grid points exceeds the budget of 1e7");
-  }
-  m.Finish();
-
-  TableReader mc(ctx, root.SubTable("monte_carlo"), "monte_carlo");
-  s.monte_carlo.runs = mc.Integer("runs", 1000, 1, 100000000);
-  s.monte_carlo.seed =
-      static_cast<std::uint64_t>(mc.Integer("seed", 1, 0, std::numeric_limits<int>::max()));
-  mc.Finish();
-}
-
-Scenario ReadScenario(Context& ctx, const toml::table& root_table) {
+Scenario ReadScenario(LoadState& st, const Context& ctx, const SourceTable& root_tree) {
   Scenario s;
-  TableReader root(ctx, &root_table, "");
-  TableReader sc(ctx, root.SubTable("scenario"), "scenario");
-  if (!sc.present()) {
+  TableReader root(ctx, &root_tree, "");
+  std::map<std::string, const SourceTable*> trees;
+  for (const TableSchema& t : schema::ScenarioTables()) trees[t.name] = root.SubTable(t.name);
+  if (!trees["scenario"]) {
     throw ScenarioError(ctx.file + ":1:1: missing required table [scenario] (keys name, mode, initial_speed_kph)");
   }
-  s.name = sc.String("name", std::nullopt);
-  s.description = sc.String("description", "");
-  std::string mode = sc.String("mode", std::nullopt, {"aeb", "acc"});
-  s.mode = mode == "aeb" ? Mode::kAeb : Mode::kAcc;
-  s.initial_speed_mps = sc.Number("initial_speed_kph", std::nullopt, Open(0.0, 400.0), kKph);
-  s.initial_position_m = sc.Number("initial_position_m", 0.0, Position());
-  sc.Finish();
-  ReadFriction(ctx, root, s);
-  ReadController(ctx, root, s);
-  ReadModes(ctx, root, s);
-  ReadSimAndMc(ctx, root, s);
-  CheckLagAgainstRk4(ctx, root, s);
+  if (!trees["friction"]) {
+    throw ScenarioError(ctx.file + ":1:1: missing required table [friction] (keys lower, upper, ...)");
+  }
+  ReadTable(ctx, *schema::FindTable("scenario"), trees["scenario"], s);
+  // The vehicle comes first: controller.lag_s and drag_per_m default to its values.
+  std::shared_ptr<SourceTable> vehicle;
+  if (!s.vehicle_name.empty()) {
+    vehicle = VehicleFileTable(st, ctx, *trees["scenario"]->Find("vehicle"), s.vehicle_name);
+    if (trees["vehicle"]) vehicle = Merge(*vehicle, *trees["vehicle"]);
+  }
+  ReadTable(ctx, *schema::FindTable("vehicle"), vehicle ? vehicle.get() : trees["vehicle"], s);
+  for (const TableSchema& t : schema::ScenarioTables()) {
+    if (t.name != "scenario" && t.name != "vehicle") ReadTable(ctx, t, trees[t.name], s);
+  }
+  TreeRules rules(ctx, root_tree);
+  for (const TableSchema& t : schema::ScenarioTables()) {
+    if (t.rules) t.rules(s, rules);
+  }
   root.Get("sweep");  // handled by the caller
+  root.Get("extends");
   root.Finish();
   s.controller.Validate();
+  s.vehicle.Validate();
   return s;
 }
 
@@ -533,8 +616,34 @@ std::string DefaultLabel(const std::string& key, const toml::node& v) {
 
 std::string ValueText(const toml::node& v) {
   if (auto s = v.as_string()) return "\"" + s->get() + "\"";
-  if (auto f = v.as_floating_point()) return FormatValue(f->get());
+  if (auto f = v.as_floating_point()) return FormatNumber(f->get());
   return Repr(v);
+}
+
+/// The tree as one TOML table (values copied; for the resolved text).
+toml::table ToToml(const SourceTable& t) {
+  toml::table out;
+  for (const auto& [k, n] : t.entries) {
+    if (n.table) {
+      out.insert(k, ToToml(*n.table));
+    } else {
+      n.value->visit([&](auto&& v) { out.insert(k, v); });
+    }
+  }
+  return out;
+}
+
+/// The file as given when it used no other file, else the resolved scenario with a header
+/// naming every file read and its content hash.
+std::string SourceText(const LoadState& st, const SourceTable& tree, const std::string& text) {
+  if (st.files.size() <= 1) return text;
+  std::ostringstream o;
+  o << "# Resolved by fasp from these files (the scenario, its bases, vehicle files), with content hashes:\n";
+  for (const auto& [name, body] : st.files) o << "#   " << name << "  " << ContentHash(body) << '\n';
+  auto copy = Clone(tree);
+  copy->Erase("extends");
+  o << toml::toml_formatter(ToToml(*copy)) << '\n';
+  return o.str();
 }
 
 }  // namespace
@@ -565,25 +674,16 @@ std::string Slug(const std::string& label) {
   return out.empty() ? "default" : out;
 }
 
-ScenarioSet ParseScenario(const std::string& text, const std::string& source_name) {
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
-    throw ScenarioError(source_name + ": the file is empty (expected a TOML scenario with [scenario] and [friction])");
-  }
-  toml::table root;
-  try {
-    root = toml::parse(text, source_name);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream o;
-    o << source_name << ':' << e.source().begin.line << ':' << e.source().begin.column
-      << ": not a valid TOML file: " << e.description();
-    throw ScenarioError(o.str());
-  }
+ScenarioSet ParseScenario(const std::string& text, const std::string& source_name, const ReadOptions& options) {
+  LoadState st;
+  st.options = options;
+  const std::string what = "a TOML scenario with [scenario] and [friction]";
+  const toml::table& top = ParseText(st, text, source_name, what);
+  const std::shared_ptr<SourceTable> tree = ResolveExtends(st, top, source_name, {}, what);
 
   ScenarioSet set;
-  Context base_ctx{source_name, {}, {}};
-  set.base = ReadScenario(base_ctx, root);
-  set.base.source_path = source_name;
-  set.base.source_text = text;
+  Context base_ctx{source_name, {}};
+  set.base = ReadScenario(st, base_ctx, *tree);
 
   // [[sweep]]: key, values, optional labels.
   struct Axis {
@@ -592,9 +692,10 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
     std::vector<std::string> labels;
   };
   std::vector<Axis> axes;
-  if (const toml::node* sw = root.get("sweep")) {
-    auto arr = sw->as_array();
-    if (!arr) base_ctx.Fail("sweep", sw->source(), "expected an array of tables ([[sweep]]), got " + TypeName(*sw));
+  if (const SourceNode* sn = tree->Find("sweep")) {
+    if (sn->table) base_ctx.Fail("sweep", sn->region(), "expected an array of tables ([[sweep]]), got a table");
+    auto arr = sn->value->as_array();
+    if (!arr) base_ctx.Fail("sweep", sn->region(), "expected an array of tables ([[sweep]]), got " + TypeName(*sn->value));
     int i = 0;
     for (const toml::node& e : *arr) {
       std::string prefix = "sweep[" + std::to_string(i++) + "]";
@@ -631,8 +732,7 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
         auto la = labels->as_array();
         if (!la || la->size() != axis.values.size()) {
           base_ctx.Fail(prefix + ".labels", labels->source(),
-                        "expected an array of " + std::to_string(axis.values.size()) +
-                            " strings, one per value");
+                        "expected an array of " + std::to_string(axis.values.size()) + " strings, one per value");
         }
         for (const toml::node& l : *la) {
           if (!l.as_string()) base_ctx.Fail(prefix + ".labels", l.source(), "expected a string, got " + TypeName(l));
@@ -642,7 +742,7 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
         for (const toml::node* v : axis.values) axis.labels.push_back(DefaultLabel(axis.key, *v));
       }
       auto parts = SplitDots(axis.key);
-      if (parts.size() != 2 || parts[0] == "sweep") {
+      if (parts.size() != 2 || parts[0] == "sweep" || parts[0].empty() || parts[1].empty()) {
         base_ctx.Fail(prefix + ".key", key->source(),
                       "'" + axis.key + "' is not a sweepable key; use <table>.<key>, e.g. \"controller.risk\"");
       }
@@ -656,60 +756,80 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
   for (const Axis& a : axes) set.axes.push_back({a.key, a.labels});
   if (axes.empty()) {
     set.combinations.push_back(set.base);
-    return set;
+  } else {
+    // Full factorial, first axis slowest.
+    std::vector<size_t> idx(axes.size(), 0);
+    bool more = true;
+    while (more) {
+      auto copy = Clone(*tree);
+      copy->Erase("sweep");
+      Context ctx{source_name, {}};
+      std::string label;
+      std::vector<std::pair<std::string, std::string>> overrides;
+      for (size_t a = 0; a < axes.size(); ++a) {
+        const Axis& axis = axes[a];
+        auto parts = SplitDots(axis.key);
+        const toml::node& v = *axis.values[idx[a]];
+        SourceNode* sub = copy->Find(parts[0]);
+        if (sub && !sub->table) ctx.Fail(axis.key, v.source(), "'" + parts[0] + "' is not a table");
+        if (!sub) {
+          SourceNode fresh;
+          fresh.table = std::make_shared<SourceTable>();
+          fresh.table->region = v.source();  // a table a sweep creates points at the sweep value
+          fresh.key_region = v.source();
+          copy->Set(parts[0], std::move(fresh));
+          sub = copy->Find(parts[0]);
+        }
+        SourceNode leaf;
+        leaf.value = &v;
+        leaf.key_region = v.source();
+        sub->table->Set(parts[1], std::move(leaf));
+        ctx.overridden[axis.key] = v.source();
+        label += (a ? " · " : "") + axis.labels[idx[a]];
+        overrides.emplace_back(axis.key, ValueText(v));
+      }
+      // A swept key that the reader does not know is refused by Finish() like any other.
+      Scenario s = ReadScenario(st, ctx, *copy);
+      s.label = label;
+      s.overrides = overrides;
+      set.combinations.push_back(std::move(s));
+      for (size_t j = 0; j + 1 < set.combinations.size(); ++j) {
+        if (Slug(set.combinations[j].label) == Slug(set.combinations.back().label)) {
+          throw ScenarioError(source_name + ": sweep labels \"" + set.combinations[j].label + "\" and \"" +
+                              set.combinations.back().label + "\" map to the same output folder \"" +
+                              Slug(set.combinations.back().label) + "\"; give the values distinct labels");
+        }
+      }
+      size_t a = axes.size();
+      more = false;
+      while (a > 0) {
+        --a;
+        if (++idx[a] < axes[a].values.size()) {
+          more = true;
+          break;
+        }
+        idx[a] = 0;
+      }
+    }
   }
 
-  // Full factorial, first axis slowest.
-  std::vector<size_t> idx(axes.size(), 0);
-  while (true) {
-    toml::table copy = root;
-    copy.erase("sweep");
-    Context ctx{source_name, {}, {}};
-    std::string label;
-    std::vector<std::pair<std::string, std::string>> overrides;
-    for (size_t a = 0; a < axes.size(); ++a) {
-      const Axis& axis = axes[a];
-      auto parts = SplitDots(axis.key);
-      toml::table* tbl = &copy;
-      if (toml::node* sub = tbl->get(parts[0])) {
-        if (!sub->is_table()) {
-          ctx.Fail(axis.key, axis.values[idx[a]]->source(), "'" + parts[0] + "' is not a table");
-        }
-        tbl = sub->as_table();
-      } else {
-        tbl = tbl->insert_or_assign(parts[0], toml::table{}).first->second.as_table();
-      }
-      const toml::node& v = *axis.values[idx[a]];
-      v.visit([&](auto&& val) { tbl->insert_or_assign(parts[1], val); });
-      ctx.overridden[axis.key] = v.source();
-      label += (a ? " · " : "") + axis.labels[idx[a]];
-      overrides.emplace_back(axis.key, ValueText(v));
-    }
-    Scenario s = ReadScenario(ctx, copy);
-    // A swept key that the reader never consumed is unknown: Finish() caught it above.
-    s.source_path = source_name;
-    s.source_text = text;
-    s.label = label;
-    s.overrides = overrides;
-    set.combinations.push_back(std::move(s));
-    for (size_t j = 0; j + 1 < set.combinations.size(); ++j) {
-      if (Slug(set.combinations[j].label) == Slug(set.combinations.back().label)) {
-        throw ScenarioError(source_name + ": sweep labels \"" + set.combinations[j].label + "\" and \"" +
-                            set.combinations.back().label + "\" map to the same output folder \"" +
-                            Slug(set.combinations.back().label) + "\"; give the values distinct labels");
-      }
-    }
-    size_t a = axes.size();
-    while (a > 0) {
-      --a;
-      if (++idx[a] < axes[a].values.size()) break;
-      idx[a] = 0;
-      if (a == 0) return set;
-    }
+  // Every file read (bases, vehicle files of every combination) is known now.
+  const std::string source_text = SourceText(st, *tree, text);
+  std::vector<std::string> files;
+  for (const auto& [name, body] : st.files) files.push_back(name);
+  for (Scenario* s : [&] {
+         std::vector<Scenario*> all{&set.base};
+         for (Scenario& c : set.combinations) all.push_back(&c);
+         return all;
+       }()) {
+    s->source_path = source_name;
+    s->source_text = source_text;
+    s->source_files = files;
   }
+  return set;
 }
 
-ScenarioSet LoadScenarioFile(const std::filesystem::path& path) {
+ScenarioSet LoadScenarioFile(const std::filesystem::path& path, const ReadOptions& options) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw ScenarioError(path.string() + ": no such file (expected a TOML scenario file)");
@@ -721,23 +841,29 @@ ScenarioSet LoadScenarioFile(const std::filesystem::path& path) {
   if (!in) throw ScenarioError(path.string() + ": cannot be read");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return ParseScenario(ss.str(), path.string());
+  return ParseScenario(ss.str(), path.string(), options);
 }
 
 std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scenario& s) {
-  // Re-read the scenario's own text with its overrides to collect every effective key.
-  toml::table root = toml::parse(s.source_text, s.source_path);
-  root.erase("sweep");
-  for (const auto& [key, value] : s.overrides) {
-    auto parts = SplitDots(key);
-    toml::table* tbl = root.get(parts[0]) ? root.get(parts[0])->as_table()
-                                          : root.insert_or_assign(parts[0], toml::table{}).first->second.as_table();
-    toml::table parsed = toml::parse("v = " + value);
-    parsed.get("v")->visit([&](auto&& val) { tbl->insert_or_assign(parts[1], val); });
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const TableSchema& t : schema::ScenarioTables()) {
+    for (const Field<Scenario>& f : t.fields) out.emplace_back(t.name + "." + f.key, schema::FileValueText(f, s));
+    if (t.name == "friction") {
+      for (size_t i = 0; i < s.friction.envelope.steps.size(); ++i) {
+        for (const auto& f : schema::TransitionFields()) {
+          out.emplace_back("friction.transitions[" + std::to_string(i) + "]." + f.key,
+                           schema::FileValueText(f, s.friction.envelope.steps[i]));
+        }
+      }
+      for (size_t i = 0; i < s.friction.observations.size(); ++i) {
+        for (const auto& f : schema::ObservationFields()) {
+          out.emplace_back("friction.observations[" + std::to_string(i) + "]." + f.key,
+                           schema::FileValueText(f, s.friction.observations[i]));
+        }
+      }
+    }
   }
-  Context ctx{s.source_path, {}, {}};
-  ReadScenario(ctx, root);
-  return ctx.effective;
+  return out;
 }
 
 }  // namespace fasp::sim

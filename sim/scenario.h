@@ -1,7 +1,9 @@
 // Scenario files (TOML, read with toml++): typed options with defaults, units and
-// validation, and `[[sweep]]` expansion into a full factorial of scenarios.
-// Every key is documented in docs/scenarios.md. Errors name file:line:column, the key,
-// the value and the allowed range (ScenarioError; `fasp` exits 2).
+// validation, `extends = "base.toml"` composition, the vehicle (`scenario.vehicle` and
+// [vehicle]), and `[[sweep]]` expansion into a full factorial of scenarios.
+// Every key is described once, in sim/scenario_schema.cpp (docs/scenarios.md is generated
+// from it). Errors name file:line:column of the file the value came from, the key, the
+// value and the allowed range (ScenarioError; `fasp` exits 2).
 #pragma once
 
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include "controller/rss_baseline.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
+#include "sim/vehicle_plant.h"
 
 namespace fasp::sim {
 
@@ -104,9 +107,19 @@ struct Scenario {
   RssOptions rss;
   SimOptions sim;
   MonteCarloOptions monte_carlo;
-  /// Where it came from, and its text (for reports and the content hash).
+  /// `scenario.vehicle`: the vehicle file it names ("" = none: the built-in defaults of
+  /// VehicleParams, which assets/vehicles/suv.toml repeats).
+  std::string vehicle_name;
+  /// The evaluation plant's vehicle: the vehicle file, then the [vehicle] keys over it.
+  VehicleParams vehicle;
+  /// Where it came from, and its text (for reports and the content hash). For a file that
+  /// uses other files (extends, a vehicle file) the text is the resolved scenario: every
+  /// key of the chain in one self-contained TOML file, headed by comments that name each
+  /// file used and its content hash (so a change in any of them changes the hash).
   std::string source_path;
   std::string source_text;
+  /// The files read, the scenario file first, then its bases (extends), then vehicle files.
+  std::vector<std::string> source_files;
   /// Human label of the sweep combination ("" when not from a sweep).
   std::string label;
   /// Dotted keys and values this combination overrides (for tables).
@@ -127,15 +140,25 @@ struct ScenarioSet {
   std::vector<Scenario> combinations;
 };
 
+/// Where named vehicles (`vehicle = "suv"`) are looked up, after the folders `vehicles/`
+/// and `../vehicles/` next to the scenario file.
+struct ReadOptions {
+  std::vector<std::filesystem::path> vehicle_dirs;
+};
+
 /// Reads and validates a scenario file. Throws ScenarioError.
-ScenarioSet LoadScenarioFile(const std::filesystem::path& path);
-/// The same from text; `source_name` is used in messages.
-ScenarioSet ParseScenario(const std::string& text, const std::string& source_name);
+ScenarioSet LoadScenarioFile(const std::filesystem::path& path, const ReadOptions& options = {});
+/// The same from text; `source_name` is used in messages and `extends` and vehicle paths
+/// are relative to its folder.
+ScenarioSet ParseScenario(const std::string& text, const std::string& source_name,
+                          const ReadOptions& options = {});
 
 /// FNV-1a 64-bit of the text, as 16 hex digits (the scenario's content hash).
 std::string ContentHash(const std::string& text);
 
-/// All effective parameters as dotted key → JSON-ish value text, for reports.
+/// All effective parameters as dotted key → JSON value text, in file units, for reports:
+/// every field of every table (sim/scenario_schema.h) read from the struct itself, so a
+/// scenario changed in code reports what it runs.
 std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scenario& s);
 
 /// "camera 60 % · occluded" → "camera-60-occluded": a folder name for a label.

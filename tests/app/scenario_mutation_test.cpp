@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "sim/scenario.h"
 #include "tests/app/cli_harness.h"
 
 using fasp::testing::ReadAll;
@@ -71,7 +72,9 @@ TEST_CASE("mutated scenario files exit 0 or 2 from fasp run, never a signal, nev
   for (const char* a : assets) {
     // 1 s of simulated time instead of 30-40 s keeps one run at milliseconds; the
     // mutations still reach every key (a mutated max_time_s too).
-    std::string text = ReadAll(fasp::testing::Asset(a));
+    // The sweep files extend a base: mutate their resolved text (every key in one file,
+    // as `fasp mc` keeps it), which still reads from a temporary folder.
+    std::string text = fasp::sim::LoadScenarioFile(fasp::testing::Asset(a)).base.source_text;
     const auto at = text.find("\nmax_time_s = ");
     REQUIRE(at != std::string::npos);
     text.replace(at, text.find('\n', at + 1) - at, "\nmax_time_s = 1.0");

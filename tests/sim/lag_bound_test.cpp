@@ -21,9 +21,9 @@ namespace {
 
 double Rk4Factor(double z) { return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0; }
 
-std::string ErrorOf(const std::string& text) {
+std::string ErrorOf(const std::string& text, const std::string& name = "x.toml") {
   try {
-    ParseScenario(text, "x.toml");
+    ParseScenario(text, name);
   } catch (const ScenarioError& e) {
     return e.what();
   }
@@ -72,7 +72,8 @@ TEST_CASE("the shipped scenarios respect the lag bound; lag_s = 0.00015 (issue 1
   for (const char* f : {"aeb_damp_asphalt.toml", "acc_snow_ice.toml", "table1_aeb_risk.toml",
                         "table2_acc_factors.toml", "table4_acc_baseline.toml"}) {
     INFO(f);
-    CHECK(ErrorOf(Shipped(f)).empty());
+    // (the sweep files extend a base next to them: parse them under their own path)
+    CHECK(ErrorOf(Shipped(f), std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + f).empty());
   }
   const std::string acc = Shipped("acc_snow_ice.toml");
   const std::string bad = Replace(acc, "lag_s = 0.15 ", "lag_s = 0.00015 ");
