@@ -33,7 +33,7 @@ Action RegisterGp(CLI::App& app) {
   cmd->add_option("--csv", args->csv, "Output CSV file")->required();
 
   return [args]() {
-    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
+    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     const sim::Scenario& s = set.base;
     double risk = args->risk.value_or(s.controller.risk);
     if (!(risk >= sim::kMinRisk && risk < 1.0)) throw UsageError(RiskRangeMessage(risk));

@@ -59,7 +59,7 @@ Action RegisterMc(CLI::App& app) {
   cmd->add_flag("--json", args->json, "Print the summary (or the table) as JSON");
 
   return [args]() {
-    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
+    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     if (!args->solver.empty()) {
       set.base.solver = args->solver;
       for (sim::Scenario& c : set.combinations) c.solver = args->solver;

@@ -47,7 +47,7 @@ Action RegisterMpc(CLI::App& app) {
   cmd->add_flag("--json", args->json, "Print one JSON object");
 
   return [args]() {
-    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
+    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     sim::Scenario s = set.base;
     if (args->risk) {
       if (!(*args->risk >= sim::kMinRisk && *args->risk < 1.0)) throw UsageError(RiskRangeMessage(*args->risk));

@@ -40,7 +40,7 @@ Action RegisterRisk(CLI::App& app) {
   cmd->add_flag("--json", args->json, "Print one JSON object");
 
   return [args]() {
-    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
+    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     const sim::Scenario& s = set.base;
     double risk = args->risk.value_or(s.controller.risk);
     if (!(risk >= sim::kMinRisk && risk < 1.0)) throw UsageError(RiskRangeMessage(risk));

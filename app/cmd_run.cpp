@@ -49,7 +49,7 @@ Action RegisterRun(CLI::App& app) {
                   "Write an H.264 MP4 of the frames (ffmpeg), with or without --frames");
 
   return [args]() {
-    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario);
+    sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     if (!set.axes.empty()) {
       throw UsageError(args->scenario + ": declares [[sweep]]; `fasp run` takes a single scenario (use `fasp mc`)");
     }

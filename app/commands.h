@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "sim/scenario.h"
+
 namespace fasp::app {
 
 /// Bad input detected by a command (exit status 2).
@@ -18,6 +20,10 @@ class UsageError : public std::runtime_error {
 
 /// "--risk X must be in [1e-12, 1) ..." for a --risk option outside sim::kMinRisk..1.
 std::string RiskRangeMessage(double risk);
+
+/// How the commands read scenario files: named vehicles (`vehicle = "van"`) are also looked
+/// up in the shipped assets/vehicles/ (after the folders next to the file).
+sim::ReadOptions ScenarioReadOptions();
 
 /// A registered subcommand: returns the process exit status.
 using Action = std::function<int()>;

@@ -19,6 +19,12 @@ std::string RiskRangeMessage(double risk) {
   return buf;
 }
 
+sim::ReadOptions ScenarioReadOptions() {
+  sim::ReadOptions o;
+  o.vehicle_dirs.push_back(std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "vehicles");
+  return o;
+}
+
 }  // namespace fasp::app
 
 int main(int argc, char** argv) {

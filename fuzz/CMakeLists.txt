@@ -21,3 +21,6 @@ add_executable(fasp_scenario_fuzzer scenario_fuzzer.cpp)
 target_link_libraries(fasp_scenario_fuzzer PRIVATE fasp_sim)
 target_include_directories(fasp_scenario_fuzzer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_options(fasp_scenario_fuzzer PRIVATE -fsanitize=fuzzer)
+# Inputs are parsed as a file in assets/scenarios/, so the corpus's extends and vehicle
+# references resolve (fuzz/scenario_fuzz_target.h).
+target_compile_definitions(fasp_scenario_fuzzer PRIVATE FASP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/..")

@@ -20,12 +20,21 @@ namespace fasp::fuzz {
 /// Control updates simulated per input (keeps one input at milliseconds).
 inline constexpr double kControlSteps = 4.0;
 
+/// The name the input is parsed under: a file in assets/scenarios/ when the source tree is
+/// known, so that `extends = "acc_snow_ice.toml"` and `vehicle = "van"` in the corpus (the
+/// shipped files) resolve as they do for the shipped files.
+#ifdef FASP_SOURCE_DIR
+inline const std::string kFuzzSourceName = std::string(FASP_SOURCE_DIR) + "/assets/scenarios/fuzz.toml";
+#else
+inline const std::string kFuzzSourceName = "fuzz.toml";
+#endif
+
 /// Returns false when the bytes are rejected as bad input, true when they parsed and the
 /// short run completed. Throws whatever else escapes (the finding).
-inline bool RunScenarioInput(std::string_view bytes) {
+inline bool RunScenarioInput(std::string_view bytes, const std::string& source_name = kFuzzSourceName) {
   sim::ScenarioSet set;
   try {
-    set = sim::ParseScenario(std::string(bytes), "fuzz.toml");
+    set = sim::ParseScenario(std::string(bytes), source_name);
   } catch (const sim::ScenarioError&) {
     return false;
   } catch (const std::invalid_argument&) {

@@ -208,6 +208,12 @@ std::string ReadReferencedFile(const fs::path& path, const std::string& at, cons
   if (!fs::is_regular_file(path, ec)) {
     throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" (" + path.string() + ") is not a regular file");
   }
+  // Assumption: scenario and vehicle files are a few kB; a 1 MB limit keeps a mistaken
+  // reference (a log, a binary) from being read whole.
+  if (const auto size = fs::file_size(path, ec); !ec && size > (1u << 20)) {
+    throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" is " + std::to_string(size) +
+                        " bytes, larger than the 1 MB a scenario or vehicle file may have");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(at + ": key '" + key + "': " + path.string() + " cannot be read");
   std::ostringstream ss;

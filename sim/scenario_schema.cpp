@@ -1,6 +1,14 @@
 // The field list of every scenario table (see scenario_schema.h). Each entry: the key in the
 // file, the member it fills, its unit, default and range, and the two documentation
 // columns (meaning; paper reference or assumption with its reason).
+//
+// Adding a key: one push_back in its table's function below (Number/Integer/Boolean/String/
+// Choices with the member path, .Default(...) or .DefaultOf(...), .Doc(meaning, paper)); a new
+// table: a function returning its TableSchema, listed in MakeTables(), with a marked block in
+// docs/scenarios.md. Then `fasp keys --update-doc docs/scenarios.md`. The reader, the
+// reports' parameters, `fasp keys` and the defaults test pick it up; a rule between keys goes
+// in the table's `rules`. Arrays of tables ([[friction.transitions]]) have their own element
+// lists (TransitionFields) and a few lines in the reader's ReadTable.
 #include "sim/scenario_schema.h"
 
 #include <cstdio>
