@@ -618,17 +618,25 @@ std::vector<Field<gp::FrictionObservation>> MakeObservations() {
   return f;
 }
 
+// Display width of UTF-8 text (code points; the units use "–", "²", "³").
+size_t Width(const std::string& s) {
+  size_t n = 0;
+  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+std::string PadTo(const std::string& s, size_t width) {
+  const size_t w = Width(s);
+  return s + std::string(w < width ? width - w : 1, ' ');
+}
+
 template <class Owner>
 std::string TextLines(const std::string& prefix, const std::vector<Field<Owner>>& fields) {
   std::string o;
   for (const Field<Owner>& f : fields) {
-    std::string def = f.required() ? "required" : f.default_value ? ValueText(*f.default_value) : "(derived)";
-    if (f.default_of) def = "(" + f.default_note + ")";
-    std::string line = prefix + f.key;
-    line.resize(std::max<size_t>(line.size() + 1, 44), ' ');
-    std::string unit = f.unit;
-    o += line + unit + (unit.size() < 12 ? std::string(12 - std::min<size_t>(unit.size(), 12), ' ') : " ") +
-         "default " + def + "; allowed " + RangeDoc(f) + "\n";
+    std::string def = f.required() ? "required" : f.default_value ? ValueText(*f.default_value) : "";
+    if (!f.default_note.empty()) def = f.default_note;
+    o += PadTo(prefix + f.key, 44) + PadTo(f.unit, 13) + "default " + def + "; allowed " + RangeDoc(f) + "\n";
   }
   return o;
 }
