@@ -342,7 +342,11 @@ class TableReader {
     if (f.type == Type::kNumber) {
       const double d = std::get<double>(v);
       const Range r = f.range_of ? f.range_of(owner) : f.range;
-      if (!r.Contains(d)) ctx_.Fail(key, where, "value " + FormatNumber(d) + " is out of range; allowed " + r.Text());
+      if (!r.Contains(d)) {
+        // A range that depends on other keys says so ("(0, 2.702), and `< wheelbase_m`").
+        ctx_.Fail(key, where, "value " + FormatNumber(d) + " is out of range; allowed " + r.Text() +
+                                  (f.range_of && f.range_text.empty() ? f.range_note : std::string()));
+      }
       v = d * f.scale;
     } else if (f.type == Type::kInteger) {
       const long long i = std::get<long long>(v);

@@ -251,7 +251,13 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
   CHECK_THAT(ErrorOf(dir.Write("e.toml", kAeb + "[vehicle]\nmass_kg = -5\n")),
              Catch::Contains("e.toml:10:11") && Catch::Contains("vehicle.mass_kg") && Catch::Contains("[100, 60000]"));
   CHECK_THAT(ErrorOf(dir.Write("f.toml", kAeb + "[vehicle]\ncog_to_front_axle_m = 3.0\n")),
-             Catch::Contains("vehicle.cog_to_front_axle_m") && Catch::Contains("(0, 2.702)"));
+             Catch::Contains("vehicle.cog_to_front_axle_m") && Catch::Contains("(0, 2.702), and `< wheelbase_m`"));
+  // A vehicle file may extend another one (relative to itself).
+  dir.Write("vehicles/heavier.toml", "extends = \"heavy.toml\"\n[vehicle]\ncog_height_m = 1.1\n");
+  s = LoadScenarioFile(dir.Write("v.toml", head + "vehicle = \"heavier\"\n" + tail)).base;
+  CHECK(s.vehicle.cog_height_m == 1.1);
+  CHECK(s.vehicle.mass_kg == 4000.0);
+  CHECK(s.source_files.size() == 3);
   dir.Write("vehicles/nov.toml", "mass_kg = 2000.0\n");
   CHECK_THAT(ErrorOf(dir.Write("g.toml", head + "vehicle = \"nov\"\n" + tail)),
              Catch::Contains("nov.toml:1:1") && Catch::Contains("unknown key"));
