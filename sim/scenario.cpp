@@ -633,11 +633,12 @@ std::string ValueText(const toml::node& v) {
 /// The tree as one TOML table (values copied; for the resolved text).
 toml::table ToToml(const SourceTable& t) {
   toml::table out;
-  for (const auto& [k, n] : t.entries) {
-    if (n.table) {
-      out.insert(k, ToToml(*n.table));
+  for (const auto& entry : t.entries) {
+    const std::string& k = entry.first;  // (clang 14 cannot capture a structured binding)
+    if (entry.second.table) {
+      out.insert(k, ToToml(*entry.second.table));
     } else {
-      n.value->visit([&](auto&& v) { out.insert(k, v); });
+      entry.second.value->visit([&](auto&& v) { out.insert(k, v); });
     }
   }
   return out;
