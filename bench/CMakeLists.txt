@@ -4,7 +4,7 @@ file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 foreach(src ${bench_srcs})
   get_filename_component(stem ${src} NAME_WE)
   add_executable(fasp_${stem} ${src})
-  target_link_libraries(fasp_${stem} PRIVATE benchmark::benchmark fasp_all_modules)
+  target_link_libraries(fasp_${stem} PRIVATE benchmark::benchmark fasp_all_modules fasp_test_support)
   target_compile_definitions(fasp_${stem} PRIVATE FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # The render benchmark keeps the previous PNG encoder (stb_image_write + zlib) beside the

@@ -21,6 +21,7 @@
 #include <benchmark/benchmark.h>
 
 #include "controller/mpc_solver.h"
+#include "controller/particle_model.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 
@@ -76,24 +77,7 @@ std::vector<Recorded> RecordAebRun() {
       r.problem = sup.problem();
       // The supervisor's warm start: the previous plan shifted by the distance travelled.
       if (have_previous) {
-        r.warm = previous;
-        const double shift = (s - previous_s) / r.problem.step_m;
-        const int n = r.problem.intervals;
-        auto interp = [&](const std::vector<double>& src, int j) {
-          const double f = std::min<double>(j + shift, static_cast<double>(src.size() - 1));
-          const int i = static_cast<int>(f);
-          const double w = f - i;
-          return i + 1 < static_cast<int>(src.size()) ? (1 - w) * src[i] + w * src[i + 1]
-                                                      : src[i];
-        };
-        for (int j = 0; j <= n; ++j) {
-          r.warm.speed_mps[j] = interp(previous.speed_mps, j);
-          r.warm.accel_mps2[j] = interp(previous.accel_mps2, j);
-          if (j < n) {
-            r.warm.command_mps2[j] = interp(previous.command_mps2, j);
-            r.warm.slack[j] = interp(previous.slack, j);
-          }
-        }
+        fc::ShiftWarmStart(r.problem, previous, s - previous_s, &r.warm);
         r.has_warm = true;
       }
       seq.push_back(std::move(r));
@@ -105,23 +89,13 @@ std::vector<Recorded> RecordAebRun() {
     } else {
       have_previous = false;
     }
-    // Apply the command to the prediction model (3) in time (RK4).
-    const double u = out.command_mps2;
-    const double h = dt / substeps;
-    for (int j = 0; j < substeps; ++j) {
-      auto f = [&](double vv, double aa, double* dv, double* da) {
-        *dv = aa - o.drag_per_m * vv * vv;
-        *da = (u - aa) / o.lag_s;
-      };
-      double k1v, k1a, k2v, k2a, k3v, k3a, k4v, k4a;
-      f(v, a, &k1v, &k1a);
-      f(v + 0.5 * h * k1v, a + 0.5 * h * k1a, &k2v, &k2a);
-      f(v + 0.5 * h * k2v, a + 0.5 * h * k2a, &k3v, &k3a);
-      f(v + h * k3v, a + h * k3a, &k4v, &k4a);
-      s += h / 6.0 * (v + 2 * (v + 0.5 * h * k1v) + 2 * (v + 0.5 * h * k2v) + (v + h * k3v));
-      v += h / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
-      a += h / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a);
-    }
+    // Apply the command to the prediction model (3) in time (RK4, held command).
+    fc::ParticleState x{s, v, a};
+    for (int j = 0; j < substeps; ++j)
+      x = fc::ParticleRk4Step(o.drag_per_m, o.lag_s, dt / substeps, x, out.command_mps2);
+    s = x.position_m;
+    v = x.speed_mps;
+    a = x.accel_mps2;
   }
   return seq;
 }

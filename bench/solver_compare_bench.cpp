@@ -1,17 +1,20 @@
 // Backend comparison for the MPC problem (40) (issue 8 §2-3): generates >= 10,000 MPC
 // problems met by closed loops on the MPC's own prediction model at 20 Hz
-// (controller/fast_solver_internal.h: AEB runs of §IX at risks 1, 5, 10, 50, 99 % and
+// (tests/support/problem_sequences.h: AEB runs of §IX at risks 1, 5, 10, 50, 99 % and
 // friction means 0.8 / 0.5 / 0.3, some with terminal bounds pushed towards
 // infeasibility, in-horizon stops at 9.5-10 m; ACC-like runs with a braking lead, a
 // shrinking available distance and a low-friction patch in m_lower), and replays them
 // through every backend MakeSolver knows, in the same process, each backend warm-started
-// from its own previous solution of the same sequence (shifted by one node, as the
-// closed loop does). Prints per backend median / p95 / max solve time (wall, steady_clock,
+// as the supervisor does it: from its own last successful solution of the same sequence,
+// shifted by the distance travelled since (controller::ShiftWarmStart: states, commands
+// and the backend's multipliers). --shift=node replays with the older one-node shift
+// (controller::ShiftSolution) instead. Prints per backend median / p95 / max solve time (wall, steady_clock,
 // and thread CPU time), iterations and statuses; against the first backend ("ipopt"):
 // status agreement, max |ΔV|, |Δu|, relative ΔJ on problems both solved, the count beyond
 // the issue-8 tolerances (1e-5 m/s, 1e-4 m/s², 1e-6), and the speed ratio.
 //
-//   fasp_solver_compare_bench [--repeats=6] [--seed=7] [--benchmark_filter=...]
+//   fasp_solver_compare_bench [--repeats=6] [--seed=7] [--shift=distance|node]
+//                             [--benchmark_filter=...]
 //
 // --repeats scales the number of problems (about 1,900 per repeat).
 #include <time.h>
@@ -31,23 +34,24 @@
 #include <benchmark/benchmark.h>
 
 #include "controller/fast_solver.h"
-#include "controller/fast_solver_internal.h"
 #include "controller/mpc_solver.h"
+#include "tests/support/problem_sequences.h"
 
 namespace fc = fasp::controller;
-namespace fi = fasp::controller::internal;
+namespace ts = fasp::test_support;
 
 namespace {
 
 constexpr const char* kBackendNames[] = {"ipopt", "fast"};
 
 struct Problems {
-  std::vector<std::vector<fc::MpcProblem>> sequences;
+  std::vector<ts::ProblemSequence> sequences;
   std::size_t count = 0;
 };
 
 int g_repeats = 6;
 std::uint64_t g_seed = 7;
+bool g_shift_by_node = false;
 
 const Problems& AllProblems() {
   static const Problems problems = [] {
@@ -55,9 +59,8 @@ const Problems& AllProblems() {
     // The closed loops are driven by the fast backend (any backend would do: the
     // problems, not the plans, are what is compared); failures brake fully.
     auto driver = fc::MakeFastSolver();
-    for (const auto& spec : fi::StandardSequenceMix(g_repeats, g_seed)) {
-      p.sequences.emplace_back();
-      fi::GenerateSequence(spec, *driver, &p.sequences.back());
+    for (const auto& spec : ts::StandardSequenceMix(g_repeats, g_seed)) {
+      p.sequences.push_back(ts::GenerateSequence(spec, *driver));
       p.count += p.sequences.back().size();
     }
     return p;
@@ -78,6 +81,12 @@ double Percentile(std::vector<double> v, double p) {
   const auto lo = static_cast<std::size_t>(idx);
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v) sum += x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
 }
 
 struct Result {
@@ -104,12 +113,17 @@ void RunReplay(fc::MpcSolver& solver, Replay* out) {
   const Problems& all = AllProblems();
   out->results.reserve(all.count);
   fc::MpcSolution sol, warm;
+  ts::WarmStarter starter;
   for (const auto& seq : all.sequences) {
     bool have_warm = false;
-    for (const auto& p : seq) {
+    starter.Reset();
+    for (std::size_t k = 0; k < seq.size(); ++k) {
+      const fc::MpcProblem& p = seq.problems[k];
+      const fc::MpcSolution* w =
+          g_shift_by_node ? (have_warm ? &warm : nullptr) : starter.For(p, seq.positions_m[k]);
       const double c0 = ThreadCpuSeconds();
       const auto t0 = std::chrono::steady_clock::now();
-      solver.Solve(p, have_warm ? &warm : nullptr, &sol);
+      solver.Solve(p, w, &sol);
       const auto t1 = std::chrono::steady_clock::now();
       const double c1 = ThreadCpuSeconds();
       out->wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
@@ -118,6 +132,7 @@ void RunReplay(fc::MpcSolver& solver, Replay* out) {
       out->statuses[sol.status]++;
       out->results.push_back({p.terminal, p.initial_speed_mps, sol.status, sol.iterations,
                               sol.objective, sol.speed_mps, sol.command_mps2});
+      starter.Record(sol, seq.positions_m[k]);
       have_warm = sol.ok();
       if (have_warm) {
         warm = sol;
@@ -148,18 +163,18 @@ void BM_Replay(benchmark::State& state, std::string name) {
 void PrintReport() {
   const auto& replays = Replays();
   if (replays.empty()) return;
-  std::printf("\n%-6s %8s | %9s %9s %9s | %9s %9s %9s | %5s %5s %5s | %s\n", "solver",
+  std::printf("\n%-6s %8s | %9s %9s %9s | %9s %9s %9s | %5s %5s %5s %5s | %s\n", "solver",
               "problems", "wall med", "p95", "max", "cpu med", "p95", "max", "it md",
-              "p95", "max", "statuses");
+              "p95", "max", "mean", "statuses");
   for (const char* name : kBackendNames) {
     auto it = replays.find(name);
     if (it == replays.end()) continue;
     const Replay& r = it->second;
-    std::printf("%-6s %8zu | %7.1fus %7.1fus %7.1fus | %7.1fus %7.1fus %7.1fus | %5.0f %5.0f %5.0f |",
+    std::printf("%-6s %8zu | %7.1fus %7.1fus %7.1fus | %7.1fus %7.1fus %7.1fus | %5.0f %5.0f %5.0f %5.2f |",
                 name, r.wall_us.size(), Percentile(r.wall_us, 0.5), Percentile(r.wall_us, 0.95),
                 Percentile(r.wall_us, 1.0), Percentile(r.cpu_us, 0.5), Percentile(r.cpu_us, 0.95),
                 Percentile(r.cpu_us, 1.0), Percentile(r.iterations, 0.5),
-                Percentile(r.iterations, 0.95), Percentile(r.iterations, 1.0));
+                Percentile(r.iterations, 0.95), Percentile(r.iterations, 1.0), Mean(r.iterations));
     for (const auto& [status, count] : r.statuses)
       std::printf(" %s=%d", std::string(fc::ToString(status)).c_str(), count);
     std::printf("\n");
@@ -235,15 +250,19 @@ int main(int argc, char** argv) {
       if (g_repeats < 1) throw std::invalid_argument("--repeats=" + arg.substr(10) + " (allowed: >= 1)");
     } else if (arg.rfind("--seed=", 0) == 0) {
       g_seed = std::strtoull(arg.c_str() + 7, nullptr, 10);
+    } else if (arg == "--shift=node" || arg == "--shift=distance") {
+      g_shift_by_node = arg == "--shift=node";
     } else {
-      std::fprintf(stderr, "unknown argument %s (allowed: --repeats=N --seed=S, benchmark flags)\n",
+      std::fprintf(stderr, "unknown argument %s (allowed: --repeats=N --seed=S --shift=distance|node, benchmark flags)\n",
                    arg.c_str());
       return 2;
     }
   }
   const Problems& all = AllProblems();
-  std::printf("generated %zu MPC problems in %zu closed-loop sequences (repeats %d, seed %llu)\n",
-              all.count, all.sequences.size(), g_repeats, static_cast<unsigned long long>(g_seed));
+  std::printf("generated %zu MPC problems in %zu closed-loop sequences (repeats %d, seed %llu); "
+              "warm starts shifted by %s\n",
+              all.count, all.sequences.size(), g_repeats, static_cast<unsigned long long>(g_seed),
+              g_shift_by_node ? "one node" : "the distance travelled");
   for (const char* name : kBackendNames) {
     try {
       (void)fc::MakeSolver(name);

@@ -1,8 +1,11 @@
-// RK4 step of the spatial dynamics (6) with f from (3), written once as a template so the
-// same code gives values (double) and exact first and second derivatives (Jet2, a
-// second-order forward-mode dual number over the three stage inputs V, a_v, a_vd).
-// Used by mpc_problem.cpp (Rk4Step) and by the NLP evaluator of the Ipopt backend.
+// RK4 step of the spatial dynamics (6) with f from (3) (right side in
+// controller/particle_model.h), written once as a template so the same code gives values
+// (double) and exact first and second derivatives (Jet2, a second-order forward-mode dual
+// number over the three stage inputs V, a_v, a_vd). Used by mpc_problem.cpp (Rk4Step) and
+// by the NLP evaluator of the Ipopt backend.
 #pragma once
+
+#include "controller/particle_model.h"
 
 namespace fasp::controller::internal {
 
@@ -72,17 +75,6 @@ inline Jet2 Reciprocal(const Jet2& a) {
     for (int j = 0; j <= i; ++j, ++k) r.h[k] = d * a.h[k] + dd * a.g[i] * a.g[j];
   }
   return r;
-}
-
-inline double Reciprocal(double a) { return 1.0 / a; }
-
-/// Right side of (6): dV/ds = (a − k_d V²)/V, da/ds = (u − a)/(τ V).
-template <typename T>
-inline void SpatialRhs(double drag_per_m, double inv_lag, const T& v, const T& a, const T& u,
-                       T* dv, T* da) {
-  const T inv_v = Reciprocal(v);
-  *dv = a * inv_v - drag_per_m * v;
-  *da = inv_lag * ((u - a) * inv_v);
 }
 
 /// Classic RK4 over `h` with u held constant.

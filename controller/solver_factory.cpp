@@ -46,4 +46,62 @@ void ShiftSolution(MpcSolution* s) {
   }
 }
 
+void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double distance_m,
+                    MpcSolution* warm) {
+  const int n = problem.intervals;
+  const auto n1 = static_cast<std::size_t>(n) + 1;
+  warm->speed_mps.resize(n1);
+  warm->accel_mps2.resize(n1);
+  warm->command_mps2.resize(n1 - 1);
+  warm->slack.resize(n1 - 1);
+  const int last = static_cast<int>(plan.speed_mps.size()) - 1;  // the plan's node N
+  if (last < 1 || plan.accel_mps2.size() != plan.speed_mps.size() ||
+      plan.command_mps2.size() != static_cast<std::size_t>(last) ||
+      plan.slack.size() != static_cast<std::size_t>(last))
+    throw std::invalid_argument("ShiftWarmStart: plan has inconsistent sizes");
+  const double offset = distance_m / problem.step_m;
+  // Linear interpolation of node values x[0..size−1] at fractional index f, held beyond
+  // the last. (Continuing the plan beyond its end by the model with the last command held
+  // was tried: more Newton steps on the closed-loop sequences, the braking rollout pushes
+  // the tail towards the bounds.)
+  auto at = [](const std::vector<double>& x, double f) {
+    const int top = static_cast<int>(x.size()) - 1;
+    if (f <= 0.0) return x[0];
+    if (f >= top) return x[static_cast<std::size_t>(top)];
+    const int i = static_cast<int>(f);
+    const double w = f - i;
+    return (1.0 - w) * x[i] + w * x[i + 1];
+  };
+  for (int j = 0; j <= n; ++j) {
+    const double f = j + offset;
+    warm->speed_mps[j] = at(plan.speed_mps, f);
+    warm->accel_mps2[j] = at(plan.accel_mps2, f);
+    if (j < n) {
+      warm->command_mps2[j] = at(plan.command_mps2, f);
+      warm->slack[j] = at(plan.slack, f);
+    }
+  }
+  const int k = plan.multipliers_per_node;
+  const auto nodes = static_cast<std::size_t>(last) + 1;
+  if (k > 0 && plan.multipliers.size() == nodes * static_cast<std::size_t>(k)) {
+    const auto kk = static_cast<std::size_t>(k);
+    warm->multipliers.resize(n1 * kk);
+    for (std::size_t j = 0; j < n1; ++j) {
+      const double f = static_cast<double>(j) + offset;
+      const int i = f <= 0.0 ? 0 : (f >= last ? last : static_cast<int>(f));
+      const double w = (f <= 0.0 || f >= last) ? 0.0 : f - i;
+      const double* lo = plan.multipliers.data() + static_cast<std::size_t>(i) * kk;
+      const double* hi = i < last ? lo + kk : lo;
+      double* out = warm->multipliers.data() + j * kk;
+      for (std::size_t m = 0; m < kk; ++m) out[m] = (1.0 - w) * lo[m] + w * hi[m];
+    }
+    warm->multipliers_per_node = k;
+    warm->multipliers_backend = plan.multipliers_backend;
+  } else {
+    warm->multipliers.clear();
+    warm->multipliers_per_node = 0;
+    warm->multipliers_backend.clear();
+  }
+}
+
 }  // namespace fasp::controller

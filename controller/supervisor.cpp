@@ -29,16 +29,6 @@ bool Finite(const std::vector<double>& v) {
   return true;
 }
 
-// Linear interpolation of node values v[0..last] at fractional index f (clamped).
-double Interpolate(const std::vector<double>& v, double f) {
-  const int last = static_cast<int>(v.size()) - 1;
-  if (f <= 0.0) return v[0];
-  if (f >= last) return v[last];
-  const int i = static_cast<int>(f);
-  const double w = f - i;
-  return (1.0 - w) * v[i] + w * v[i + 1];
-}
-
 }  // namespace
 
 std::string_view ToString(BrakingModel model) {
@@ -95,19 +85,27 @@ void SupervisorOptions::Validate() const {
     Bad("abs_demand_mps2", abs_demand_mps2, "(0, inf)");
 }
 
+void ConfigureProblem(const SupervisorOptions& o, MpcProblem* p) {
+  p->Resize(o.intervals);
+  p->step_m = o.horizon_m / o.intervals;
+  p->gravity_mps2 = gp::kGravity_mps2;
+  p->drag_per_m = o.drag_per_m;
+  p->lag_s = o.lag_s;
+  p->comfort_accel_mps2 = o.comfort_accel_mps2;
+  p->min_speed_mps = o.min_speed_mps;
+  p->weights = o.weights;
+  for (int i = 0; i <= o.intervals; ++i) {
+    p->ref_speed_mps[i] = o.ref_speed_mps;
+    p->max_speed_mps[i] = o.ref_speed_mps + o.max_speed_offset_mps;
+  }
+}
+
 Supervisor::Supervisor(SupervisorOptions options, const gp::FrictionField& field,
                        std::unique_ptr<MpcSolver> solver)
     : options_(std::move(options)), field_(field), solver_(std::move(solver)) {
   options_.Validate();
   if (!solver_) throw std::invalid_argument("Supervisor: solver is null");
-  problem_.Resize(options_.intervals);
-  problem_.step_m = options_.horizon_m / options_.intervals;
-  problem_.gravity_mps2 = gp::kGravity_mps2;
-  problem_.drag_per_m = options_.drag_per_m;
-  problem_.lag_s = options_.lag_s;
-  problem_.comfort_accel_mps2 = options_.comfort_accel_mps2;
-  problem_.min_speed_mps = options_.min_speed_mps;
-  problem_.weights = options_.weights;
+  ConfigureProblem(options_, &problem_);
   const auto n = static_cast<std::size_t>(options_.intervals);
   for (MpcSolution* s : {&solution_, &warm_, &last_good_}) {
     s->speed_mps.reserve(n + 1);
@@ -162,25 +160,6 @@ void Supervisor::FullBrakingCommand(double speed_mps, double position_m) {
   double mu = problem_.mu_lower[0];
   if (!std::isfinite(mu)) mu = std::max(0.0, field_.options().envelope.Lower(position_m));
   output_.command_mps2 = speed_mps > options_.target_speed_mps ? -problem_.gravity_mps2 * mu : 0.0;
-}
-
-void Supervisor::ShiftWarmStart(double distance_m) {
-  const double ds = problem_.step_m;
-  const int n = problem_.intervals;
-  const auto nn = static_cast<std::size_t>(n);
-  warm_.speed_mps.resize(nn + 1);
-  warm_.accel_mps2.resize(nn + 1);
-  warm_.command_mps2.resize(nn);
-  warm_.slack.resize(nn);
-  const double offset = distance_m / ds;
-  for (int j = 0; j <= n; ++j) {
-    warm_.speed_mps[j] = Interpolate(last_good_.speed_mps, j + offset);
-    warm_.accel_mps2[j] = Interpolate(last_good_.accel_mps2, j + offset);
-    if (j < n) {
-      warm_.command_mps2[j] = Interpolate(last_good_.command_mps2, j + offset);
-      warm_.slack[j] = Interpolate(last_good_.slack, j + offset);
-    }
-  }
 }
 
 bool Supervisor::CertainlyInfeasible() const {
@@ -302,7 +281,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   if (have_warm_) {
     const double travelled = s - warm_position_m_;
     if (travelled >= 0.0 && travelled < o.horizon_m && std::isfinite(travelled)) {
-      ShiftWarmStart(travelled);
+      ShiftWarmStart(problem_, last_good_, travelled, &warm_);
       warm = &warm_;
     }
   }
@@ -333,6 +312,10 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   last_good_.accel_mps2.assign(solution_.accel_mps2.begin(), solution_.accel_mps2.end());
   last_good_.command_mps2.assign(solution_.command_mps2.begin(), solution_.command_mps2.end());
   last_good_.slack.assign(solution_.slack.begin(), solution_.slack.end());
+  // The multipliers too (the fast backend warm-starts its duals from them).
+  last_good_.multipliers.assign(solution_.multipliers.begin(), solution_.multipliers.end());
+  last_good_.multipliers_per_node = solution_.multipliers_per_node;
+  last_good_.multipliers_backend = solution_.multipliers_backend;
   have_warm_ = true;
   warm_position_m_ = s;
   return output_;

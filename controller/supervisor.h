@@ -104,6 +104,12 @@ struct SupervisorOptions {
   void Validate() const;
 };
 
+/// The parts of problem (40) the options fix, the same at every update: N, δs = S/N, g,
+/// k_d, τ_av, a_cmax, V_min, the weights, and per node V_ref,i = ref_speed_mps and
+/// V_max,i = V_ref + max_speed_offset_mps (eq. 39). The Supervisor's problem starts from
+/// it; so do the closed-loop problem sequences of the tests and benches.
+void ConfigureProblem(const SupervisorOptions& options, MpcProblem* problem);
+
 struct EgoState {
   double position_m = 0.0;
   double speed_mps = 0.0;
@@ -227,7 +233,6 @@ class Supervisor {
   double WorkQuantile(double ego_m, double from_m, double to_m, double hold) const;
   // g ∫_a^b max(0, m_lower) [J/kg].
   double PointwiseLowerIntegral(double ego_m, double from_m, double to_m, double hold) const;
-  void ShiftWarmStart(double distance_m);
   ControlOutput output_;
   int solver_failures_ = 0;
   int infeasible_skips_ = 0;

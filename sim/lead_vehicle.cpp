@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "controller/particle_model.h"
+
 namespace fasp::sim {
 namespace {
 
@@ -57,7 +59,7 @@ void LeadVehicle::Reset(double position_m, double speed_mps) {
 }
 
 double LeadVehicle::accel_mps2() const {
-  return tangential_accel_mps2_ - params_.drag_per_m * speed_mps_ * std::abs(speed_mps_);
+  return controller::ParticleSpeedRate(params_.drag_per_m, speed_mps_, tangential_accel_mps2_);
 }
 
 void LeadVehicle::Step(double dt_s, const gp::FrictionProfile& true_mu) {
@@ -91,31 +93,24 @@ void LeadVehicle::Step(double dt_s, const gp::FrictionProfile& true_mu) {
                      p.hold_gain_per_s * (p.final_speed_mps - speed_mps_);
       break;
   }
-  // RK4 on x = (s, V, a_v). While braking the demand is a function of the state,
-  // a_vd = −g μ(s), evaluated at every stage; otherwise it is held over the step.
-  const double kd = p.drag_per_m, inv_tau = 1.0 / p.tau_av_s, held = demand_mps2_;
+  // RK4 of (3) on x = (s, V, a_v) (controller/particle_model.h). While braking the demand
+  // is a function of the state, a_vd = −g μ(s), evaluated at every stage; otherwise it is
+  // held over the step.
   const bool braking = phase_ == Phase::kBraking;
   auto demand = [&](double s) {
-    return braking ? -p.gravity_mps2 * std::max(0.0, true_mu.At(s)) : held;
+    return braking ? -p.gravity_mps2 * std::max(0.0, true_mu.At(s)) : demand_mps2_;
   };
-  auto dv = [kd](double v, double a) { return a - kd * v * std::abs(v); };
-  const double h = dt_s;
-  const double s0 = position_m_, v0 = speed_mps_, a0 = tangential_accel_mps2_;
-  const double k1s = v0, k1v = dv(v0, a0), k1a = (held - a0) * inv_tau;
-  const double s1 = s0 + 0.5 * h * k1s, v1 = v0 + 0.5 * h * k1v, a1 = a0 + 0.5 * h * k1a;
-  const double k2s = v1, k2v = dv(v1, a1), k2a = (demand(s1) - a1) * inv_tau;
-  const double s2 = s0 + 0.5 * h * k2s, v2 = v0 + 0.5 * h * k2v, a2 = a0 + 0.5 * h * k2a;
-  const double k3s = v2, k3v = dv(v2, a2), k3a = (demand(s2) - a2) * inv_tau;
-  const double s3 = s0 + h * k3s, v3 = v0 + h * k3v, a3 = a0 + h * k3a;
-  const double k4s = v3, k4v = dv(v3, a3), k4a = (demand(s3) - a3) * inv_tau;
-  position_m_ = s0 + h / 6.0 * (k1s + 2.0 * k2s + 2.0 * k3s + k4s);
-  speed_mps_ = v0 + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
-  tangential_accel_mps2_ = a0 + h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
+  const controller::ParticleState next = controller::ParticleRk4Step(
+      p.drag_per_m, p.tau_av_s, dt_s, {position_m_, speed_mps_, tangential_accel_mps2_},
+      demand_mps2_, demand);
+  position_m_ = next.position_m;
+  speed_mps_ = next.speed_mps;
+  tangential_accel_mps2_ = next.accel_mps2;
   if (speed_mps_ < 0.0) {
     speed_mps_ = 0.0;
     if (tangential_accel_mps2_ < 0.0) tangential_accel_mps2_ = 0.0;
   }
-  time_s_ += h;
+  time_s_ += dt_s;
 }
 
 }  // namespace fasp::sim

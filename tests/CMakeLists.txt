@@ -3,6 +3,8 @@
 # extra labels or fixtures) is added as a subdirectory instead.
 add_library(fasp_catch_main STATIC catch_main.cpp)
 target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
+# Test support shared with bench/ (tests/support/CMakeLists.txt).
+add_subdirectory(support)
 
 foreach(module gp controller sim scene render reports app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
@@ -22,3 +24,4 @@ foreach(module gp controller sim scene render reports app)
     endif()
   endif()
 endforeach()
+target_link_libraries(fasp_controller_tests PRIVATE fasp_test_support)

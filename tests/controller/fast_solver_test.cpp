@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <limits>
 #include <new>
-#include <random>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -20,7 +19,9 @@
 #include "controller/fast_solver_internal.h"
 #include "controller/ipopt_solver.h"
 #include "controller/rk4_internal.h"
+#include "gp/normal_rng.h"
 #include "mpc_test_util.h"
+#include "tests/support/problem_sequences.h"
 
 // Counting global allocator: lets a test assert that a solve does not allocate. It only
 // counts; every other test in this executable is unaffected.
@@ -40,6 +41,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fc = fasp::controller;
 namespace fi = fasp::controller::internal;
+namespace ts = fasp::test_support;
 using fc::testing::CheckPlan;
 using fc::testing::UniformProblem;
 
@@ -128,16 +130,18 @@ double MaxMultiplier(const fc::FastSolverMultipliers& m) {
 }  // namespace
 
 TEST_CASE("fast solver: RK4 value, Jacobian and λ-Hessian match the jets and finite differences") {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> vs(1.0, 30.0), as(-8.0, 3.0), us(-9.0, 4.0), ls(-50.0, 50.0);
-  std::uniform_real_distribution<double> vs_fd(4.0, 30.0);
+  // Uniform draws through NormalRng::Uniform (the same points with every standard library).
+  fasp::gp::NormalRng rng(11);
+  auto uniform = [&rng](double lo, double hi) { return [&rng, lo, hi] { return lo + (hi - lo) * rng.Uniform(); }; };
+  auto vs = uniform(1.0, 30.0), as = uniform(-8.0, 3.0), us = uniform(-9.0, 4.0), ls = uniform(-50.0, 50.0);
+  auto vs_fd = uniform(4.0, 30.0);
   const double kd = 2.3e-4, lag = 0.2, h = 0.5;
   for (int trial = 0; trial < 200; ++trial) {
     // Jets anywhere down to 1 m/s; finite differences only where RK4 is smooth enough
     // for a 1e-5 step (at 1 m/s and −8 m/s² an RK4 stage point is near V = 0).
     const bool fd_check = trial % 2 == 0;
-    const double v = fd_check ? vs_fd(rng) : vs(rng);
-    const double a = as(rng), u = us(rng), lv = ls(rng), la = ls(rng);
+    const double v = fd_check ? vs_fd() : vs();
+    const double a = as(), u = us(), lv = ls(), la = ls();
     double f[2], jac[6], hess[9];
     fi::Rk4Lagrangian(kd, lag, h, v, a, u, lv, la, f, jac, hess);
     using fi::Jet2;
@@ -430,39 +434,32 @@ TEST_CASE("fast solver: warm start reproduces the optimum and a steady-state sol
 TEST_CASE("fast solver: agrees with Ipopt on closed-loop AEB/ACC problems") {
   // Sequences of the standard mix (risks 1..99 %, friction 0.3..0.8, terminal offsets
   // towards infeasibility, in-horizon stops, ACC with friction patches), every 6th
-  // problem, each backend warm-started from its own previous solution.
+  // problem, each backend warm-started as the supervisor does it from its own last
+  // successful solution (shifted by the distance travelled).
   auto generator = fc::MakeFastSolver();
-  const auto specs = fi::StandardSequenceMix(1, 2024);
+  const auto specs = ts::StandardSequenceMix(1, 2024);
   auto fast = fc::MakeFastSolver();
   auto ipopt = fc::MakeIpoptSolver();
   int compared = 0, solved = 0, infeasible = 0, skipped = 0;
   double max_dv = 0.0, max_du = 0.0, max_dj = 0.0;
   for (const auto& spec : specs) {
-    std::vector<fc::MpcProblem> seq;
-    fi::GenerateSequence(spec, *generator, &seq);
-    fc::MpcSolution sf, si, wf, wi;
-    bool hf = false, hi = false;
+    const ts::ProblemSequence seq = ts::GenerateSequence(spec, *generator);
+    fc::MpcSolution sf, si;
+    ts::WarmStarter wf, wi;
     for (std::size_t k = 0; k < seq.size(); k += 6) {
-      const auto& p = seq[k];
-      fast->Solve(p, hf ? &wf : nullptr, &sf);
-      ipopt->Solve(p, hi ? &wi : nullptr, &si);
-      hf = sf.ok();
-      hi = si.ok();
-      if (hf) {
-        wf = sf;
-        fc::ShiftSolution(&wf);
-      }
-      if (hi) {
-        wi = si;
-        fc::ShiftSolution(&wi);
-      }
+      const auto& p = seq.problems[k];
+      const double at = seq.positions_m[k];
+      fast->Solve(p, wf.For(p, at), &sf);
+      ipopt->Solve(p, wi.For(p, at), &si);
+      wf.Record(sf, at);
+      wi.Record(si, at);
       // Ipopt's own failures other than a proven infeasibility say nothing about (40).
       if (si.status != fc::SolveStatus::kSuccess && si.status != fc::SolveStatus::kInfeasible) {
         ++skipped;
         continue;
       }
       ++compared;
-      INFO("sequence mode " << static_cast<int>(spec.mode) << " z " << spec.z << " k " << k
+      INFO("sequence mode " << static_cast<int>(spec.mode) << " risk " << spec.risk << " k " << k
                             << " v0 " << p.initial_speed_mps << " terminal "
                             << static_cast<int>(p.terminal));
       CHECK(fc::ToString(sf.status) == fc::ToString(si.status));

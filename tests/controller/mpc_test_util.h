@@ -11,6 +11,7 @@
 
 #include "controller/mpc_problem.h"
 #include "controller/mpc_solver.h"
+#include "controller/particle_model.h"
 
 namespace fasp::controller::testing {
 
@@ -81,8 +82,8 @@ struct CruiseResult {
 };
 
 /// Closed loop on the MPC's own prediction model (3) in time at 20 Hz: each update
-/// re-solves `problem` (same per-node data, new x_init), applies u_0 for 0.05 s (RK4 in
-/// time, 10 substeps) and warm-starts from the previous plan. Returns the final speed.
+/// re-solves `problem` (same per-node data, new x_init), applies u_0 for 0.05 s (RK4 of (3)
+/// in time, controller/particle_model.h, 10 substeps) and warm-starts from the previous plan. Returns the final speed.
 inline CruiseResult Cruise(MpcSolver& solver, MpcProblem problem, int updates) {
   CruiseResult r;
   MpcSolution plan, warm;
@@ -99,19 +100,11 @@ inline CruiseResult Cruise(MpcSolver& solver, MpcProblem problem, int updates) {
       continue;
     }
     const double u = plan.command_mps2[0];
-    for (int j = 0; j < 10; ++j) {
-      auto f = [&](double vv, double aa, double* dv, double* da) {
-        *dv = aa - problem.drag_per_m * vv * vv;
-        *da = (u - aa) / problem.lag_s;
-      };
-      double k1v, k1a, k2v, k2a, k3v, k3a, k4v, k4a;
-      f(v, a, &k1v, &k1a);
-      f(v + 0.5 * dt * k1v, a + 0.5 * dt * k1a, &k2v, &k2a);
-      f(v + 0.5 * dt * k2v, a + 0.5 * dt * k2a, &k3v, &k3a);
-      f(v + dt * k3v, a + dt * k3a, &k4v, &k4a);
-      v += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v);
-      a += dt / 6.0 * (k1a + 2 * k2a + 2 * k3a + k4a);
-    }
+    ParticleState x{0.0, v, a};
+    for (int j = 0; j < 10; ++j)
+      x = ParticleRk4Step(problem.drag_per_m, problem.lag_s, dt, x, u);
+    v = x.speed_mps;
+    a = x.accel_mps2;
     warm = plan;
     ShiftSolution(&warm);
     have_warm = true;
