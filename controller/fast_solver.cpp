@@ -44,16 +44,20 @@
 // Memory is sized on the first solve for a given N; a solve itself does not allocate.
 // Warm start: the caller's shifted solution, pushed warm_start_push (1e-8) into the
 // interior, initial barrier 1e-5, and — when the warm start carries this backend's
-// multipliers (MpcSolution::multipliers, returned by every solve and shifted by
-// ShiftSolution) — the dynamics multipliers λ and the bound duals y, ζ from it (clipped
+// multipliers (MpcSolution::multipliers, returned by every solve and moved with the nodes
+// by ShiftWarmStart, which the supervisor uses, or ShiftSolution) — the dynamics
+// multipliers λ and the bound duals y, ζ from it (clipped
 // to [1, 1e4] × the central value μ0/s); cold start: a drag-compensating constant-speed
 // RK4 rollout clipped into the bounds, pushed 1e-2, initial barrier 0.1. Termination:
 // scaled KKT error <= tol (stationarity, dynamics, complementarity); kInfeasible when
 // converged with a state-constraint violation above infeasibility_tolerance, or not
 // converged with a clear one. Budget: max_iterations Newton steps and max_solve_time_s
 // of wall time per Solve (both runs of the penalty retry together) → kIterationLimit.
-// Typical: median 3 Newton iterations warm (4 with primal-only warm starts), median
-// ≈ 30-40 µs per solve on the closed-loop sequences (bench/solver_compare_bench.cpp).
+// Per Newton step the merit value of the current point is kept from the accepted trial
+// of the previous step (no second evaluation of its 21 logarithms and cost), and the
+// row loops visit only the rows a node has (RowBegin/RowEnd) instead of testing `on`.
+// Typical: median 3 Newton iterations warm (4 with primal-only warm starts); solve times
+// on the closed-loop sequences in bench/solver_compare_bench.cpp (and its header).
 #include "controller/fast_solver.h"
 
 #include <time.h>
@@ -222,6 +226,10 @@ struct FastSolver::Impl {
   }
 
   static int Idx(int node, int row) { return node * kRows + row; }
+  // Rows present at node i, [RowBegin, RowEnd): the speed rows at nodes 1..N, the
+  // acceleration and command rows at nodes 0..N-1 (the pattern of `on`).
+  static int RowBegin(int i) { return i == 0 ? kAccelUpper : kSpeedLower; }
+  int RowEnd(int i) const { return i == n ? kAccelUpper : kRows; }
 
   void Allocate(int nn) {
     if (nn == n) return;
@@ -362,9 +370,8 @@ struct FastSolver::Impl {
         gl(2) += 2.0 * w.input * h * u[i];
         hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(st[i].hlag);
       }
-      for (int r = 0; r < kRows; ++r) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
         const int k = Idx(i, r);
-        if (!on[k]) continue;
         // Reciprocals cached for RecoverSteps and the merit slope at this iterate (the
         // divisions were a fifth of an iteration's time).
         const double is = 1.0 / s[k];
@@ -481,9 +488,8 @@ struct FastSolver::Impl {
   void RecoverSteps(double mu) {
     const double rho = penalty;
     for (int i = 0; i <= n; ++i) {
-      for (int r = 0; r < kRows; ++r) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
         const int k = Idx(i, r);
-        if (!on[k]) continue;
         const int j = kVar[r];
         const double dzc = kSign[r] * (j == 0 ? dv[i] : (j == 1 ? da[i] : du[i]));
         // Same iterate and μ as the last Assemble: its cached reciprocals.
@@ -505,10 +511,17 @@ struct FastSolver::Impl {
     }
   }
 
-  // Barrier function without the dynamics penalty; +inf outside the interior.
-  double Barrier(const std::vector<double>& vv, const std::vector<double>& aa,
-                 const std::vector<double>& uu, const std::vector<double>& ss,
-                 const std::vector<double>& tv, double mu) const {
+  // The barrier function φ_μ = base − μ·logs without the dynamics penalty, in two parts
+  // so that a point's value can be kept across a change of μ: base = cost + ρ Σ t,
+  // logs = Σ log of the slacks. False outside the interior.
+  struct BarrierParts {
+    double base = 0.0;
+    double logs = 0.0;
+    double At(double mu) const { return base - mu * logs; }
+  };
+  bool Barrier(const std::vector<double>& vv, const std::vector<double>& aa,
+               const std::vector<double>& uu, const std::vector<double>& ss,
+               const std::vector<double>& tv, BarrierParts* parts) const {
     double phi = Cost(vv, aa, uu);
     const double rho = penalty;
     double logs = 0.0;
@@ -516,20 +529,21 @@ struct FastSolver::Impl {
       // One log per node of the product of its (at most 10) slacks: each lies in
       // (1e-30, 1e4) in practice, far from the double range.
       double prod = 1.0;
-      for (int r = 0; r < kRows; ++r) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
         const int k = Idx(i, r);
-        if (!on[k]) continue;
-        if (!(ss[k] > 0.0)) return kInf;
+        if (!(ss[k] > 0.0)) return false;
         prod *= ss[k];
         if (r < kSoftRows) {
-          if (!(tv[k] > 0.0)) return kInf;
+          if (!(tv[k] > 0.0)) return false;
           phi += rho * tv[k];
           prod *= tv[k];
         }
       }
       logs += std::log(prod);
     }
-    return phi - mu * logs;
+    parts->base = phi;
+    parts->logs = logs;
+    return true;
   }
 
   // KKT errors at the current (linearised) iterate, complementarity against μ = 0.
@@ -564,9 +578,8 @@ struct FastSolver::Impl {
         dual_count += 2;
         dyn = std::max({dyn, std::abs(g.f(0) - v[i + 1]), std::abs(g.f(1) - a[i + 1])});
       }
-      for (int r = 0; r < kRows; ++r) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
         const int k = Idx(i, r);
-        if (!on[k]) continue;
         gr(kVar[r]) -= y[k] * kSign[r];
         if (last_step < 1e-7) sigma_max = std::max(sigma_max, y[k] / s[k]);  // used below only
         comp = std::max(comp, s[k] * y[k]);
@@ -598,10 +611,12 @@ struct FastSolver::Impl {
   // max |s y − μ| (and t ζ − μ), scaled.
   double ComplementarityError(double mu, double scale) const {
     double c = 0.0;
-    for (int k = 0; k < (n + 1) * kRows; ++k) {
-      if (!on[k]) continue;
-      c = std::max(c, std::abs(s[k] * y[k] - mu));
-      if (k % kRows < kSoftRows) c = std::max(c, std::abs(t[k] * z[k] - mu));
+    for (int i = 0; i <= n; ++i) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
+        const int k = Idx(i, r);
+        c = std::max(c, std::abs(s[k] * y[k] - mu));
+        if (r < kSoftRows) c = std::max(c, std::abs(t[k] * z[k] - mu));
+      }
     }
     return c / scale;
   }
@@ -666,9 +681,8 @@ struct FastSolver::Impl {
     for (int i = 0; i < n; ++i) u[i] = clamp_in(u[i], -gm[i], gm[i]);
     const double rho = penalty;
     for (int i = 0; i <= n; ++i) {
-      for (int r = 0; r < kRows; ++r) {
+      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
         const int k = Idx(i, r);
-        if (!on[k]) continue;
         const double hv = H(i, r, v, a, u);
         if (r < kSoftRows) {
           t[k] = std::max(mu0 / rho, push - hv);
@@ -692,9 +706,8 @@ struct FastSolver::Impl {
       for (int i = 0; i <= n; ++i) {
         const double* d = m + static_cast<std::size_t>(i) * kDualsPerNode;
         if (i < n) lam[i] << d[0], d[1];
-        for (int r = 0; r < kRows; ++r) {
+        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
           const int k = Idx(i, r);
-          if (!on[k]) continue;
           y[k] = std::clamp(d[2 + r], mu0 / s[k], kWarmDualSpread * mu0 / s[k]);
           if (r < kSoftRows)
             z[k] = std::clamp(d[2 + kRows + r], mu0 / t[k], kWarmDualSpread * mu0 / t[k]);
@@ -731,7 +744,8 @@ struct FastSolver::Impl {
     const double h = pr.step_m;
     const double wj = 2.0 * w.jerk / h;
     const double rho = penalty;
-    const int rows = (n + 1) * kRows;
+    BarrierParts parts, trial_parts;  // φ_μ of the current point and of a trial
+    bool have_parts = false;
     for (;; ++it) {
       const Errors er = KktErrors();
       if (!std::isfinite(er.stationarity) || !std::isfinite(er.dynamics) ||
@@ -772,20 +786,25 @@ struct FastSolver::Impl {
       // Fraction to boundary.
       const double tau = std::max(0.99, 1.0 - mu);
       double ap = 1.0, ad = 1.0;
-      bool finite = true;
-      for (int i = 0; i <= n; ++i)
-        finite = finite && std::isfinite(dv[i]) && std::isfinite(da[i]) && std::isfinite(du[i]);
-      for (int k = 0; k < rows; ++k) {
-        if (!on[k]) continue;
-        finite = finite && std::isfinite(ds[k]) && std::isfinite(dy[k]);
-        if (ds[k] < 0.0) ap = std::min(ap, -tau * s[k] / ds[k]);
-        if (dy[k] < 0.0) ad = std::min(ad, -tau * y[k] / dy[k]);
-        if (k % kRows < kSoftRows) {
-          finite = finite && std::isfinite(dt[k]) && std::isfinite(dz[k]);
+      // Off rows hold zero steps (never written), so every row can be scanned; a sum of
+      // the steps is finite iff each one is (short of an overflow to ±inf, which is then
+      // reported as non-finite too).
+      double step_sum = 0.0;
+      for (int i = 0; i <= n; ++i) step_sum += dv[i] + da[i] + du[i];
+      for (int i = 0; i <= n; ++i) {
+        const int k0 = Idx(i, 0);
+        for (int k = k0; k < k0 + kRows; ++k) {
+          step_sum += ds[k] + dy[k];
+          if (ds[k] < 0.0) ap = std::min(ap, -tau * s[k] / ds[k]);
+          if (dy[k] < 0.0) ad = std::min(ad, -tau * y[k] / dy[k]);
+        }
+        for (int k = k0; k < k0 + kSoftRows; ++k) {
+          step_sum += dt[k] + dz[k];
           if (dt[k] < 0.0) ap = std::min(ap, -tau * t[k] / dt[k]);
           if (dz[k] < 0.0) ad = std::min(ad, -tau * z[k] / dz[k]);
         }
       }
+      const bool finite = std::isfinite(step_sum);
       if (!finite) {
         status = SolveStatus::kNonFinite;
         break;
@@ -797,7 +816,10 @@ struct FastSolver::Impl {
       double c1 = 0.0;
       for (int i = 0; i < n; ++i)
         c1 += std::abs(Residual(st[i].f(0), v[i + 1])) + std::abs(Residual(st[i].f(1), a[i + 1]));
-      const double phi0 = Barrier(v, a, u, s, t, mu) + nu * c1;
+      // φ_μ at the current point: kept from the accepted trial of the last step (the same
+      // point and the same arithmetic), computed only when there is none.
+      if (!have_parts) have_parts = Barrier(v, a, u, s, t, &parts);
+      const double phi0 = (have_parts ? parts.At(mu) : kInf) + nu * c1;
       double dphi = -nu * c1;
       for (int i = 0; i <= n; ++i) {
         if (i >= 1) dphi += 2.0 * w.speed * h * (v[i] - pr.ref_speed_mps[i]) * dv[i];
@@ -809,9 +831,8 @@ struct FastSolver::Impl {
           if (i + 1 < n) gu -= wj * (u[i + 1] - u[i]);
           dphi += gu * du[i] + g1 * da[i];
         }
-        for (int r = 0; r < kRows; ++r) {
+        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
           const int k = Idx(i, r);
-          if (!on[k]) continue;
           dphi -= mu * ds[k] * inv_s[k];
           if (r < kSoftRows) dphi += (rho - mu * inv_t[k]) * dt[k];
         }
@@ -824,10 +845,12 @@ struct FastSolver::Impl {
           at[i] = a[i] + al * da[i];
         }
         for (int i = 0; i < n; ++i) ut[i] = u[i] + al * du[i];
-        for (int k = 0; k < rows; ++k) {
-          if (!on[k]) continue;
-          s_try[k] = s[k] + al * ds[k];
-          t_try[k] = t[k] + al * dt[k];
+        for (int i = 0; i <= n; ++i) {
+          for (int r = RowBegin(i); r < RowEnd(i); ++r) {
+            const int k = Idx(i, r);
+            s_try[k] = s[k] + al * ds[k];
+            if (r < kSoftRows) t_try[k] = t[k] + al * dt[k];
+          }
         }
       };
       double rel = 0.0;
@@ -842,15 +865,19 @@ struct FastSolver::Impl {
       // (Ipopt's "tiny step" rule).
       double alpha = ap;
       bool accepted = rel * ap <= 1e-9 || std::abs(dphi) * ap <= 1e-12 * (1.0 + std::abs(phi0));
+      have_parts = false;  // unless an evaluated trial is accepted below
       if (accepted) trial(alpha);
       for (int k = 0; k < 40 && !accepted; ++k) {
         trial(alpha);
         double tc1 = 0.0;
         double phi = kInf;
-        if (DynamicsL1(vt, at, ut, &tc1)) phi = Barrier(vt, at, ut, s_try, t_try, mu) + nu * tc1;
+        if (DynamicsL1(vt, at, ut, &tc1) && Barrier(vt, at, ut, s_try, t_try, &trial_parts))
+          phi = trial_parts.At(mu) + nu * tc1;
         if (std::isfinite(phi) &&
             phi <= phi0 + 1e-4 * alpha * std::min(dphi, 0.0) + 10.0 * kEps * std::abs(phi0)) {
           accepted = true;
+          parts = trial_parts;
+          have_parts = true;
           break;
         }
         alpha *= 0.5;
@@ -876,16 +903,18 @@ struct FastSolver::Impl {
       std::swap(a, at);
       std::swap(u, ut);
       const double kappa = 1e10;
-      for (int k = 0; k < rows; ++k) {
-        if (!on[k]) continue;
-        // s and t advance by their own steps (see the file comment).
-        s[k] = s_try[k];
-        const double ms = mu / s[k];
-        y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
-        if (k % kRows < kSoftRows) {
-          t[k] = t_try[k];
-          const double mt = mu / t[k];
-          z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
+      for (int i = 0; i <= n; ++i) {
+        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
+          const int k = Idx(i, r);
+          // s and t advance by their own steps (see the file comment).
+          s[k] = s_try[k];
+          const double ms = mu / s[k];
+          y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
+          if (r < kSoftRows) {
+            t[k] = t_try[k];
+            const double mt = mu / t[k];
+            z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
+          }
         }
       }
       for (int i = 0; i < n; ++i) lam[i] += alpha * (lam_new[i] - lam[i]);

@@ -66,13 +66,15 @@ std::unique_ptr<MpcSolver> MakeSolver(std::string_view name);
 /// multipliers node by node), for warm starts.
 void ShiftSolution(MpcSolution* solution);
 
-/// The warm start for the next closed-loop update on `problem`, `distance_m` (>= 0)
-/// after `plan` was computed: node j of *warm is `plan` linearly interpolated at the
-/// fractional node index j + distance_m/δs, each vector held at its last value beyond its
-/// end (N and δs from `problem`). The multipliers are interpolated node by node in the
-/// plan's layout (held beyond its last node) and keep its backend name, so a
-/// backend can warm-start its duals as well. What the supervisor passes to the solver.
-/// *warm's vectors are reused (no allocation once sized); warm must not be plan. Throws
+/// The warm start for the next closed-loop update on `problem`, `distance_m` (>= 0, below
+/// the plan's horizon) after `plan` was computed: node j of *warm is `plan` linearly
+/// interpolated at the fractional node index f_j = d + j (N_plan − d)/N with
+/// d = distance_m/δs — node 0 where the vehicle now is, node N at the plan's last node
+/// (where the terminal constraint (40f) sits) — commands and slacks held beyond their
+/// last entry (N and δs from `problem`). The multipliers are interpolated the same way,
+/// node by node in the plan's layout, and keep its backend name, so a backend can
+/// warm-start its duals as well. What the supervisor passes to the solver. *warm's
+/// vectors are reused (no allocation once sized); warm must not be plan. Throws
 /// std::invalid_argument when the plan's vectors have inconsistent sizes.
 void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double distance_m,
                     MpcSolution* warm);

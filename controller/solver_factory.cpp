@@ -60,10 +60,21 @@ void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double d
       plan.slack.size() != static_cast<std::size_t>(last))
     throw std::invalid_argument("ShiftWarmStart: plan has inconsistent sizes");
   const double offset = distance_m / problem.step_m;
+  // Node j of the warm start takes the plan at fractional node index
+  //   f_j = offset + j (last − offset)/N:
+  // node 0 where the vehicle now is, node N at the plan's last node, where the terminal
+  // constraint (40f) still sits, linearly in between. (A plain shift f_j = j + offset,
+  // holding the last node beyond the plan, leaves the terminal structure 1-2 nodes early:
+  // with the fast backend on 3,767 problems of the closed-loop sequences of
+  // tests/support/problem_sequences.h (2 repeats, seed 7) it took 7.07 Newton steps per
+  // solve on average against 6.88, and 2.8 % against 6.1 % of the solves took two, the
+  // same median 3; continuing the plan beyond its end by the model with its last command
+  // held took 7.74.)
+  const double last_f = static_cast<double>(last);
+  const double scale = (last_f - offset) / n;
+  auto map = [offset, scale](std::size_t j) { return offset + static_cast<double>(j) * scale; };
   // Linear interpolation of node values x[0..size−1] at fractional index f, held beyond
-  // the last. (Continuing the plan beyond its end by the model with the last command held
-  // was tried: more Newton steps on the closed-loop sequences, the braking rollout pushes
-  // the tail towards the bounds.)
+  // the last.
   auto at = [](const std::vector<double>& x, double f) {
     const int top = static_cast<int>(x.size()) - 1;
     if (f <= 0.0) return x[0];
@@ -73,7 +84,7 @@ void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double d
     return (1.0 - w) * x[i] + w * x[i + 1];
   };
   for (int j = 0; j <= n; ++j) {
-    const double f = j + offset;
+    const double f = map(static_cast<std::size_t>(j));
     warm->speed_mps[j] = at(plan.speed_mps, f);
     warm->accel_mps2[j] = at(plan.accel_mps2, f);
     if (j < n) {
@@ -87,7 +98,7 @@ void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double d
     const auto kk = static_cast<std::size_t>(k);
     warm->multipliers.resize(n1 * kk);
     for (std::size_t j = 0; j < n1; ++j) {
-      const double f = static_cast<double>(j) + offset;
+      const double f = map(j);
       const int i = f <= 0.0 ? 0 : (f >= last ? last : static_cast<int>(f));
       const double w = (f <= 0.0 || f >= last) ? 0.0 : f - i;
       const double* lo = plan.multipliers.data() + static_cast<std::size_t>(i) * kk;

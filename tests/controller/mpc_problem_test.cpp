@@ -6,6 +6,7 @@
 
 #include "controller/mpc_problem.h"
 #include "controller/mpc_solver.h"
+#include "controller/particle_model.h"
 #include "controller/rk4_internal.h"
 #include "mpc_test_util.h"
 
@@ -123,6 +124,81 @@ TEST_CASE("ShiftSolution moves every node one step forward, last repeated") {
   CHECK(s.accel_mps2 == std::vector<double>{5, 6, 6});
   CHECK(s.command_mps2 == std::vector<double>{8, 8});
   CHECK(s.slack == std::vector<double>{0.2, 0.2});
+}
+
+TEST_CASE("ShiftWarmStart maps node 0 to the distance travelled and node N to the plan's last node") {
+  // Plan on N = 4 nodes of 0.5 m with affine node values, so linear interpolation is exact.
+  auto p = UniformProblem(0.5, 10.0);
+  p.Resize(4);
+  fc::MpcSolution plan;
+  for (int i = 0; i <= 4; ++i) {
+    plan.speed_mps.push_back(10.0 - i);
+    plan.accel_mps2.push_back(0.5 * i);
+  }
+  plan.command_mps2 = {-1.0, -2.0, -3.0, -4.0};
+  plan.slack = {0.0, 0.1, 0.2, 0.3};
+  plan.multipliers_per_node = 2;
+  plan.multipliers_backend = "fast";
+  for (int i = 0; i <= 4; ++i) {
+    plan.multipliers.push_back(100.0 + i);
+    plan.multipliers.push_back(-3.0 * i);
+  }
+  fc::MpcSolution warm;
+  SECTION("no distance: the plan itself") {
+    fc::ShiftWarmStart(p, plan, 0.0, &warm);
+    CHECK(warm.speed_mps == plan.speed_mps);
+    CHECK(warm.accel_mps2 == plan.accel_mps2);
+    CHECK(warm.command_mps2 == plan.command_mps2);
+    CHECK(warm.multipliers == plan.multipliers);
+    CHECK(warm.multipliers_backend == "fast");
+    CHECK(warm.multipliers_per_node == 2);
+  }
+  SECTION("0.75 m = 1.5 nodes: f_j = 1.5 + j (4 - 1.5)/4") {
+    fc::ShiftWarmStart(p, plan, 0.75, &warm);
+    for (int j = 0; j <= 4; ++j) {
+      const double f = 1.5 + j * 2.5 / 4.0;
+      INFO("node " << j);
+      CHECK(warm.speed_mps[j] == Approx(10.0 - f).epsilon(1e-14));
+      CHECK(warm.accel_mps2[j] == Approx(0.5 * f).epsilon(1e-14));
+      CHECK(warm.multipliers[2 * j] == Approx(100.0 + f).epsilon(1e-14));
+      CHECK(warm.multipliers[2 * j + 1] == Approx(-3.0 * f).epsilon(1e-14));
+      // Commands exist for stages 0..N-1: held at u_{N-1} beyond f = N - 1.
+      if (j < 4) CHECK(warm.command_mps2[j] == Approx(f >= 3.0 ? -4.0 : -1.0 - f).epsilon(1e-14));
+    }
+    CHECK(warm.speed_mps[4] == plan.speed_mps[4]);  // the terminal node stays the last one
+  }
+  SECTION("a plan without multipliers gives none, inconsistent sizes throw") {
+    plan.multipliers.clear();
+    fc::ShiftWarmStart(p, plan, 0.25, &warm);
+    CHECK(warm.multipliers.empty());
+    CHECK(warm.multipliers_per_node == 0);
+    CHECK(warm.multipliers_backend.empty());
+    plan.command_mps2.pop_back();
+    CHECK_THROWS_AS(fc::ShiftWarmStart(p, plan, 0.25, &warm), std::invalid_argument);
+  }
+}
+
+TEST_CASE("ParticleRk4Step matches the closed form of (3) without drag") {
+  // k_d = 0: V̇ = a, ȧ = (u − a)/τ is linear, so with e = exp(−t/τ)
+  // a(t) = u + (a0 − u) e, V(t) = V0 + u t + (a0 − u) τ (1 − e),
+  // s(t) = s0 + V0 t + u t²/2 + (a0 − u) τ (t − τ (1 − e)).
+  const double tau = 0.2, u = -6.0, a0 = 1.0, v0 = 20.0, s0 = 3.0;
+  fc::ParticleState x{s0, v0, a0};
+  const double h = 0.005;
+  for (int k = 0; k < 200; ++k) x = fc::ParticleRk4Step(0.0, tau, h, x, u);
+  const double t = 200 * h, e = std::exp(-t / tau);
+  CHECK(x.accel_mps2 == Approx(u + (a0 - u) * e).margin(1e-9));
+  CHECK(x.speed_mps == Approx(v0 + u * t + (a0 - u) * tau * (1.0 - e)).margin(1e-9));
+  CHECK(x.position_m ==
+        Approx(s0 + v0 * t + 0.5 * u * t * t + (a0 - u) * tau * (t - tau * (1.0 - e))).margin(1e-9));
+  // With drag, V̇ = a − k_d V|V| at the state, and a held demand equals the function form.
+  CHECK(fc::ParticleSpeedRate(2e-4, -10.0, 0.0) == Approx(2e-4 * 100.0));
+  const fc::ParticleState y = fc::ParticleRk4Step(2.3e-4, tau, h, {0.0, 15.0, -1.0}, -3.0);
+  const fc::ParticleState z =
+      fc::ParticleRk4Step(2.3e-4, tau, h, {0.0, 15.0, -1.0}, -3.0, [](double) { return -3.0; });
+  CHECK(y.position_m == z.position_m);
+  CHECK(y.speed_mps == z.speed_mps);
+  CHECK(y.accel_mps2 == z.accel_mps2);
 }
 
 TEST_CASE("MakeSolver knows ipopt and rejects unknown names listing the allowed ones") {

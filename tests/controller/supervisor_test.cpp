@@ -2,10 +2,13 @@
 // uniform-friction closed form, mode switching (tail / in-horizon stop / full braking),
 // fallback on solver failure, occlusion and warm starts; run for every backend.
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
 #include "backends.h"
+#include "controller/fast_solver.h"
 #include "controller/supervisor.h"
 #include "controller/tail_constraint.h"
 #include "gp/friction_field.h"
@@ -283,4 +286,48 @@ TEST_CASE("supervisor: warm-started closed loop keeps solving and Reset forgets 
   sup.Reset();
   CHECK(sup.Update({s, v, 0.0}, Constant(30.0)).status == fc::SolveStatus::kSuccess);
   CHECK(sup.solver_failures() == 0);
+}
+
+namespace {
+
+// Passes every solve to the fast backend and keeps a copy of each warm start it was given.
+class RecordingSolver final : public fc::MpcSolver {
+ public:
+  std::string_view name() const override { return "recording"; }
+  void Solve(const fc::MpcProblem& problem, const fc::MpcSolution* warm_start,
+             fc::MpcSolution* solution) override {
+    warm_starts.push_back(warm_start ? *warm_start : fc::MpcSolution{});
+    had_warm.push_back(warm_start != nullptr);
+    fast.Solve(problem, warm_start, solution);
+  }
+  fc::FastSolver fast;
+  std::vector<fc::MpcSolution> warm_starts;
+  std::vector<bool> had_warm;
+};
+
+}  // namespace
+
+TEST_CASE("supervisor: the warm start carries the fast backend's multipliers, shifted by the distance travelled") {
+  const fg::FrictionField field(UniformRoad());
+  auto recording = std::make_unique<RecordingSolver>();
+  RecordingSolver* rec = recording.get();
+  fc::Supervisor sup(fc::SupervisorOptions{}, field, std::move(recording));
+  const double v = 60.0 / 3.6;
+  REQUIRE(sup.Update({0.0, v, 0.0}, Constant(30.0)).status == fc::SolveStatus::kSuccess);
+  const fc::MpcSolution first = sup.plan();
+  REQUIRE(first.multipliers_backend == "fast");
+  REQUIRE(first.multipliers_per_node > 0);
+  const double travelled = v * 0.05;
+  REQUIRE(sup.Update({travelled, v, 0.0}, Constant(30.0)).status == fc::SolveStatus::kSuccess);
+  REQUIRE(rec->had_warm.size() == 2);
+  CHECK_FALSE(rec->had_warm[0]);
+  REQUIRE(rec->had_warm[1]);
+  const fc::MpcSolution& w = rec->warm_starts[1];
+  fc::MpcSolution expect;
+  fc::ShiftWarmStart(sup.problem(), first, travelled, &expect);
+  CHECK(w.multipliers_backend == "fast");
+  CHECK(w.multipliers_per_node == first.multipliers_per_node);
+  CHECK(w.multipliers == expect.multipliers);
+  CHECK(w.speed_mps == expect.speed_mps);
+  CHECK(w.command_mps2 == expect.command_mps2);
 }
