@@ -52,6 +52,7 @@ endfunction()
 enable_testing()
 include(Catch)
 
+add_subdirectory(results)
 add_subdirectory(gp)
 add_subdirectory(controller)
 add_subdirectory(sim)

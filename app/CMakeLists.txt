@@ -11,4 +11,4 @@ target_precompile_headers(fasp PRIVATE <CLI/CLI.hpp>)
 
 # Everything, for the app, benchmarks and end-to-end tests.
 add_library(fasp_all_modules INTERFACE)
-target_link_libraries(fasp_all_modules INTERFACE fasp_reports fasp_render fasp_scene fasp_sim fasp_controller fasp_gp)
+target_link_libraries(fasp_all_modules INTERFACE fasp_reports fasp_render fasp_scene fasp_sim fasp_controller fasp_gp fasp_results)

@@ -7,8 +7,8 @@
 
 #include "app/commands.h"
 #include "render/calibration_suite_figure.h"
+#include "results/atomic_file.h"
 #include "scene/builders.h"
-#include "sim/atomic_file.h"
 #include "sim/calibration.h"
 
 namespace fasp::app {
@@ -41,7 +41,7 @@ Action RegisterCalibrate(CLI::App& app) {
 
   return [args]() {
     const auto files = sim::SuiteFiles(args->suite);
-    sim::RequireOutputDir(args->out, true);
+    results::RequireOutputDir(args->out, true);
     sim::CalibrationOptions o;
     o.mc.runs = args->runs;
     o.mc.seed = args->seed;

@@ -7,7 +7,7 @@
 
 #include "app/commands.h"
 #include "gp/friction_field.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 #include "sim/scenario.h"
 
 namespace fasp::app {
@@ -39,7 +39,7 @@ Action RegisterGp(CLI::App& app) {
     if (!(risk >= sim::kMinRisk && risk < 1.0)) throw UsageError(RiskRangeMessage(risk));
     std::filesystem::path out(args->csv);
     std::filesystem::path dir = out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
-    sim::RequireOutputDir(dir, false);
+    results::RequireOutputDir(dir, false);
     if (args->to_m / args->step_m > 1e7) throw UsageError("--to-m / --step-m gives more than 1e7 rows");
     gp::FrictionField field(s.friction);
     std::ostringstream csv;
@@ -54,7 +54,7 @@ Action RegisterGp(CLI::App& app) {
                     field.Lower(sm, args->ego_m, risk), field.Upper(sm, args->ego_m, risk));
       csv << line;
     }
-    sim::WriteFileAtomic(out, csv.str());
+    results::WriteFileAtomic(out, csv.str());
     return 0;
   };
 }

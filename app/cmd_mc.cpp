@@ -1,12 +1,13 @@
 // `fasp mc`: a Monte Carlo batch of a scenario, or of every combination of its [[sweep]]
-// (then DIR/<label>/ per combination and DIR/table.csv, DIR/table.json).
+// (then DIR/<label>/ per combination and DIR/table.csv, DIR/table.json, DIR/table_timing.json).
 #include <cstdio>
 #include <iostream>
 #include <optional>
 #include <thread>
 
 #include "app/commands.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
+#include "results/sweep_table.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
 
@@ -15,18 +16,15 @@ namespace {
 
 // Failed runs (an exception inside a run) do not stop the batch; say so on stderr.
 // Returns false when every run of the summary failed.
-bool ReportFailedRuns(const nlohmann::ordered_json& sm, const std::string& where) {
-  const int failed = sm.value("runs_failed", 0);
-  if (failed == 0) return true;
-  const auto& list = sm["failed_runs"];
-  std::fprintf(stderr, "fasp: warning: %s: %d run(s) failed and are left out of the statistics", where.c_str(),
-               failed);
-  if (!list.empty()) {
-    std::fprintf(stderr, " (first: run %d: %s)", list[0]["run_index"].get<int>(),
-                 list[0]["error"].get<std::string>().c_str());
+bool ReportFailedRuns(const results::McSummary& sm, const std::string& where) {
+  if (sm.runs_failed == 0) return true;
+  std::fprintf(stderr, "fasp: warning: %s: %lld run(s) failed and are left out of the statistics", where.c_str(),
+               static_cast<long long>(sm.runs_failed));
+  if (!sm.failed_runs.empty()) {
+    std::fprintf(stderr, " (first: run %d: %s)", sm.failed_runs[0].run_index, sm.failed_runs[0].error.c_str());
   }
   std::fprintf(stderr, "; see failed_runs in summary.json and status in runs.csv\n");
-  return sm["runs"].get<int>() > 0;
+  return sm.runs > 0;
 }
 
 }  // namespace
@@ -70,7 +68,7 @@ Action RegisterMc(CLI::App& app) {
       set.base.controller.braking_model = model;
       for (sim::Scenario& c : set.combinations) c.controller.braking_model = model;
     }
-    sim::RequireOutputDir(args->out, true);
+    results::RequireOutputDir(args->out, true);
     sim::McOptions o;
     o.runs = args->runs.value_or(set.base.monte_carlo.runs);
     o.seed = args->seed.value_or(set.base.monte_carlo.seed);
@@ -87,44 +85,32 @@ Action RegisterMc(CLI::App& app) {
         return 1;
       }
       if (args->json) {
-        std::cout << r.summary.dump(2) << '\n';
+        std::cout << results::ToJson(r.summary).dump(2) << '\n';
       } else {
-        const auto& sm = r.summary;
-        std::printf("%s: %d runs, %d hits, hit rate %.2f %% (95 %% CI %.2f–%.2f %%) at risk %.2f %%\n",
-                    set.base.name.c_str(), sm["runs"].get<int>(), sm["hits"].get<int>(),
-                    100 * sm["hit_rate"].get<double>(), 100 * sm["hit_rate_ci95"][0].get<double>(),
-                    100 * sm["hit_rate_ci95"][1].get<double>(), 100 * sm["risk"].get<double>());
-        std::printf("wall time %.1f s, %.1f runs/s; results in %s\n", r.timing["wall_time_s"].get<double>(),
-                    r.timing["runs_per_s"].get<double>(), args->out.c_str());
+        std::printf("%s\n%s; results in %s\n", r.summary.BriefReport().c_str(), r.timing.BriefReport().c_str(),
+                    args->out.c_str());
       }
       return 0;
     }
-    nlohmann::ordered_json table;
+    results::SweepTable table;
     std::string name = std::filesystem::path(args->scenario).stem().string();
     if (!sim::RunSweep(set, o, args->out, name, &table)) {
       std::cerr << "fasp: interrupted; rerun with --resume to continue\n";
       return 130;
     }
     bool any_completed = false;
-    for (const auto& row : table["rows"]) {
-      any_completed = ReportFailedRuns(row["summary"], row["label"].get<std::string>()) || any_completed;
+    for (const results::SweepRow& row : table.rows) {
+      any_completed = ReportFailedRuns(row.summary, row.label) || any_completed;
     }
     if (!any_completed) {
       std::cerr << "fasp: failure: every run of every row failed; results in " << args->out << "\n";
       return 1;
     }
     if (args->json) {
-      std::cout << table.dump(2) << '\n';
+      std::cout << results::ToJson(table).dump(2) << '\n';
       return 0;
     }
-    std::printf("%-44s %6s %6s %9s %17s %7s\n", "row", "runs", "hits", "hit rate", "95 % CI", "risk");
-    for (const auto& row : table["rows"]) {
-      const auto& sm = row["summary"];
-      std::printf("%-44s %6d %6d %8.2f%% %7.2f–%6.2f%% %6.1f%%\n", row["label"].get<std::string>().c_str(),
-                  sm["runs"].get<int>(), sm["hits"].get<int>(), 100 * sm["hit_rate"].get<double>(),
-                  100 * sm["hit_rate_ci95"][0].get<double>(), 100 * sm["hit_rate_ci95"][1].get<double>(),
-                  100 * sm["risk"].get<double>());
-    }
+    std::fputs(table.BriefReport().c_str(), stdout);
     std::printf("table: %s/table.csv\n", args->out.c_str());
     return 0;
   };

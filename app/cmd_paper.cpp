@@ -7,7 +7,7 @@
 #include "app/commands.h"
 #include "app/paper_pipeline.h"
 #include "reports/report.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 
 namespace fasp::app {
 namespace {
@@ -85,7 +85,7 @@ Action RegisterFigures(CLI::App& app) {
   AddCommon(cmd, o.get(), assets.get());
   return [o, out, from, assets]() {
     o->assets_dir = *assets;
-    sim::RequireOutputDir(*out, true);
+    results::RequireOutputDir(*out, true);
     if (!from->empty()) {
       o->out_dir = *from;
       for (const char* t : {"table1", "table2"}) {

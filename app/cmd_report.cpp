@@ -5,7 +5,7 @@
 
 #include "app/commands.h"
 #include "reports/report.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 
 namespace fasp::app {
 
@@ -28,7 +28,7 @@ Action RegisterReport(CLI::App& app) {
     if (!baseline->empty() && !std::filesystem::is_directory(*baseline)) {
       throw UsageError("--baseline " + *baseline + ": folder does not exist");
     }
-    sim::RequireOutputDir(*out, true);
+    results::RequireOutputDir(*out, true);
     reports::ReportOptions ro;
     ro.title = "fasp — reproduction of Karyotakis et al.";
     ro.paper_tables_file = std::filesystem::path(*assets) / "paper" / "tables.json";

@@ -10,8 +10,8 @@
 #include "gp/friction_field.h"
 #include "render/video_frames.h"
 #include "render/video_mp4.h"
+#include "results/atomic_file.h"
 #include "scene/builders.h"
-#include "sim/atomic_file.h"
 #include "sim/closed_loop.h"
 #include "sim/monte_carlo.h"
 #include "sim/run_log_io.h"
@@ -55,8 +55,8 @@ Action RegisterRun(CLI::App& app) {
     }
     sim::Scenario s = set.base;
     if (!args->solver.empty()) s.solver = args->solver;
-    if (!args->out.empty()) sim::RequireOutputDir(args->out, true);
-    if (!args->frames.empty()) sim::RequireOutputDir(args->frames, true);
+    if (!args->out.empty()) results::RequireOutputDir(args->out, true);
+    if (!args->frames.empty()) results::RequireOutputDir(args->frames, true);
     if (!args->video.empty()) {
       const std::filesystem::path v(args->video);
       const std::filesystem::path vdir = v.has_parent_path() ? v.parent_path() : std::filesystem::path(".");

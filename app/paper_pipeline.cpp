@@ -24,7 +24,9 @@
 #include "render/video_mp4.h"
 #include "scene/builders.h"
 #include "reports/report.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
+#include "results/mc_summary.h"
+#include "results/run_record.h"
 #include "sim/closed_loop.h"
 #include "sim/friction_survey.h"
 #include "sim/monte_carlo.h"
@@ -37,41 +39,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
-
-struct CsvRun {
-  int run_index = 0;
-  bool hit = false;
-  double pre_braking_speed_kph = NAN;
-  double impact_speed_kph = NAN;
-};
-
-std::vector<CsvRun> ReadRunsCsv(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot be read");
-  std::string line;
-  std::getline(in, line);
-  std::vector<CsvRun> out;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) f.push_back(cell);
-    while (f.size() < 13) f.push_back("");
-    CsvRun r;
-    r.run_index = std::atoi(f[0].c_str());
-    r.hit = f[4] == "1";
-    r.pre_braking_speed_kph = f[5].empty() ? NAN : std::strtod(f[5].c_str(), nullptr);
-    r.impact_speed_kph = f[6].empty() ? NAN : std::strtod(f[6].c_str(), nullptr);
-    out.push_back(r);
-  }
-  return out;
-}
-
-Json ReadJson(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot be read");
-  return Json::parse(in);
-}
 
 sim::ScenarioSet LoadTableScenarios(const PaperOptions& o, const std::string& file) {
   sim::ScenarioSet set = sim::LoadScenarioFile(o.assets_dir / "scenarios" / file);
@@ -86,14 +53,14 @@ sim::ScenarioSet LoadTableScenarios(const PaperOptions& o, const std::string& fi
 struct RowRef {
   sim::Scenario scenario;
   std::string table, label;
-  std::vector<CsvRun> runs;
+  std::vector<results::RunRecord> runs;
 };
 
 RowRef FindRow(const PaperOptions& o, const std::string& table, const std::string& file, const std::string& label) {
   sim::ScenarioSet set = LoadTableScenarios(o, file);
   for (const auto& c : set.combinations) {
     if (c.label == label) {
-      RowRef r{c, table, label, ReadRunsCsv(o.out_dir / table / sim::Slug(label) / "runs.csv")};
+      RowRef r{c, table, label, results::ReadRunsCsv(o.out_dir / table / sim::Slug(label) / "runs.csv")};
       return r;
     }
   }
@@ -103,14 +70,14 @@ RowRef FindRow(const PaperOptions& o, const std::string& table, const std::strin
 /// The first run with hit == want (or the first run when there is none).
 int PickRun(const RowRef& row, bool want_hit) {
   for (const auto& r : row.runs) {
-    if (r.hit == want_hit) return r.run_index;
+    if (r.status == results::RunStatus::kOk && r.metrics.hit == want_hit) return r.run_index;
   }
   return row.runs.empty() ? 0 : row.runs.front().run_index;
 }
 
 bool HasRunWith(const RowRef& row, bool want_hit) {
   for (const auto& r : row.runs) {
-    if (r.hit == want_hit) return true;
+    if (r.status == results::RunStatus::kOk && r.metrics.hit == want_hit) return true;
   }
   return false;
 }
@@ -219,13 +186,13 @@ void MakeFigures(const PaperOptions& o) {
     sim::ScenarioSet set = LoadTableScenarios(o, "table1_aeb_risk.toml");
     std::vector<render::CalibrationPoint> pts;
     for (const auto& c : set.combinations) {
-      Json s = ReadJson(o.out_dir / "table1" / sim::Slug(c.label) / "summary.json");
+      const results::McSummary s = results::ReadMcSummary(o.out_dir / "table1" / sim::Slug(c.label) / "summary.json");
       render::CalibrationPoint p;
-      p.risk = s["risk"].get<double>();
-      p.hits = s["hits"].get<long>();
-      p.runs = s["runs"].get<long>();
-      p.ci95_low = s["hit_rate_ci95"][0].get<double>();
-      p.ci95_high = s["hit_rate_ci95"][1].get<double>();
+      p.risk = s.risk;
+      p.hits = s.hits;
+      p.runs = s.runs;
+      p.ci95_low = s.hit_rate_ci95.lo;
+      p.ci95_high = s.hit_rate_ci95.hi;
       pts.push_back(p);
     }
     render::DrawCalibrationFigure(pts, "Table I — AEB damp asphalt, spatially uniform friction",
@@ -242,8 +209,9 @@ void MakeFigures(const PaperOptions& o) {
     RowRef row = FindRow(o, "table1", "table1_aeb_risk.toml", "risk 10 %");
     std::vector<double> pre, impact;
     for (const auto& r : row.runs) {
-      if (std::isfinite(r.pre_braking_speed_kph)) pre.push_back(r.pre_braking_speed_kph);
-      if (r.hit && std::isfinite(r.impact_speed_kph)) impact.push_back(r.impact_speed_kph);
+      if (r.status != results::RunStatus::kOk) continue;
+      if (std::isfinite(r.metrics.pre_braking_speed_mps)) pre.push_back(r.metrics.pre_braking_speed_mps * 3.6);
+      if (r.metrics.hit && std::isfinite(r.metrics.impact_speed_mps)) impact.push_back(r.metrics.impact_speed_mps * 3.6);
     }
     render::DrawDistributionsFigure(pre, impact, "Table I, risk 10 %", dir / "mc_distributions.png");
     Json src2;
@@ -255,7 +223,7 @@ void MakeFigures(const PaperOptions& o) {
         "(hits only).",
         src2);
   }
-  sim::WriteFileAtomic(dir / "figures.json", list.dump(2) + "\n");
+  results::WriteFileAtomic(dir / "figures.json", list.dump(2) + "\n");
 }
 
 void MakeFrames(const PaperOptions& o) {
@@ -307,14 +275,14 @@ void MakeFrames(const PaperOptions& o) {
     j["height"] = fo.height_px;
     if (!video.empty()) j["video"] = video;
     j["source"] = Source(row, o.seed, k);
-    sim::WriteFileAtomic(dir / "frames.json", j.dump(2) + "\n");
+    results::WriteFileAtomic(dir / "frames.json", j.dump(2) + "\n");
   }
 }
 
 int RunPaper(const PaperOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  sim::RequireOutputDir(o.out_dir, true);
+  results::RequireOutputDir(o.out_dir, true);
   Json stages = Json::array();
   auto stage = [&](const std::string& name, auto&& fn) {
     const auto s0 = Clock::now();
@@ -383,7 +351,7 @@ int RunPaper(const PaperOptions& o) {
     p["command"] = o.command_line;
     p["stages"] = stages;
     p["wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
-    sim::WriteFileAtomic(o.out_dir / "provenance.json", p.dump(2) + "\n");
+    results::WriteFileAtomic(o.out_dir / "provenance.json", p.dump(2) + "\n");
   };
   write_provenance();
   stage("report", [&] {

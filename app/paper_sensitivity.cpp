@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/sensitivity_figure.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
 
@@ -191,11 +191,11 @@ bool RunSensitivity(const PaperOptions& o) {
           mc.progress_label = "sensitivity " + p.id + " " + Num(pt.value);
           const sim::McResult r = sim::RunMonteCarlo(s, mc, {});
           if (r.interrupted) return false;
-          pt.runs = r.summary["runs"].get<long>();
-          pt.hits = r.summary["hits"].get<long>();
-          pt.hit_rate = r.summary["hit_rate"].get<double>();
-          pt.lo = r.summary["hit_rate_ci95"][0].get<double>();
-          pt.hi = r.summary["hit_rate_ci95"][1].get<double>();
+          pt.runs = r.summary.runs;
+          pt.hits = r.summary.hits;
+          pt.hit_rate = r.summary.hit_rate;
+          pt.lo = r.summary.hit_rate_ci95.lo;
+          pt.hi = r.summary.hit_rate_ci95.hi;
           ref = pt;
         }
         pts[k].push_back(pt);
@@ -228,7 +228,7 @@ bool RunSensitivity(const PaperOptions& o) {
     params.push_back(jp);
   }
   out["parameters"] = params;
-  sim::WriteFileAtomic(dir / "sensitivity.json", out.dump(2) + "\n");
+  results::WriteFileAtomic(dir / "sensitivity.json", out.dump(2) + "\n");
   return true;
 }
 

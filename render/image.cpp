@@ -4,7 +4,7 @@
 // with the copy inside Debian's libstb.
 #include "render/image.h"
 
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 
 #include "render/allocator_internal.h"
 #include "render/run_length_deflate_internal.h"
@@ -192,7 +192,7 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  sim::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  results::WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 void WritePng(const std::filesystem::path& path, const Image& image, const PngOptions& options) {

@@ -13,7 +13,7 @@
 #include <set>
 #include <sstream>
 
-#include "reports/atomic_file.h"
+#include "results/atomic_file.h"
 #include "reports/baseline_compare_internal.h"
 #include "reports/html_escape.h"
 #include "reports/json_file_internal.h"
@@ -737,11 +737,11 @@ void BuildReport(const fs::path& in_dir, const fs::path& out_dir, const ReportOp
   }
   const bool same = fs::equivalent(in_dir, out_dir, ec);
   if (!same) {
-    for (const auto& rel : LinkedFiles(inputs)) CopyFileAtomically(in_dir / rel, out_dir / rel);
+    for (const auto& rel : LinkedFiles(inputs)) results::CopyFileAtomic(in_dir / rel, out_dir / rel);
   }
   const fs::path target = out_dir / "index.html";
-  RemoveStaleTemporaries(target);
-  WriteFileAtomically(target, html, options.after_partial_write);
+  results::RemoveStaleTemporaries(target);
+  results::WriteFileAtomic(target, html, options.after_partial_write);
 }
 
 }  // namespace fasp::reports

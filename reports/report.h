@@ -16,14 +16,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "results/error.h"
+#include "results/mc_summary.h"
+#include "results/mc_timing.h"
+
 namespace fasp::reports {
 
 /// A missing or corrupt input file (or an unusable output folder). The message starts with
-/// the offending file's path and, for JSON syntax errors, gives the parse position.
-class ReportError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// the offending file's path and, for JSON syntax errors, gives the parse position. The
+/// results module's error: its readers are the report's.
+using ReportError = results::FileError;
 
 struct ReportOptions {
   /// Report heading; empty = "fasp — paper reproduction report".
@@ -68,22 +70,15 @@ struct RowSummary {
   std::int64_t fallback_steps = 0;
   /// Every effective scenario parameter, dotted key → value (sorted by key).
   nlohmann::json parameters = nlohmann::json::object();
-  /// The whole file, for fields looked up by name (paper-row matching, table columns).
+  /// The JSON form of the summary, for fields looked up by name (paper-row matching, table
+  /// columns).
   nlohmann::json raw;
+  /// The typed summary as read (results::ReadMcSummary).
+  results::McSummary typed;
 };
 
 /// `timing.json` of one batch.
-struct RowTiming {
-  double wall_time_s = 0.0;
-  double runs_per_s = 0.0;
-  /// Null in the file when the batch made no MPC solves (the RSS baseline).
-  std::optional<double> solve_time_ms_median;
-  std::optional<double> solve_time_ms_p95;
-  std::optional<double> solve_time_ms_max;
-  std::int64_t solves = 0;
-  std::int64_t jobs = 0;
-  std::int64_t cores = 0;
-};
+using RowTiming = results::McTiming;
 
 struct TableRow {
   std::string label;

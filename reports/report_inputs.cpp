@@ -10,6 +10,10 @@
 #include "reports/json_file_internal.h"
 #include "reports/report.h"
 #include "reports/wilson.h"
+#include "results/json_file.h"
+#include "results/mc_summary.h"
+#include "results/mc_timing.h"
+#include "results/sweep_table.h"
 
 namespace fasp::reports {
 namespace {
@@ -21,17 +25,7 @@ using nlohmann::json;
 
 std::string Rel(const fs::path& p) { return p.generic_string(); }
 
-/// A path taken from a file must stay inside its folder: relative, no "..", not empty.
-std::string CheckedRelativePath(const Fields& f, const char* key) {
-  const std::string s = f.String(key);
-  const fs::path p(s);
-  bool ok = !s.empty() && p.is_relative() && s.find('\\') == std::string::npos;
-  for (const auto& part : p) {
-    if (part == "..") ok = false;
-  }
-  if (!ok) f.Fail(key, "'" + s + "' is not a relative path inside the folder");
-  return s;
-}
+using results::CheckedRelativePath;
 
 std::string Format(const char* fmt, double v) {
   char buf[64];
@@ -39,59 +33,40 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
+// The report's view of a summary, read through the results module (one schema).
 RowSummary ReadSummary(const fs::path& file) {
-  const json j = ReadJsonFile(file);
-  const Fields f(j, file);
+  const results::McSummary t = results::ReadMcSummary(file);
+  auto fail = [&](const char* key, const std::string& what) {
+    throw ReportError(file.string() + ": key '" + key + "': " + what);
+  };
+  if (t.runs < 1) fail("runs", std::to_string(t.runs) + " is not >= 1");
+  if (!(t.risk > 0.0 && t.risk < 1.0)) fail("risk", Format("%g is not in (0, 1)", t.risk));
   RowSummary s;
-  s.raw = j;
-  s.name = f.String("name");
-  s.scenario_hash = f.StringOr("scenario_hash", "");
-  s.mode = f.String("mode");
-  if (s.mode != "aeb" && s.mode != "acc") f.Fail("mode", "'" + s.mode + "' is not \"aeb\" or \"acc\"");
-  s.controller = f.String("controller");
-  s.solver = f.StringOr("solver", "");
-  s.seed = f.Unsigned("seed");
-  s.runs = f.Integer("runs");
-  s.hits = f.Integer("hits");
-  if (s.runs < 1) f.Fail("runs", std::to_string(s.runs) + " is not >= 1");
-  if (s.hits < 0 || s.hits > s.runs) {
-    f.Fail("hits", std::to_string(s.hits) + " is not in [0, runs = " + std::to_string(s.runs) + "]");
-  }
-  s.hit_rate = f.Number("hit_rate");
-  const json& ci = f.Array("hit_rate_ci95");
-  if (ci.size() != 2 || !ci[0].is_number() || !ci[1].is_number()) {
-    f.Fail("hit_rate_ci95", "expected [lo, hi], two numbers");
-  }
-  s.hit_rate_ci95_lo = ci[0].get<double>();
-  s.hit_rate_ci95_hi = ci[1].get<double>();
-  s.risk = f.Number("risk");
-  if (!(s.risk > 0.0 && s.risk < 1.0)) f.Fail("risk", Format("%g is not in (0, 1)", s.risk));
-  s.pre_braking_speed_kph_mean = f.NumberOrNull("pre_braking_speed_kph_mean");
-  s.impact_speed_kph_mean = f.NumberOrNull("impact_speed_kph_mean");
-  s.friction_bound = f.NumberOrNull("friction_bound");
-  s.pre_braking_gap_m_mean = f.NumberOrNull("pre_braking_gap_m_mean");
-  s.relative_impact_speed_kph_mean = f.NumberOrNull("relative_impact_speed_kph_mean");
-  s.rms_jerk_mps3_mean = f.NumberOrNull("rms_jerk_mps3_mean");
-  s.p95_jerk_mps3_mean = f.NumberOrNull("p95_jerk_mps3_mean");
-  s.solver_failures = f.Integer("solver_failures");
-  s.fallback_steps = f.Integer("fallback_steps");
-  s.parameters = f.Object("parameters");
+  s.typed = t;
+  s.raw = nlohmann::json(results::ToJson(t));
+  s.name = t.name;
+  s.scenario_hash = t.scenario_hash;
+  s.mode = results::ToString(t.mode);
+  s.controller = results::ToString(t.controller);
+  s.solver = t.solver;
+  s.seed = t.seed;
+  s.runs = t.runs;
+  s.hits = t.hits;
+  s.hit_rate = t.hit_rate;
+  s.hit_rate_ci95_lo = t.hit_rate_ci95.lo;
+  s.hit_rate_ci95_hi = t.hit_rate_ci95.hi;
+  s.risk = t.risk;
+  s.pre_braking_speed_kph_mean = t.pre_braking_speed_kph_mean;
+  s.impact_speed_kph_mean = t.impact_speed_kph_mean;
+  s.friction_bound = t.friction_bound;
+  s.pre_braking_gap_m_mean = t.pre_braking_gap_m_mean;
+  s.relative_impact_speed_kph_mean = t.relative_impact_speed_kph_mean;
+  s.rms_jerk_mps3_mean = t.rms_jerk_mps3_mean;
+  s.p95_jerk_mps3_mean = t.p95_jerk_mps3_mean;
+  s.solver_failures = t.solver_failures;
+  s.fallback_steps = t.fallback_steps;
+  s.parameters = nlohmann::json(t.parameters);
   return s;
-}
-
-RowTiming ReadTiming(const fs::path& file) {
-  const json j = ReadJsonFile(file);
-  const Fields f(j, file);
-  RowTiming t;
-  t.wall_time_s = f.Number("wall_time_s");
-  t.runs_per_s = f.Number("runs_per_s");
-  t.solve_time_ms_median = f.NumberOrNull("solve_time_ms_median");
-  t.solve_time_ms_p95 = f.NumberOrNull("solve_time_ms_p95");
-  t.solve_time_ms_max = f.NumberOrNull("solve_time_ms_max");
-  t.solves = f.Integer("solves");
-  t.jobs = f.Integer("jobs");
-  t.cores = f.Integer("cores");
-  return t;
 }
 
 void RequireFile(const fs::path& file) {
@@ -117,42 +92,42 @@ void CheckSummary(const RowSummary& s, const std::string& where, std::vector<std
 TableInput ReadTable(const fs::path& in_dir, const std::string& folder, std::vector<std::string>& warnings) {
   const fs::path dir = folder.empty() ? in_dir : in_dir / folder;
   const fs::path file = dir / "table.json";
-  const json j = ReadJsonFile(file);
-  const Fields f(j, file);
+  const nlohmann::ordered_json j = results::ReadOrderedJsonFile(file);
+  const results::SweepTable table = results::SweepTableFromJson(j, file);
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw ReportError(file.string() + ": key '" + key + "': " + what);
+  };
   TableInput t;
   t.folder = folder;
-  t.name = f.String("name");
-  t.title = f.StringOr("title", t.name);
-  if (f.Has("scenario_file")) {
-    t.scenario_file = CheckedRelativePath(f, "scenario_file");
+  t.name = table.name;
+  t.title = table.title;
+  if (!table.scenario_file.empty()) {
+    t.scenario_file = table.scenario_file;
     t.scenario_text = internal::ReadTextFile(dir / t.scenario_file);
   } else {
     warnings.push_back(Rel(file) + ": no scenario_file recorded; the scenario text cannot be shown");
   }
-  const json& keys = f.Array("sweep_keys");
-  for (std::size_t i = 0; i < keys.size(); ++i) {
-    if (!keys[i].is_string()) f.Fail("sweep_keys[" + std::to_string(i) + "]", "expected a string");
-    t.sweep_keys.push_back(keys[i].get<std::string>());
-  }
+  t.sweep_keys = table.sweep_keys;
   RequireFile(dir / "table.csv");
   t.has_csv = true;
-  const json& rows = f.Array("rows");
-  if (rows.empty()) f.Fail("rows", "empty: a table needs at least one row");
+  if (table.rows.empty()) fail("rows", "empty: a table needs at least one row");
   std::set<std::string> dirs;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const Fields r = f.Element("rows", i);
+  for (std::size_t i = 0; i < table.rows.size(); ++i) {
+    const results::SweepRow& tr = table.rows[i];
     TableRow row;
-    row.label = r.String("label");
-    row.dir = CheckedRelativePath(r, "dir");
-    if (!dirs.insert(row.dir).second) r.Fail("dir", "'" + row.dir + "' is used by two rows");
-    if (r.Has("values")) row.values = r.Object("values");
+    row.label = tr.label;
+    row.dir = tr.dir;
+    if (!dirs.insert(row.dir).second) {
+      fail("rows[" + std::to_string(i) + "].dir", "'" + row.dir + "' is used by two rows");
+    }
+    row.values = nlohmann::json(tr.values);
     const fs::path row_dir = dir / row.dir;
     row.summary = ReadSummary(row_dir / "summary.json");
-    row.timing = ReadTiming(row_dir / "timing.json");
+    row.timing = results::ReadMcTiming(row_dir / "timing.json");
     RequireFile(row_dir / "runs.csv");
     const std::string where = Rel(row_dir / "summary.json");
     CheckSummary(row.summary, where, warnings);
-    if (r.Has("summary") && r.Get("summary") != row.summary.raw) {
+    if (j.at("rows")[i].contains("summary") && tr.summary != row.summary.typed) {
       warnings.push_back(Rel(file) + ": rows[" + std::to_string(i) +
                          "].summary differs from " + where + " (the report shows summary.json)");
     }

@@ -7,20 +7,14 @@
 #include <cstdint>
 #include <string_view>
 
+#include "results/statistics.h"
+
 namespace fasp::reports {
 
-struct Interval {
-  double lo = 0.0;
-  double hi = 0.0;
-};
-
-/// z_{0.975} = Φ^{-1}(0.975), the two-sided 95 % normal quantile.
-inline constexpr double kZ95 = 1.959963984540054;
-
-/// Wilson score interval for `hits` successes in `runs` trials at normal quantile z:
-/// centre (p̂ + z²/2n)/(1 + z²/n), half-width z/(1 + z²/n)·sqrt(p̂(1−p̂)/n + z²/4n²).
-/// Throws std::invalid_argument unless 0 <= hits <= runs and runs >= 1.
-Interval WilsonInterval(std::int64_t hits, std::int64_t runs, double z = kZ95);
+// The interval itself is the results module's (one implementation for sim and reports).
+using results::Interval;
+using results::kZ95;
+using results::WilsonInterval;
 
 enum class Verdict {
   kConservative,  // interval entirely below the risk: hi < α_T

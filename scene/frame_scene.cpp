@@ -47,7 +47,7 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   FrameScene f;
   f.aeb = aeb;
   f.time_s = p.time_s;
-  f.mode = c ? c->mode : std::string();
+  f.mode = c ? std::string(results::ToString(c->mode)) : std::string();
   f.risk = sc.controller.risk;
   if (!aeb) f.gap_m = p.gap_m;
   f.abs_active = p.abs_active;

@@ -7,17 +7,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 #include "sim/scenario.h"
-#include "sim/statistics.h"
+#include "results/statistics.h"
 
 namespace fasp::sim {
 namespace {
-
-double NumberOr(const nlohmann::ordered_json& j, const char* key, double fallback) {
-  const auto it = j.find(key);
-  return (it != j.end() && it->is_number()) ? it->get<double>() : fallback;
-}
 
 std::string Num(double v, const char* fmt) {
   if (!std::isfinite(v)) return "";
@@ -47,8 +42,7 @@ std::vector<std::filesystem::path> SuiteFiles(const std::filesystem::path& suite
   return files;
 }
 
-CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& s,
-                                  const nlohmann::ordered_json& sm) {
+CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& s, const results::McSummary& sm) {
   CalibrationRow r;
   r.road = road;
   r.name = s.name;
@@ -57,19 +51,18 @@ CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& s,
   r.spatially_uniform = s.friction.spatially_uniform;
   r.braking_model = std::string(controller::ToString(s.controller.braking_model));
   r.risk = s.controller.risk;
-  r.runs = sm.at("runs").get<long>();
-  r.hits = sm.at("hits").get<long>();
+  r.runs = sm.runs;
+  r.hits = sm.hits;
   r.hit_rate = r.runs > 0 ? static_cast<double>(r.hits) / r.runs : 0.0;
-  const auto [lo, hi] = WilsonInterval(r.hits, r.runs);
-  r.ci95_low = lo;
-  r.ci95_high = hi;
-  r.friction_events = sm.value("friction_events", 0L);
-  r.hits_friction = sm.value("hits_friction", 0L);
-  r.hits_controller = sm.value("hits_controller", 0L);
-  r.pre_braking = r.mode == "aeb" ? NumberOr(sm, "pre_braking_speed_kph_mean", NAN)
-                                  : NumberOr(sm, "pre_braking_gap_m_mean", NAN);
-  r.solver_failures = sm.value("solver_failures", 0L);
-  r.fallback_steps = sm.value("fallback_steps", 0L);
+  const results::Interval ci = r.runs > 0 ? results::WilsonInterval(r.hits, r.runs) : results::Interval{0.0, 1.0};
+  r.ci95_low = ci.lo;
+  r.ci95_high = ci.hi;
+  r.friction_events = sm.friction_events;
+  r.hits_friction = sm.hits_friction;
+  r.hits_controller = sm.hits_controller;
+  r.pre_braking = (r.mode == "aeb" ? sm.pre_braking_speed_kph_mean : sm.pre_braking_gap_m_mean).value_or(NAN);
+  r.solver_failures = sm.solver_failures;
+  r.fallback_steps = sm.fallback_steps;
   const double sigma = r.runs > 0 ? std::sqrt(r.risk * (1.0 - r.risk) / r.runs) : 0.0;
   r.upper_tolerance = r.risk + 3.0 * sigma;
   r.holds = r.hit_rate <= r.upper_tolerance;
@@ -102,14 +95,14 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
       }
       result.rows.push_back(CalibrationRowFrom(road, set.base, r.summary));
     } else {
-      nlohmann::ordered_json table;
+      results::SweepTable table;
       if (!RunSweep(set, mc, out_dir / road, road, &table)) {
         result.interrupted = true;
         return result;
       }
       for (std::size_t k = 0; k < set.combinations.size(); ++k) {
         result.rows.push_back(
-            CalibrationRowFrom(road, set.combinations[k], table["rows"][k]["summary"]));
+            CalibrationRowFrom(road, set.combinations[k], table.rows[k].summary));
       }
     }
     timing["roads"].push_back(
@@ -119,9 +112,9 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   timing["wall_time_s"] = result.wall_time_s;
   timing["jobs"] = options.mc.jobs;
-  WriteFileAtomic(out_dir / "calibration.csv", CalibrationCsv(result.rows));
-  WriteFileAtomic(out_dir / "calibration.json", CalibrationJson(result.rows).dump(2) + "\n");
-  WriteFileAtomic(out_dir / "calibration_timing.json", timing.dump(2) + "\n");
+  results::WriteFileAtomic(out_dir / "calibration.csv", CalibrationCsv(result.rows));
+  results::WriteFileAtomic(out_dir / "calibration.json", CalibrationJson(result.rows).dump(2) + "\n");
+  results::WriteFileAtomic(out_dir / "calibration_timing.json", timing.dump(2) + "\n");
   return result;
 }
 

@@ -67,7 +67,7 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
 
 /// The row of one batch summary (summary.json of RunMonteCarlo).
 CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& scenario,
-                                  const nlohmann::ordered_json& summary);
+                                  const results::McSummary& summary);
 
 /// calibration.csv text and the JSON form of the rows.
 std::string CalibrationCsv(const std::vector<CalibrationRow>& rows);

@@ -12,7 +12,7 @@
 #include "controller/tail_constraint.h"
 #include "gp/friction_sampler.h"
 #include "sim/lead_vehicle.h"
-#include "sim/statistics.h"
+#include "results/statistics.h"
 #include "sim/vehicle_plant.h"
 
 namespace fasp::sim {
@@ -21,6 +21,26 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 double Lerp(double a, double b, double t) { return a + (b - a) * t; }
+
+results::ControlMode ToResults(controller::ControlMode mode) {
+  switch (mode) {
+    case controller::ControlMode::kTail: return results::ControlMode::kTail;
+    case controller::ControlMode::kInHorizonStop: return results::ControlMode::kInHorizonStop;
+    case controller::ControlMode::kFullBraking: return results::ControlMode::kFullBraking;
+  }
+  return results::ControlMode::kTail;
+}
+
+results::SolverStatus ToResults(controller::SolveStatus status) {
+  switch (status) {
+    case controller::SolveStatus::kSuccess: return results::SolverStatus::kSolved;
+    case controller::SolveStatus::kInfeasible: return results::SolverStatus::kInfeasible;
+    case controller::SolveStatus::kIterationLimit: return results::SolverStatus::kIterationLimit;
+    case controller::SolveStatus::kNonFinite: return results::SolverStatus::kNonFinite;
+    case controller::SolveStatus::kFailure: return results::SolverStatus::kFailure;
+  }
+  return results::SolverStatus::kFailure;
+}
 
 void JerkMetrics(const std::vector<double>& accel, double dt, RunMetrics* m) {
   if (accel.size() < 3) {
@@ -37,7 +57,7 @@ void JerkMetrics(const std::vector<double>& accel, double dt, RunMetrics* m) {
     jerk.push_back(std::abs(j));
   }
   m->rms_jerk_mps3 = std::sqrt(sq / jerk.size());
-  m->p95_abs_jerk_mps3 = Quantile(std::move(jerk), 0.95);
+  m->p95_abs_jerk_mps3 = results::Quantile(std::move(jerk), 0.95);
 }
 
 // g ∫_from^to μ for the piecewise-linear truth (exact: trapezoids between the grid nodes).
@@ -186,8 +206,8 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         if (out.solved && options.solve_times_s) options.solve_times_s->push_back(supervisor_->plan().solve_time_s);
         if (out.solved) m.solve_time_s_total += supervisor_->plan().solve_time_s;
         if (options.keep_log) {
-          rec.mode = std::string(controller::ToString(out.mode));
-          rec.status = (out.solved || out.skipped_infeasible) ? std::string(controller::ToString(out.status)) : "none";
+          rec.mode = ToResults(out.mode);
+          rec.status = (out.solved || out.skipped_infeasible) ? ToResults(out.status) : results::SolverStatus::kNone;
           rec.fallback = out.fallback;
           rec.iterations = out.solved ? supervisor_->plan().iterations : 0;
           rec.solve_time_s = out.solved ? supervisor_->plan().solve_time_s : 0.0;
@@ -223,8 +243,8 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         command = out.command_mps2;
         last_mu_lower0 = out.mean_lower_bound;
         if (options.keep_log) {
-          rec.mode = "rss";
-          rec.status = "none";
+          rec.mode = results::ControlMode::kRss;
+          rec.status = results::SolverStatus::kNone;
           rec.available_distance_m = out.min_distance_m;
         }
       }

@@ -1,7 +1,8 @@
 // The Monte Carlo engine (§IX, §X): N independent closed-loop runs over worker threads,
 // run k seeded with MixSeed(seed, k), results gathered in run order so the output is
 // byte-identical for any job count; sweeps run each combination into its own folder and
-// add table.csv / table.json. Outputs are written atomically. While a batch runs, the
+// add table.csv / table.json (results) and table_timing.json. Outputs are written
+// atomically through the results module. While a batch runs, the
 // finished runs are checkpointed atomically (runs.partial.csv, at most ~1 s of work
 // behind, so SIGKILL, an OOM kill or a power loss lose little); --resume continues from
 // it and gives byte-identical outputs. A run that throws is recorded as failed (status
@@ -15,8 +16,10 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "results/mc_summary.h"
+#include "results/mc_timing.h"
+#include "results/run_record.h"
+#include "results/sweep_table.h"
 #include "sim/run_log.h"
 #include "sim/scenario.h"
 
@@ -41,49 +44,36 @@ struct McOptions {
   std::function<void(int run_index)> before_run;
 };
 
-enum class RunStatus {
-  kOk,
-  /// The run threw (a broken precondition or a numerical fault that escaped the
-  /// solver's status path); its metrics are unknown and it is left out of the statistics.
-  kFailed,
-};
-/// "ok", "failed".
-const char* ToString(RunStatus status);
-
-/// One row of runs.csv.
-struct RunRow {
-  int run_index = 0;
-  std::uint64_t seed = 0;
-  RunMetrics metrics;
-  RunStatus status = RunStatus::kOk;
-  /// kFailed: what the exception said.
-  std::string error;
-};
+// The types of what a batch produces are the results module's (one schema).
+using results::RunStatus;
+using results::ToString;
+using RunRow = results::RunRecord;
+using results::RunsCsv;
+using results::RunsCsvLine;
 
 struct McResult {
   std::vector<RunRow> rows;
-  nlohmann::ordered_json summary;
-  nlohmann::ordered_json timing;
+  results::McSummary summary;
+  results::McTiming timing;
   bool interrupted = false;
 };
 
-/// Runs the batch; when out_dir is non-empty writes runs.csv, summary.json, timing.json.
+/// Runs the batch; when out_dir is non-empty writes runs.csv, summary.json (results) and
+/// timing.json.
 McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
                        const std::filesystem::path& out_dir);
 
+/// What the batch of `scenario` with base seed `seed` is, for its summary.
+results::BatchInfo BatchInfoOf(const Scenario& scenario, std::uint64_t seed);
+
 /// The summary (results only, no timings) of a set of rows.
-nlohmann::ordered_json Summarize(const Scenario& scenario, const std::vector<RunRow>& rows,
-                                 std::uint64_t seed);
+results::McSummary Summarize(const Scenario& scenario, const std::vector<RunRow>& rows, std::uint64_t seed);
 
-/// runs.csv text (header + one line per row, fixed formatting).
-std::string RunsCsv(const std::vector<RunRow>& rows);
-/// The runs.csv line of one row (no newline), for replay checks.
-std::string RunsCsvLine(const RunRow& row);
-
-/// Runs every combination of `set` into out_dir/<slug>/ and writes table.csv/table.json.
-/// Returns false when interrupted.
+/// Runs every combination of `set` into out_dir/<slug>/ and writes table.csv, table.json
+/// (results only) and table_timing.json. Returns false when interrupted.
 bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::filesystem::path& out_dir,
-              const std::string& table_name, nlohmann::ordered_json* table_out = nullptr);
+              const std::string& table_name, results::SweepTable* table_out = nullptr,
+              results::SweepTiming* timing_out = nullptr);
 
 /// Set by the SIGINT handler installed during a batch.
 std::atomic<bool>& InterruptFlag();

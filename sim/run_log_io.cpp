@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 
 namespace fasp::sim {
 namespace {
@@ -54,7 +54,7 @@ std::string ControlLogCsv(const RunLog& log) {
       Num(out, v);
       out += ',';
     }
-    out += c.mode + "," + c.status + "," + (c.fallback ? "1" : "0") + "," + std::to_string(c.iterations) + ",";
+    out += std::string(results::ToString(c.mode)) + "," + results::ToString(c.status) + "," + (c.fallback ? "1" : "0") + "," + std::to_string(c.iterations) + ",";
     Num(out, c.solve_time_s * 1e3, "%.4f");
     out += ',';
     Num(out, c.available_distance_m);
@@ -96,9 +96,9 @@ nlohmann::ordered_json RunSummaryJson(const RunLog& log) {
 }
 
 void WriteRunLog(const RunLog& log, const std::filesystem::path& dir) {
-  WriteFileAtomic(dir / "log.csv", PlantLogCsv(log));
-  WriteFileAtomic(dir / "control.csv", ControlLogCsv(log));
-  WriteFileAtomic(dir / "summary.json", RunSummaryJson(log).dump(2) + "\n");
+  results::WriteFileAtomic(dir / "log.csv", PlantLogCsv(log));
+  results::WriteFileAtomic(dir / "control.csv", ControlLogCsv(log));
+  results::WriteFileAtomic(dir / "summary.json", RunSummaryJson(log).dump(2) + "\n");
 }
 
 }  // namespace fasp::sim

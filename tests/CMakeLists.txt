@@ -6,7 +6,7 @@ target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
 # Test support shared with bench/ (tests/support/CMakeLists.txt).
 add_subdirectory(support)
 
-foreach(module gp controller sim scene render reports app)
+foreach(module results gp controller sim scene render reports app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   else()

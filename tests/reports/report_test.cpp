@@ -325,7 +325,7 @@ TEST_CASE("an interrupted report build leaves the previous index.html intact") {
     // The half-written temporary is left behind under its own name, never as index.html.
     const auto stray = StrayTemporaries(tmp.path());
     REQUIRE(stray.size() == 1);
-    CHECK(stray[0] == ".index.html.tmp-" + std::to_string(child));
+    CHECK(stray[0].rfind(".index.html.tmp-" + std::to_string(child) + "-", 0) == 0);
     const std::string partial = ReadFile(tmp.path() / stray[0]);
     CHECK(partial.size() > 0);
     CHECK(partial.size() < old.size());

@@ -246,7 +246,7 @@ TEST_CASE("frame scene of an AEB run: the stop point, no lead, the plan and its 
   REQUIRE(f.stop_m.has_value());
   CHECK(*f.stop_m == s.aeb.stop_at_m);
   CHECK_FALSE(f.lead.has_value());
-  CHECK(f.mode == c.mode);
+  CHECK(f.mode == fasp::results::ToString(c.mode));
   CHECK(f.plan_speed.x.size() == c.plan.size());
   CHECK(f.plan_mu_lower.y.size() == c.plan.size());
   CHECK(f.tail_from_m.has_value() == c.has_tail);

@@ -189,17 +189,21 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
 
 TEST_CASE("calibration rows judge the promise against the Monte Carlo tolerance") {
   fasp::sim::Scenario s = fasp::sim::ParseScenario(kUniformRoad, "u.toml").combinations[0];
-  nlohmann::ordered_json sm = {{"runs", 1000}, {"hits", 128}, {"friction_events", 100},
-                               {"hits_friction", 100}, {"hits_controller", 28}};
+  fasp::results::McSummary sm;
+  sm.runs = 1000;
+  sm.hits = 128;
+  sm.friction_events = 100;
+  sm.hits_friction = 100;
+  sm.hits_controller = 28;
   fasp::sim::CalibrationRow r = fasp::sim::CalibrationRowFrom("u", s, sm);
   // α = 10 %, N = 1000: tolerance 0.1 + 3·sqrt(0.09/1000) = 0.128460.
   CHECK(r.upper_tolerance == Approx(0.1 + 3.0 * std::sqrt(0.09 / 1000)).epsilon(1e-12));
   CHECK(r.holds);
-  sm["hits"] = 129;
+  sm.hits = 129;
   CHECK_FALSE(fasp::sim::CalibrationRowFrom("u", s, sm).holds);
-  sm["hits"] = 2;  // 0.2 % < 0.3 α − 3σ = 0.0015: needlessly conservative on a uniform road
+  sm.hits = 2;  // 0.2 % < 0.3 α − 3σ = 0.0015: needlessly conservative on a uniform road
   CHECK_FALSE(fasp::sim::CalibrationRowFrom("u", s, sm).too_conservative);
-  sm["hits"] = 1;
+  sm.hits = 1;
   CHECK(fasp::sim::CalibrationRowFrom("u", s, sm).too_conservative);
   // JSON round trip.
   const auto back = fasp::sim::CalibrationRowsFromJson(nlohmann::json::parse(

@@ -8,11 +8,13 @@
 #include <sstream>
 
 #include "gp/friction_field.h"
+#include "gp/normal.h"
 #include "sim/closed_loop.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
-#include "sim/statistics.h"
+#include "results/statistics.h"
+#include "results/sweep_table.h"
 
 namespace {
 
@@ -50,15 +52,19 @@ std::filesystem::path TempDir(const std::string& name) {
 
 TEST_CASE("Wilson interval on known counts") {
   // Reference values from the score formula with z = 1.959963985 (evaluated independently).
-  auto [lo, hi] = fasp::sim::WilsonInterval(62, 1000);
+  auto [lo, hi] = fasp::results::WilsonInterval(62, 1000);
   CHECK(lo == Approx(0.0486642).margin(1e-7));
   CHECK(hi == Approx(0.0786881).margin(1e-7));
-  auto [lo0, hi0] = fasp::sim::WilsonInterval(0, 1000);
+  auto [lo0, hi0] = fasp::results::WilsonInterval(0, 1000);
   CHECK(lo0 == Approx(0.0).margin(1e-15));
   CHECK(hi0 == Approx(0.00382676).margin(1e-8));
-  auto [lo1, hi1] = fasp::sim::WilsonInterval(10, 10);
+  auto [lo1, hi1] = fasp::results::WilsonInterval(10, 10);
   CHECK(hi1 == Approx(1.0));
   CHECK(lo1 == Approx(0.7224672).margin(1e-7));
+}
+
+TEST_CASE("the results module's z_0.975 is the normal quantile the summaries were always computed with") {
+  CHECK(fasp::results::kZ95 == fasp::gp::NormalQuantile(0.975));
 }
 
 TEST_CASE("seeds mix run index and base seed") {
@@ -95,6 +101,55 @@ TEST_CASE("one job and two jobs give byte-identical summary.json and runs.csv, a
   CHECK(fasp::sim::RunsCsvLine(row) == fasp::sim::RunsCsvLine(r1.rows[4]));
   std::filesystem::remove_all(d1);
   std::filesystem::remove_all(d2);
+}
+
+TEST_CASE("a sweep's results files are byte-identical across two runs and --jobs 1 vs 2; timings apart") {
+  const std::string text = R"([scenario]
+name = "aeb sweep"
+mode = "aeb"
+initial_speed_kph = 60
+
+[friction]
+lower = 0.6
+upper = 1.0
+spatially_uniform = true
+
+[controller]
+risk = 0.2
+
+[[sweep]]
+key = "controller.risk"
+values = [0.1, 0.5]
+labels = ["risk 10 %", "risk 50 %"]
+)";
+  const fasp::sim::ScenarioSet set = fasp::sim::ParseScenario(text, "sweep.toml");
+  fasp::sim::McOptions o;
+  o.runs = 4;
+  o.seed = 3;
+  o.progress = false;
+  auto a = TempDir("sweep-a"), b = TempDir("sweep-b"), c = TempDir("sweep-c");
+  o.jobs = 1;
+  fasp::results::SweepTable table;
+  fasp::results::SweepTiming timing;
+  REQUIRE(fasp::sim::RunSweep(set, o, a, "t", &table, &timing));
+  REQUIRE(fasp::sim::RunSweep(set, o, b, "t"));
+  o.jobs = 2;
+  REQUIRE(fasp::sim::RunSweep(set, o, c, "t"));
+  for (const char* f : {"table.json", "table.csv", "scenario.toml", "risk-10/runs.csv", "risk-10/summary.json",
+                        "risk-50/runs.csv", "risk-50/summary.json"}) {
+    INFO(f);
+    CHECK(Slurp(a / f) == Slurp(b / f));
+    CHECK(Slurp(a / f) == Slurp(c / f));
+  }
+  // table.json holds results only; the timings are in table_timing.json (and timing.json).
+  CHECK(Slurp(a / "table.json").find("wall_time_s") == std::string::npos);
+  CHECK(fasp::results::ReadSweepTable(a / "table.json") == table);
+  CHECK(fasp::results::ReadSweepTiming(a / "table_timing.json") == timing);
+  REQUIRE(timing.rows.size() == 2);
+  CHECK(timing.rows[1].dir == "risk-50");
+  CHECK(timing.rows[1].timing == fasp::results::ReadMcTiming(a / "risk-50" / "timing.json"));
+  CHECK(table.rows[0].summary == fasp::results::ReadMcSummary(a / "risk-10" / "summary.json"));
+  for (const auto& d : {a, b, c}) std::filesystem::remove_all(d);
 }
 
 TEST_CASE("closed loop: truth far above the planning bound never hits, far below always hits") {
@@ -151,7 +206,7 @@ TEST_CASE("a run that throws is recorded as failed, the batch goes on and the su
     // The failure does not disturb its neighbours (the worker restarts on a fresh runner).
     CHECK(fasp::sim::RunsCsvLine(r.rows[i]) == fasp::sim::RunsCsvLine(clean.rows[i]));
   }
-  const auto& sm = r.summary;
+  const auto sm = fasp::results::ToJson(r.summary);
   CHECK(sm["runs"] == 4);
   CHECK(sm["runs_failed"] == 1);
   REQUIRE(sm["failed_runs"].size() == 1);
@@ -161,7 +216,7 @@ TEST_CASE("a run that throws is recorded as failed, the batch goes on and the su
   for (int i : {0, 1, 3, 4}) hits += clean.rows[i].metrics.hit ? 1 : 0;
   CHECK(sm["hits"] == hits);
   CHECK(sm["hit_rate"].get<double>() == Approx(hits / 4.0));
-  CHECK(clean.summary["runs_failed"] == 0);
+  CHECK(clean.summary.runs_failed == 0);
   // runs.csv: a status column (found by name: other columns may follow); the failed row
   // has no metrics.
   auto split = [](const std::string& line) {
@@ -227,17 +282,17 @@ TEST_CASE("an interrupted batch resumes from its checkpoint to byte-identical ou
   while (std::getline(cp, line)) ++rows;
   CHECK(rows == 4);
   // A leftover temporary of a killed writer is cleaned up, never read.
-  std::ofstream(dir / "runs.partial.csv.tmp-1-0") << "garbage";
+  std::ofstream(dir / ".runs.partial.csv.tmp-1-0") << "garbage";
 
   o.before_run = nullptr;
   o.resume = true;
   auto second = fasp::sim::RunMonteCarlo(s, o, dir);
   CHECK_FALSE(second.interrupted);
-  CHECK(second.timing["runs_resumed"] == 4);
+  CHECK(second.timing.runs_resumed == 4);
   CHECK(Slurp(dir / "runs.csv") == Slurp(ref / "runs.csv"));
   CHECK(Slurp(dir / "summary.json") == Slurp(ref / "summary.json"));
   CHECK_FALSE(std::filesystem::exists(dir / "runs.partial.csv"));
-  CHECK_FALSE(std::filesystem::exists(dir / "runs.partial.csv.tmp-1-0"));
+  CHECK_FALSE(std::filesystem::exists(dir / ".runs.partial.csv.tmp-1-0"));
   std::filesystem::remove_all(dir);
   std::filesystem::remove_all(ref);
 }
@@ -304,9 +359,8 @@ risk = 0.01
     reasons += sum;
   }
   CHECK(fallbacks > 0);
-  const auto& why = r.summary["fallback_reasons"];
-  CHECK(why["proven_infeasible"].get<long>() + why["solver_infeasible"].get<long>() +
-            why["iteration_limit"].get<long>() + why["non_finite"].get<long>() + why["other"].get<long>() ==
-        r.summary["fallback_steps"].get<long>());
-  CHECK(r.summary["fallback_steps"].get<long>() == fallbacks);
+  const auto& why = r.summary.fallback_reasons;
+  CHECK(why.proven_infeasible + why.solver_infeasible + why.iteration_limit + why.non_finite + why.other ==
+        r.summary.fallback_steps);
+  CHECK(r.summary.fallback_steps == fallbacks);
 }

@@ -28,7 +28,7 @@ TEST_CASE("the paper scheme reproduces Table I within Monte Carlo error of its r
     o.jobs = 2;
     o.progress = false;
     const fasp::sim::McResult r = fasp::sim::RunMonteCarlo(s, o, "");
-    const long hits = r.summary["hits"].get<long>();
+    const long hits = r.summary.hits;
     const double p = std::max(reference_hits[k], 1L) / static_cast<double>(runs);
     const double tolerance = 3.0 * std::sqrt(2.0 * runs * p * (1.0 - p));
     INFO("risk " << s.controller.risk << ": " << hits << " hits, reference " << reference_hits[k] << " ± "

@@ -1,24 +1,25 @@
-// Reading JSON inputs with file/key/position in every error (see json_file_internal.h).
+// Reading JSON results files with file/key/position in every error (see json_file.h).
 #include <cmath>
 #include <fstream>
 #include <iterator>
 
-#include "reports/json_file_internal.h"
-#include "reports/report.h"
+#include "results/json_file.h"
 
-namespace fasp::reports::internal {
+#include "results/error.h"
+
+namespace fasp::results {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string ReadTextFile(const fs::path& file) {
   std::error_code ec;
-  if (!fs::exists(file, ec)) throw ReportError(file.string() + ": missing");
-  if (!fs::is_regular_file(file, ec)) throw ReportError(file.string() + ": not a regular file");
+  if (!fs::exists(file, ec)) throw FileError(file.string() + ": missing");
+  if (!fs::is_regular_file(file, ec)) throw FileError(file.string() + ": not a regular file");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw ReportError(file.string() + ": cannot open for reading");
+  if (!in) throw FileError(file.string() + ": cannot open for reading");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw ReportError(file.string() + ": read error");
+  if (in.bad()) throw FileError(file.string() + ": read error");
   return text;
 }
 
@@ -26,7 +27,7 @@ json ParseJson(const std::string& text, const fs::path& file) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw ReportError(file.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " +
+    throw FileError(file.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " +
                       e.what());
   }
 }
@@ -34,9 +35,23 @@ json ParseJson(const std::string& text, const fs::path& file) {
 json ReadJsonFile(const fs::path& file, json::value_t kind) {
   json j = ParseJson(ReadTextFile(file), file);
   if (j.type() != kind) {
-    throw ReportError(file.string() + ": expected a JSON " +
+    throw FileError(file.string() + ": expected a JSON " +
                       (kind == json::value_t::array ? "array" : "object") + " at the top level, found " +
                       j.type_name());
+  }
+  return j;
+}
+
+nlohmann::ordered_json ReadOrderedJsonFile(const fs::path& file) {
+  const std::string text = ReadTextFile(file);
+  nlohmann::ordered_json j;
+  try {
+    j = nlohmann::ordered_json::parse(text);
+  } catch (const nlohmann::ordered_json::parse_error& e) {
+    throw FileError(file.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+  }
+  if (!j.is_object()) {
+    throw FileError(file.string() + ": expected a JSON object at the top level, found " + j.type_name());
   }
   return j;
 }
@@ -44,14 +59,14 @@ json ReadJsonFile(const fs::path& file, json::value_t kind) {
 Fields::Fields(const json& obj, fs::path file, std::string prefix)
     : obj_(obj), file_(std::move(file)), prefix_(std::move(prefix)) {
   if (!obj_.is_object()) {
-    throw ReportError(file_.string() + ": " + (prefix_.empty() ? std::string("top level") :
+    throw FileError(file_.string() + ": " + (prefix_.empty() ? std::string("top level") :
                       "'" + prefix_.substr(0, prefix_.size() - 1) + "'") +
                       ": expected an object, found " + obj_.type_name());
   }
 }
 
 void Fields::Fail(const std::string& key, const std::string& what) const {
-  throw ReportError(file_.string() + ": key '" + prefix_ + key + "': " + what);
+  throw FileError(file_.string() + ": key '" + prefix_ + key + "': " + what);
 }
 
 bool Fields::Has(const char* key) const { return obj_.contains(key); }
@@ -121,10 +136,21 @@ Fields Fields::Element(const char* key, std::size_t index) const {
   const std::string where = prefix_ + key + "[" + std::to_string(index) + "]";
   if (index >= arr.size()) Fail(key, "index out of range");
   if (!arr[index].is_object()) {
-    throw ReportError(file_.string() + ": key '" + where + "': expected an object, found " +
+    throw FileError(file_.string() + ": key '" + where + "': expected an object, found " +
                       arr[index].type_name());
   }
   return Fields(arr[index], file_, where + ".");
 }
 
-}  // namespace fasp::reports::internal
+std::string CheckedRelativePath(const Fields& f, const char* key) {
+  const std::string s = f.String(key);
+  const fs::path p(s);
+  bool ok = !s.empty() && p.is_relative() && s.find('\\') == std::string::npos;
+  for (const auto& part : p) {
+    if (part == "..") ok = false;
+  }
+  if (!ok) f.Fail(key, "'" + s + "' is not a relative path inside the folder");
+  return s;
+}
+
+}  // namespace fasp::results
