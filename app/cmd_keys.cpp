@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "app/commands.h"
-#include "sim/atomic_file.h"
+#include "results/atomic_file.h"
 #include "sim/scenario_schema.h"
 
 namespace fasp::app {
@@ -34,7 +34,7 @@ Action RegisterKeys(CLI::App& app) {
       ss << in.rdbuf();
       const std::string before = ss.str();
       const std::string after = schema::UpdateGeneratedBlocks(before);
-      if (after != before) sim::WriteFileAtomic(args->update_doc, after);
+      if (after != before) results::WriteFileAtomic(args->update_doc, after);
       std::printf("%s: %s\n", args->update_doc.c_str(), after == before ? "up to date" : "updated");
       return 0;
     }
