@@ -2,14 +2,11 @@
 cmake_minimum_required(VERSION 3.25)
 project(fasp VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-add_compile_options(-Wall -Wextra -Wpedantic)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
@@ -24,29 +21,51 @@ find_package(benchmark REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
-# Version and git commit, recorded in `fasp --version` and in report provenance.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  OUTPUT_VARIABLE FASP_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT FASP_GIT_COMMIT)
-  set(FASP_GIT_COMMIT "unknown")
-endif()
+# fasp_target_defaults(<target>): what every fasp target compiles with — C++20 without
+# GNU extensions and the warning set. Per target (issue 14 §7), not global, so that a parent
+# project (fuzz/) or a consumer of an installed module keeps its own settings.
+function(fasp_target_defaults tgt)
+  get_target_property(type ${tgt} TYPE)
+  if(type STREQUAL "INTERFACE_LIBRARY")
+    target_compile_features(${tgt} INTERFACE cxx_std_20)
+  else()
+    target_compile_features(${tgt} PUBLIC cxx_std_20)
+    set_target_properties(${tgt} PROPERTIES CXX_EXTENSIONS OFF)
+    target_compile_options(${tgt} PRIVATE -Wall -Wextra -Wpedantic)
+  endif()
+endfunction()
 
-# fasp_module(<name> [DEPS ...]): a static library fasp_<name> from every .cpp in
-# the calling folder; headers are included from the repository root.
+# fasp_include_root(<target> <scope> <name> <dir>): makes `#include "<name>/x.h"` resolve to
+# <dir>/x.h for <target> and — with scope PUBLIC/INTERFACE — for whatever links it, and
+# nothing else: a per-module include root <build>/include/<name>/<name> -> <dir> (a symlink),
+# so a module sees exactly the headers of the modules it depends on, never the repository
+# root.
+function(fasp_include_root tgt scope name dir)
+  set(root ${PROJECT_BINARY_DIR}/include/${name})
+  if(NOT EXISTS ${root}/${name})
+    file(MAKE_DIRECTORY ${root})
+    file(CREATE_LINK ${dir} ${root}/${name} SYMBOLIC)
+  endif()
+  target_include_directories(${tgt} ${scope} $<BUILD_INTERFACE:${root}>)
+endfunction()
+
+# fasp_module(<name> [DEPS ...] [PRIVATE_DEPS ...]): a static library fasp_<name> from every
+# .cpp in the calling folder; its headers are included as "<name>/x.h" by it and by what links
+# it (fasp_include_root).
 function(fasp_module name)
   cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   if(srcs)
     add_library(fasp_${name} STATIC ${srcs})
-    target_include_directories(fasp_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    fasp_include_root(fasp_${name} PUBLIC ${name} ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(fasp_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   else()
     # A module with headers only (so far).
     add_library(fasp_${name} INTERFACE)
-    target_include_directories(fasp_${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    fasp_include_root(fasp_${name} INTERFACE ${name} ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(fasp_${name} INTERFACE ${ARG_DEPS})
   endif()
+  fasp_target_defaults(fasp_${name})
 endfunction()
 
 enable_testing()

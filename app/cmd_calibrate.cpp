@@ -5,6 +5,7 @@
 #include <iostream>
 #include <optional>
 
+#include "app/assets_dir.h"
 #include "app/commands.h"
 #include "render/calibration_suite_figure.h"
 #include "results/atomic_file.h"
@@ -15,7 +16,7 @@ namespace fasp::app {
 
 Action RegisterCalibrate(CLI::App& app) {
   struct Args {
-    std::string suite = std::string(FASP_SOURCE_DIR) + "/assets/calibration";
+    std::string suite = DefaultAssetsDir() + "/calibration";
     int runs = 1000;
     std::uint64_t seed = 1;
     int jobs = 0;

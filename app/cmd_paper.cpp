@@ -4,6 +4,7 @@
 #include <iostream>
 #include <thread>
 
+#include "app/assets_dir.h"
 #include "app/commands.h"
 #include "app/paper_pipeline.h"
 #include "reports/report.h"
@@ -23,7 +24,7 @@ void AddCommon(CLI::App* cmd, PaperOptions* o, std::string* assets) {
   cmd->add_option("--jobs", o->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--solver", o->solver, "MPC solver backend (default: each scenario's controller.solver)")
       ->check(CLI::IsMember({"ipopt", "fast"}));
-  cmd->add_option("--assets", *assets, "Assets folder with scenarios/ and paper/ (default: the source tree's)");
+  cmd->add_option("--assets", *assets, "Assets folder with scenarios/ and paper/ (default: FASP_ASSETS_DIR, else share/fasp/assets beside the executable)");
 }
 
 }  // namespace
@@ -31,7 +32,7 @@ void AddCommon(CLI::App* cmd, PaperOptions* o, std::string* assets) {
 Action RegisterPaper(CLI::App& app) {
   auto o = std::make_shared<PaperOptions>();
   auto out = std::make_shared<std::string>("out/paper");
-  auto assets = std::make_shared<std::string>(std::string(FASP_SOURCE_DIR) + "/assets");
+  auto assets = std::make_shared<std::string>(DefaultAssetsDir());
   auto no_frames = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
       "paper", "Reproduce the paper: Tables I, II, IV (Monte Carlo), figures, video frames and the HTML report");
@@ -73,7 +74,7 @@ Action RegisterFigures(CLI::App& app) {
   auto o = std::make_shared<PaperOptions>();
   auto out = std::make_shared<std::string>();
   auto from = std::make_shared<std::string>();
-  auto assets = std::make_shared<std::string>(std::string(FASP_SOURCE_DIR) + "/assets");
+  auto assets = std::make_shared<std::string>(DefaultAssetsDir());
   o->runs = 200;
   CLI::App* cmd = app.add_subcommand(
       "figures", "The paper's figure set (Figs. 2-4, calibration, distributions) from our own runs");

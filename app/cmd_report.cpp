@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/assets_dir.h"
 #include "app/commands.h"
 #include "reports/report.h"
 #include "results/atomic_file.h"
@@ -14,7 +15,7 @@ Action RegisterReport(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto baseline = std::make_shared<std::string>();
   auto z = std::make_shared<double>(3.0);
-  auto assets = std::make_shared<std::string>(std::string(FASP_SOURCE_DIR) + "/assets");
+  auto assets = std::make_shared<std::string>(DefaultAssetsDir());
   CLI::App* cmd = app.add_subcommand("report", "Assemble index.html from Monte Carlo outputs and figures on disk");
   cmd->add_option("--in", *in, "Folder written by `fasp paper` or `fasp mc`")->required();
   cmd->add_option("--out", *out, "Report folder (may equal --in)")->required();

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <map>
 
+#include "app/build_info.h"
 #include "app/commands.h"
 #include "render/render_error.h"
 #include "sim/scenario.h"
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "fasp — friction-aware speed planning with Gaussian-process friction and a "
       "chance-constrained MPC (Karyotakis et al.)."};
-  app.set_version_flag("--version", std::string("fasp ") + FASP_VERSION + " (git " + FASP_GIT_COMMIT + ")");
+  app.set_version_flag("--version", std::string("fasp ") + fasp::app::BuildVersion() + " (git " + fasp::app::BuildGitCommit() + ")");
   app.require_subcommand(1);
 
   std::map<CLI::App*, fasp::app::Action> actions;

@@ -1,6 +1,8 @@
 // `fasp paper` / `fasp figures` wiring (see paper_pipeline.h).
 #include "app/paper_pipeline.h"
 
+#include "app/build_info.h"
+
 #include <optional>
 
 #include "render/calibration_suite_figure.h"
@@ -339,8 +341,8 @@ int RunPaper(const PaperOptions& o) {
   }
   auto write_provenance = [&]() {
     Json p;
-    p["fasp_version"] = FASP_VERSION;
-    p["git_commit"] = FASP_GIT_COMMIT;
+    p["fasp_version"] = BuildVersion();
+    p["git_commit"] = BuildGitCommit();
     p["date_utc"] = NowUtc();
     char host[256] = {0};
     ::gethostname(host, sizeof host - 1);

@@ -5,6 +5,7 @@ foreach(src ${bench_srcs})
   get_filename_component(stem ${src} NAME_WE)
   add_executable(fasp_${stem} ${src})
   target_link_libraries(fasp_${stem} PRIVATE benchmark::benchmark fasp_all_modules fasp_test_support)
+  fasp_target_defaults(fasp_${stem})
   target_compile_definitions(fasp_${stem} PRIVATE FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # The render benchmark keeps the previous PNG encoder (stb_image_write + zlib) beside the

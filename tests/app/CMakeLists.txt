@@ -5,4 +5,15 @@ target_link_libraries(fasp_app_tests PRIVATE fasp_catch_main fasp_all_modules nl
 target_compile_definitions(fasp_app_tests PRIVATE
   FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FASP_BINARY="$<TARGET_FILE:fasp>")
 add_dependencies(fasp_app_tests fasp)
+fasp_target_defaults(fasp_app_tests)
+fasp_include_root(fasp_app_tests PRIVATE tests ${PROJECT_SOURCE_DIR}/tests)
 catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
+
+# The installed fasp (cmake --install into a temporary prefix) runs the reduced paper without
+# the source tree (issue 14 §7).
+add_test(NAME "app: installed fasp runs fasp paper --runs 5 without the source tree"
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_test_prefix -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties("app: installed fasp runs fasp paper --runs 5 without the source tree"
+  PROPERTIES LABELS "app;install" TIMEOUT 600)
