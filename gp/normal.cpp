@@ -56,12 +56,25 @@ double NormalCdf(double x) {
   return 0.5 * std::erfc(-x * 0.70710678118654752440);
 }
 
+static double NormalQuantileUncached(double p);
+
 double NormalQuantile(double p) {
   if (!(p > 0.0 && p < 1.0)) {
     std::ostringstream msg;
     msg << "NormalQuantile: p = " << p << " must lie in the open interval (0, 1)";
     throw std::domain_error(msg.str());
   }
+  // The planner asks for the same few quantiles (its risk, the confidence level) at every
+  // node of every update: remember the last one per thread (same value, bit for bit).
+  thread_local double last_p = 0.5, last_z = 0.0;
+  if (p == last_p) return last_z;
+  const double z = NormalQuantileUncached(p);
+  last_p = p;
+  last_z = z;
+  return z;
+}
+
+static double NormalQuantileUncached(double p) {
   const double q = p - 0.5;
   if (std::fabs(q) <= 0.425) {
     const double r = 0.180625 - q * q;
