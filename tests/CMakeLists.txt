@@ -16,6 +16,8 @@ foreach(module results gp controller sim scene render reports app)
       add_executable(fasp_${module}_tests ${test_srcs})
       target_link_libraries(fasp_${module}_tests PRIVATE fasp_catch_main)
       fasp_target_defaults(fasp_${module}_tests)
+      # Shared test helpers are included as "tests/<module>/x.h".
+      fasp_include_root(fasp_${module}_tests PRIVATE tests ${CMAKE_CURRENT_SOURCE_DIR})
       if(TARGET fasp_${module})
         target_link_libraries(fasp_${module}_tests PRIVATE fasp_${module})
       endif()
