@@ -4,6 +4,7 @@
 #include <iostream>
 #include <map>
 
+#include "app/assets_dir.h"
 #include "app/build_info.h"
 #include "app/commands.h"
 #include "render/render_error.h"
@@ -22,7 +23,7 @@ std::string RiskRangeMessage(double risk) {
 
 sim::ReadOptions ScenarioReadOptions() {
   sim::ReadOptions o;
-  o.vehicle_dirs.push_back(std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "vehicles");
+  o.vehicle_dirs.push_back(std::filesystem::path(DefaultAssetsDir()) / "vehicles");
   return o;
 }
 

@@ -9,7 +9,7 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFI
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed (${rc})")
 endif()
-foreach(f bin/fasp share/fasp/assets/scenarios/table1_aeb_risk.toml share/fasp/assets/calibration)
+foreach(f bin/fasp share/fasp/assets/scenarios/table1_aeb_risk.toml share/fasp/assets/calibration share/fasp/assets/vehicles)
   if(NOT EXISTS ${PREFIX}/${f})
     message(FATAL_ERROR "not installed: ${PREFIX}/${f}")
   endif()
