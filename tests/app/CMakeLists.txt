@@ -11,9 +11,9 @@ catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
 
 # The installed fasp (cmake --install into a temporary prefix) runs the reduced paper without
 # the source tree (issue 14 §7).
-add_test(NAME "app: installed fasp runs fasp paper --runs 5 without the source tree"
+add_test(NAME "app: installed fasp runs fasp paper (3 runs, no frames) without the source tree"
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
     -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_test_prefix -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
-set_tests_properties("app: installed fasp runs fasp paper --runs 5 without the source tree"
+set_tests_properties("app: installed fasp runs fasp paper (3 runs, no frames) without the source tree"
   PROPERTIES LABELS "app;install" TIMEOUT 600)

@@ -1,6 +1,9 @@
-# `cmake --install` into a fresh prefix, then the installed fasp runs `fasp paper --runs 5`
-# from a folder outside the source and build trees (issue 14 §7): it must find its assets
-# without the source tree, and no source-tree path may be compiled into it.
+# `cmake --install` into a fresh prefix, then the installed fasp runs
+# `fasp paper --runs 3 --no-frames` from a folder outside the source and build trees (issue 14
+# §7): it must find its assets (scenarios, calibration roads, vehicles, the paper's reference
+# tables, the report's style) without the source tree, and no source-tree path may be
+# compiled into it. The video frames read no assets, so they are skipped here (they are most of
+# the run's time; their own tests cover them).
 #   cmake -DBUILD_DIR=... -DPREFIX=... -DSOURCE_DIR=... -P install_test.cmake
 file(REMOVE_RECURSE ${PREFIX})
 file(MAKE_DIRECTORY ${PREFIX}/work)
@@ -23,10 +26,10 @@ if(baked)
 endif()
 # Run with a clean environment as far as fasp is concerned: no FASP_ASSETS_DIR.
 execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=FASP_ASSETS_DIR
-    ${PREFIX}/bin/fasp paper --runs 5 --jobs 2 --out ${PREFIX}/work/paper
+    ${PREFIX}/bin/fasp paper --runs 3 --no-frames --jobs 2 --out ${PREFIX}/work/paper
   WORKING_DIRECTORY ${PREFIX}/work RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "installed fasp paper --runs 5 exited ${rc}:\n${out}\n${err}")
+  message(FATAL_ERROR "installed fasp paper --runs 3 --no-frames exited ${rc}:\n${out}\n${err}")
 endif()
 foreach(f index.html table1/table.json table2/table.json table4/table.json)
   if(NOT EXISTS ${PREFIX}/work/paper/${f})
