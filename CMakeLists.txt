@@ -35,6 +35,16 @@ function(fasp_target_defaults tgt)
   endif()
 endfunction()
 
+# fasp_build_tree_link(<target> <link>): a symbolic link <link> -> <target> in the build tree
+# (its folder created), made once at configure time.
+function(fasp_build_tree_link target link)
+  if(NOT EXISTS ${link})
+    get_filename_component(parent ${link} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${target} ${link} SYMBOLIC)
+  endif()
+endfunction()
+
 # fasp_include_root(<target> <scope> <name> <dir>): makes `#include "<name>/x.h"` resolve to
 # <dir>/x.h for <target> and — with scope PUBLIC/INTERFACE — for whatever links it, and
 # nothing else: a per-module include root <build>/include/<name>/<name> -> <dir> (a symlink),
@@ -42,10 +52,7 @@ endfunction()
 # root.
 function(fasp_include_root tgt scope name dir)
   set(root ${PROJECT_BINARY_DIR}/include/${name})
-  if(NOT EXISTS ${root}/${name})
-    file(MAKE_DIRECTORY ${root})
-    file(CREATE_LINK ${dir} ${root}/${name} SYMBOLIC)
-  endif()
+  fasp_build_tree_link(${dir} ${root}/${name})
   target_include_directories(${tgt} ${scope} $<BUILD_INTERFACE:${root}>)
 endfunction()
 

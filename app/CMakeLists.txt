@@ -30,10 +30,7 @@ target_link_libraries(fasp_all_modules INTERFACE fasp_reports fasp_render fasp_s
 # The build tree mirrors the installed layout for run-time data: build/app/fasp finds
 # build/share/fasp/assets (a link to the source tree's assets), as an installed bin/fasp finds
 # share/fasp/assets (app/assets_dir.h).
-file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fasp)
-if(NOT EXISTS ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fasp/assets)
-  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fasp/assets SYMBOLIC)
-endif()
+fasp_build_tree_link(${PROJECT_SOURCE_DIR}/assets ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/fasp/assets)
 
 # `cmake --install build [--prefix P]`: P/bin/fasp and P/share/fasp/assets (scenario files,
 # the calibration suite, the paper's reference tables). The report's stylesheet and script
