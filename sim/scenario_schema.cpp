@@ -349,6 +349,14 @@ TableSchema AebTable() {
       ctx.AtTable("aeb.stop_at_m", "stop_at_m " + FormatNumber(s.aeb.stop_at_m) +
                                        " must be greater than braking_start_m " + FormatNumber(s.aeb.braking_start_m));
     }
+    // An AEB run starts in its cruise phase: the pre-braking speed is measured at
+    // braking_start_m, and a start at or past it (or past the stop point) is no AEB run.
+    if (s.mode == Mode::kAeb && !(s.initial_position_m < s.aeb.braking_start_m)) {
+      ctx.AtKey("scenario.initial_position_m",
+                "initial_position_m " + FormatNumber(s.initial_position_m) +
+                    " must be less than aeb.braking_start_m " + FormatNumber(s.aeb.braking_start_m) +
+                    " (an AEB run starts before braking begins)");
+    }
   };
   return t;
 }

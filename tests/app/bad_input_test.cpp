@@ -65,6 +65,9 @@ TEST_CASE("bad scenario files exit 2 with key and line") {
        {"friction.transitions[1].at_m", ":20:", "increasing"}},
       {"garbage bytes", std::string("\x01\x02\xff\xfe garbage = = [", 17), {"not a valid TOML file", ":1:"}},
       {"empty file", "", {"empty"}},
+      {"AEB start at the braking point",
+       Replace(kGood, "initial_speed_kph = 60", "initial_speed_kph = 60\ninitial_position_m = 50"),
+       {"scenario.initial_position_m", ":5:22", "must be less than aeb.braking_start_m 50"}},
       {"missing required key", Replace(kGood, "initial_speed_kph = 60\n", ""),
        {"scenario.initial_speed_kph", "missing required key"}},
   };
