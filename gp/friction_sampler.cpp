@@ -58,6 +58,15 @@ double FrictionProfile::mean() const {
   return std::accumulate(mu.begin(), mu.end(), 0.0) / static_cast<double>(mu.size());
 }
 
+namespace {
+/// The Gaussian prior puts a little mass below zero (ice 0.1–0.3 at 95 %: about 3e-5 per
+/// independent stretch); a road has no negative friction (the plant's Magic Formula would push
+/// the car forward under braking), so the truth is clipped at 0, no grip. Assumption, not in
+/// the paper. It only raises the truth where it was negative, so the planner, which plans with
+/// the unclipped GP, is not made less safe by it; every other sample is unchanged.
+double NonNegative(double mu) { return mu > 0.0 ? mu : 0.0; }
+}  // namespace
+
 FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double start_m,
                                    double end_m, double step_m, std::uint64_t seed) {
   if (!std::isfinite(start_m) || !std::isfinite(end_m) || !(end_m >= start_m)) {
@@ -86,7 +95,7 @@ FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double s
     const double xi = rng();
     for (std::size_t i = 0; i < n; ++i) {
       const double s = start_m + static_cast<double>(i) * step_m;
-      profile.mu[i] = field.PriorMean(s) + a0.At(s) * xi;
+      profile.mu[i] = NonNegative(field.PriorMean(s) + a0.At(s) * xi);
     }
     return profile;
   }
@@ -112,7 +121,7 @@ FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double s
       g = g_next;
     }
     const double s = start_m + static_cast<double>(i) * step_m;
-    profile.mu[i] = field.PriorMean(s) + a0.At(s) * f;
+    profile.mu[i] = NonNegative(field.PriorMean(s) + a0.At(s) * f);
   }
   return profile;
 }

@@ -1,6 +1,7 @@
 // Sampling true friction for Monte Carlo (§IX, §X): from the physical prior (amplitude
 // a0, no camera inflation, observations ignored) on a regular grid, from an explicit
-// seed. Spatially uniform: one standard normal per run, μ(s) = m(s) + a0(s) ξ.
+// seed. Spatially uniform: one standard normal per run, μ(s) = m(s) + a0(s) ξ. Samples
+// below 0 are clipped to 0 (no road has negative friction).
 // Matérn-3/2: exact 2-state state-space recursion (Hartikainen & Särkkä 2010), O(n).
 #pragma once
 

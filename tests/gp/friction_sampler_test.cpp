@@ -131,3 +131,36 @@ TEST_CASE("profile interpolates linearly and holds outside the grid") {
   CHECK(p.mean() == Approx((0.5 + 0.7 + 0.4) / 3));
   CHECK_THROWS_AS(gp::FrictionProfile{}.At(0.0), std::invalid_argument);
 }
+
+TEST_CASE("the truth is clipped at zero friction: E[max(0, m + a0 ξ)] in closed form") {
+  // A wide, low envelope at a low confidence level puts a quarter of the prior below 0.
+  gp::FrictionModelOptions o;
+  o.envelope.lower = 0.01;
+  o.envelope.upper = 0.3;
+  o.confidence_level = 0.5;
+  o.spatially_uniform = true;
+  const double m = 0.5 * (o.envelope.lower + o.envelope.upper);
+  const double a0 = 0.5 * (o.envelope.upper - o.envelope.lower) / 0.6744897501960817;  // z_0.75, eq. (10)
+  const int runs = 20000;
+  double zeros = 0.0, s1 = 0.0, s2 = 0.0;
+  for (int k = 0; k < runs; ++k) {
+    const gp::FrictionProfile p = gp::SampleTrueFriction(o, 0.0, 10.0, 0.5, 77 + k);
+    REQUIRE(p.min() >= 0.0);
+    const double mu = p.mu.front();
+    zeros += mu == 0.0 ? 1.0 : 0.0;
+    s1 += mu;
+    s2 += mu * mu;
+  }
+  const double r = m / a0;
+  const double pdf = std::exp(-0.5 * r * r) / std::sqrt(2.0 * M_PI);
+  const double cdf = 0.5 * std::erfc(-r / std::sqrt(2.0));
+  const double p_zero = 1.0 - cdf;
+  const double mean = m * cdf + a0 * pdf;                                  // E[max(0, X)]
+  const double second = (m * m + a0 * a0) * cdf + m * a0 * pdf;            // E[max(0, X)²]
+  const double sd = std::sqrt(second - mean * mean);
+  CHECK(std::fabs(zeros / runs - p_zero) < 4.0 * std::sqrt(p_zero * (1.0 - p_zero) / runs));
+  CHECK(std::fabs(s1 / runs - mean) < 4.0 * sd / std::sqrt(runs));
+  // Matérn: every node is clipped, none is left negative.
+  o.spatially_uniform = false;
+  for (int k = 0; k < 50; ++k) CHECK(gp::SampleTrueFriction(o, 0.0, 200.0, 0.5, 5 + k).min() >= 0.0);
+}
