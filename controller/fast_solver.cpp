@@ -70,6 +70,7 @@
 #include <stdexcept>
 #include <string>
 #include <cstdio>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
@@ -230,6 +231,33 @@ struct FastSolver::Impl {
   // acceleration and command rows at nodes 0..N-1 (the pattern of `on`).
   static int RowBegin(int i) { return i == 0 ? kAccelUpper : kSpeedLower; }
   int RowEnd(int i) const { return i == n ? kAccelUpper : kRows; }
+  // Calls f(RowC<r>{}, k) for the rows of node i in the order of [RowBegin, RowEnd), k =
+  // Idx(i, r), with r a compile-time constant: the three node patterns become
+  // straight-line code with the row's variable, sign and softness known (the runtime row
+  // loops with their kVar/kSign look-ups and `r < kSoftRows` tests were ~1/3 of an
+  // iteration's instructions). Same visiting order, so the same arithmetic.
+  template <int R>
+  using RowC = std::integral_constant<int, R>;
+  template <class F>
+  void ForRows(int i, F&& f) const {
+    const int k = Idx(i, 0);
+    if (i == 0) {
+      f(RowC<kAccelUpper>{}, k + kAccelUpper);
+      f(RowC<kAccelLower>{}, k + kAccelLower);
+      f(RowC<kCommandLower>{}, k + kCommandLower);
+      f(RowC<kCommandUpper>{}, k + kCommandUpper);
+    } else if (i == n) {
+      f(RowC<kSpeedLower>{}, k + kSpeedLower);
+      f(RowC<kSpeedUpper>{}, k + kSpeedUpper);
+    } else {
+      f(RowC<kSpeedLower>{}, k + kSpeedLower);
+      f(RowC<kSpeedUpper>{}, k + kSpeedUpper);
+      f(RowC<kAccelUpper>{}, k + kAccelUpper);
+      f(RowC<kAccelLower>{}, k + kAccelLower);
+      f(RowC<kCommandLower>{}, k + kCommandLower);
+      f(RowC<kCommandUpper>{}, k + kCommandUpper);
+    }
+  }
 
   void Allocate(int nn) {
     if (nn == n) return;
@@ -370,8 +398,8 @@ struct FastSolver::Impl {
         gl(2) += 2.0 * w.input * h * u[i];
         hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(st[i].hlag);
       }
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
+      ForRows(i, [&](auto rc, int k) {
+        constexpr int r = decltype(rc)::value;
         // Reciprocals cached for RecoverSteps and the merit slope at this iterate (the
         // divisions were a fifth of an iteration's time).
         const double is = 1.0 / s[k];
@@ -379,7 +407,7 @@ struct FastSolver::Impl {
         inv_s[k] = is;
         sigma[k] = sig;
         double seff, geff;
-        if (r < kSoftRows) {
+        if constexpr (r < kSoftRows) {
           // h + t − s = 0, t >= 0 with cost ρ t: eliminate dt (see RecoverSteps).
           const double it = 1.0 / t[k];
           const double sigt = z[k] * it;
@@ -394,10 +422,10 @@ struct FastSolver::Impl {
           seff = sig;
           geff = -mu * is;
         }
-        const int j = kVar[r];
+        constexpr int j = kVar[r];
         hl(j, j) += seff;  // coef² = 1
         gl(j) += geff * kSign[r];
-      }
+      });
       if (i < n) {
         Stage& g = st[i];
         g.q_xx.setZero();
@@ -488,14 +516,14 @@ struct FastSolver::Impl {
   void RecoverSteps(double mu) {
     const double rho = penalty;
     for (int i = 0; i <= n; ++i) {
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
-        const int j = kVar[r];
+      ForRows(i, [&](auto rc, int k) {
+        constexpr int r = decltype(rc)::value;
+        constexpr int j = kVar[r];
         const double dzc = kSign[r] * (j == 0 ? dv[i] : (j == 1 ? da[i] : du[i]));
         // Same iterate and μ as the last Assemble: its cached reciprocals.
         const double is = inv_s[k];
         const double sig = sigma[k];
-        if (r < kSoftRows) {
+        if constexpr (r < kSoftRows) {
           const double it = inv_t[k];
           const double sigt = sigma_t[k];
           const double res = mu * is + mu * it - rho;
@@ -507,7 +535,7 @@ struct FastSolver::Impl {
           ds[k] = dzc;
         }
         dy[k] = mu * is - y[k] - sig * ds[k];
-      }
+      });
     }
   }
 
@@ -529,16 +557,18 @@ struct FastSolver::Impl {
       // One log per node of the product of its (at most 10) slacks: each lies in
       // (1e-30, 1e4) in practice, far from the double range.
       double prod = 1.0;
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
-        if (!(ss[k] > 0.0)) return false;
+      bool inside = true;
+      ForRows(i, [&](auto rc, int k) {
+        constexpr int r = decltype(rc)::value;
+        inside = inside && ss[k] > 0.0;
         prod *= ss[k];
-        if (r < kSoftRows) {
-          if (!(tv[k] > 0.0)) return false;
+        if constexpr (r < kSoftRows) {
+          inside = inside && tv[k] > 0.0;
           phi += rho * tv[k];
           prod *= tv[k];
         }
-      }
+      });
+      if (!inside) return false;
       logs += std::log(prod);
     }
     parts->base = phi;
@@ -555,6 +585,7 @@ struct FastSolver::Impl {
     double stat = 0.0, stat_t = 0.0, comp = 0.0, viol = 0.0, dual_sum = 0.0, dyn = 0.0;
     double sigma_max = 0.0, xmax = 1.0;
     int dual_count = 0;
+    const bool stalled = last_step < 1e-7;
     for (int i = 0; i <= n; ++i) {
       Vec3 gr = Vec3::Zero();
       xmax = std::max(xmax, std::abs(v[i]));
@@ -578,27 +609,29 @@ struct FastSolver::Impl {
         dual_count += 2;
         dyn = std::max({dyn, std::abs(g.f(0) - v[i + 1]), std::abs(g.f(1) - a[i + 1])});
       }
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
+      ForRows(i, [&](auto rc, int k) {
+        constexpr int r = decltype(rc)::value;
         gr(kVar[r]) -= y[k] * kSign[r];
-        if (last_step < 1e-7) sigma_max = std::max(sigma_max, y[k] / s[k]);  // used below only
+        if (stalled) sigma_max = std::max(sigma_max, y[k] / s[k]);  // used below only
         comp = std::max(comp, s[k] * y[k]);
         dual_sum += y[k];
         ++dual_count;
-        if (r < kSoftRows) {
-          // ρ − y − ζ = 0, relative to ρ (ζ ≈ ρ carries ρ's rounding).
-          stat_t = std::max(stat_t, std::abs(rho - y[k] - z[k]) / rho);
+        if constexpr (r < kSoftRows) {
+          // ρ − y − ζ = 0, relative to ρ (ζ ≈ ρ carries ρ's rounding); divided by ρ once
+          // below (division by ρ > 0 is monotone, so the max is the same number).
+          stat_t = std::max(stat_t, std::abs(rho - y[k] - z[k]));
           comp = std::max(comp, t[k] * z[k]);
           viol = std::max(viol, t[k] - s[k]);
         }
-      }
+      });
       if (i >= 1) stat = std::max({stat, std::abs(gr(0)), std::abs(gr(1))});
       if (i < n) stat = std::max(stat, std::abs(gr(2)));
     }
     // Rounding floor of the stationarity once the iterate has stopped moving: F is
     // evaluated to ≈ 1e-15 and active bounds have σ = y/s ~ y²/μ (Ipopt stops on a
     // "tiny step" in the same situation).
-    if (last_step < 1e-7) stat = std::max(0.0, stat - 10.0 * sigma_max * std::max(dyn, 4e-16 * xmax));
+    if (stalled) stat = std::max(0.0, stat - 10.0 * sigma_max * std::max(dyn, 4e-16 * xmax));
+    stat_t /= rho;
     Errors er;
     er.scale = std::max(100.0, dual_sum / std::max(1, dual_count)) / 100.0;
     er.stationarity = std::max(stat / er.scale, stat_t);
@@ -612,11 +645,10 @@ struct FastSolver::Impl {
   double ComplementarityError(double mu, double scale) const {
     double c = 0.0;
     for (int i = 0; i <= n; ++i) {
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
+      ForRows(i, [&](auto rc, int k) {
         c = std::max(c, std::abs(s[k] * y[k] - mu));
-        if (r < kSoftRows) c = std::max(c, std::abs(t[k] * z[k] - mu));
-      }
+        if constexpr (decltype(rc)::value < kSoftRows) c = std::max(c, std::abs(t[k] * z[k] - mu));
+      });
     }
     return c / scale;
   }
@@ -746,8 +778,13 @@ struct FastSolver::Impl {
     const double rho = penalty;
     BarrierParts parts, trial_parts;  // φ_μ of the current point and of a trial
     bool have_parts = false;
+    // KKT errors of the current point, kept for the exit (not evaluated twice).
+    Errors er_now;
+    bool er_current = false;
     for (;; ++it) {
       const Errors er = KktErrors();
+      er_now = er;
+      er_current = true;
       if (!std::isfinite(er.stationarity) || !std::isfinite(er.dynamics) ||
           !std::isfinite(er.complementarity)) {
         status = SolveStatus::kNonFinite;
@@ -764,9 +801,9 @@ struct FastSolver::Impl {
       }
       if (it >= iteration_budget || OutOfTime()) break;
       // Barrier update, possibly several times.
-      while (mu > mu_min &&
-             std::max({er.stationarity, er.dynamics, ComplementarityError(mu, er.scale)}) <=
-                 10.0 * mu)
+      // (ComplementarityError, a pass over every row, only once the other two are small.)
+      while (mu > mu_min && std::max(er.stationarity, er.dynamics) <= 10.0 * mu &&
+             ComplementarityError(mu, er.scale) <= 10.0 * mu)
         mu = std::max(mu_min, std::min(0.2 * mu, mu * mu));
       // Newton step with inertia correction.
       Assemble(mu);
@@ -831,11 +868,10 @@ struct FastSolver::Impl {
           if (i + 1 < n) gu -= wj * (u[i + 1] - u[i]);
           dphi += gu * du[i] + g1 * da[i];
         }
-        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-          const int k = Idx(i, r);
+        ForRows(i, [&](auto rc, int k) {
           dphi -= mu * ds[k] * inv_s[k];
-          if (r < kSoftRows) dphi += (rho - mu * inv_t[k]) * dt[k];
-        }
+          if constexpr (decltype(rc)::value < kSoftRows) dphi += (rho - mu * inv_t[k]) * dt[k];
+        });
       }
       auto trial = [&](double al) {
         vt[0] = v[0];
@@ -846,11 +882,10 @@ struct FastSolver::Impl {
         }
         for (int i = 0; i < n; ++i) ut[i] = u[i] + al * du[i];
         for (int i = 0; i <= n; ++i) {
-          for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-            const int k = Idx(i, r);
+          ForRows(i, [&](auto rc, int k) {
             s_try[k] = s[k] + al * ds[k];
-            if (r < kSoftRows) t_try[k] = t[k] + al * dt[k];
-          }
+            if constexpr (decltype(rc)::value < kSoftRows) t_try[k] = t[k] + al * dt[k];
+          });
         }
       };
       double rel = 0.0;
@@ -904,27 +939,27 @@ struct FastSolver::Impl {
       std::swap(u, ut);
       const double kappa = 1e10;
       for (int i = 0; i <= n; ++i) {
-        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-          const int k = Idx(i, r);
+        ForRows(i, [&](auto rc, int k) {
           // s and t advance by their own steps (see the file comment).
           s[k] = s_try[k];
           const double ms = mu / s[k];
           y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
-          if (r < kSoftRows) {
+          if constexpr (decltype(rc)::value < kSoftRows) {
             t[k] = t_try[k];
             const double mt = mu / t[k];
             z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
           }
-        }
+        });
       }
       for (int i = 0; i < n; ++i) lam[i] += alpha * (lam_new[i] - lam[i]);
+      er_current = false;
       if (!Linearize()) {
         status = SolveStatus::kNonFinite;
         break;
       }
     }
     *iterations = it;
-    const Errors er = KktErrors();
+    const Errors er = er_current ? er_now : KktErrors();
     last_dyn = er.dynamics;
     last_viol = er.violation;
     // No convergence and still violating the state constraints although violation costs
