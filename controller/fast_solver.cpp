@@ -165,7 +165,7 @@ struct FastSolver::Impl {
     Vec2 f;        // F(x_i, u_i)
     Mat2 a;        // ∂F/∂(V, a)
     Vec2 bu;       // ∂F/∂u
-    double hlag[9];  // λᵀ∇²F over (V, a, u), row-major
+    internal::Rk4Stash rk;  // forward sweep of the RK4 step, for λᵀ∇²F in Assemble
     // Barrier-condensed LQ data over (x̃_i, u_i), without the regularisation δ.
     Mat3 q_xx;
     Vec3 s_ux;
@@ -352,14 +352,15 @@ struct FastSolver::Impl {
     return true;
   }
 
-  // F, ∂F and λᵀ∇²F at the current iterate (λ current); false on a non-finite value.
+  // F and ∂F at the current iterate (and the forward sweep for λᵀ∇²F); false on a
+  // non-finite value.
   bool Linearize() {
     bool ok = true;
     for (int i = 0; i < n; ++i) {
       Stage& g = st[i];
       double f[2], jac[6];
-      internal::Rk4Lagrangian(p->drag_per_m, p->lag_s, p->step_m, v[i], a[i], u[i], lam[i](0),
-                              lam[i](1), f, jac, g.hlag);
+      internal::Rk4Sensitivities(p->drag_per_m, p->lag_s, p->step_m, v[i], a[i], u[i], f, jac,
+                                 &g.rk);
       g.f << f[0], f[1];
       g.a << jac[0], jac[1], jac[3], jac[4];
       g.bu << jac[2], jac[5];
@@ -396,7 +397,11 @@ struct FastSolver::Impl {
         gl(1) += g1;
         hl(2, 2) += 2.0 * w.input * h;
         gl(2) += 2.0 * w.input * h * u[i];
-        hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(st[i].hlag);
+        // λᵀ∇²F of the stage, at the λ of this iterate (the Hessian is formed only here:
+        // the point a solve returns is linearised for its KKT errors but needs none).
+        double hlag[9];
+        internal::Rk4LagrangianHessian(st[i].rk, lam[i](0), lam[i](1), hlag);
+        hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(hlag);
       }
       ForRows(i, [&](auto rc, int k) {
         constexpr int r = decltype(rc)::value;
