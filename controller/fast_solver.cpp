@@ -93,6 +93,14 @@ using Vec3 = Eigen::Vector3d;
   throw std::invalid_argument(os.str());
 }
 
+// The row bodies are small and run ~120 times per pass: inlined into their loops (GCC
+// otherwise outlines some of them as calls once a loop body grows).
+#if defined(__GNUC__)
+#define FASP_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define FASP_ALWAYS_INLINE
+#endif
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
@@ -165,6 +173,7 @@ struct FastSolver::Impl {
     Vec2 f;        // F(x_i, u_i)
     Mat2 a;        // ∂F/∂(V, a)
     Vec2 bu;       // ∂F/∂u
+    Vec2 res;      // Residual(F − x_{i+1}), the dynamics residual the Newton step removes
     internal::Rk4Stash rk;  // forward sweep of the RK4 step, for λᵀ∇²F in Assemble
     // Barrier-condensed LQ data over (x̃_i, u_i), without the regularisation δ.
     Mat3 q_xx;
@@ -239,7 +248,7 @@ struct FastSolver::Impl {
   template <int R>
   using RowC = std::integral_constant<int, R>;
   template <class F>
-  void ForRows(int i, F&& f) const {
+  FASP_ALWAYS_INLINE void ForRows(int i, F&& f) const {
     const int k = Idx(i, 0);
     if (i == 0) {
       f(RowC<kAccelUpper>{}, k + kAccelUpper);
@@ -364,6 +373,7 @@ struct FastSolver::Impl {
       g.f << f[0], f[1];
       g.a << jac[0], jac[1], jac[3], jac[4];
       g.bu << jac[2], jac[5];
+      g.res << Residual(f[0], v[i + 1]), Residual(f[1], a[i + 1]);
       ok = ok && std::isfinite(f[0]) && std::isfinite(f[1]);
     }
     return ok;
@@ -403,7 +413,7 @@ struct FastSolver::Impl {
         internal::Rk4LagrangianHessian(st[i].rk, lam[i](0), lam[i](1), hlag);
         hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(hlag);
       }
-      ForRows(i, [&](auto rc, int k) {
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         constexpr int r = decltype(rc)::value;
         // Reciprocals cached for RecoverSteps and the merit slope at this iterate (the
         // divisions were a fifth of an iteration's time).
@@ -458,39 +468,59 @@ struct FastSolver::Impl {
   // Riccati factorisation and backward solve with regularisation delta on the NLP
   // variables. Returns false if some Quu is not positive (wrong inertia).
   bool Riccati(double delta) {
-    Mat3 pm = q_nn;
-    pm(0, 0) += delta;
-    pm(1, 1) += delta;
-    Vec3 pv = q_n;
-    p_nn = pm;
+    // Scalar recursion on the six entries of the symmetric P (the upper triangle, mirrored
+    // when stored for Forward) with the structure written out: Ã = [A 0; 0 0],
+    // B̃ = [b_u; 1], c̃ = [c; 0]. About half the instructions of the same recursion on
+    // general Eigen 3×3 blocks; the result is the same to rounding (the Eigen products
+    // summed in another order and kept P symmetric only to rounding), checked against a
+    // dense solve of the KKT system in tests/controller/fast_solver_test.cpp.
+    double p00 = q_nn(0, 0) + delta, p01 = q_nn(0, 1), p02 = q_nn(0, 2);
+    double p11 = q_nn(1, 1) + delta, p12 = q_nn(1, 2), p22 = q_nn(2, 2);
+    double pv0 = q_n(0), pv1 = q_n(1), pv2 = q_n(2);
+    p_nn << p00, p01, p02, p01, p11, p12, p02, p12, p22;
     for (int i = n - 1; i >= 0; --i) {
       Stage& g = st[i];
-      // x̃_{i+1} = Ã x̃_i + B̃ u_i + c̃, Ã = [A 0; 0 0], B̃ = [b_u; 1].
-      const Vec3 bt(g.bu(0), g.bu(1), 1.0);
-      const Vec3 ct(Residual(g.f(0), v[i + 1]), Residual(g.f(1), a[i + 1]), 0.0);
-      const Vec3 pc = pm * ct + pv;
-      const Vec3 pb = pm * bt;
-      const double quu = g.r_uu + bt.dot(pb) + delta;
+      const double b0 = g.bu(0), b1 = g.bu(1);
+      const double c0 = g.res(0), c1 = g.res(1);
+      // P c̃ + p and P B̃.
+      const double pc0 = p00 * c0 + p01 * c1 + pv0;
+      const double pc1 = p01 * c0 + p11 * c1 + pv1;
+      const double pc2 = p02 * c0 + p12 * c1 + pv2;
+      const double pb0 = p00 * b0 + p01 * b1 + p02;
+      const double pb1 = p01 * b0 + p11 * b1 + p12;
+      const double pb2 = p02 * b0 + p12 * b1 + p22;
+      const double quu = g.r_uu + (b0 * pb0 + b1 * pb1 + pb2) + delta;
       if (!(quu > 1e-12 * std::max(1.0, std::abs(g.r_uu)))) return false;
-      const double qu = g.r_u + bt.dot(pc);
+      const double qu = g.r_u + (b0 * pc0 + b1 * pc1 + pc2);
       const double inv = 1.0 / quu;
       g.k_vec = -qu * inv;
       if (i == 0) break;
-      // Ãᵀ M Ã and Ãᵀ v only touch the (V, a) block.
-      const Mat2 pa = pm.topLeftCorner<2, 2>() * g.a;
-      Mat3 qxx = g.q_xx;
-      qxx.topLeftCorner<2, 2>().noalias() += g.a.transpose() * pa;
-      qxx(0, 0) += delta;
-      qxx(1, 1) += delta;
-      Vec3 qux = g.s_ux;
-      qux.head<2>().noalias() += g.a.transpose() * pb.head<2>();
-      Vec3 qx = g.q_x;
-      qx.head<2>().noalias() += g.a.transpose() * pc.head<2>();
-      g.k_mat = -qux * inv;
-      pm = qxx + qux * g.k_mat.transpose();
-      pv = qx + qux * g.k_vec;
-      g.p_mat = pm;
-      g.p_vec = pv;
+      // Ãᵀ P Ã, Ãᵀ P B̃ and Ãᵀ (P c̃ + p) touch only the (V, a) block.
+      const double a00 = g.a(0, 0), a01 = g.a(0, 1), a10 = g.a(1, 0), a11 = g.a(1, 1);
+      const double pa00 = p00 * a00 + p01 * a10, pa01 = p00 * a01 + p01 * a11;
+      const double pa10 = p01 * a00 + p11 * a10, pa11 = p01 * a01 + p11 * a11;
+      const double x00 = g.q_xx(0, 0) + (a00 * pa00 + a10 * pa10) + delta;
+      const double x01 = g.q_xx(0, 1) + (a00 * pa01 + a10 * pa11);
+      const double x11 = g.q_xx(1, 1) + (a01 * pa01 + a11 * pa11) + delta;
+      const double qux0 = g.s_ux(0) + (a00 * pb0 + a10 * pb1);
+      const double qux1 = g.s_ux(1) + (a01 * pb0 + a11 * pb1);
+      const double qux2 = g.s_ux(2);
+      const double qx0 = g.q_x(0) + (a00 * pc0 + a10 * pc1);
+      const double qx1 = g.q_x(1) + (a01 * pc0 + a11 * pc1);
+      const double qx2 = g.q_x(2);
+      const double k0 = -qux0 * inv, k1 = -qux1 * inv, k2 = -qux2 * inv;
+      g.k_mat << k0, k1, k2;
+      p00 = x00 + qux0 * k0;
+      p01 = x01 + qux0 * k1;
+      p02 = g.q_xx(0, 2) + qux0 * k2;
+      p11 = x11 + qux1 * k1;
+      p12 = g.q_xx(1, 2) + qux1 * k2;
+      p22 = g.q_xx(2, 2) + qux2 * k2;
+      pv0 = qx0 + qux0 * g.k_vec;
+      pv1 = qx1 + qux1 * g.k_vec;
+      pv2 = qx2 + qux2 * g.k_vec;
+      g.p_mat << p00, p01, p02, p01, p11, p12, p02, p12, p22;
+      g.p_vec << pv0, pv1, pv2;
     }
     return true;
   }
@@ -504,8 +534,8 @@ struct FastSolver::Impl {
       const double dw = (i == 0) ? g.k_vec : g.k_mat.dot(dx) + g.k_vec;
       du[i] = dw;
       Vec3 nx;
-      nx(0) = g.a(0, 0) * dx(0) + g.a(0, 1) * dx(1) + g.bu(0) * dw + Residual(g.f(0), v[i + 1]);
-      nx(1) = g.a(1, 0) * dx(0) + g.a(1, 1) * dx(1) + g.bu(1) * dw + Residual(g.f(1), a[i + 1]);
+      nx(0) = g.a(0, 0) * dx(0) + g.a(0, 1) * dx(1) + g.bu(0) * dw + g.res(0);
+      nx(1) = g.a(1, 0) * dx(0) + g.a(1, 1) * dx(1) + g.bu(1) * dw + g.res(1);
       nx(2) = dw;
       dx = nx;
       dv[i + 1] = dx(0);
@@ -521,7 +551,7 @@ struct FastSolver::Impl {
   void RecoverSteps(double mu) {
     const double rho = penalty;
     for (int i = 0; i <= n; ++i) {
-      ForRows(i, [&](auto rc, int k) {
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         constexpr int r = decltype(rc)::value;
         constexpr int j = kVar[r];
         const double dzc = kSign[r] * (j == 0 ? dv[i] : (j == 1 ? da[i] : du[i]));
@@ -563,7 +593,7 @@ struct FastSolver::Impl {
       // (1e-30, 1e4) in practice, far from the double range.
       double prod = 1.0;
       bool inside = true;
-      ForRows(i, [&](auto rc, int k) {
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         constexpr int r = decltype(rc)::value;
         inside = inside && ss[k] > 0.0;
         prod *= ss[k];
@@ -614,7 +644,7 @@ struct FastSolver::Impl {
         dual_count += 2;
         dyn = std::max({dyn, std::abs(g.f(0) - v[i + 1]), std::abs(g.f(1) - a[i + 1])});
       }
-      ForRows(i, [&](auto rc, int k) {
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         constexpr int r = decltype(rc)::value;
         gr(kVar[r]) -= y[k] * kSign[r];
         if (stalled) sigma_max = std::max(sigma_max, y[k] / s[k]);  // used below only
@@ -650,7 +680,7 @@ struct FastSolver::Impl {
   double ComplementarityError(double mu, double scale) const {
     double c = 0.0;
     for (int i = 0; i <= n; ++i) {
-      ForRows(i, [&](auto rc, int k) {
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         c = std::max(c, std::abs(s[k] * y[k] - mu));
         if constexpr (decltype(rc)::value < kSoftRows) c = std::max(c, std::abs(t[k] * z[k] - mu));
       });
@@ -857,7 +887,7 @@ struct FastSolver::Impl {
       nu = lam_max + 1.0;  // exact-penalty threshold for this step (not monotone)
       double c1 = 0.0;
       for (int i = 0; i < n; ++i)
-        c1 += std::abs(Residual(st[i].f(0), v[i + 1])) + std::abs(Residual(st[i].f(1), a[i + 1]));
+        c1 += std::abs(st[i].res(0)) + std::abs(st[i].res(1));
       // φ_μ at the current point: kept from the accepted trial of the last step (the same
       // point and the same arithmetic), computed only when there is none.
       if (!have_parts) have_parts = Barrier(v, a, u, s, t, &parts);
@@ -873,7 +903,7 @@ struct FastSolver::Impl {
           if (i + 1 < n) gu -= wj * (u[i + 1] - u[i]);
           dphi += gu * du[i] + g1 * da[i];
         }
-        ForRows(i, [&](auto rc, int k) {
+        ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
           dphi -= mu * ds[k] * inv_s[k];
           if constexpr (decltype(rc)::value < kSoftRows) dphi += (rho - mu * inv_t[k]) * dt[k];
         });
@@ -887,7 +917,7 @@ struct FastSolver::Impl {
         }
         for (int i = 0; i < n; ++i) ut[i] = u[i] + al * du[i];
         for (int i = 0; i <= n; ++i) {
-          ForRows(i, [&](auto rc, int k) {
+          ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
             s_try[k] = s[k] + al * ds[k];
             if constexpr (decltype(rc)::value < kSoftRows) t_try[k] = t[k] + al * dt[k];
           });
@@ -944,7 +974,7 @@ struct FastSolver::Impl {
       std::swap(u, ut);
       const double kappa = 1e10;
       for (int i = 0; i <= n; ++i) {
-        ForRows(i, [&](auto rc, int k) {
+        ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
           // s and t advance by their own steps (see the file comment).
           s[k] = s_try[k];
           const double ms = mu / s[k];
