@@ -748,10 +748,10 @@ struct FastSolver::Impl {
     for (int i = 0; i < n; ++i) u[i] = clamp_in(u[i], -gm[i], gm[i]);
     const double rho = penalty;
     for (int i = 0; i <= n; ++i) {
-      for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-        const int k = Idx(i, r);
+      ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
+        constexpr int r = decltype(rc)::value;
         const double hv = H(i, r, v, a, u);
-        if (r < kSoftRows) {
+        if constexpr (r < kSoftRows) {
           t[k] = std::max(mu0 / rho, push - hv);
           s[k] = hv + t[k];
           z[k] = mu0 / t[k];
@@ -760,7 +760,7 @@ struct FastSolver::Impl {
           s[k] = std::max(hv, 1e-12);
         }
         y[k] = mu0 / s[k];
-      }
+      });
     }
     for (int i = 0; i < n; ++i) lam[i].setZero();
     if (warm && WarmDualsUsable(*warm)) {
@@ -773,12 +773,12 @@ struct FastSolver::Impl {
       for (int i = 0; i <= n; ++i) {
         const double* d = m + static_cast<std::size_t>(i) * kDualsPerNode;
         if (i < n) lam[i] << d[0], d[1];
-        for (int r = RowBegin(i); r < RowEnd(i); ++r) {
-          const int k = Idx(i, r);
+        ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
+          constexpr int r = decltype(rc)::value;
           y[k] = std::clamp(d[2 + r], mu0 / s[k], kWarmDualSpread * mu0 / s[k]);
-          if (r < kSoftRows)
+          if constexpr (r < kSoftRows)
             z[k] = std::clamp(d[2 + kRows + r], mu0 / t[k], kWarmDualSpread * mu0 / t[k]);
-        }
+        });
       }
     }
   }
@@ -787,9 +787,11 @@ struct FastSolver::Impl {
     if (w.multipliers_backend != kBackendName || w.multipliers_per_node != kDualsPerNode ||
         w.multipliers.size() != static_cast<std::size_t>(n + 1) * kDualsPerNode)
       return false;
-    for (double x : w.multipliers)
-      if (!std::isfinite(x)) return false;
-    return true;
+    // x·0 is NaN exactly for a non-finite x, so the sum is NaN iff some entry is not
+    // finite (one pass without a branch per entry).
+    double zero = 0.0;
+    for (double x : w.multipliers) zero += x * 0.0;
+    return zero == 0.0;
   }
 
   SolveStatus Run(const MpcProblem& pr, const MpcSolution* warm, int* iterations) {
@@ -973,14 +975,15 @@ struct FastSolver::Impl {
       std::swap(a, at);
       std::swap(u, ut);
       const double kappa = 1e10;
+      // s and t advance by their own steps (see the file comment): the trial slacks become
+      // the iterate (rows a node lacks are zero in both).
+      std::swap(s, s_try);
+      std::swap(t, t_try);
       for (int i = 0; i <= n; ++i) {
         ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
-          // s and t advance by their own steps (see the file comment).
-          s[k] = s_try[k];
           const double ms = mu / s[k];
           y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
           if constexpr (decltype(rc)::value < kSoftRows) {
-            t[k] = t_try[k];
             const double mt = mu / t[k];
             z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
           }
