@@ -415,20 +415,19 @@ struct FastSolver::Impl {
       }
       ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
         constexpr int r = decltype(rc)::value;
-        // Reciprocals cached for RecoverSteps and the merit slope at this iterate (the
-        // divisions were a fifth of an iteration's time).
-        const double is = 1.0 / s[k];
+        // 1/s and 1/t of this iterate were computed where s and t were set (Initialize,
+        // the update after a step) and serve here, in RecoverSteps and in the merit slope
+        // (the divisions were a fifth of an iteration's time).
+        const double is = inv_s[k];
         const double sig = y[k] * is;
-        inv_s[k] = is;
         sigma[k] = sig;
         double seff, geff;
         if constexpr (r < kSoftRows) {
           // h + t − s = 0, t >= 0 with cost ρ t: eliminate dt (see RecoverSteps).
-          const double it = 1.0 / t[k];
+          const double it = inv_t[k];
           const double sigt = z[k] * it;
           const double res = mu * is + mu * it - rho;
           const double w = 1.0 / (sig + sigt);
-          inv_t[k] = it;
           sigma_t[k] = sigt;
           inv_sum[k] = w;
           seff = sig * sigt * w;
@@ -760,6 +759,8 @@ struct FastSolver::Impl {
           s[k] = std::max(hv, 1e-12);
         }
         y[k] = mu0 / s[k];
+        inv_s[k] = 1.0 / s[k];
+        if constexpr (r < kSoftRows) inv_t[k] = 1.0 / t[k];
       });
     }
     for (int i = 0; i < n; ++i) lam[i].setZero();
@@ -974,18 +975,24 @@ struct FastSolver::Impl {
       std::swap(v, vt);
       std::swap(a, at);
       std::swap(u, ut);
-      const double kappa = 1e10;
+      const double kappa = 1e10, inv_kappa = 1e-10;
       // s and t advance by their own steps (see the file comment): the trial slacks become
       // the iterate (rows a node lacks are zero in both).
       std::swap(s, s_try);
       std::swap(t, t_try);
       for (int i = 0; i <= n; ++i) {
         ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
-          const double ms = mu / s[k];
-          y[k] = std::clamp(y[k] + ad * dy[k], ms / kappa, kappa * ms);
+          // Duals kept within [1/κ, κ] × μ/s (Ipopt's κ_Σ safeguard), with 1/s (1/t)
+          // kept for the next Assemble.
+          const double is = 1.0 / s[k];
+          inv_s[k] = is;
+          const double ms = mu * is;
+          y[k] = std::clamp(y[k] + ad * dy[k], ms * inv_kappa, kappa * ms);
           if constexpr (decltype(rc)::value < kSoftRows) {
-            const double mt = mu / t[k];
-            z[k] = std::clamp(z[k] + ad * dz[k], mt / kappa, kappa * mt);
+            const double it = 1.0 / t[k];
+            inv_t[k] = it;
+            const double mt = mu * it;
+            z[k] = std::clamp(z[k] + ad * dz[k], mt * inv_kappa, kappa * mt);
           }
         });
       }
