@@ -35,6 +35,15 @@ function(fasp_target_defaults tgt)
   endif()
 endfunction()
 
+# fasp_test_defaults(<target>): a test executable (or the Catch2 runner). Test code is
+# compiled at -O1 in Release: the code under test is the module libraries, built at -O3, while
+# the test files are Catch2 expansions whose -O3 compile cost dominated the build (the runner
+# alone took 49 s of CPU at -O3); see DEVELOPERS.md "Build time".
+function(fasp_test_defaults tgt)
+  fasp_target_defaults(${tgt})
+  target_compile_options(${tgt} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
+
 # fasp_build_tree_link(<target> <link>): a symbolic link <link> -> <target> in the build tree
 # (its folder created), made once at configure time.
 function(fasp_build_tree_link target link)

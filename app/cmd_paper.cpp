@@ -13,12 +13,6 @@
 namespace fasp::app {
 namespace {
 
-std::string CommandLine(int argc, char** argv) {
-  std::string s;
-  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
-  return s;
-}
-
 void AddCommon(CLI::App* cmd, PaperOptions* o, std::string* assets) {
   cmd->add_option("--seed", o->seed, "Base seed (default 1)");
   cmd->add_option("--jobs", o->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));

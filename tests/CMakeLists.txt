@@ -5,7 +5,7 @@ add_library(fasp_catch_main STATIC catch_main.cpp)
 target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
 # Test support shared with bench/ (tests/support/CMakeLists.txt).
 add_subdirectory(support)
-fasp_target_defaults(fasp_catch_main)
+fasp_test_defaults(fasp_catch_main)
 
 foreach(module results gp controller sim scene render reports app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
@@ -15,7 +15,7 @@ foreach(module results gp controller sim scene render reports app)
     if(test_srcs)
       add_executable(fasp_${module}_tests ${test_srcs})
       target_link_libraries(fasp_${module}_tests PRIVATE fasp_catch_main)
-      fasp_target_defaults(fasp_${module}_tests)
+      fasp_test_defaults(fasp_${module}_tests)
       # Shared test helpers are included as "tests/<module>/x.h".
       fasp_include_root(fasp_${module}_tests PRIVATE tests ${CMAKE_CURRENT_SOURCE_DIR})
       if(TARGET fasp_${module})

@@ -5,7 +5,7 @@ target_link_libraries(fasp_app_tests PRIVATE fasp_catch_main fasp_all_modules nl
 target_compile_definitions(fasp_app_tests PRIVATE
   FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FASP_BINARY="$<TARGET_FILE:fasp>")
 add_dependencies(fasp_app_tests fasp)
-fasp_target_defaults(fasp_app_tests)
+fasp_test_defaults(fasp_app_tests)
 fasp_include_root(fasp_app_tests PRIVATE tests ${PROJECT_SOURCE_DIR}/tests)
 catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
 

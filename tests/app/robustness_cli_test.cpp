@@ -64,7 +64,7 @@ std::vector<std::string> Listing(const std::filesystem::path& dir) {
 TEST_CASE("controller.risk = 1e-320 exits 2 naming the key and the range; 1e-12 still runs") {
   TempDir dir;
   auto bad = dir.Write("tiny_risk.toml", WithRisk("1e-320"));
-  for (const std::string cmd : {"run --scenario " + bad.string(),
+  for (const std::string& cmd : {"run --scenario " + bad.string(),
                                 "risk --scenario " + bad.string() + " --speed-kph 50 --distance-m 30",
                                 "mc --scenario " + bad.string() + " --out " + (dir.path() / "o").string()}) {
     auto r = RunFasp(cmd);
@@ -103,7 +103,7 @@ TEST_CASE("values that used to hang or exhaust memory exit 2 naming the key (fuz
 TEST_CASE("a risk of 1e-320 on the command line (--risk) exits 2 naming the option") {
   TempDir dir;
   const std::string f = Asset("aeb_damp_asphalt.toml");
-  for (const std::string cmd : {"risk --scenario " + f + " --speed-kph 50 --distance-m 30 --risk 1e-320",
+  for (const std::string& cmd : {"risk --scenario " + f + " --speed-kph 50 --distance-m 30 --risk 1e-320",
                                 "gp --scenario " + f + " --risk 1e-320 --csv " + (dir.path() / "gp.csv").string(),
                                 "mpc --scenario " + f + " --ego-m 0 --speed-kph 50 --risk 1e-320"}) {
     auto r = RunFasp(cmd);
