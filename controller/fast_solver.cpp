@@ -198,6 +198,7 @@ struct FastSolver::Impl {
 
   FastSolverOptions opt;
   const MpcProblem* p = nullptr;
+  internal::Rk4Constants rk{};  // of p's τ_av and δs (Setup)
   int n = -1;
   std::vector<Stage> st;
   Mat3 q_nn, p_nn;
@@ -365,11 +366,11 @@ struct FastSolver::Impl {
   // non-finite value.
   bool Linearize() {
     bool ok = true;
+    const double drag = p->drag_per_m;
     for (int i = 0; i < n; ++i) {
       Stage& g = st[i];
       double f[2], jac[6];
-      internal::Rk4Sensitivities(p->drag_per_m, p->lag_s, p->step_m, v[i], a[i], u[i], f, jac,
-                                 &g.rk);
+      internal::Rk4Sensitivities(drag, rk, v[i], a[i], u[i], f, jac, &g.rk);
       g.f << f[0], f[1];
       g.a << jac[0], jac[1], jac[3], jac[4];
       g.bu << jac[2], jac[5];
@@ -410,7 +411,7 @@ struct FastSolver::Impl {
         // λᵀ∇²F of the stage, at the λ of this iterate (the Hessian is formed only here:
         // the point a solve returns is linearised for its KKT errors but needs none).
         double hlag[9];
-        internal::Rk4LagrangianHessian(st[i].rk, lam[i](0), lam[i](1), hlag);
+        internal::Rk4LagrangianHessian(rk, st[i].rk, lam[i](0), lam[i](1), hlag);
         hl += Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(hlag);
       }
       ForRows(i, [&](auto rc, int k) FASP_ALWAYS_INLINE {
@@ -689,6 +690,7 @@ struct FastSolver::Impl {
 
   void Setup(const MpcProblem& pr) {
     p = &pr;
+    rk = internal::MakeRk4Constants(pr.lag_s, pr.step_m);
     Allocate(pr.intervals);
     for (int i = 0; i <= n; ++i) {
       // |u| <= g m with m_lower = 0 has an empty interior; a relaxation of 1e-9 m/s²

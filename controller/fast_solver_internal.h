@@ -19,6 +19,18 @@ namespace fasp::controller::internal {
 /// values are the same bits, in about half the instructions.
 typedef double Pair __attribute__((vector_size(16)));
 
+/// The constants of an RK4 step of length h for lag τ_av: the same expressions the step
+/// would evaluate itself, computed once per problem instead of once per stage (three
+/// divisions of the ~7 a stage's sweep has).
+struct Rk4Constants {
+  double h, inv_lag;
+  double c[4];    // stage offsets 0, h/2, h/2, h
+  double wgt[4];  // weights h/6, h/3, h/3, h/6
+};
+inline Rk4Constants MakeRk4Constants(double lag_s, double h) {
+  return {h, 1.0 / lag_s, {0.0, 0.5 * h, 0.5 * h, h}, {h / 6.0, h / 3.0, h / 3.0, h / 6.0}};
+}
+
 /// The quantities of one RK4 step's forward sweep that its λ-weighted Hessian needs
 /// (stage points, their sensitivities and the right side's Jacobians): the fast backend
 /// linearises every stage once per Newton step but needs the Hessian only when it forms
@@ -28,17 +40,17 @@ struct Rk4Stash {
   double xa[4];      // a_j of the stage points
   double inv_v[4];   // 1/V_j
   double fx[4][4];   // Df_x(ξ_j) = [f_V,V f_V,a; f_a,V f_a,a], row-major
-  double u, inv_lag, h;
+  double u;
 };
 
 /// x_{i+1} = F(x, u) (f) and ∂F/∂(V, a, u) (jac, row-major 2×3) for one RK4 step of
 /// length h, by forward sensitivities through the four stages; `stash` receives what
 /// Rk4LagrangianHessian needs.
-inline void Rk4Sensitivities(double drag_per_m, double lag_s, double h, double v, double a,
+inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v, double a,
                              double u, double f[2], double jac[6], Rk4Stash* stash) {
-  const double inv_lag = 1.0 / lag_s;
-  const double c[4] = {0.0, 0.5 * h, 0.5 * h, h};
-  const double wgt[4] = {h / 6.0, h / 3.0, h / 3.0, h / 6.0};
+  const double inv_lag = k.inv_lag;
+  const double* c = k.c;
+  const double* wgt = k.wgt;
   const Pair e[3] = {{1.0, 0.0}, {0.0, 1.0}, {0.0, 0.0}};
   // Stage points ξ_j = (V_j, a_j), their derivatives D_j (2×3, by columns) wrt (V, a, u)
   // and the stage slopes k_j and their derivatives dk_j (by columns).
@@ -78,7 +90,7 @@ inline void Rk4Sensitivities(double drag_per_m, double lag_s, double h, double v
     }
   }
   // Same operation order as internal::Rk4 (rk4_internal.h): bit-identical values.
-  const double w6 = h / 6.0;
+  const double w6 = wgt[0];  // h/6
   f[0] = v + w6 * (kv[0] + 2.0 * kv[1] + 2.0 * kv[2] + kv[3]);
   f[1] = a + w6 * (ka[0] + 2.0 * ka[1] + 2.0 * ka[2] + ka[3]);
 #pragma GCC unroll 3
@@ -90,17 +102,15 @@ inline void Rk4Sensitivities(double drag_per_m, double lag_s, double h, double v
     jac[3 + m] = jm[1];
   }
   stash->u = u;
-  stash->inv_lag = inv_lag;
-  stash->h = h;
 }
 
 /// λᵀ∇²F over (V, a, u) (hess, row-major 3×3, symmetric) of the step whose forward sweep
 /// filled `stash`, by an adjoint sweep through the four stages.
-inline void Rk4LagrangianHessian(const Rk4Stash& stash, double lam_v, double lam_a,
-                                 double hess[9]) {
-  const double h = stash.h, u = stash.u, inv_lag = stash.inv_lag;
-  const double c[4] = {0.0, 0.5 * h, 0.5 * h, h};
-  const double wgt[4] = {h / 6.0, h / 3.0, h / 3.0, h / 6.0};
+inline void Rk4LagrangianHessian(const Rk4Constants& k, const Rk4Stash& stash, double lam_v,
+                                 double lam_a, double hess[9]) {
+  const double u = stash.u, inv_lag = k.inv_lag;
+  const double* c = k.c;
+  const double* wgt = k.wgt;
   const double* xa = stash.xa;
   // Adjoint weights β_j = (β_V, β_a) on k_j: β_3 = w_3 λ,
   // β_j = w_j λ + c_{j+1} Df_x(ξ_{j+1})ᵀ β_{j+1}.
@@ -151,9 +161,10 @@ inline void Rk4LagrangianHessian(const Rk4Stash& stash, double lam_v, double lam
 inline void Rk4Lagrangian(double drag_per_m, double lag_s, double h, double v, double a,
                           double u, double lam_v, double lam_a, double f[2], double jac[6],
                           double hess[9]) {
+  const Rk4Constants k = MakeRk4Constants(lag_s, h);
   Rk4Stash stash;
-  Rk4Sensitivities(drag_per_m, lag_s, h, v, a, u, f, jac, &stash);
-  Rk4LagrangianHessian(stash, lam_v, lam_a, hess);
+  Rk4Sensitivities(drag_per_m, k, v, a, u, f, jac, &stash);
+  Rk4LagrangianHessian(k, stash, lam_v, lam_a, hess);
 }
 
 }  // namespace fasp::controller::internal
