@@ -201,6 +201,7 @@ struct FastSolver::Impl {
   internal::Rk4Constants rk{};  // of p's τ_av and δs (Setup)
   int n = -1;
   std::vector<Stage> st;
+  std::vector<Stage> st_try;  // linearisation at the first trial point of a line search
   Mat3 q_nn, p_nn;
   Vec3 q_n;
 
@@ -275,6 +276,7 @@ struct FastSolver::Impl {
     const auto n1 = static_cast<std::size_t>(n) + 1;
     const auto rows = n1 * kRows;
     st.assign(static_cast<std::size_t>(n), Stage{});
+    st_try.assign(static_cast<std::size_t>(n), Stage{});
     for (auto* x : {&v, &a, &u, &vt, &at, &ut, &dv, &da, &du, &ub, &amax, &gm, &cc, &inv_c2})
       x->assign(n1, 0.0);
     for (auto* x : {&s, &y, &t, &z, &s_try, &t_try, &ds, &dt, &dy, &dz, &inv_s, &inv_t, &sigma,
@@ -362,22 +364,31 @@ struct FastSolver::Impl {
     return true;
   }
 
-  // F and ∂F at the current iterate (and the forward sweep for λᵀ∇²F); false on a
-  // non-finite value.
-  bool Linearize() {
+  // F and ∂F at the point (vv, aa, uu) (and the forward sweep for λᵀ∇²F) into `out`, and
+  // the ℓ1 norm of its dynamics residual (as DynamicsL1); false on a non-finite value.
+  bool LinearizeAt(const std::vector<double>& vv, const std::vector<double>& aa,
+                   const std::vector<double>& uu, std::vector<Stage>* out, double* l1) {
     bool ok = true;
+    double sum = 0.0;
     const double drag = p->drag_per_m;
     for (int i = 0; i < n; ++i) {
-      Stage& g = st[i];
+      Stage& g = (*out)[i];
       double f[2], jac[6];
-      internal::Rk4Sensitivities(drag, rk, v[i], a[i], u[i], f, jac, &g.rk);
+      internal::Rk4Sensitivities(drag, rk, vv[i], aa[i], uu[i], f, jac, &g.rk);
       g.f << f[0], f[1];
       g.a << jac[0], jac[1], jac[3], jac[4];
       g.bu << jac[2], jac[5];
-      g.res << Residual(f[0], v[i + 1]), Residual(f[1], a[i + 1]);
+      g.res << Residual(f[0], vv[i + 1]), Residual(f[1], aa[i + 1]);
+      sum += std::abs(g.res(0)) + std::abs(g.res(1));
       ok = ok && std::isfinite(f[0]) && std::isfinite(f[1]);
     }
+    *l1 = sum;
     return ok;
+  }
+  // The same at the current iterate into st.
+  bool Linearize() {
+    double l1;
+    return LinearizeAt(v, a, u, &st, &l1);
   }
 
   // Dynamics residual F − x for the Newton right side. A residual at the rounding level
@@ -941,18 +952,25 @@ struct FastSolver::Impl {
       double alpha = ap;
       bool accepted = rel * ap <= 1e-9 || std::abs(dphi) * ap <= 1e-12 * (1.0 + std::abs(phi0));
       have_parts = false;  // unless an evaluated trial is accepted below
+      // The first trial point (the full fraction-to-boundary step, accepted in nearly every
+      // step of a warm solve) is linearised while its dynamics residual is evaluated
+      // (the same F, bit for bit): once accepted it needs no Linearize of its own.
+      bool trial_linearized = false;
       if (accepted) trial(alpha);
       for (int k = 0; k < 40 && !accepted; ++k) {
         trial(alpha);
         double tc1 = 0.0;
         double phi = kInf;
-        if (DynamicsL1(vt, at, ut, &tc1) && Barrier(vt, at, ut, s_try, t_try, &trial_parts))
+        const bool dyn_ok =
+            k == 0 ? LinearizeAt(vt, at, ut, &st_try, &tc1) : DynamicsL1(vt, at, ut, &tc1);
+        if (dyn_ok && Barrier(vt, at, ut, s_try, t_try, &trial_parts))
           phi = trial_parts.At(mu) + nu * tc1;
         if (std::isfinite(phi) &&
             phi <= phi0 + 1e-4 * alpha * std::min(dphi, 0.0) + 10.0 * kEps * std::abs(phi0)) {
           accepted = true;
           parts = trial_parts;
           have_parts = true;
+          trial_linearized = k == 0;
           break;
         }
         alpha *= 0.5;
@@ -1000,7 +1018,9 @@ struct FastSolver::Impl {
       }
       for (int i = 0; i < n; ++i) lam[i] += alpha * (lam_new[i] - lam[i]);
       er_current = false;
-      if (!Linearize()) {
+      if (trial_linearized) {
+        std::swap(st, st_try);  // F finite there: the trial's φ was
+      } else if (!Linearize()) {
         status = SolveStatus::kNonFinite;
         break;
       }
