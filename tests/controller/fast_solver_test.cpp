@@ -161,6 +161,25 @@ TEST_CASE("fast solver: RK4 value, Jacobian and λ-Hessian match the jets and fi
         const double ref = lv * fv.h[tri[r][c]] + la * fa.h[tri[r][c]];
         CHECK(hess[3 * r + c] == Approx(ref).epsilon(1e-10).margin(1e-10));
       }
+    // As the backend calls the parts: constants once per problem, F and ∂F from the sweep
+    // (equal bit for bit to the plain RK4 its line search uses for the same point), and
+    // the Hessian from a kept sweep, for this λ and for another one.
+    {
+      const fi::Rk4Constants k = fi::MakeRk4Constants(lag, h);
+      fi::Rk4Stash stash;
+      double f2[2], j2[6], h2[9], h3[9], f3[2], j3[6], hess3[9];
+      fi::Rk4Sensitivities(kd, k, v, a, u, f2, j2, &stash);
+      double vn = 0.0, an = 0.0;
+      fi::Rk4(kd, lag, h, v, a, u, &vn, &an);
+      CHECK(f2[0] == vn);
+      CHECK(f2[1] == an);
+      for (int m = 0; m < 6; ++m) CHECK(j2[m] == jac[m]);
+      fi::Rk4LagrangianHessian(k, stash, lv, la, h2);
+      for (int m = 0; m < 9; ++m) CHECK(h2[m] == hess[m]);
+      fi::Rk4LagrangianHessian(k, stash, la, -lv, h3);
+      fi::Rk4Lagrangian(kd, lag, h, v, a, u, la, -lv, f3, j3, hess3);
+      for (int m = 0; m < 9; ++m) CHECK(h3[m] == hess3[m]);
+    }
     if (!fd_check) continue;
     // Finite differences of λᵀF's gradient (from the analytic Jacobian).
     const double x0[3] = {v, a, u};
