@@ -19,8 +19,9 @@
 // All cycle through the same 30 prebuilt frames (Figure layout is idempotent), write to the
 // same temporary folder, and time render + encode + write per frame (wall and process CPU).
 //  - BM_PngEncode/<E>: encoding alone of one rendered frame: 0 the old encoder, 1..12 ours at
-//                      libdeflate level E, 13 ours with the run-length deflate (and a check
-//                      that each decodes to the pixels).
+//                      libdeflate level E, 13 ours with the run-length deflate, 14 the old
+//                      encoder with zlib's Z_RLE strategy (and a check that each decodes to
+//                      the pixels).
 //  - BM_Mp4/<preset>:  H.264 encoding of 60 rendered PNG frames with ffmpeg (x264 preset).
 //  - BM_RunFrames/<jobs>: the real thing — render::WriteRunFrames on a closed-loop ACC run
 //                      (acc_snow_ice.toml, seed 7) at 30 fps into PNGs: scene building
@@ -58,15 +59,29 @@
 
 // ---- The previous PNG encoder (render/image.cpp before issue 15), for comparison only ----
 namespace old_png {
+// zlib's strategy for the next compression (Z_DEFAULT_STRATEGY, or Z_RLE: distance-1 matches
+// only, zlib's fast mode for images); set under StbOptionsMutex().
+int g_strategy = Z_DEFAULT_STRATEGY;
 unsigned char* ZlibCompress(unsigned char* data, int data_len, int* out_len, int quality) {
-  uLongf bound = compressBound(static_cast<uLong>(data_len));
+  z_stream z{};
+  if (deflateInit2(&z, quality, Z_DEFLATED, 15, 8, g_strategy) != Z_OK) return nullptr;
+  const uLong bound = deflateBound(&z, static_cast<uLong>(data_len));
   auto* out = static_cast<unsigned char*>(std::malloc(bound));
-  if (out == nullptr) return nullptr;
-  if (compress2(out, &bound, data, static_cast<uLong>(data_len), quality) != Z_OK) {
+  if (out == nullptr) {
+    deflateEnd(&z);
+    return nullptr;
+  }
+  z.next_in = data;
+  z.avail_in = static_cast<uInt>(data_len);
+  z.next_out = out;
+  z.avail_out = static_cast<uInt>(bound);
+  const int rc = deflate(&z, Z_FINISH);
+  *out_len = static_cast<int>(z.total_out);
+  deflateEnd(&z);
+  if (rc != Z_STREAM_END) {
     std::free(out);
     return nullptr;
   }
-  *out_len = static_cast<int>(bound);
   return out;
 }
 }  // namespace old_png
@@ -93,8 +108,11 @@ std::mutex& StbOptionsMutex() {
   return m;
 }
 /// The old EncodePng: stb_image_write, zlib level 1, forced filter, global-options lock.
-std::vector<std::uint8_t> OldEncodePng(const fasp::render::Image& image, int filter = 2, int level = 1) {
+/// With strategy = Z_RLE, zlib's run-length mode instead of its default matcher.
+std::vector<std::uint8_t> OldEncodePng(const fasp::render::Image& image, int filter = 2, int level = 1,
+                                       int strategy = Z_DEFAULT_STRATEGY) {
   std::lock_guard<std::mutex> lock(StbOptionsMutex());
+  g_strategy = strategy;
   stbi_write_force_png_filter = filter;
   stbi_write_png_compression_level = level;
   int len = 0;
@@ -321,15 +339,17 @@ void BM_FrameSequence(benchmark::State& state) {
 BENCHMARK(BM_FrameSequence)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(10);
 
 // PNG encoding alone of one rendered frame: 0 old (stb + zlib 1), 1..12 new at libdeflate level
-// L, 13 new with the run-length deflate (PngOptions::run_length); all filter "up".
+// L, 13 new with the run-length deflate (PngOptions::run_length), 14 stb + zlib 1 with zlib's
+// own run-length strategy Z_RLE (the library alternative to 13); all filter "up".
 void BM_PngEncode(benchmark::State& state) {
   Renderer renderer;
   Figure f = BuildFrame(3.0);
   const Image img = renderer.Render(f);
   const int arg = static_cast<int>(state.range(0));
-  const bool old = arg == 0;
+  const bool old = arg == 0 || arg == 14;
+  const int strategy = arg == 14 ? Z_RLE : Z_DEFAULT_STRATEGY;
   const PngOptions png{.deflate_level = std::clamp(arg, 1, 12), .run_length = arg == 13};
-  if (DecodePng(EncodePng(img, png)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img)).rgb != img.rgb) {
+  if (DecodePng(EncodePng(img, png)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img, 2, 1, strategy)).rgb != img.rgb) {
     state.SkipWithError("PNG round trip differs");
     return;
   }
@@ -338,7 +358,7 @@ void BM_PngEncode(benchmark::State& state) {
   for (auto _ : state) {
     const double c0 = ProcessCpu();
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img) : EncodePng(img, png);
+    std::vector<std::uint8_t> out = old ? old_png::OldEncodePng(img, 2, 1, strategy) : EncodePng(img, png);
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     cpu.push_back(ProcessCpu() - c0);
     bytes = out.size();
@@ -347,9 +367,9 @@ void BM_PngEncode(benchmark::State& state) {
   state.counters["median_encode_ms"] = Median(t) * 1e3;
   state.counters["cpu_encode_ms"] = Median(cpu) * 1e3;
   state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
-  state.SetLabel(old ? "old stb+zlib 1" : arg == 13 ? "run-length" : "libdeflate " + std::to_string(arg));
+  state.SetLabel(arg == 14 ? "stb+zlib 1 Z_RLE" : old ? "old stb+zlib 1" : arg == 13 ? "run-length" : "libdeflate " + std::to_string(arg));
 }
-BENCHMARK(BM_PngEncode)->ArgName("encoder")->Arg(0)->Arg(1)->Arg(2)->Arg(6)->Arg(13)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PngEncode)->ArgName("encoder")->Arg(0)->Arg(1)->Arg(2)->Arg(6)->Arg(13)->Arg(14)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // H.264 encoding of 60 rendered frames with ffmpeg, per x264 preset.
 void BM_Mp4(benchmark::State& state) {
