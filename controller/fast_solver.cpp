@@ -60,9 +60,9 @@
 // accepted point is linearised once (F, ∂F; at the first trial point of a line search
 // while its residual is evaluated), the λ-Hessian is formed only when a Newton system is
 // (never at the returned point), the Riccati recursion runs on the six scalars of the
-// symmetric P, and 1/s, 1/t are computed where s, t are set; ~32 % fewer instructions
-// than the same iteration before these changes, with the same iterates (bit for bit up
-// to the Riccati's summation order).
+// symmetric P, and 1/s, 1/t are computed where s, t are set: 27 % fewer instructions per
+// 3-step warm solve (21 % over the whole bench replay) than before these changes, with
+// the same iterates (bit for bit up to the Riccati's summation order).
 // Typical: median 3 Newton iterations warm (4 with primal-only warm starts); solve times
 // on the closed-loop sequences in bench/solver_compare_bench.cpp (and its header).
 #include "controller/fast_solver.h"

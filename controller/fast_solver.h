@@ -23,8 +23,9 @@ struct FastSolverOptions {
   /// kIterationLimit once its wall time exceeds the budget and it has then used another
   /// max_solve_time_s of the calling thread's CPU time (so preemption on a loaded machine
   /// never ends a solve, and the CPU clock, a system call, is not read in a normal solve).
-  /// A safety net: a warm solve takes ~30 µs and 150 steps ~2 ms, so the default is never
-  /// reached by a healthy problem and results stay independent of load and --jobs. > 0.
+  /// A safety net: a warm solve takes ~20–30 µs and 150 steps ~1.5 ms, so the default is
+  /// never reached by a healthy problem and results stay independent of load and --jobs.
+  /// > 0.
   double max_solve_time_s = 0.05;
   /// Initial barrier parameter without / with a warm start. > 0.
   double initial_barrier_cold = 1e-1;

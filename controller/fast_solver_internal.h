@@ -123,7 +123,8 @@ inline void Rk4LagrangianHessian(const Rk4Constants& k, const Rk4Stash& stash, d
     const Pair row_v = {fx[0], fx[1]}, row_a = {fx[2], fx[3]};  // rows of Df_x
     b[j] = wgt[j] * lam + c[j + 1] * (row_v * b[j + 1][0] + row_a * b[j + 1][1]);
   }
-  Pair h01 = {0.0, 0.0}, h12 = {0.0, 0.0}, h02_22 = {0.0, 0.0};  // (0,0)(0,1), (1,1)(1,2), (0,2)(2,2)
+  // Entries (0,0)(0,1), (1,1)(1,2) and (0,2)(2,2) of the upper triangle, in pairs.
+  Pair h01 = {0.0, 0.0}, h12 = {0.0, 0.0}, h02_22 = {0.0, 0.0};
 #pragma GCC unroll 4
   for (int j = 0; j < 4; ++j) {
     // M = β_V ∇²f_V + β_a ∇²f_a over (V_ξ, a_ξ, u); only the V row/column is nonzero:
