@@ -88,6 +88,7 @@ enable_testing()
 include(Catch)
 
 add_subdirectory(results)
+add_subdirectory(dist)
 add_subdirectory(gp)
 add_subdirectory(controller)
 add_subdirectory(sim)

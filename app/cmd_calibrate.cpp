@@ -7,6 +7,7 @@
 
 #include "app/assets_dir.h"
 #include "app/commands.h"
+#include "dist/mpi_context.h"
 #include "render/calibration_suite_figure.h"
 #include "results/atomic_file.h"
 #include "scene/builders.h"
@@ -55,9 +56,10 @@ Action RegisterCalibrate(CLI::App& app) {
     }
     const sim::CalibrationResult r = sim::RunCalibration(files, o, args->out);
     if (r.interrupted) {
-      std::cerr << "fasp: interrupted; rerun with the same arguments to continue\n";
+      if (dist::IsRoot()) std::cerr << "fasp: interrupted; rerun with the same arguments to continue\n";
       return 130;
     }
+    if (!dist::IsRoot()) return 0;  // under MPI rank 0 writes and prints
     render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows), "Calibration across roads",
                                        std::filesystem::path(args->out) / "calibration.png");
     if (args->json) {

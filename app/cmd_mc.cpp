@@ -1,11 +1,16 @@
 // `fasp mc`: a Monte Carlo batch of a scenario, or of every combination of its [[sweep]]
 // (then DIR/<label>/ per combination and DIR/table.csv, DIR/table.json, DIR/table_timing.json).
+#include <algorithm>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <thread>
 
 #include "app/commands.h"
+#include "dist/mpi_context.h"
+#include "results/shard.h"
 #include "results/atomic_file.h"
 #include "results/sweep_table.h"
 #include "sim/monte_carlo.h"
@@ -27,6 +32,34 @@ bool ReportFailedRuns(const results::McSummary& sm, const std::string& where) {
   return sm.runs > 0;
 }
 
+// "i/n" with 0 <= i < n.
+std::pair<int, int> ParseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  auto bad = [&]() { return UsageError("--shard " + text + ": expected i/n with 0 <= i < n (e.g. 0/4)"); };
+  if (slash == std::string::npos) throw bad();
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 7 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  };
+  if (!digits(a) || !digits(b)) throw bad();
+  const int i = std::stoi(a), n = std::stoi(b);
+  if (n < 1 || i >= n) throw bad();
+  return {i, n};
+}
+
+// Fault injection for the MPI test (tests/mpi): FASP_TEST_KILL_RANK=r and
+// FASP_TEST_KILL_AT_RUN=k make rank r kill itself (SIGKILL) before run k, as a node that
+// dies would.
+void InjectFaultsForTests(sim::McOptions* o) {
+  const char* rank = std::getenv("FASP_TEST_KILL_RANK");
+  const char* run = std::getenv("FASP_TEST_KILL_AT_RUN");
+  if (!rank || !run || std::atoi(rank) != dist::Rank()) return;
+  const int k = std::atoi(run);
+  o->before_run = [k](int i) {
+    if (i >= k) ::raise(SIGKILL);
+  };
+}
+
 }  // namespace
 
 Action RegisterMc(CLI::App& app) {
@@ -40,6 +73,7 @@ Action RegisterMc(CLI::App& app) {
     std::string braking_model;
     bool resume = false;
     bool json = false;
+    std::string shard;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("mc", "Monte Carlo batch (and sweeps): hit rate against the prescribed risk");
@@ -55,6 +89,9 @@ Action RegisterMc(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
   cmd->add_flag("--resume", args->resume, "Continue an interrupted batch from its checkpoint");
   cmd->add_flag("--json", args->json, "Print the summary (or the table) as JSON");
+  cmd->add_option("--shard", args->shard,
+                  "i/n: run only the i-th of n deterministic slices of every batch into --out (merge the n "
+                  "folders with `fasp merge`)");
 
   return [args]() {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
@@ -74,8 +111,24 @@ Action RegisterMc(CLI::App& app) {
     o.seed = args->seed.value_or(set.base.monte_carlo.seed);
     o.jobs = args->jobs;
     o.resume = args->resume;
+    if (!args->shard.empty()) {
+      const auto [index, count] = ParseShard(args->shard);
+      o.shard_index = index;
+      o.shard_count = count;
+    }
+    InjectFaultsForTests(&o);
+    const bool root = dist::IsRoot();
     if (set.axes.empty()) {
       sim::McResult r = sim::RunMonteCarlo(set.base, o, args->out);
+      if (!root) return r.interrupted ? 130 : 0;
+      if (o.shard_count > 1 && !r.interrupted) {
+        sim::WriteShardManifest(set.base, o, args->out);
+        std::printf("shard %d/%d: runs %d-%d of %d into %s (merge all %d with `fasp merge`)\n", o.shard_index,
+                    o.shard_count, results::SliceOf(o.runs, o.shard_index, o.shard_count).begin,
+                    results::SliceOf(o.runs, o.shard_index, o.shard_count).end - 1, o.runs, args->out.c_str(),
+                    o.shard_count);
+        return 0;
+      }
       if (r.interrupted) {
         std::cerr << "fasp: interrupted; checkpoint in " << args->out << "/runs.partial.csv (continue with --resume)\n";
         return 130;
@@ -95,8 +148,14 @@ Action RegisterMc(CLI::App& app) {
     results::SweepTable table;
     std::string name = std::filesystem::path(args->scenario).stem().string();
     if (!sim::RunSweep(set, o, args->out, name, &table)) {
-      std::cerr << "fasp: interrupted; rerun with --resume to continue\n";
+      if (root) std::cerr << "fasp: interrupted; rerun with --resume to continue\n";
       return 130;
+    }
+    if (!root) return 0;
+    if (o.shard_count > 1) {
+      std::printf("shard %d/%d of %zu batches into %s (merge all %d with `fasp merge`)\n", o.shard_index,
+                  o.shard_count, table.rows.size(), args->out.c_str(), o.shard_count);
+      return 0;
     }
     bool any_completed = false;
     for (const results::SweepRow& row : table.rows) {

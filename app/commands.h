@@ -37,6 +37,7 @@ Action RegisterFigures(CLI::App& app);
 Action RegisterReport(CLI::App& app);
 Action RegisterPaper(CLI::App& app);
 Action RegisterCalibrate(CLI::App& app);
+Action RegisterMerge(CLI::App& app);
 Action RegisterKeys(CLI::App& app);
 
 }  // namespace fasp::app

@@ -7,6 +7,7 @@
 #include "app/assets_dir.h"
 #include "app/build_info.h"
 #include "app/commands.h"
+#include "dist/mpi_context.h"
 #include "render/render_error.h"
 #include "sim/scenario.h"
 
@@ -29,7 +30,30 @@ sim::ReadOptions ScenarioReadOptions() {
 
 }  // namespace fasp::app
 
+namespace {
+
+// Under MPI every rank runs the same command and meets the same bad input: rank 0 says it.
+int Fail(const char* kind, const std::exception& e, int code) {
+  if (fasp::dist::IsRoot()) std::cerr << "fasp: " << kind << ": " << e.what() << '\n';
+  fasp::dist::Finalize();
+  return code;
+}
+
+int RunMain(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  // MPI only when started by mpirun/srun (dist/mpi_context.h); otherwise one process.
+  fasp::dist::Init(&argc, &argv);
+  const int code = RunMain(argc, argv);
+  fasp::dist::Finalize();
+  return code;
+}
+
+namespace {
+
+int RunMain(int argc, char** argv) {
   CLI::App app{
       "fasp — friction-aware speed planning with Gaussian-process friction and a "
       "chance-constrained MPC (Karyotakis et al.)."};
@@ -51,6 +75,7 @@ int main(int argc, char** argv) {
   add(&fasp::app::RegisterReport);
   add(&fasp::app::RegisterPaper);
   add(&fasp::app::RegisterCalibrate);
+  add(&fasp::app::RegisterMerge);
   add(&fasp::app::RegisterKeys);
 
   try {
@@ -70,20 +95,17 @@ int main(int argc, char** argv) {
       if (sub->parsed()) return action();
     }
   } catch (const fasp::sim::ScenarioError& e) {
-    std::cerr << "fasp: error: " << e.what() << '\n';
-    return 2;
+    return Fail("error", e, 2);
   } catch (const fasp::app::UsageError& e) {
-    std::cerr << "fasp: error: " << e.what() << '\n';
-    return 2;
+    return Fail("error", e, 2);
   } catch (const fasp::render::RenderError& e) {
-    std::cerr << "fasp: error: " << e.what() << '\n';
-    return 2;
+    return Fail("error", e, 2);
   } catch (const std::invalid_argument& e) {
-    std::cerr << "fasp: error: " << e.what() << '\n';
-    return 2;
+    return Fail("error", e, 2);
   } catch (const std::exception& e) {
-    std::cerr << "fasp: failure: " << e.what() << '\n';
-    return 1;
+    return Fail("failure", e, 1);
   }
   return 2;
 }
+
+}  // namespace

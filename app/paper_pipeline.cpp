@@ -8,6 +8,7 @@
 #include "render/calibration_suite_figure.h"
 #include "sim/calibration.h"
 #include "app/paper_sensitivity.h"
+#include "dist/mpi_context.h"
 
 #include <unistd.h>
 
@@ -288,14 +289,14 @@ int RunPaper(const PaperOptions& o) {
   Json stages = Json::array();
   auto stage = [&](const std::string& name, auto&& fn) {
     const auto s0 = Clock::now();
-    std::fprintf(stderr, "fasp paper: %s ...\n", name.c_str());
+    if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s ...\n", name.c_str());
     bool ok = fn();
     double wall = std::chrono::duration<double>(Clock::now() - s0).count();
     Json st;
     st["name"] = name;
     st["wall_time_s"] = wall;
     stages.push_back(st);
-    std::fprintf(stderr, "fasp paper: %s done in %.1f s\n", name.c_str(), wall);
+    if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s done in %.1f s\n", name.c_str(), wall);
     return ok;
   };
   if (!stage("table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); })) return 130;
@@ -320,6 +321,7 @@ int RunPaper(const PaperOptions& o) {
       const sim::CalibrationResult r =
           sim::RunCalibration(sim::SuiteFiles(o.assets_dir / "calibration"), co, o.out_dir / folder);
       if (r.interrupted) return false;
+      if (!dist::IsRoot()) return true;
       render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows), "Calibration across roads",
                                          o.out_dir / folder / "calibration.png");
       return true;
@@ -329,6 +331,9 @@ int RunPaper(const PaperOptions& o) {
         !stage("calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); }))
       return 130;
   }
+  // Under MPI the other ranks' part ends with the last Monte Carlo stage: figures, frames
+  // and the report are rank 0's (they replay single runs).
+  if (!dist::IsRoot()) return 0;
   stage("figures", [&] {
     MakeFigures(o);
     return true;

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "render/sensitivity_figure.h"
+#include "dist/mpi_context.h"
 #include "results/atomic_file.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
@@ -223,12 +224,12 @@ bool RunSensitivity(const PaperOptions& o) {
       plot.series.push_back(std::move(s));
     }
     const std::string png = "sensitivity_" + p.id + ".png";
-    render::DrawSensitivityFigure(plot, dir / png);
+    if (dist::IsRoot()) render::DrawSensitivityFigure(plot, dir / png);  // under MPI rank 0 draws
     jp["figure"] = png;
     params.push_back(jp);
   }
   out["parameters"] = params;
-  results::WriteFileAtomic(dir / "sensitivity.json", out.dump(2) + "\n");
+  if (dist::IsRoot()) results::WriteFileAtomic(dir / "sensitivity.json", out.dump(2) + "\n");
   return true;
 }
 

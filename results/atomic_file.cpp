@@ -124,7 +124,8 @@ void RequireOutputDir(const fs::path& dir, bool create) {
                                 (create ? " (nor does its parent " + parent.string() + ")" : ""));
   }
   fs::create_directory(dir, ec);
-  if (ec) throw std::invalid_argument(dir.string() + ": cannot create: " + ec.message());
+  // Another process (an MPI rank) may have created it meanwhile.
+  if (ec && !fs::is_directory(dir)) throw std::invalid_argument(dir.string() + ": cannot create: " + ec.message());
 }
 
 }  // namespace fasp::results

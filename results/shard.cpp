@@ -31,7 +31,7 @@ OJson ToJson(const ShardManifest& m) {
   j["seed"] = m.seed;
   j["runs"] = m.runs;
   j["sweep"] = m.sweep;
-  if (m.sweep) j["table"] = ToJson(m.table);
+  if (m.sweep) j["table"] = ToJson(m.table, false);
   j["batches"] = OJson::array();
   for (const ShardBatch& b : m.batches) j["batches"].push_back({{"dir", b.dir}, {"batch", ToJson(b.batch)}});
   return j;

@@ -22,7 +22,7 @@ std::string I(std::int64_t v) { return std::to_string(v); }
 
 }  // namespace
 
-OJson ToJson(const SweepTable& t) {
+OJson ToJson(const SweepTable& t, bool with_summaries) {
   OJson j;
   j["name"] = t.name;
   j["title"] = t.title;
@@ -34,7 +34,7 @@ OJson ToJson(const SweepTable& t) {
     row["label"] = r.label;
     row["dir"] = r.dir;
     row["values"] = r.values;
-    row["summary"] = ToJson(r.summary);
+    if (with_summaries) row["summary"] = ToJson(r.summary);
     j["rows"].push_back(std::move(row));
   }
   return j;

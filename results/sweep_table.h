@@ -47,7 +47,8 @@ struct SweepTiming {
   bool operator==(const SweepTiming&) const = default;
 };
 
-nlohmann::ordered_json ToJson(const SweepTable& table);
+/// with_summaries = false: the table's shape only (a shard manifest).
+nlohmann::ordered_json ToJson(const SweepTable& table, bool with_summaries = true);
 /// table.csv text (header + one line per row).
 std::string TableCsv(const SweepTable& table);
 /// Throws FileError naming the file and key (rows[i].dir must be a relative path inside

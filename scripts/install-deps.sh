@@ -13,6 +13,7 @@ packages=(
   libeigen3-dev coinor-libipopt-dev
   libosmesa6-dev libimgui-dev libstb-dev libdeflate-dev zlib1g-dev fonts-dejavu-core ffmpeg
   catch2 libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
 )
 if [ "$profile" != "run" ]; then
   packages+=(chromium)

@@ -9,6 +9,7 @@
 
 #include "results/atomic_file.h"
 #include "sim/scenario.h"
+#include "dist/mpi_context.h"
 #include "results/statistics.h"
 
 namespace fasp::sim {
@@ -75,7 +76,8 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
                                  const std::filesystem::path& out_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   CalibrationResult result;
-  std::filesystem::create_directories(out_dir);
+  const bool writes = dist::IsRoot();  // under MPI every rank runs every batch, rank 0 writes
+  if (writes) std::filesystem::create_directories(out_dir);
   nlohmann::ordered_json timing;
   timing["roads"] = nlohmann::ordered_json::array();
   for (const std::filesystem::path& file : files) {
@@ -85,10 +87,10 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
     const std::string road = file.stem().string();
     McOptions mc = options.mc;
     mc.progress_label = road;
-    std::filesystem::create_directories(out_dir / road);
+    if (writes) std::filesystem::create_directories(out_dir / road);
     const auto r0 = std::chrono::steady_clock::now();
     if (set.axes.empty()) {
-      McResult r = RunMonteCarlo(set.base, mc, out_dir / road);
+      McResult r = RunMonteCarlo(set.base, mc, writes ? out_dir / road : std::filesystem::path());
       if (r.interrupted) {
         result.interrupted = true;
         return result;
@@ -112,6 +114,7 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   timing["wall_time_s"] = result.wall_time_s;
   timing["jobs"] = options.mc.jobs;
+  if (!writes) return result;
   results::WriteFileAtomic(out_dir / "calibration.csv", CalibrationCsv(result.rows));
   results::WriteFileAtomic(out_dir / "calibration.json", CalibrationJson(result.rows).dump(2) + "\n");
   results::WriteFileAtomic(out_dir / "calibration_timing.json", timing.dump(2) + "\n");

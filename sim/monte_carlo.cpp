@@ -4,19 +4,23 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "gp/friction_field.h"
+#include "dist/mpi_context.h"
 #include "results/atomic_file.h"
+#include "results/shard.h"
 #include "results/statistics.h"
 #include "sim/closed_loop.h"
 #include "sim/seeding.h"
@@ -26,6 +30,17 @@ namespace {
 
 
 void OnSigint(int) { InterruptFlag().store(true); }
+
+// Under MPI a rank that dies makes the launcher end the others (SIGTERM, later SIGKILL):
+// rank 0 says what happened and where the finished runs are before it goes. The message
+// is prepared before the batch (a signal handler may only write(2) and _exit).
+char g_term_message[1024];
+std::size_t g_term_length = 0;
+void OnSigterm(int) {
+  const ssize_t n = ::write(2, g_term_message, g_term_length);
+  (void)n;
+  ::_exit(143);
+}
 
 // First line of runs.partial.csv: which batch the rows belong to.
 std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs) {
@@ -72,38 +87,189 @@ results::McSummary Summarize(const Scenario& s, const std::vector<RunRow>& rows,
   return results::Summarize(BatchInfoOf(s, seed), rows);
 }
 
+namespace {
+
+// MPI message tags of the batch protocol (see the file comment in monte_carlo.h).
+constexpr int kTagResult = 101;  // worker -> rank 0: "solves N\n" + record lines of its last chunk
+constexpr int kTagWork = 102;    // rank 0 -> worker: run indices "i j k ..." or "stop"
+
+// The pending run indices of a batch, handed out in order: one at a time to rank 0's
+// threads, in chunks to the other ranks.
+class Scheduler {
+ public:
+  explicit Scheduler(std::vector<int> pending) : pending_(std::move(pending)) {}
+  std::vector<int> Take(std::size_t n) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<int> out;
+    while (out.size() < n && next_ < pending_.size()) out.push_back(pending_[next_++]);
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<int> pending_;
+  std::size_t next_ = 0;
+};
+
+// One thread's runner: a closed loop kept across runs (allocated once), replaced after a
+// run that threw.
+struct Runner {
+  const Scenario& scenario;
+  const gp::FrictionField& field;
+  const McOptions& options;
+  std::unique_ptr<ClosedLoop> loop;
+  std::vector<double> solve_times;
+
+  void Run(int i, RunRow* row) {
+    if (!loop) loop = std::make_unique<ClosedLoop>(scenario, field);
+    RunOptions ro;
+    ro.keep_log = false;
+    ro.keep_plans = false;
+    ro.solve_times_s = &solve_times;
+    const std::uint64_t seed = MixSeed(options.seed, i);
+    row->run_index = i;
+    row->seed = seed;
+    try {
+      if (options.before_run) options.before_run(i);
+      RunLog log = loop->Run(seed, i, ro);
+      row->metrics = log.metrics;
+      row->status = RunStatus::kOk;
+      row->error.clear();
+    } catch (const std::exception& e) {
+      // One run's fault does not end the batch: record it, start the next run on a fresh
+      // runner (the failed one may hold a half-updated state).
+      row->metrics = results::FailedRunMetrics();
+      row->status = RunStatus::kFailed;
+      row->error = e.what();
+      loop.reset();
+    }
+  }
+};
+
+// A rank other than 0: ask for work, run it on `jobs` threads, send the records back with
+// the next request, until rank 0 says stop.
+void ServeAsWorker(const Scenario& scenario, const gp::FrictionField& field, const McOptions& options, int jobs) {
+  std::vector<std::unique_ptr<Runner>> runners;
+  for (int w = 0; w < jobs; ++w) runners.push_back(std::make_unique<Runner>(Runner{scenario, field, options, {}, {}}));
+  std::string message = results::EncodeRecordMessage(0, {});
+  while (true) {
+    dist::SendText(0, kTagResult, message);
+    const std::string work = dist::ReceiveText(0, kTagWork);
+    if (work == "stop") return;
+    std::vector<int> indices;
+    {
+      std::istringstream in(work);
+      int i = 0;
+      while (in >> i) indices.push_back(i);
+    }
+    std::vector<RunRow> rows(indices.size());
+    std::atomic<std::size_t> next{0};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    std::vector<std::thread> threads;
+    std::size_t solves_before = 0;
+    for (const auto& r : runners) solves_before += r->solve_times.size();
+    for (int w = 0; w < jobs; ++w) {
+      threads.emplace_back([&, w]() {
+        try {
+          for (std::size_t k = next.fetch_add(1); k < indices.size(); k = next.fetch_add(1)) {
+            runners[w]->Run(indices[k], &rows[k]);
+          }
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+      });
+    }
+    for (auto& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
+    std::size_t solves = 0;
+    for (auto& r : runners) solves += r->solve_times.size();
+    for (auto& r : runners) r->solve_times.clear();
+    message = results::EncodeRecordMessage(static_cast<long long>(solves - solves_before), rows);
+  }
+}
+
+}  // namespace
+
 McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
                        const std::filesystem::path& out_dir) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   const int runs = options.runs;
+  const int ranks = dist::Size();
+  const bool root = dist::IsRoot();
+  const bool sharded = options.shard_count > 1;
+  if (options.shard_index < 0 || options.shard_index >= std::max(1, options.shard_count)) {
+    throw std::invalid_argument("--shard " + std::to_string(options.shard_index) + "/" +
+                                std::to_string(options.shard_count) + ": need 0 <= i < n");
+  }
+  const results::ShardSlice slice =
+      sharded ? results::SliceOf(runs, options.shard_index, options.shard_count) : results::ShardSlice{0, runs};
+  const int slice_runs = slice.end - slice.begin;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : cores, runs));
+  const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : cores, std::max(1, slice_runs)));
   const gp::FrictionField field(scenario.friction);
+
+  if (!root) {
+    // Every rank runs the same command; rank 0 schedules, the others serve until it says
+    // stop, then all receive the gathered records (so every rank continues with the same
+    // result, e.g. into the next row of a sweep).
+    try {
+      ServeAsWorker(scenario, field, options, jobs);
+    } catch (const std::exception& e) {
+      dist::Abort(std::string("failure: ") + e.what(), 1);
+    }
+    const std::string all = dist::BroadcastText("");
+    McResult result;
+    if (all.rfind("interrupted", 0) == 0) {
+      result.interrupted = true;
+      return result;
+    }
+    std::istringstream in(all);
+    std::string line;
+    std::getline(in, line);  // "complete"
+    while (std::getline(in, line)) {
+      auto row = results::ParseRecordLine(line);
+      if (!row) dist::Abort("failure: malformed record from rank 0", 1);
+      result.rows.push_back(std::move(*row));
+    }
+    result.summary = Summarize(scenario, result.rows, options.seed);
+    result.timing.ranks = ranks;
+    return result;
+  }
 
   std::vector<RunRow> rows(runs);
   std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[runs]);
   for (int i = 0; i < runs; ++i) done[i].store(false);
   int resumed = 0;
   const std::filesystem::path partial = out_dir.empty() ? "" : out_dir / "runs.partial.csv";
-  const std::string header = CheckpointHeader(scenario, options.seed, runs);
+  const std::string header = CheckpointHeader(scenario, options.seed, runs) +
+                             (sharded ? ",shard=" + std::to_string(options.shard_index) + "/" +
+                                            std::to_string(options.shard_count)
+                                      : std::string());
+  // Under MPI a refusal on rank 0 must end every rank (they wait for work).
+  auto refuse = [&](const std::string& message) {
+    if (ranks > 1) dist::Abort("error: " + message, 2);
+    throw std::invalid_argument(message);
+  };
   if (options.resume && !partial.empty() && std::filesystem::exists(partial)) {
     std::ifstream in(partial);
     std::string line;
     std::getline(in, line);
     if (line != header) {
-      throw std::invalid_argument(partial.string() + ":1: checkpoint belongs to another batch (scenario, seed or "
-                                  "run count differ): '" + line.substr(0, 200) + "', this batch is '" + header +
-                                  "'; remove it or rerun without --resume");
+      refuse(partial.string() + ":1: checkpoint belongs to another batch (scenario, seed, run count or shard "
+             "differ): '" + line.substr(0, 200) + "', this batch is '" + header +
+             "'; remove it or rerun without --resume");
     }
     int line_no = 1;
     while (std::getline(in, line)) {
       ++line_no;
       auto row = results::ParseCheckpointLine(line);
-      if (!row || row->run_index < 0 || row->run_index >= runs ||
+      if (!row || row->run_index < slice.begin || row->run_index >= slice.end ||
           row->seed != MixSeed(options.seed, row->run_index) || done[row->run_index].load()) {
-        throw std::invalid_argument(partial.string() + ":" + std::to_string(line_no) +
-                                    ": not a checkpoint row of this batch (format, run index or seed)");
+        refuse(partial.string() + ":" + std::to_string(line_no) +
+               ": not a checkpoint row of this batch (format, run index or seed)");
       }
       rows[row->run_index] = *row;
       done[row->run_index].store(true);
@@ -115,45 +281,51 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     // always whole: it only ever appears by rename).
     results::RemoveStaleTemporaries(partial);
   }
+  std::vector<int> pending;
+  for (int i = slice.begin; i < slice.end; ++i) {
+    if (!done[i].load()) pending.push_back(i);
+  }
+  const int total = slice_runs;
+  Scheduler scheduler(std::move(pending));
+  // Chunks for the other ranks: a few runs per thread, so the last chunks end close
+  // together (ACC runs cost up to 3x AEB runs) while a message carries enough work to keep
+  // rank 0's service loop far from being the bottleneck (docs/scaling.md).
+  const std::size_t chunk =
+      static_cast<std::size_t>(jobs) *
+      static_cast<std::size_t>(std::clamp(total / std::max(1, 8 * ranks * jobs), 1, options.chunk_runs_per_thread));
 
   std::atomic<bool>& interrupted = InterruptFlag();
   interrupted.store(false);
   auto previous_handler = std::signal(SIGINT, OnSigint);
+  auto previous_term = SIG_DFL;
+  if (ranks > 1) {
+    const std::string m = "\nfasp: rank 0 of " + std::to_string(ranks) +
+                          ": ended by the MPI launcher (a rank died or the job was cancelled; see above); " +
+                          (partial.empty() ? std::string("no checkpoint (no output folder)")
+                                           : "the finished runs are checkpointed in " + partial.string() +
+                                                 ": rerun the same command with --resume") +
+                          "\n";
+    g_term_length = std::min(m.size(), sizeof g_term_message);
+    std::memcpy(g_term_message, m.data(), g_term_length);
+    previous_term = std::signal(SIGTERM, OnSigterm);
+  }
 
-  std::atomic<int> next{0};
   std::atomic<int> completed{resumed};
-  std::vector<std::vector<double>> solve_times(jobs);
+  std::atomic<int> local_running{jobs};
+  long long remote_solves = 0;
+  std::vector<std::unique_ptr<Runner>> runners;
+  for (int w = 0; w < jobs; ++w) runners.push_back(std::make_unique<Runner>(Runner{scenario, field, options, {}, {}}));
   std::vector<std::thread> workers;
   std::exception_ptr worker_error;
   std::mutex error_mutex;
   for (int w = 0; w < jobs; ++w) {
     workers.emplace_back([&, w]() {
       try {
-        auto loop = std::make_unique<ClosedLoop>(scenario, field);
-        RunOptions ro;
-        ro.keep_log = false;
-        ro.keep_plans = false;
-        ro.solve_times_s = &solve_times[w];
         while (!interrupted.load()) {
-          int i = next.fetch_add(1);
-          if (i >= runs) break;
-          if (done[i].load()) continue;
-          const std::uint64_t seed = MixSeed(options.seed, i);
-          rows[i].run_index = i;
-          rows[i].seed = seed;
-          try {
-            if (options.before_run) options.before_run(i);
-            RunLog log = loop->Run(seed, i, ro);
-            rows[i].metrics = log.metrics;
-            rows[i].status = RunStatus::kOk;
-          } catch (const std::exception& e) {
-            // One run's fault does not end the batch: record it, start the next run on
-            // a fresh runner (the failed one may hold a half-updated state).
-            rows[i].metrics = results::FailedRunMetrics();
-            rows[i].status = RunStatus::kFailed;
-            rows[i].error = e.what();
-            loop = std::make_unique<ClosedLoop>(scenario, field);
-          }
+          const std::vector<int> one = scheduler.Take(1);
+          if (one.empty()) break;
+          const int i = one[0];
+          runners[w]->Run(i, &rows[i]);
           done[i].store(true, std::memory_order_release);
           completed.fetch_add(1);
         }
@@ -162,6 +334,7 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
         if (!worker_error) worker_error = std::current_exception();
         interrupted.store(true);
       }
+      local_running.fetch_sub(1);
     });
   }
 
@@ -172,7 +345,7 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     if (partial.empty()) return;
     std::string text = header + "\n";
     int n = 0;
-    for (int i = 0; i < runs; ++i) {
+    for (int i = slice.begin; i < slice.end; ++i) {
       if (done[i].load(std::memory_order_acquire)) {
         ++n;
         if (rows[i].status == RunStatus::kOk) text += results::CheckpointLine(rows[i]) + "\n";
@@ -183,68 +356,141 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     checkpointed = n;
   };
 
+  // Rank 0's service of the other ranks: store what they send, answer with the next chunk.
+  int stopped = 0;
+  auto serve = [&]() {
+    for (int src = dist::ProbeAny(kTagResult); src >= 0; src = dist::ProbeAny(kTagResult)) {
+      const std::string text = dist::ReceiveText(src, kTagResult);
+      long long solves = 0;
+      std::vector<RunRow> got;
+      if (!results::DecodeRecordMessage(text, &solves, &got)) {
+        dist::Abort("failure: rank " + std::to_string(src) + " sent a malformed record message", 1);
+      }
+      remote_solves += solves;
+      for (RunRow& row : got) {
+        const int i = row.run_index;
+        if (i < slice.begin || i >= slice.end || done[i].load()) {
+          dist::Abort("failure: rank " + std::to_string(src) + " sent run " + std::to_string(i) +
+                          ", not a pending run of this batch", 1);
+        }
+        rows[i] = std::move(row);
+        done[i].store(true, std::memory_order_release);
+        completed.fetch_add(1);
+      }
+      std::vector<int> work;
+      if (!interrupted.load()) work = scheduler.Take(chunk);
+      if (work.empty()) {
+        dist::SendText(src, kTagWork, "stop");
+        ++stopped;
+      } else {
+        std::string msg;
+        for (int i : work) msg += std::to_string(i) + ' ';
+        dist::SendText(src, kTagWork, msg);
+      }
+    }
+  };
+
   const bool tty = options.progress && ::isatty(2);
   auto last_checkpoint = Clock::now();
+  auto last_progress = Clock::time_point{};
   double checkpoint_interval_s = options.checkpoint_interval_s;
-  while (true) {
-    bool all = completed.load() >= runs || interrupted.load();
-    if (tty) {
-      double el = std::chrono::duration<double>(Clock::now() - start).count();
-      int c = completed.load();
-      double rate = el > 0 ? (c - resumed) / el : 0.0;
-      double eta = rate > 0 ? (runs - c) / rate : 0.0;
-      std::fprintf(stderr, "\r%s runs %d/%d  %.1f runs/s  ETA %s   ", options.progress_label.c_str(), c, runs,
-                   rate, FormatDuration(eta).c_str());
-      std::fflush(stderr);
-    }
-    if (all) break;
-    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= checkpoint_interval_s) {
-      const auto t0 = Clock::now();
-      try {
-        write_checkpoint();
-      } catch (...) {
-        // A checkpoint that cannot be written (disk full) stops the batch with the reason.
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!worker_error) worker_error = std::current_exception();
-        interrupted.store(true);
-        continue;
+  try {
+    while (true) {
+      if (ranks > 1) serve();
+      const bool all = stopped == ranks - 1 && local_running.load() == 0;
+      if (tty && (all || Clock::now() - last_progress > std::chrono::milliseconds(100))) {
+        last_progress = Clock::now();
+        double el = std::chrono::duration<double>(Clock::now() - start).count();
+        int c = completed.load();
+        double rate = el > 0 ? (c - resumed) / el : 0.0;
+        double eta = rate > 0 ? (total - c) / rate : 0.0;
+        std::fprintf(stderr, "\r%s runs %d/%d  %.1f runs/s  ETA %s%s   ", options.progress_label.c_str(), c, total,
+                     rate, FormatDuration(eta).c_str(),
+                     ranks > 1 ? (" (" + std::to_string(ranks) + " ranks)").c_str() : "");
+        std::fflush(stderr);
       }
-      last_checkpoint = Clock::now();
-      checkpoint_interval_s = std::max(options.checkpoint_interval_s,
-                                       20.0 * std::chrono::duration<double>(last_checkpoint - t0).count());
+      if (all) break;
+      if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= checkpoint_interval_s) {
+        const auto t0 = Clock::now();
+        try {
+          write_checkpoint();
+        } catch (...) {
+          // A checkpoint that cannot be written (disk full) stops the batch with the reason.
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!worker_error) worker_error = std::current_exception();
+          interrupted.store(true);
+          continue;
+        }
+        last_checkpoint = Clock::now();
+        checkpoint_interval_s = std::max(options.checkpoint_interval_s,
+                                         20.0 * std::chrono::duration<double>(last_checkpoint - t0).count());
+      }
+      // Polling the other ranks every 2 ms costs nothing next to runs of ~50 ms; alone, the
+      // loop only draws progress and checkpoints.
+      std::this_thread::sleep_for(std::chrono::milliseconds(ranks > 1 ? 2 : 100));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  } catch (const std::exception& e) {
+    if (ranks > 1) dist::Abort(std::string("failure: ") + e.what(), 1);
+    throw;
   }
   for (auto& t : workers) t.join();
   std::signal(SIGINT, previous_handler);
+  if (ranks > 1) std::signal(SIGTERM, previous_term);
   if (tty) std::fprintf(stderr, "\n");
-  if (worker_error) std::rethrow_exception(worker_error);
+  if (worker_error) {
+    if (ranks > 1) {
+      try {
+        std::rethrow_exception(worker_error);
+      } catch (const std::exception& e) {
+        try {
+          write_checkpoint();
+        } catch (...) {
+        }
+        dist::Abort(std::string("failure: ") + e.what(), 1);
+      }
+    }
+    std::rethrow_exception(worker_error);
+  }
 
   McResult result;
   if (interrupted.load()) {
     write_checkpoint();
+    if (ranks > 1) dist::BroadcastText("interrupted");
     result.interrupted = true;
     return result;
   }
-  result.rows = std::move(rows);
+  for (int i = slice.begin; i < slice.end; ++i) result.rows.push_back(std::move(rows[i]));
+  if (ranks > 1) {
+    std::string all = "complete\n";
+    for (const RunRow& r : result.rows) all += results::RecordLine(r) + "\n";
+    dist::BroadcastText(all);
+  }
   result.summary = Summarize(scenario, result.rows, options.seed);
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   std::vector<double> all_times;
-  for (auto& v : solve_times) all_times.insert(all_times.end(), v.begin(), v.end());
+  for (auto& r : runners) all_times.insert(all_times.end(), r->solve_times.begin(), r->solve_times.end());
   results::McTiming& t = result.timing;
   t.wall_time_s = wall;
-  t.runs_per_s = wall > 0 ? (runs - resumed) / wall : 0.0;
+  t.runs_per_s = wall > 0 ? (total - resumed) / wall : 0.0;
   t.runs_resumed = resumed;
-  t.solves = static_cast<std::int64_t>(all_times.size());
+  // Solve-time quantiles are rank 0's threads' (a sample of the batch); the count is all ranks'.
+  t.solves = static_cast<std::int64_t>(all_times.size()) + remote_solves;
   auto ms = [](double v) { return std::isfinite(v) ? std::optional<double>(v * 1e3) : std::nullopt; };
   t.solve_time_ms_median = ms(results::Quantile(all_times, 0.5));
   t.solve_time_ms_p95 = ms(results::Quantile(all_times, 0.95));
   t.solve_time_ms_max = ms(results::Quantile(all_times, 1.0));
   t.jobs = jobs;
   t.cores = cores;
+  t.ranks = ranks;
   if (!out_dir.empty()) {
-    results::WriteFileAtomic(out_dir / "runs.csv", results::RunsCsv(result.rows));
-    results::WriteFileAtomic(out_dir / "summary.json", results::ToJson(result.summary).dump(2) + "\n");
+    if (sharded) {
+      results::WriteFileAtomic(out_dir / "records.csv",
+                               results::RecordsText(BatchInfoOf(scenario, options.seed), options.seed, runs,
+                                                    options.shard_index, options.shard_count, result.rows));
+    } else {
+      results::WriteFileAtomic(out_dir / "runs.csv", results::RunsCsv(result.rows));
+      results::WriteFileAtomic(out_dir / "summary.json", results::ToJson(result.summary).dump(2) + "\n");
+    }
     results::WriteFileAtomic(out_dir / "timing.json", results::ToJson(result.timing).dump(2) + "\n");
     std::error_code ec;
     std::filesystem::remove(partial, ec);
@@ -254,6 +500,9 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
 
 bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::filesystem::path& out_dir,
               const std::string& table_name, results::SweepTable* table_out, results::SweepTiming* timing_out) {
+  // Only rank 0 writes; every rank runs every batch (each is a collective step).
+  const bool writes = dist::IsRoot() && !out_dir.empty();
+  const bool sharded = options.shard_count > 1;
   results::SweepTable table;
   table.name = table_name;
   table.title = set.base.name;
@@ -261,17 +510,23 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
   for (const auto& a : set.axes) table.sweep_keys.push_back(a.key);
   results::SweepTiming timing;
   timing.name = table_name;
-  results::WriteFileAtomic(out_dir / "scenario.toml", set.base.source_text);
+  results::ShardManifest manifest;
+  manifest.index = options.shard_index;
+  manifest.count = options.shard_count;
+  manifest.seed = options.seed;
+  manifest.runs = options.runs;
+  manifest.sweep = true;
+  if (writes) results::WriteFileAtomic(out_dir / "scenario.toml", set.base.source_text);
   int index = 0;
   for (const Scenario& s : set.combinations) {
     ++index;
     std::string slug = set.axes.empty() ? "default" : Slug(s.label);
     std::filesystem::path dir = out_dir / slug;
-    std::filesystem::create_directories(dir);
+    if (writes) std::filesystem::create_directories(dir);
     McOptions o = options;
     o.progress_label = "[" + std::to_string(index) + "/" + std::to_string(set.combinations.size()) + "] " +
                        (s.label.empty() ? s.name : s.label);
-    McResult r = RunMonteCarlo(s, o, dir);
+    McResult r = RunMonteCarlo(s, o, writes ? dir : std::filesystem::path());
     if (r.interrupted) return false;
     results::SweepRow row;
     row.label = s.label.empty() ? s.name : s.label;
@@ -281,16 +536,41 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
       if (value.is_discarded()) value = v;
       row.values[k] = std::move(value);
     }
+    if (sharded) {
+      manifest.batches.push_back({slug, BatchInfoOf(s, options.seed)});
+      results::SweepRow skeleton = row;
+      manifest.table.rows.push_back(std::move(skeleton));
+    }
     row.summary = std::move(r.summary);
     timing.rows.push_back({row.label, row.dir, r.timing});
     table.rows.push_back(std::move(row));
   }
-  results::WriteFileAtomic(out_dir / "table.csv", results::TableCsv(table));
-  results::WriteFileAtomic(out_dir / "table.json", results::ToJson(table).dump(2) + "\n");
-  results::WriteFileAtomic(out_dir / "table_timing.json", results::ToJson(timing).dump(2) + "\n");
+  if (writes && sharded) {
+    manifest.table.name = table.name;
+    manifest.table.title = table.title;
+    manifest.table.scenario_file = table.scenario_file;
+    manifest.table.sweep_keys = table.sweep_keys;
+    results::WriteFileAtomic(out_dir / "shard.json", results::ToJson(manifest).dump(2) + "\n");
+  } else if (writes) {
+    results::WriteFileAtomic(out_dir / "table.csv", results::TableCsv(table));
+    results::WriteFileAtomic(out_dir / "table.json", results::ToJson(table).dump(2) + "\n");
+    results::WriteFileAtomic(out_dir / "table_timing.json", results::ToJson(timing).dump(2) + "\n");
+  }
   if (table_out) *table_out = std::move(table);
   if (timing_out) *timing_out = std::move(timing);
   return true;
+}
+
+void WriteShardManifest(const Scenario& scenario, const McOptions& options, const std::filesystem::path& out_dir) {
+  if (!dist::IsRoot() || options.shard_count <= 1) return;
+  results::ShardManifest m;
+  m.index = options.shard_index;
+  m.count = options.shard_count;
+  m.seed = options.seed;
+  m.runs = options.runs;
+  m.sweep = false;
+  m.batches.push_back({"", BatchInfoOf(scenario, options.seed)});
+  results::WriteFileAtomic(out_dir / "shard.json", results::ToJson(m).dump(2) + "\n");
 }
 
 }  // namespace fasp::sim

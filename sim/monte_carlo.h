@@ -7,6 +7,14 @@
 // behind, so SIGKILL, an OOM kill or a power loss lose little); --resume continues from
 // it and gives byte-identical outputs. A run that throws is recorded as failed (status
 // column, summary counts) and the batch goes on.
+//
+// Under MPI (issue 16, dist/mpi_context.h) every rank calls the same functions: rank 0
+// schedules the pending runs dynamically — one at a time to its own threads, in chunks of a
+// few runs per thread to the other ranks, which send the records of a chunk back with the
+// request for the next — checkpoints, draws progress, and at the end broadcasts every
+// record so all ranks hold the same result; only rank 0 writes. Records travel as
+// results::RecordLine text (full precision), so the outputs are byte-identical to one
+// process with --jobs 1 for any rank and job count.
 #pragma once
 
 #include <atomic>
@@ -39,6 +47,14 @@ struct McOptions {
   /// Shortest time between two checkpoints [s] (the interval grows to 20× the time one
   /// checkpoint write takes, so checkpointing costs at most ~5 % of a worker).
   double checkpoint_interval_s = 1.0;
+  /// Shards (issue 16 §2): run only slice shard_index of shard_count (results::SliceOf);
+  /// the folder then holds records.csv (every field, full precision) and timing.json, and
+  /// `fasp merge` writes the results files. 1 = no sharding.
+  int shard_index = 0;
+  int shard_count = 1;
+  /// Under MPI, the most runs per worker thread in one chunk sent to a rank (the chunk is
+  /// min(this, runs / (8 ranks jobs)), at least 1, times the rank's --jobs).
+  int chunk_runs_per_thread = 8;
   /// Fault injection for tests: called in the worker before run k (an exception thrown
   /// here is handled like one thrown by the run itself).
   std::function<void(int run_index)> before_run;
@@ -74,6 +90,9 @@ results::McSummary Summarize(const Scenario& scenario, const std::vector<RunRow>
 bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::filesystem::path& out_dir,
               const std::string& table_name, results::SweepTable* table_out = nullptr,
               results::SweepTiming* timing_out = nullptr);
+
+/// With options.shard_count > 1, writes out_dir/shard.json for a single batch (rank 0).
+void WriteShardManifest(const Scenario& scenario, const McOptions& options, const std::filesystem::path& out_dir);
 
 /// Set by the SIGINT handler installed during a batch.
 std::atomic<bool>& InterruptFlag();

@@ -7,7 +7,7 @@ target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
 add_subdirectory(support)
 fasp_test_defaults(fasp_catch_main)
 
-foreach(module results gp controller sim scene render reports app)
+foreach(module results gp controller sim scene render reports app mpi)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   else()
