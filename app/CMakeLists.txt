@@ -25,7 +25,7 @@ target_precompile_headers(fasp PRIVATE <CLI/CLI.hpp>)
 
 # Everything, for the app, benchmarks and end-to-end tests.
 add_library(fasp_all_modules INTERFACE)
-target_link_libraries(fasp_all_modules INTERFACE fasp_reports fasp_render fasp_scene fasp_sim fasp_controller fasp_gp fasp_results)
+target_link_libraries(fasp_all_modules INTERFACE fasp_reports fasp_render fasp_scene fasp_sim fasp_controller fasp_gp fasp_dist fasp_results)
 
 # The build tree mirrors the installed layout for run-time data: build/app/fasp finds
 # build/share/fasp/assets (a link to the source tree's assets), as an installed bin/fasp finds

@@ -33,17 +33,18 @@ Action RegisterCalibrate(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--runs", args->runs, "Runs per road and risk")->check(CLI::Range(1, 100000000))->capture_default_str();
   cmd->add_option("--seed", args->seed, "Base seed")->capture_default_str();
-  cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   cmd->add_option("--solver", args->solver, "Override controller.solver")->check(CLI::IsMember({"ipopt", "fast"}));
   cmd->add_option("--braking-model", args->braking_model,
                   "Override controller.braking_model (paper, abs, pointwise_tail, pointwise_tail_abs, whole_stop)")
       ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
   cmd->add_flag("--json", args->json, "Print calibration.json");
+  AddMpiFooter(cmd);
 
   return [args]() {
     const auto files = sim::SuiteFiles(args->suite);
-    results::RequireOutputDir(args->out, true);
+    if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
     sim::CalibrationOptions o;
     o.mc.runs = args->runs;
     o.mc.seed = args->seed;

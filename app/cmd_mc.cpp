@@ -1,6 +1,8 @@
 // `fasp mc`: a Monte Carlo batch of a scenario, or of every combination of its [[sweep]]
 // (then DIR/<label>/ per combination and DIR/table.csv, DIR/table.json, DIR/table_timing.json).
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -47,16 +49,22 @@ std::pair<int, int> ParseShard(const std::string& text) {
   return {i, n};
 }
 
-// Fault injection for the MPI test (tests/mpi): FASP_TEST_KILL_RANK=r and
-// FASP_TEST_KILL_AT_RUN=k make rank r kill itself (SIGKILL) before run k, as a node that
-// dies would.
-void InjectFaultsForTests(sim::McOptions* o) {
+// Fault injection for the MPI test (tests/mpi): with FASP_TEST_KILL_RANK=r and
+// FASP_TEST_KILL_AT_RUN=k, rank r kills itself (SIGKILL, as a node that dies) when it is
+// about to start a run with index >= k, once rank 0 has written a checkpoint (so that the
+// test sees the checkpoint survive). Only under MPI with more than one rank.
+void InjectFaultsForTests(const std::string& out, sim::McOptions* o) {
   const char* rank = std::getenv("FASP_TEST_KILL_RANK");
   const char* run = std::getenv("FASP_TEST_KILL_AT_RUN");
-  if (!rank || !run || std::atoi(rank) != dist::Rank()) return;
+  if (!rank || !run || dist::Size() < 2 || std::atoi(rank) != dist::Rank()) return;
   const int k = std::atoi(run);
-  o->before_run = [k](int i) {
-    if (i >= k) ::raise(SIGKILL);
+  const std::filesystem::path checkpoint = std::filesystem::path(out) / "runs.partial.csv";
+  o->before_run = [k, checkpoint](int i) {
+    if (i < k) return;
+    for (int n = 0; n < 600 && !std::filesystem::exists(checkpoint); ++n) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    ::raise(SIGKILL);
   };
 }
 
@@ -80,7 +88,7 @@ Action RegisterMc(CLI::App& app) {
   cmd->add_option("--scenario", args->scenario, "Scenario file (TOML; [[sweep]] expands into a table)")->required();
   cmd->add_option("--runs", args->runs, "Runs per scenario (default: monte_carlo.runs)")->check(CLI::Range(1, 100000000));
   cmd->add_option("--seed", args->seed, "Base seed (default: monte_carlo.seed)");
-  cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   cmd->add_option("--solver", args->solver, "MPC solver backend (default: controller.solver)")
       ->check(CLI::IsMember({"ipopt", "fast"}));
@@ -89,6 +97,7 @@ Action RegisterMc(CLI::App& app) {
       ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
   cmd->add_flag("--resume", args->resume, "Continue an interrupted batch from its checkpoint");
   cmd->add_flag("--json", args->json, "Print the summary (or the table) as JSON");
+  AddMpiFooter(cmd);
   cmd->add_option("--shard", args->shard,
                   "i/n: run only the i-th of n deterministic slices of every batch into --out (merge the n "
                   "folders with `fasp merge`)");
@@ -105,8 +114,10 @@ Action RegisterMc(CLI::App& app) {
       set.base.controller.braking_model = model;
       for (sim::Scenario& c : set.combinations) c.controller.braking_model = model;
     }
-    results::RequireOutputDir(args->out, true);
+    // Only rank 0 writes (under MPI the other ranks may not even see its file system).
+    if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
     sim::McOptions o;
+    o.resumable = true;
     o.runs = args->runs.value_or(set.base.monte_carlo.runs);
     o.seed = args->seed.value_or(set.base.monte_carlo.seed);
     o.jobs = args->jobs;
@@ -116,7 +127,7 @@ Action RegisterMc(CLI::App& app) {
       o.shard_index = index;
       o.shard_count = count;
     }
-    InjectFaultsForTests(&o);
+    InjectFaultsForTests(args->out, &o);
     const bool root = dist::IsRoot();
     if (set.axes.empty()) {
       sim::McResult r = sim::RunMonteCarlo(set.base, o, args->out);

@@ -88,13 +88,17 @@ int Merge(const std::vector<std::string>& dirs, const fs::path& out) {
   }
   if (!missing.empty()) throw UsageError("missing shard(s) " + missing + " of the " + std::to_string(first.count));
 
-  results::RequireOutputDir(out, true);
-  results::SweepTable table = first.table;
-  results::SweepTiming table_timing;
-  table_timing.name = table.name;
+  // Everything is read and checked before anything is written: a refused merge leaves no
+  // output behind.
+  struct Merged {
+    std::vector<results::RunRecord> rows;
+    results::McSummary summary;
+    results::McTiming timing;
+  };
+  std::vector<Merged> merged;
   for (std::size_t k = 0; k < first.batches.size(); ++k) {
     const results::ShardBatch& b = first.batches[k];
-    std::vector<results::RunRecord> rows;
+    Merged m;
     std::vector<results::McTiming> timings;
     for (const auto& [i, shard] : by_index) {
       const fs::path dir = shard->dir / b.dir;
@@ -113,22 +117,34 @@ int Merge(const std::vector<std::string>& dirs, const fs::path& out) {
           throw UsageError(file.string() + ":" + std::to_string(r + 2) + ": run " + std::to_string(part[r].run_index) +
                            " is not run " + std::to_string(want) + " of this batch (index or seed)");
         }
-        rows.push_back(std::move(part[r]));
+        m.rows.push_back(std::move(part[r]));
       }
       timings.push_back(results::ReadMcTiming(dir / "timing.json"));
     }
-    const fs::path dir = out / b.dir;
+    m.summary = results::Summarize(b.batch, m.rows);
+    m.timing = MergedTiming(timings);
+    merged.push_back(std::move(m));
+  }
+  if (first.sweep && !fs::is_regular_file(shards.front().dir / "scenario.toml")) {
+    throw UsageError((shards.front().dir / "scenario.toml").string() + ": missing");
+  }
+
+  results::RequireOutputDir(out, true);
+  results::SweepTable table = first.table;
+  results::SweepTiming table_timing;
+  table_timing.name = table.name;
+  for (std::size_t k = 0; k < first.batches.size(); ++k) {
+    const fs::path dir = out / first.batches[k].dir;
     fs::create_directories(dir);
-    const results::McSummary summary = results::Summarize(b.batch, rows);
-    const results::McTiming timing = MergedTiming(timings);
-    results::WriteFileAtomic(dir / "runs.csv", results::RunsCsv(rows));
-    results::WriteFileAtomic(dir / "summary.json", results::ToJson(summary).dump(2) + "\n");
-    results::WriteFileAtomic(dir / "timing.json", results::ToJson(timing).dump(2) + "\n");
+    const Merged& m = merged[k];
+    results::WriteFileAtomic(dir / "runs.csv", results::RunsCsv(m.rows));
+    results::WriteFileAtomic(dir / "summary.json", results::ToJson(m.summary).dump(2) + "\n");
+    results::WriteFileAtomic(dir / "timing.json", results::ToJson(m.timing).dump(2) + "\n");
     if (first.sweep) {
-      table.rows.at(k).summary = summary;
-      table_timing.rows.push_back({table.rows[k].label, table.rows[k].dir, timing});
+      table.rows.at(k).summary = m.summary;
+      table_timing.rows.push_back({table.rows[k].label, table.rows[k].dir, m.timing});
     } else {
-      std::printf("%s\n", summary.BriefReport().c_str());
+      std::printf("%s\n", m.summary.BriefReport().c_str());
     }
   }
   if (first.sweep) {

@@ -7,6 +7,7 @@
 #include "app/assets_dir.h"
 #include "app/commands.h"
 #include "app/paper_pipeline.h"
+#include "dist/mpi_context.h"
 #include "reports/report.h"
 #include "results/atomic_file.h"
 
@@ -43,6 +44,8 @@ Action RegisterPaper(CLI::App& app) {
   cmd->add_option("--baseline", o->baseline_dir,
                   "A previous `fasp paper` output: the report flags rows that changed beyond MC error");
   AddCommon(cmd, o.get(), assets.get());
+  cmd->get_option("--jobs")->description(JobsHelp());
+  AddMpiFooter(cmd);
   return [o, out, assets, no_frames]() {
     o->out_dir = *out;
     o->assets_dir = *assets;
@@ -59,7 +62,7 @@ Action RegisterPaper(CLI::App& app) {
     if (!std::filesystem::is_directory(o->assets_dir / "scenarios")) {
       throw UsageError(o->assets_dir.string() + ": no scenarios/ folder (use --assets)");
     }
-    if (o->out_dir.has_parent_path()) std::filesystem::create_directories(o->out_dir.parent_path());
+    if (dist::IsRoot() && o->out_dir.has_parent_path()) std::filesystem::create_directories(o->out_dir.parent_path());
     return RunPaper(*o);
   };
 }

@@ -25,6 +25,13 @@ std::string RiskRangeMessage(double risk);
 /// up in the shipped assets/vehicles/ (after the folders next to the file).
 sim::ReadOptions ScenarioReadOptions();
 
+/// The --jobs help of the commands that run Monte Carlo batches; mentions mpirun only when
+/// fasp was built with MPI (dist::BuiltWithMpi).
+std::string JobsHelp();
+/// Under mpirun the runs are distributed over ranks: said in the command's help footer,
+/// only when fasp was built with MPI.
+void AddMpiFooter(CLI::App* cmd);
+
 /// A registered subcommand: returns the process exit status.
 using Action = std::function<int()>;
 

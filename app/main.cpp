@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "app/assets_dir.h"
 #include "app/build_info.h"
@@ -22,6 +23,19 @@ std::string RiskRangeMessage(double risk) {
   return buf;
 }
 
+std::string JobsHelp() {
+  return dist::BuiltWithMpi()
+             ? "Worker threads per process (default: all cores; under mpirun: the node's cores / its ranks)"
+             : "Worker threads (default: all cores)";
+}
+
+void AddMpiFooter(CLI::App* cmd) {
+  if (!dist::BuiltWithMpi()) return;
+  cmd->footer(
+      "Under `mpirun -n R` the runs of every batch are distributed over R ranks x --jobs threads (dynamic "
+      "chunks); rank 0 gathers and writes, and the results are byte-identical to one process.");
+}
+
 sim::ReadOptions ScenarioReadOptions() {
   sim::ReadOptions o;
   o.vehicle_dirs.push_back(std::filesystem::path(DefaultAssetsDir()) / "vehicles");
@@ -32,11 +46,17 @@ sim::ReadOptions ScenarioReadOptions() {
 
 namespace {
 
-// Under MPI every rank runs the same command and meets the same bad input: rank 0 says it.
+// Under MPI every rank runs the same command and meets the same bad input: rank 0 says it,
+// and the ranks end together (dist::FinalizeAfterFailure aborts the job when some rank is
+// still busy, e.g. waiting for work from a rank 0 that failed alone).
 int Fail(const char* kind, const std::exception& e, int code) {
-  if (fasp::dist::IsRoot()) std::cerr << "fasp: " << kind << ": " << e.what() << '\n';
-  fasp::dist::Finalize();
-  return code;
+  if (fasp::dist::Size() == 1) {
+    std::cerr << "fasp: " << kind << ": " << e.what() << '\n';
+    return code;
+  }
+  const std::string message = std::string(kind) + ": " + e.what();
+  if (fasp::dist::IsRoot()) std::cerr << "fasp: " << message << '\n';
+  fasp::dist::FinalizeAfterFailure(code, fasp::dist::IsRoot() ? "" : message);
 }
 
 int RunMain(int argc, char** argv);
@@ -80,19 +100,25 @@ int RunMain(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
+    // Help, version and usage errors: every rank parsed the same arguments; rank 0 prints.
+    const bool quiet = !fasp::dist::IsRoot();
+    std::ostringstream out, err;
+    const int code = app.exit(e, quiet ? out : std::cout, quiet ? err : std::cerr);
+    return (dynamic_cast<const CLI::CallForHelp*>(&e) || dynamic_cast<const CLI::CallForAllHelp*>(&e) ||
+            dynamic_cast<const CLI::CallForVersion*>(&e))
+               ? code
+               : 2;
   }
   try {
     for (auto& [sub, action] : actions) {
-      if (sub->parsed()) return action();
+      if (!sub->parsed()) continue;
+      const std::string name = sub->get_name();
+      if (fasp::dist::Size() > 1 && name != "mc" && name != "calibrate" && name != "paper") {
+        throw fasp::app::UsageError("fasp " + name + " does not distribute over MPI ranks (only mc, calibrate and "
+                                    "paper do): run it without mpirun, or with -n 1");
+      }
+      return action();
     }
   } catch (const fasp::sim::ScenarioError& e) {
     return Fail("error", e, 2);

@@ -117,7 +117,7 @@ std::string NowUtc() {
 
 bool RunTable(const PaperOptions& o, const std::string& table, const std::string& scenario_file) {
   sim::ScenarioSet set = LoadTableScenarios(o, scenario_file);
-  fs::create_directories(o.out_dir / table);
+  if (dist::IsRoot()) fs::create_directories(o.out_dir / table);
   sim::McOptions mc;
   mc.runs = o.runs;
   mc.seed = o.seed;
@@ -285,7 +285,7 @@ void MakeFrames(const PaperOptions& o) {
 int RunPaper(const PaperOptions& o) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  results::RequireOutputDir(o.out_dir, true);
+  if (dist::IsRoot()) results::RequireOutputDir(o.out_dir, true);
   Json stages = Json::array();
   auto stage = [&](const std::string& name, auto&& fn) {
     const auto s0 = Clock::now();
@@ -352,6 +352,7 @@ int RunPaper(const PaperOptions& o) {
     char host[256] = {0};
     ::gethostname(host, sizeof host - 1);
     p["machine"] = {{"cores", std::max(1u, std::thread::hardware_concurrency())}, {"hostname", host}};
+    if (dist::Size() > 1) p["mpi_ranks"] = dist::Size();
     p["seed"] = o.seed;
     p["runs_per_row"] = o.runs;
     p["solver"] = o.solver.empty() ? "scenario default" : o.solver;

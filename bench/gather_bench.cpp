@@ -1,37 +1,48 @@
-// Rank 0's gather path (issue 16 §3): the records of every run pass through rank 0, which
-// decodes each worker's message (results::DecodeRecordMessage), stores the records, and at
-// the end encodes them for the broadcast, summarises and writes runs.csv / summary.json.
-// Alone this measures that per-record work with synthetic rows (Google Benchmark); under
-// `mpirun -n R` ranks 1..R-1 send synthetic chunk messages to rank 0 as fast as they can
-// and rank 0 serves them with the same probe/receive/decode loop as a batch, so the printed
-// rows/s is the gather throughput including the MPI transport. docs/scaling.md compares it
-// with the rate 1,000 ranks would produce.
+// Rank 0's gather path (issue 16 §3). Under MPI every finished run passes through rank 0:
+// it receives each worker's message, decodes it (sim::internal::DecodeWorkerMessage, the
+// function a batch uses), stores the records by run index and answers with the next chunk
+// (EncodeWork); at the end of a batch it summarises and writes runs.csv / summary.json, and
+// every ≥ 1 s it writes the checkpoint.
+//
+// Alone (no mpirun) this measures that per-record work with synthetic rows (Google
+// Benchmark). Under `mpirun -n R fasp_gather_bench CHUNK RATE SECONDS`, ranks 1..R-1 play
+// workers with the batch's request/reply protocol, sending CHUNK synthetic records per
+// message at RATE rows/s in total (0: as fast as they can), and rank 0 serves them with the
+// batch's loop (drain every pending message, then sleep 1 ms); rank 0 prints the rows/s it
+// gathered, the fraction of its time spent serving and the workers' round-trip latency.
+// docs/scaling.md compares this with the rate 1,000 ranks would produce.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dist/mpi_context.h"
 #include "results/mc_summary.h"
 #include "results/run_record.h"
+#include "sim/mc_messages.h"
 
 namespace {
 
 using fasp::results::RunRecord;
+using Clock = std::chrono::steady_clock;
 
 // A run with every field set to non-round values (full-length text lines).
 RunRecord Synthetic(int i) {
   RunRecord r;
   r.run_index = i;
-  r.seed = 0x9e3779b97f4a7c15ULL * (i + 1);
+  r.seed = 0x9e3779b97f4a7c15ULL * static_cast<std::uint64_t>(i + 1);
   auto& m = r.metrics;
   m.hit = i % 17 == 0;
   m.pre_braking_speed_mps = 13.0 + 1e-3 * (i % 997) / 3.0;
   m.impact_speed_mps = m.hit ? 1.0 / 7.0 : std::numeric_limits<double>::quiet_NaN();
-  m.pre_braking_gap_m = std::numeric_limits<double>::quiet_NaN();
+  m.pre_braking_gap_m = 20.0 + 1.0 / (i + 11);
   m.friction_bound = 0.6 + 1e-7 * i;
   m.true_mu_min = 0.55 + 1e-9 * i;
   m.true_mu_mean = 0.8 - 1e-9 * i;
@@ -54,13 +65,16 @@ std::vector<RunRecord> Rows(int n, int offset = 0) {
 // Decode one worker message of `chunk` records and store them by run index.
 void BM_DecodeChunk(benchmark::State& state) {
   const int chunk = static_cast<int>(state.range(0));
-  const std::string message = fasp::results::EncodeRecordMessage(123, Rows(chunk));
-  std::vector<RunRecord> store(chunk);
+  fasp::sim::internal::WorkerMessage m;
+  m.threads = 1;
+  m.solves = 123;
+  m.records = Rows(chunk);
+  const std::string message = fasp::sim::internal::EncodeWorkerMessage(m);
+  std::vector<RunRecord> store(static_cast<std::size_t>(chunk));
   for (auto _ : state) {
-    long long solves = 0;
-    std::vector<RunRecord> got;
-    if (!fasp::results::DecodeRecordMessage(message, &solves, &got)) state.SkipWithError("decode failed");
-    for (RunRecord& r : got) store[r.run_index] = std::move(r);
+    fasp::sim::internal::WorkerMessage got;
+    if (!fasp::sim::internal::DecodeWorkerMessage(message, &got)) state.SkipWithError("decode failed");
+    for (RunRecord& r : got.records) store[static_cast<std::size_t>(r.run_index)] = std::move(r);
     benchmark::DoNotOptimize(store.data());
   }
   state.SetItemsProcessed(state.iterations() * chunk);
@@ -68,7 +82,20 @@ void BM_DecodeChunk(benchmark::State& state) {
 }
 BENCHMARK(BM_DecodeChunk)->Arg(1)->Arg(8)->Arg(64);
 
-// The end of a batch on rank 0: encode all records for the broadcast, summarise, runs.csv.
+// The checkpoint text of n finished runs (rank 0, every >= 1 s while a batch runs).
+void BM_CheckpointText(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const std::vector<RunRecord> rows = Rows(n);
+  for (auto _ : state) {
+    std::string text = "checkpoint v2,scenario_hash=0,seed=1,runs=" + std::to_string(n) + "\n";
+    for (const RunRecord& r : rows) text += fasp::results::CheckpointLine(r) + "\n";
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_CheckpointText)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// The end of a batch on rank 0: summary, runs.csv and summary.json text.
 void BM_FinishBatch(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const std::vector<RunRecord> rows = Rows(n);
@@ -77,45 +104,101 @@ void BM_FinishBatch(benchmark::State& state) {
   b.risk = 0.1;
   for (int k = 0; k < 60; ++k) b.parameters.push_back({"p." + std::to_string(k), std::to_string(k * 0.5)});
   for (auto _ : state) {
-    const std::string all = fasp::results::EncodeRecordMessage(0, rows);
     const auto summary = fasp::results::Summarize(b, rows);
     const std::string csv = fasp::results::RunsCsv(rows);
     const std::string json = fasp::results::ToJson(summary).dump(2);
-    benchmark::DoNotOptimize(all.size() + csv.size() + json.size());
+    benchmark::DoNotOptimize(csv.size() + json.size());
   }
   state.SetItemsProcessed(state.iterations() * n);
 }
 BENCHMARK(BM_FinishBatch)->Arg(1000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
-// Under mpirun: ranks 1..R-1 send `messages` chunks of `chunk` records each; rank 0
-// receives, decodes and stores them. Prints rank 0's rows/s.
-int MpiGather(int chunk, int messages) {
-  const int ranks = fasp::dist::Size();
-  constexpr int kTag = 101;
-  if (fasp::dist::Rank() != 0) {
-    const std::string message =
-        fasp::results::EncodeRecordMessage(0, Rows(chunk, (fasp::dist::Rank() - 1) * chunk));
-    for (int m = 0; m < messages; ++m) fasp::dist::SendText(0, kTag, message);
-    return 0;
+constexpr int kTagStats = 103;
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+// A worker rank: request/reply with CHUNK records per message, paced to `rate` rows/s.
+void Sender(int chunk, double rate) {
+  using namespace fasp::sim::internal;
+  WorkerMessage m;
+  m.threads = 1;
+  m.solves = 100 * chunk;
+  std::vector<double> rtt;
+  std::vector<int> work;
+  for (int k = 0; k < chunk; ++k) work.push_back((fasp::dist::Rank() - 1) * chunk + k);
+  const auto t0 = Clock::now();
+  long long sent = 0;
+  while (true) {
+    if (rate > 0) {
+      const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sent / rate));
+      std::this_thread::sleep_until(due);
+    }
+    m.records.clear();
+    for (int i : work) m.records.push_back(Synthetic(i));
+    const auto s0 = Clock::now();
+    fasp::dist::SendText(0, kTagResult, EncodeWorkerMessage(m));
+    const std::string reply = fasp::dist::ReceiveText(0, kTagWork);
+    rtt.push_back(std::chrono::duration<double>(Clock::now() - s0).count());
+    sent += chunk;
+    if (!DecodeWork(reply, &work) || work.empty()) break;
   }
-  const long long expected = static_cast<long long>(ranks - 1) * messages;
-  std::vector<RunRecord> store(static_cast<std::size_t>(ranks - 1) * chunk);
-  long long received = 0, rows = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  while (received < expected) {
-    const int src = fasp::dist::ProbeAny(kTag);
-    if (src < 0) continue;
-    const std::string text = fasp::dist::ReceiveText(src, kTag);
-    long long solves = 0;
-    std::vector<RunRecord> got;
-    if (!fasp::results::DecodeRecordMessage(text, &solves, &got)) return 1;
-    for (RunRecord& r : got) store[r.run_index] = std::move(r);
-    rows += static_cast<long long>(got.size());
-    ++received;
+  std::ostringstream stats;
+  stats.precision(9);
+  stats << rtt.size() << ' ' << Quantile(rtt, 0.5) << ' ' << Quantile(rtt, 0.99);
+  fasp::dist::SendText(0, kTagStats, stats.str());
+}
+
+// Rank 0: the batch's service loop for `seconds`, then "stop" to every worker.
+int Gather(int chunk, double rate, double seconds) {
+  using namespace fasp::sim::internal;
+  const int senders = fasp::dist::Size() - 1;
+  std::vector<RunRecord> store(1 << 20);
+  long long rows = 0, messages = 0;
+  int next = senders * chunk;
+  double busy_s = 0.0;
+  int stopped = 0;
+  const auto t0 = Clock::now();
+  while (stopped < senders) {
+    const auto b0 = Clock::now();
+    const bool over = std::chrono::duration<double>(b0 - t0).count() > seconds;
+    for (int src = fasp::dist::Probe(kTagResult); src >= 0; src = fasp::dist::Probe(kTagResult)) {
+      const std::string text = fasp::dist::ReceiveText(src, kTagResult);
+      WorkerMessage m;
+      if (!DecodeWorkerMessage(text, &m)) return 1;
+      for (RunRecord& r : m.records) store[static_cast<std::size_t>(r.run_index) % store.size()] = std::move(r);
+      rows += static_cast<long long>(m.records.size());
+      ++messages;
+      std::vector<int> work;
+      if (!over) {
+        for (int k = 0; k < chunk; ++k) work.push_back(next++);
+      } else {
+        ++stopped;
+      }
+      fasp::dist::SendText(src, kTagWork, EncodeWork(work));
+    }
+    busy_s += std::chrono::duration<double>(Clock::now() - b0).count();
+    std::this_thread::sleep_for(std::chrono::microseconds(1000));
   }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("gather: %d senders, %lld messages of %d records: %.3f s, %.0f rows/s, %.0f messages/s\n", ranks - 1,
-              received, chunk, s, rows / s, received / s);
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  double rtt_median = 0.0, rtt_p99 = 0.0;
+  for (int s = 0; s < senders; ++s) {
+    std::istringstream in(fasp::dist::ReceiveText(-1, kTagStats));
+    long long n = 0;
+    double med = 0.0, p99 = 0.0;
+    in >> n >> med >> p99;
+    rtt_median = std::max(rtt_median, med);
+    rtt_p99 = std::max(rtt_p99, p99);
+  }
+  std::printf(
+      "gather: %d workers, chunk %d, target %s rows/s: %.2f s, %lld messages, %.0f rows/s, %.0f messages/s; "
+      "rank 0 busy %.1f %% of its time (decode+store+reply); round trip median %.2f ms, p99 %.2f ms (worst worker)\n",
+      senders, chunk, rate > 0 ? std::to_string(static_cast<long long>(rate)).c_str() : "max", wall, messages,
+      static_cast<double>(rows) / wall, static_cast<double>(messages) / wall, 100.0 * busy_s / wall,
+      1e3 * rtt_median, 1e3 * rtt_p99);
   return 0;
 }
 
@@ -125,9 +208,15 @@ int main(int argc, char** argv) {
   fasp::dist::Init(&argc, &argv);
   int rc = 0;
   if (fasp::dist::Size() > 1) {
-    const int chunk = argc > 1 ? std::atoi(argv[1]) : 8;
-    const int messages = argc > 2 ? std::atoi(argv[2]) : 20000;
-    rc = MpiGather(chunk, messages);
+    const int chunk = argc > 1 ? std::max(1, std::atoi(argv[1])) : 8;
+    const double rate = argc > 2 ? std::atof(argv[2]) : 0.0;
+    const double seconds = argc > 3 ? std::atof(argv[3]) : 5.0;
+    const int senders = fasp::dist::Size() - 1;
+    if (fasp::dist::IsRoot()) {
+      rc = Gather(chunk, rate, seconds);
+    } else {
+      Sender(chunk, rate / senders);
+    }
   } else {
     benchmark::Initialize(&argc, argv);
     benchmark::RunSpecifiedBenchmarks();

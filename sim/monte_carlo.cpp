@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -23,6 +25,7 @@
 #include "results/shard.h"
 #include "results/statistics.h"
 #include "sim/closed_loop.h"
+#include "sim/mc_messages.h"
 #include "sim/seeding.h"
 
 namespace fasp::sim {
@@ -30,17 +33,6 @@ namespace {
 
 
 void OnSigint(int) { InterruptFlag().store(true); }
-
-// Under MPI a rank that dies makes the launcher end the others (SIGTERM, later SIGKILL):
-// rank 0 says what happened and where the finished runs are before it goes. The message
-// is prepared before the batch (a signal handler may only write(2) and _exit).
-char g_term_message[1024];
-std::size_t g_term_length = 0;
-void OnSigterm(int) {
-  const ssize_t n = ::write(2, g_term_message, g_term_length);
-  (void)n;
-  ::_exit(143);
-}
 
 // First line of runs.partial.csv: which batch the rows belong to.
 std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs) {
@@ -89,9 +81,8 @@ results::McSummary Summarize(const Scenario& s, const std::vector<RunRow>& rows,
 
 namespace {
 
-// MPI message tags of the batch protocol (see the file comment in monte_carlo.h).
-constexpr int kTagResult = 101;  // worker -> rank 0: "solves N\n" + record lines of its last chunk
-constexpr int kTagWork = 102;    // rank 0 -> worker: run indices "i j k ..." or "stop"
+using internal::kTagResult;
+using internal::kTagWork;
 
 // The pending run indices of a batch, handed out in order: one at a time to rank 0's
 // threads, in chunks to the other ranks.
@@ -103,6 +94,10 @@ class Scheduler {
     std::vector<int> out;
     while (out.size() < n && next_ < pending_.size()) out.push_back(pending_[next_++]);
     return out;
+  }
+  std::size_t Remaining() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return pending_.size() - next_;
   }
 
  private:
@@ -146,48 +141,118 @@ struct Runner {
   }
 };
 
-// A rank other than 0: ask for work, run it on `jobs` threads, send the records back with
-// the next request, until rank 0 says stop.
+// A rank other than 0: ask rank 0 for work, run it on `jobs` threads, send the records
+// back. The next chunk is asked for while fewer runs than threads are still waiting, so
+// the threads never idle between chunks; after "stop" the rank finishes what it holds and
+// sends it with "final".
 void ServeAsWorker(const Scenario& scenario, const gp::FrictionField& field, const McOptions& options, int jobs) {
-  std::vector<std::unique_ptr<Runner>> runners;
-  for (int w = 0; w < jobs; ++w) runners.push_back(std::make_unique<Runner>(Runner{scenario, field, options, {}, {}}));
-  std::string message = results::EncodeRecordMessage(0, {});
-  while (true) {
-    dist::SendText(0, kTagResult, message);
-    const std::string work = dist::ReceiveText(0, kTagWork);
-    if (work == "stop") return;
-    std::vector<int> indices;
-    {
-      std::istringstream in(work);
-      int i = 0;
-      while (in >> i) indices.push_back(i);
-    }
-    std::vector<RunRow> rows(indices.size());
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    std::vector<std::thread> threads;
-    std::size_t solves_before = 0;
-    for (const auto& r : runners) solves_before += r->solve_times.size();
-    for (int w = 0; w < jobs; ++w) {
-      threads.emplace_back([&, w]() {
-        try {
-          for (std::size_t k = next.fetch_add(1); k < indices.size(); k = next.fetch_add(1)) {
-            runners[w]->Run(indices[k], &rows[k]);
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::deque<int> queue;
+  std::vector<RunRow> outbox;
+  long long outbox_solves = 0;
+  bool stopped = false;
+  std::exception_ptr error;
+  int running_threads = jobs;
+  std::vector<std::thread> threads;
+  for (int w = 0; w < jobs; ++w) {
+    threads.emplace_back([&]() {
+      Runner runner{scenario, field, options, {}, {}};
+      try {
+        while (true) {
+          int i = 0;
+          {
+            std::unique_lock<std::mutex> lock(mutex);
+            wake.wait(lock, [&] { return !queue.empty() || stopped || error; });
+            if (queue.empty() || error) break;
+            i = queue.front();
+            queue.pop_front();
           }
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(error_mutex);
-          if (!error) error = std::current_exception();
+          RunRow row;
+          runner.Run(i, &row);
+          std::lock_guard<std::mutex> lock(mutex);
+          outbox.push_back(std::move(row));
+          outbox_solves += static_cast<long long>(runner.solve_times.size());
+          runner.solve_times.clear();
         }
-      });
-    }
-    for (auto& t : threads) t.join();
-    if (error) std::rethrow_exception(error);
-    std::size_t solves = 0;
-    for (auto& r : runners) solves += r->solve_times.size();
-    for (auto& r : runners) r->solve_times.clear();
-    message = results::EncodeRecordMessage(static_cast<long long>(solves - solves_before), rows);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        wake.notify_all();
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      --running_threads;
+    });
   }
+  auto take_outbox = [&](bool final) {
+    std::lock_guard<std::mutex> lock(mutex);
+    internal::WorkerMessage m;
+    m.threads = jobs;
+    m.final = final;
+    m.solves = outbox_solves;
+    m.records = std::move(outbox);
+    outbox.clear();
+    outbox_solves = 0;
+    return internal::EncodeWorkerMessage(m);
+  };
+  auto end_threads = [&]() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stopped = true;
+    }
+    wake.notify_all();
+    for (auto& t : threads) t.join();
+  };
+  try {
+    bool requested = false;
+    while (true) {
+      if (requested && dist::Probe(kTagWork, 0) >= 0) {
+        const std::string work = dist::ReceiveText(0, kTagWork);
+        requested = false;
+        std::vector<int> runs;
+        if (!internal::DecodeWork(work, &runs)) throw std::runtime_error("malformed work message from rank 0");
+        std::lock_guard<std::mutex> lock(mutex);
+        if (runs.empty()) stopped = true;
+        queue.insert(queue.end(), runs.begin(), runs.end());
+        wake.notify_all();
+      }
+      bool want = false, finished = false;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (error) break;
+        want = !requested && !stopped && static_cast<int>(queue.size()) < jobs;
+        finished = stopped && running_threads == 0;
+      }
+      if (finished) break;
+      if (want) {
+        dist::SendText(0, kTagResult, take_outbox(false));
+        requested = true;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  } catch (...) {
+    end_threads();
+    throw;
+  }
+  end_threads();
+  if (error) std::rethrow_exception(error);
+  dist::SendText(0, kTagResult, take_outbox(true));
+}
+
+// SIGTERM under MPI: the launcher ends the job because a rank died or the job was
+// cancelled; it sends SIGKILL ~1 s later. Rank 0 says what happened and where the finished
+// runs are (a signal handler may only write(2)), and its main loop writes a last checkpoint
+// and exits.
+char g_term_message[1024];
+std::size_t g_term_length = 0;
+volatile std::sig_atomic_t g_terminated = 0;
+void OnSigterm(int) {
+  if (!g_terminated) {
+    const ssize_t n = ::write(2, g_term_message, g_term_length);
+    (void)n;
+  }
+  g_terminated = 1;
+  InterruptFlag().store(true);
 }
 
 }  // namespace
@@ -200,21 +265,28 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   const int ranks = dist::Size();
   const bool root = dist::IsRoot();
   const bool sharded = options.shard_count > 1;
-  if (options.shard_index < 0 || options.shard_index >= std::max(1, options.shard_count)) {
+  if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count) {
     throw std::invalid_argument("--shard " + std::to_string(options.shard_index) + "/" +
                                 std::to_string(options.shard_count) + ": need 0 <= i < n");
   }
+  if (sharded && options.shard_count > runs) {
+    throw std::invalid_argument("--shard " + std::to_string(options.shard_index) + "/" +
+                                std::to_string(options.shard_count) + ": more shards than runs (" +
+                                std::to_string(runs) + ")");
+  }
   const results::ShardSlice slice =
       sharded ? results::SliceOf(runs, options.shard_index, options.shard_count) : results::ShardSlice{0, runs};
-  const int slice_runs = slice.end - slice.begin;
+  const int total = slice.end - slice.begin;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : cores, std::max(1, slice_runs)));
+  // Default threads: the cores of the node shared by the ranks on it.
+  const int default_jobs = std::max(1, cores / std::max(1, dist::LocalSize()));
+  const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : default_jobs, std::max(1, total)));
   const gp::FrictionField field(scenario.friction);
 
   if (!root) {
     // Every rank runs the same command; rank 0 schedules, the others serve until it says
-    // stop, then all receive the gathered records (so every rank continues with the same
-    // result, e.g. into the next row of a sweep).
+    // stop, then all receive the summary (so every rank continues with the same result,
+    // e.g. into the next row of a sweep). Only rank 0 holds the rows.
     try {
       ServeAsWorker(scenario, field, options, jobs);
     } catch (const std::exception& e) {
@@ -222,20 +294,13 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     }
     const std::string all = dist::BroadcastText("");
     McResult result;
-    if (all.rfind("interrupted", 0) == 0) {
+    if (all.rfind("complete\n", 0) != 0) {
       result.interrupted = true;
       return result;
     }
-    std::istringstream in(all);
-    std::string line;
-    std::getline(in, line);  // "complete"
-    while (std::getline(in, line)) {
-      auto row = results::ParseRecordLine(line);
-      if (!row) dist::Abort("failure: malformed record from rank 0", 1);
-      result.rows.push_back(std::move(*row));
-    }
-    result.summary = Summarize(scenario, result.rows, options.seed);
+    result.summary = results::McSummaryFromJson(nlohmann::ordered_json::parse(all.substr(9)), "<from rank 0>");
     result.timing.ranks = ranks;
+    result.timing.jobs = jobs;
     return result;
   }
 
@@ -285,14 +350,22 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   for (int i = slice.begin; i < slice.end; ++i) {
     if (!done[i].load()) pending.push_back(i);
   }
-  const int total = slice_runs;
   Scheduler scheduler(std::move(pending));
-  // Chunks for the other ranks: a few runs per thread, so the last chunks end close
-  // together (ACC runs cost up to 3x AEB runs) while a message carries enough work to keep
-  // rank 0's service loop far from being the bottleneck (docs/scaling.md).
-  const std::size_t chunk =
-      static_cast<std::size_t>(jobs) *
-      static_cast<std::size_t>(std::clamp(total / std::max(1, 8 * ranks * jobs), 1, options.chunk_runs_per_thread));
+  // Threads of every rank, as they report them (until then assumed equal to rank 0's).
+  std::vector<int> rank_threads(static_cast<std::size_t>(ranks), jobs);
+  // A chunk for a rank with `threads` threads: guided self-scheduling, a share of what is
+  // left (1 / (2 × all threads) per thread), at most chunk_runs_per_thread and at least 1
+  // per thread: large chunks early keep rank 0's message rate low, small ones at the end
+  // let the ranks finish together (ACC runs cost up to 3× AEB runs). docs/scaling.md.
+  auto chunk_for = [&](int threads) {
+    long long all_threads = 0;
+    for (int t : rank_threads) all_threads += t;
+    const long long left = static_cast<long long>(scheduler.Remaining());
+    const long long per_thread =
+        std::clamp((left + 2 * all_threads - 1) / (2 * all_threads), 1LL,
+                   static_cast<long long>(std::max(1, options.chunk_runs_per_thread)));
+    return static_cast<std::size_t>(per_thread * threads);
+  };
 
   std::atomic<bool>& interrupted = InterruptFlag();
   interrupted.store(false);
@@ -300,13 +373,16 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   auto previous_term = SIG_DFL;
   if (ranks > 1) {
     const std::string m = "\nfasp: rank 0 of " + std::to_string(ranks) +
-                          ": ended by the MPI launcher (a rank died or the job was cancelled; see above); " +
-                          (partial.empty() ? std::string("no checkpoint (no output folder)")
-                                           : "the finished runs are checkpointed in " + partial.string() +
-                                                 ": rerun the same command with --resume") +
+                          ": ended by the MPI launcher (a rank died or the job was cancelled: see the launcher's message); " +
+                          (partial.empty() ? std::string("this batch has no checkpoint (no output folder)")
+                           : options.resumable
+                               ? "the finished runs are checkpointed in " + partial.string() +
+                                     ": rerun the same command with --resume"
+                               : "the finished runs of this batch are in " + partial.string()) +
                           "\n";
     g_term_length = std::min(m.size(), sizeof g_term_message);
     std::memcpy(g_term_message, m.data(), g_term_length);
+    g_terminated = 0;
     previous_term = std::signal(SIGTERM, OnSigterm);
   }
 
@@ -357,17 +433,17 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   };
 
   // Rank 0's service of the other ranks: store what they send, answer with the next chunk.
-  int stopped = 0;
+  int finished_ranks = 0;
   auto serve = [&]() {
-    for (int src = dist::ProbeAny(kTagResult); src >= 0; src = dist::ProbeAny(kTagResult)) {
+    for (int src = dist::Probe(kTagResult); src >= 0; src = dist::Probe(kTagResult)) {
       const std::string text = dist::ReceiveText(src, kTagResult);
-      long long solves = 0;
-      std::vector<RunRow> got;
-      if (!results::DecodeRecordMessage(text, &solves, &got)) {
+      internal::WorkerMessage m;
+      if (!internal::DecodeWorkerMessage(text, &m)) {
         dist::Abort("failure: rank " + std::to_string(src) + " sent a malformed record message", 1);
       }
-      remote_solves += solves;
-      for (RunRow& row : got) {
+      rank_threads[static_cast<std::size_t>(src)] = m.threads;
+      remote_solves += m.solves;
+      for (RunRow& row : m.records) {
         const int i = row.run_index;
         if (i < slice.begin || i >= slice.end || done[i].load()) {
           dist::Abort("failure: rank " + std::to_string(src) + " sent run " + std::to_string(i) +
@@ -377,37 +453,50 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
         done[i].store(true, std::memory_order_release);
         completed.fetch_add(1);
       }
-      std::vector<int> work;
-      if (!interrupted.load()) work = scheduler.Take(chunk);
-      if (work.empty()) {
-        dist::SendText(src, kTagWork, "stop");
-        ++stopped;
-      } else {
-        std::string msg;
-        for (int i : work) msg += std::to_string(i) + ' ';
-        dist::SendText(src, kTagWork, msg);
+      if (m.final) {
+        ++finished_ranks;
+        continue;
       }
+      std::vector<int> work;
+      if (!interrupted.load()) work = scheduler.Take(chunk_for(m.threads));
+      dist::SendText(src, kTagWork, internal::EncodeWork(work));
     }
   };
 
+  // Progress: a line redrawn on a terminal; under mpirun stderr is a pipe, so rank 0
+  // prints a line every 10 s for the first minute, then every minute.
   const bool tty = options.progress && ::isatty(2);
+  const bool log_progress = options.progress && !tty && ranks > 1;
   auto last_checkpoint = Clock::now();
   auto last_progress = Clock::time_point{};
   double checkpoint_interval_s = options.checkpoint_interval_s;
+  auto progress = [&](bool last) {
+    const double el = std::chrono::duration<double>(Clock::now() - start).count();
+    const int c = completed.load();
+    const double rate = el > 0 ? (c - resumed) / el : 0.0;
+    const double eta = rate > 0 ? (total - c) / rate : 0.0;
+    const std::string where = ranks > 1 ? "  (" + std::to_string(ranks) + " ranks)" : "";
+    std::fprintf(stderr, tty ? "\r%s runs %d/%d  %.1f runs/s  ETA %s%s   " : "%s runs %d/%d  %.1f runs/s  ETA %s%s\n",
+                 options.progress_label.c_str(), c, total, rate, FormatDuration(eta).c_str(), where.c_str());
+    if (tty && last) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
   try {
     while (true) {
+      if (g_terminated) {
+        try {
+          write_checkpoint();
+        } catch (...) {
+        }
+        ::_exit(143);
+      }
       if (ranks > 1) serve();
-      const bool all = stopped == ranks - 1 && local_running.load() == 0;
-      if (tty && (all || Clock::now() - last_progress > std::chrono::milliseconds(100))) {
+      const bool all = finished_ranks == ranks - 1 && local_running.load() == 0;
+      const double since = std::chrono::duration<double>(Clock::now() - last_progress).count();
+      const double el = std::chrono::duration<double>(Clock::now() - start).count();
+      if ((tty && (all || since > 0.1)) || (log_progress && !all && since > (el < 60 ? 10.0 : 60.0) && el > 5)) {
         last_progress = Clock::now();
-        double el = std::chrono::duration<double>(Clock::now() - start).count();
-        int c = completed.load();
-        double rate = el > 0 ? (c - resumed) / el : 0.0;
-        double eta = rate > 0 ? (total - c) / rate : 0.0;
-        std::fprintf(stderr, "\r%s runs %d/%d  %.1f runs/s  ETA %s%s   ", options.progress_label.c_str(), c, total,
-                     rate, FormatDuration(eta).c_str(),
-                     ranks > 1 ? (" (" + std::to_string(ranks) + " ranks)").c_str() : "");
-        std::fflush(stderr);
+        progress(all);
       }
       if (all) break;
       if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= checkpoint_interval_s) {
@@ -425,9 +514,13 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
         checkpoint_interval_s = std::max(options.checkpoint_interval_s,
                                          20.0 * std::chrono::duration<double>(last_checkpoint - t0).count());
       }
-      // Polling the other ranks every 2 ms costs nothing next to runs of ~50 ms; alone, the
-      // loop only draws progress and checkpoints.
-      std::this_thread::sleep_for(std::chrono::milliseconds(ranks > 1 ? 2 : 100));
+      // Polling the other ranks every ~1 ms costs nothing next to runs of tens of ms;
+      // alone, the loop only draws progress and checkpoints.
+      if (ranks > 1) {
+        std::this_thread::sleep_for(std::chrono::microseconds(1000));
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
     }
   } catch (const std::exception& e) {
     if (ranks > 1) dist::Abort(std::string("failure: ") + e.what(), 1);
@@ -436,7 +529,6 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   for (auto& t : workers) t.join();
   std::signal(SIGINT, previous_handler);
   if (ranks > 1) std::signal(SIGTERM, previous_term);
-  if (tty) std::fprintf(stderr, "\n");
   if (worker_error) {
     if (ranks > 1) {
       try {
@@ -459,13 +551,13 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     result.interrupted = true;
     return result;
   }
-  for (int i = slice.begin; i < slice.end; ++i) result.rows.push_back(std::move(rows[i]));
-  if (ranks > 1) {
-    std::string all = "complete\n";
-    for (const RunRow& r : result.rows) all += results::RecordLine(r) + "\n";
-    dist::BroadcastText(all);
+  if (sharded) {
+    for (int i = slice.begin; i < slice.end; ++i) result.rows.push_back(std::move(rows[i]));
+  } else {
+    result.rows = std::move(rows);
   }
   result.summary = Summarize(scenario, result.rows, options.seed);
+  if (ranks > 1) dist::BroadcastText("complete\n" + results::ToJson(result.summary).dump());
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   std::vector<double> all_times;
   for (auto& r : runners) all_times.insert(all_times.end(), r->solve_times.begin(), r->solve_times.end());
@@ -473,7 +565,8 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   t.wall_time_s = wall;
   t.runs_per_s = wall > 0 ? (total - resumed) / wall : 0.0;
   t.runs_resumed = resumed;
-  // Solve-time quantiles are rank 0's threads' (a sample of the batch); the count is all ranks'.
+  // Under MPI the solve-time quantiles are rank 0's threads' (a sample of the batch); the
+  // count is all ranks'.
   t.solves = static_cast<std::int64_t>(all_times.size()) + remote_solves;
   auto ms = [](double v) { return std::isfinite(v) ? std::optional<double>(v * 1e3) : std::nullopt; };
   t.solve_time_ms_median = ms(results::Quantile(all_times, 0.5));

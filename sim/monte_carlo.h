@@ -9,12 +9,13 @@
 // column, summary counts) and the batch goes on.
 //
 // Under MPI (issue 16, dist/mpi_context.h) every rank calls the same functions: rank 0
-// schedules the pending runs dynamically — one at a time to its own threads, in chunks of a
-// few runs per thread to the other ranks, which send the records of a chunk back with the
-// request for the next — checkpoints, draws progress, and at the end broadcasts every
-// record so all ranks hold the same result; only rank 0 writes. Records travel as
-// results::RecordLine text (full precision), so the outputs are byte-identical to one
-// process with --jobs 1 for any rank and job count.
+// schedules the pending runs dynamically — one at a time to its own threads, in guided
+// chunks (a share of what is left, at most chunk_runs_per_thread runs per thread) to the
+// other ranks, which ask for the next chunk before they run out and send the records of
+// finished runs with each request — checkpoints, draws progress, and at the end broadcasts
+// the summary so all ranks continue alike (the rows stay on rank 0, the only rank that
+// writes). Records travel as results::RecordLine text (full precision), so the outputs are
+// byte-identical to one process with --jobs 1 for any rank and job count.
 #pragma once
 
 #include <atomic>
@@ -36,7 +37,8 @@ namespace fasp::sim {
 struct McOptions {
   int runs = 1000;
   std::uint64_t seed = 1;
-  /// Worker threads; <= 0 means all cores.
+  /// Worker threads per process; <= 0 means all cores (under MPI: the node's cores divided
+  /// by the ranks on the node).
   int jobs = 0;
   /// Progress line on stderr (only when it is a terminal).
   bool progress = true;
@@ -52,9 +54,13 @@ struct McOptions {
   /// `fasp merge` writes the results files. 1 = no sharding.
   int shard_index = 0;
   int shard_count = 1;
-  /// Under MPI, the most runs per worker thread in one chunk sent to a rank (the chunk is
-  /// min(this, runs / (8 ranks jobs)), at least 1, times the rank's --jobs).
+  /// Under MPI, the most runs per worker thread in one chunk sent to a rank (guided: the
+  /// chunk is ceil(left / (2 × all threads)) runs per thread, clamped to [1, this], times
+  /// the rank's threads; docs/scaling.md).
   int chunk_runs_per_thread = 8;
+  /// The command can continue this batch with --resume (fasp mc): said in the message of a
+  /// job ended by the MPI launcher.
+  bool resumable = false;
   /// Fault injection for tests: called in the worker before run k (an exception thrown
   /// here is handled like one thrown by the run itself).
   std::function<void(int run_index)> before_run;
@@ -68,6 +74,8 @@ using results::RunsCsv;
 using results::RunsCsvLine;
 
 struct McResult {
+  /// Every run in run order (a shard: its slice). Under MPI only on rank 0; the other ranks
+  /// get the summary.
   std::vector<RunRow> rows;
   results::McSummary summary;
   results::McTiming timing;

@@ -3,7 +3,8 @@ file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(fasp_app_tests ${test_srcs})
 target_link_libraries(fasp_app_tests PRIVATE fasp_catch_main fasp_all_modules nlohmann_json::nlohmann_json)
 target_compile_definitions(fasp_app_tests PRIVATE
-  FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FASP_BINARY="$<TARGET_FILE:fasp>")
+  FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FASP_BINARY="$<TARGET_FILE:fasp>"
+  FASP_BUILT_WITH_MPI=$<BOOL:${FASP_MPI_FOUND}>)
 add_dependencies(fasp_app_tests fasp)
 fasp_test_defaults(fasp_app_tests)
 fasp_include_root(fasp_app_tests PRIVATE tests ${PROJECT_SOURCE_DIR}/tests)

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "tests/app/cli_harness.h"
 
@@ -65,51 +66,77 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   CHECK(std::filesystem::exists(dir.path() / "merged" / "table_timing.json"));
   CHECK(std::filesystem::exists(dir.path() / "merged" / "risk-10" / "timing.json"));
 
-  SECTION("a missing shard") {
-    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " --out " + p("m2"));
+  // Refusals (no SECTIONs: each would rerun the batches above). None writes its --out.
+  {
+    INFO("a missing shard");
+    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " --out " + p("m_missing"));
     CHECK(r.status == 2);
     CHECK(r.err.find("missing shard(s) 2/3") != std::string::npos);
   }
-  SECTION("a duplicated shard") {
-    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s1") + " " + p("s2") + " --out " + p("m2"));
+  {
+    INFO("a duplicated shard");
+    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s1") + " " + p("s2") + " --out " + p("m_dup"));
     CHECK(r.status == 2);
     CHECK(r.err.find("shard 1/3 given twice") != std::string::npos);
   }
-  SECTION("a foreign shard (another seed)") {
+  {
+    INFO("a foreign shard (another seed)");
     auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 5 --jobs 1 --shard 1/3 --out " + p("x1"));
     REQUIRE(r.status == 0);
-    r = RunFasp("merge " + p("s0") + " " + p("x1") + " " + p("s2") + " --out " + p("m2"));
+    r = RunFasp("merge " + p("s0") + " " + p("x1") + " " + p("s2") + " --out " + p("m_seed"));
     CHECK(r.status == 2);
     CHECK(r.err.find(p("x1") + ": foreign shard: seed 5 vs 4") != std::string::npos);
   }
-  SECTION("a foreign shard (another scenario)") {
+  {
+    INFO("a foreign shard (another scenario)");
     std::string other = kSweep;
     other.replace(other.find("initial_speed_kph = 60"), 22, "initial_speed_kph = 61");
     const auto g = dir.Write("other.toml", other);
     auto r = RunFasp("mc --scenario " + g.string() + " --runs 7 --seed 4 --jobs 1 --shard 2/3 --out " + p("y2"));
     REQUIRE(r.status == 0);
-    r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("y2") + " --out " + p("m2"));
+    r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("y2") + " --out " + p("m_scenario"));
     CHECK(r.status == 2);
     CHECK(r.err.find(p("y2") + ": foreign shard: scenario hash") != std::string::npos);
   }
-  SECTION("a tampered record") {
+  {
+    INFO("a shard of another split (other shard count)");
+    auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 1 --shard 1/2 --out " + p("z1"));
+    REQUIRE(r.status == 0);
+    r = RunFasp("merge " + p("s0") + " " + p("z1") + " " + p("s2") + " --out " + p("m_count"));
+    CHECK(r.status == 2);
+    CHECK(r.err.find(p("z1") + ": foreign shard: shard count 2 vs 3") != std::string::npos);
+  }
+  {
+    INFO("not a shard folder");
+    auto r = RunFasp("merge " + p("ref") + " --out " + p("m_ref"));
+    CHECK(r.status == 2);
+    CHECK(r.err.find((dir.path() / "ref" / "shard.json").string() + ": missing") != std::string::npos);
+  }
+  {
+    INFO("a tampered record");
     const auto rec = dir.path() / "s1" / "risk-50" / "records.csv";
     std::string text = ReadAll(rec);
     const std::size_t line2 = text.find('\n') + 1;
     text.replace(line2, text.find(',', line2) - line2, "0");
     std::ofstream(rec, std::ios::binary) << text;
-    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s2") + " --out " + p("m2"));
+    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s2") + " --out " + p("m_tampered"));
     CHECK(r.status == 2);
     CHECK(r.err.find(rec.string() + ":2: run 0 is not run 2 of this batch") != std::string::npos);
   }
-  SECTION("not a shard folder") {
-    auto r = RunFasp("merge " + p("ref") + " --out " + p("m2"));
+  {
+    INFO("a shard whose records of one row are missing (unfinished)");
+    std::filesystem::remove(dir.path() / "s2" / "risk-10" / "records.csv");
+    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s2") + " --out " + p("m_unfinished"));
     CHECK(r.status == 2);
-    CHECK(r.err.find((dir.path() / "ref" / "shard.json").string() + ": missing") != std::string::npos);
+    CHECK(r.err.find((dir.path() / "s2" / "risk-10" / "records.csv").string() + ": missing") != std::string::npos);
+  }
+  for (const char* out : {"m_missing", "m_dup", "m_seed", "m_scenario", "m_count", "m_ref", "m_tampered", "m_unfinished"}) {
+    INFO(out);
+    CHECK_FALSE(std::filesystem::exists(dir.path() / out));
   }
 }
 
-TEST_CASE("a single batch sharded in two and merged equals the unsharded batch; bad --shard refused") {
+TEST_CASE("a single batch sharded in two and merged equals the unsharded batch, and a bad --shard is refused") {
   TempDir dir;
   std::string single = kSweep.substr(0, kSweep.find("[[sweep]]"));
   const auto f = dir.Write("one.toml", single);
@@ -129,4 +156,17 @@ TEST_CASE("a single batch sharded in two and merged equals the unsharded batch; 
     CHECK(r.status == 2);
     CHECK(r.err.find("--shard") != std::string::npos);
   }
+}
+
+TEST_CASE("the help mentions mpirun exactly when fasp is built with MPI") {
+  for (const char* cmd : {"mc", "calibrate", "paper"}) {
+    INFO(cmd);
+    auto r = RunFasp(std::string(cmd) + " --help");
+    REQUIRE(r.status == 0);
+    CHECK((r.out.find("mpirun") != std::string::npos) == static_cast<bool>(FASP_BUILT_WITH_MPI));
+  }
+  auto r = RunFasp("--help");
+  REQUIRE(r.status == 0);
+  CHECK(r.out.find("mpirun") == std::string::npos);
+  CHECK(r.out.find("merge") != std::string::npos);
 }
