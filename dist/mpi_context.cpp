@@ -77,6 +77,15 @@ void Init(int* argc, char*** argv) {
 #else
   (void)argc;
   (void)argv;
+  // Started by a launcher with several processes: each runs the whole command alone.
+  const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
+  const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  if (size && std::atoi(size) > 1 && rank && std::atoi(rank) == 0) {
+    std::fprintf(stderr,
+                 "fasp: warning: started by mpirun with %s processes, but this fasp was built without MPI: each "
+                 "process runs the whole command on its own (rebuild with libopenmpi-dev installed)\n",
+                 size);
+  }
 #endif
 }
 
