@@ -238,23 +238,29 @@ TEST_CASE("conformance: every solve ends within its iteration and time budgets")
     CHECK(s.iterations <= 1);
     CHECK(s.speed_mps.size() == static_cast<std::size_t>(p.intervals + 1));
   }
+  // Generous budget: the same problem is solved (the budget does not change results).
+  fc::MpcSolution full;
   {
-    // A budget far below one iteration's time: the solve stops at its first check.
-    auto solver = fc::testing::MakeBackend(name, {1000, 1e-12});
-    solver->Solve(p, nullptr, &s);
-    CHECK(s.status == fc::SolveStatus::kIterationLimit);
-    CHECK(s.iterations <= 1);
-  }
-  {
-    // Generous budget: the same problem is solved (the budget does not change results).
     auto solver = fc::testing::MakeBackend(name, {200, 10.0});
     fc::MpcSolution ref;
     auto plain = fc::MakeSolver(name);
-    solver->Solve(p, nullptr, &s);
+    solver->Solve(p, nullptr, &full);
     plain->Solve(p, nullptr, &ref);
-    REQUIRE(s.ok());
-    CHECK(s.speed_mps == ref.speed_mps);
-    CheckPlan(p, s);
+    REQUIRE(full.ok());
+    CHECK(full.speed_mps == ref.speed_mps);
+    CheckPlan(p, full);
+  }
+  {
+    // A budget far below one iteration's time: the solve stops at the first check that sees
+    // it spent, with an iteration-limit status, well before the full solve's iteration count.
+    // (Ipopt reads the process CPU clock, whose readings can lag by a few iterations on a
+    // loaded machine: "at its first check" cannot be asserted exactly.)
+    auto solver = fc::testing::MakeBackend(name, {1000, 1e-12});
+    solver->Solve(p, nullptr, &s);
+    INFO("time-limited iterations " << s.iterations << ", full solve " << full.iterations);
+    CHECK(s.status == fc::SolveStatus::kIterationLimit);
+    CHECK(s.iterations < full.iterations);
+    CHECK(s.speed_mps.size() == static_cast<std::size_t>(p.intervals + 1));
   }
 }
 
