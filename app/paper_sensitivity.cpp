@@ -147,7 +147,7 @@ int SensitivityRunsPerPoint(int runs) { return std::max(10, runs / 25); }
 
 bool RunSensitivity(const PaperOptions& o) {
   const fs::path dir = o.out_dir / "sensitivity";
-  fs::create_directories(dir);
+  if (dist::IsRoot()) fs::create_directories(dir);  // under MPI rank 0 writes
   sim::ScenarioSet set = sim::LoadScenarioFile(o.assets_dir / "scenarios" / "table2_acc_factors.toml");
   sim::Scenario base = set.base;  // camera 100 % · not occluded · lead upper
   if (!o.solver.empty()) base.solver = o.solver;

@@ -5,16 +5,19 @@
 // every ≥ 1 s it writes the checkpoint.
 //
 // Alone (no mpirun) this measures that per-record work with synthetic rows (Google
-// Benchmark). Under `mpirun -n R fasp_gather_bench CHUNK RATE SECONDS`, ranks 1..R-1 play
-// workers with the batch's request/reply protocol, sending CHUNK synthetic records per
-// message at RATE rows/s in total (0: as fast as they can), and rank 0 serves them with the
-// batch's loop (drain every pending message, then sleep 1 ms); rank 0 prints the rows/s it
-// gathered, the fraction of its time spent serving and the workers' round-trip latency.
+// Benchmark). Under `mpirun -n R fasp_gather_bench CHUNK RATE SECONDS V`, ranks 1..R-1 play
+// V worker ranks each (V requests in flight) with the batch's request/reply protocol,
+// sending CHUNK synthetic records per message at RATE rows/s in total (0: as fast as they
+// can), and rank 0 serves them with the batch's loop (drain every pending message, then
+// sleep 1 ms); rank 0 prints the rows/s it gathered, the CPU time its main thread spent
+// serving (per row and as a fraction of wall time) and the workers' round-trip latency.
 // docs/scaling.md compares this with the rate 1,000 ranks would produce.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
+#include <deque>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -121,30 +124,44 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
-// A worker rank: request/reply with CHUNK records per message, paced to `rate` rows/s.
-void Sender(int chunk, double rate) {
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// A worker rank playing `virtual_ranks` ranks: that many requests in flight (one per rank it
+// stands for, as in a batch), each a message of CHUNK records, paced to `rate` rows/s.
+void Sender(int chunk, double rate, int virtual_ranks) {
   using namespace fasp::sim::internal;
   WorkerMessage m;
   m.threads = 1;
   m.solves = 100 * chunk;
+  for (int k = 0; k < chunk; ++k) m.records.push_back(Synthetic((fasp::dist::Rank() - 1) * chunk + k));
+  const std::string message = EncodeWorkerMessage(m);  // encoded once: the senders' CPU goes to rank 0
   std::vector<double> rtt;
-  std::vector<int> work;
-  for (int k = 0; k < chunk; ++k) work.push_back((fasp::dist::Rank() - 1) * chunk + k);
+  std::deque<Clock::time_point> in_flight;
   const auto t0 = Clock::now();
   long long sent = 0;
-  while (true) {
-    if (rate > 0) {
-      const auto due = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sent / rate));
-      std::this_thread::sleep_until(due);
+  bool stop = false;
+  std::vector<int> work;
+  while (!stop || !in_flight.empty()) {
+    const bool due = rate <= 0 || Clock::now() >= t0 + std::chrono::duration_cast<Clock::duration>(
+                                                          std::chrono::duration<double>(sent / rate));
+    if (!stop && due && static_cast<int>(in_flight.size()) < virtual_ranks) {
+      in_flight.push_back(Clock::now());
+      fasp::dist::SendText(0, kTagResult, message);
+      sent += chunk;
+      continue;
     }
-    m.records.clear();
-    for (int i : work) m.records.push_back(Synthetic(i));
-    const auto s0 = Clock::now();
-    fasp::dist::SendText(0, kTagResult, EncodeWorkerMessage(m));
-    const std::string reply = fasp::dist::ReceiveText(0, kTagWork);
-    rtt.push_back(std::chrono::duration<double>(Clock::now() - s0).count());
-    sent += chunk;
-    if (!DecodeWork(reply, &work) || work.empty()) break;
+    if (fasp::dist::Probe(kTagWork, 0) >= 0) {
+      const std::string reply = fasp::dist::ReceiveText(0, kTagWork);
+      rtt.push_back(std::chrono::duration<double>(Clock::now() - in_flight.front()).count());
+      in_flight.pop_front();
+      if (!DecodeWork(reply, &work) || work.empty()) stop = true;
+      continue;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
   }
   std::ostringstream stats;
   stats.precision(9);
@@ -152,53 +169,55 @@ void Sender(int chunk, double rate) {
   fasp::dist::SendText(0, kTagStats, stats.str());
 }
 
-// Rank 0: the batch's service loop for `seconds`, then "stop" to every worker.
-int Gather(int chunk, double rate, double seconds) {
+// Rank 0: the batch's service loop (drain every pending message, answer each, sleep 1 ms)
+// for `seconds`, then "stop" to every request until each worker has sent its statistics.
+int Gather(int chunk, double rate, double seconds, int virtual_ranks) {
   using namespace fasp::sim::internal;
   const int senders = fasp::dist::Size() - 1;
   std::vector<RunRecord> store(1 << 20);
   long long rows = 0, messages = 0;
-  int next = senders * chunk;
-  double busy_s = 0.0;
-  int stopped = 0;
+  int next = 0;
+  double busy_cpu_s = 0.0;
+  int reported = 0;
+  double rtt_median = 0.0, rtt_p99 = 0.0;
   const auto t0 = Clock::now();
-  while (stopped < senders) {
-    const auto b0 = Clock::now();
-    const bool over = std::chrono::duration<double>(b0 - t0).count() > seconds;
+  double wall = 0.0;
+  while (reported < senders) {
+    const double c0 = ThreadCpuSeconds();
+    const bool over = std::chrono::duration<double>(Clock::now() - t0).count() > seconds;
+    if (over && wall == 0.0) wall = std::chrono::duration<double>(Clock::now() - t0).count();
     for (int src = fasp::dist::Probe(kTagResult); src >= 0; src = fasp::dist::Probe(kTagResult)) {
       const std::string text = fasp::dist::ReceiveText(src, kTagResult);
       WorkerMessage m;
       if (!DecodeWorkerMessage(text, &m)) return 1;
       for (RunRecord& r : m.records) store[static_cast<std::size_t>(r.run_index) % store.size()] = std::move(r);
-      rows += static_cast<long long>(m.records.size());
-      ++messages;
       std::vector<int> work;
       if (!over) {
-        for (int k = 0; k < chunk; ++k) work.push_back(next++);
-      } else {
-        ++stopped;
+        rows += static_cast<long long>(m.records.size());
+        ++messages;
+        for (int k = 0; k < chunk; ++k) work.push_back(next++ % (1 << 20));
       }
       fasp::dist::SendText(src, kTagWork, EncodeWork(work));
     }
-    busy_s += std::chrono::duration<double>(Clock::now() - b0).count();
+    if (!over) busy_cpu_s += ThreadCpuSeconds() - c0;
+    for (int src = fasp::dist::Probe(kTagStats); src >= 0; src = fasp::dist::Probe(kTagStats)) {
+      std::istringstream in(fasp::dist::ReceiveText(src, kTagStats));
+      long long n = 0;
+      double med = 0.0, p99 = 0.0;
+      in >> n >> med >> p99;
+      rtt_median = std::max(rtt_median, med);
+      rtt_p99 = std::max(rtt_p99, p99);
+      ++reported;
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(1000));
   }
-  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  double rtt_median = 0.0, rtt_p99 = 0.0;
-  for (int s = 0; s < senders; ++s) {
-    std::istringstream in(fasp::dist::ReceiveText(-1, kTagStats));
-    long long n = 0;
-    double med = 0.0, p99 = 0.0;
-    in >> n >> med >> p99;
-    rtt_median = std::max(rtt_median, med);
-    rtt_p99 = std::max(rtt_p99, p99);
-  }
   std::printf(
-      "gather: %d workers, chunk %d, target %s rows/s: %.2f s, %lld messages, %.0f rows/s, %.0f messages/s; "
-      "rank 0 busy %.1f %% of its time (decode+store+reply); round trip median %.2f ms, p99 %.2f ms (worst worker)\n",
-      senders, chunk, rate > 0 ? std::to_string(static_cast<long long>(rate)).c_str() : "max", wall, messages,
-      static_cast<double>(rows) / wall, static_cast<double>(messages) / wall, 100.0 * busy_s / wall,
-      1e3 * rtt_median, 1e3 * rtt_p99);
+      "gather: %d worker ranks x %d requests in flight, chunk %d, target %s rows/s: %.2f s, %lld messages, "
+      "%.0f rows/s, %.0f messages/s; rank 0 main thread CPU in the service %.1f %% of wall time (%.2f us per row); "
+      "round trip median %.2f ms, p99 %.2f ms (worst worker)\n",
+      senders, virtual_ranks, chunk, rate > 0 ? std::to_string(static_cast<long long>(rate)).c_str() : "max", wall,
+      messages, static_cast<double>(rows) / wall, static_cast<double>(messages) / wall, 100.0 * busy_cpu_s / wall,
+      rows > 0 ? 1e6 * busy_cpu_s / static_cast<double>(rows) : 0.0, 1e3 * rtt_median, 1e3 * rtt_p99);
   return 0;
 }
 
@@ -211,11 +230,12 @@ int main(int argc, char** argv) {
     const int chunk = argc > 1 ? std::max(1, std::atoi(argv[1])) : 8;
     const double rate = argc > 2 ? std::atof(argv[2]) : 0.0;
     const double seconds = argc > 3 ? std::atof(argv[3]) : 5.0;
+    const int virtual_ranks = argc > 4 ? std::max(1, std::atoi(argv[4])) : 1;
     const int senders = fasp::dist::Size() - 1;
     if (fasp::dist::IsRoot()) {
-      rc = Gather(chunk, rate, seconds);
+      rc = Gather(chunk, rate, seconds, virtual_ranks);
     } else {
-      Sender(chunk, rate / senders);
+      Sender(chunk, rate / senders, virtual_ranks);
     }
   } else {
     benchmark::Initialize(&argc, argv);

@@ -34,20 +34,21 @@ void Check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) Abort(std::string("MPI failure in ") + what, 1);
 }
 
-void Nap() { std::this_thread::sleep_for(std::chrono::microseconds(500)); }
+void Nap() { std::this_thread::sleep_for(std::chrono::microseconds(200)); }
 
-// Completes `request` by polling; false when `deadline_s` (> 0) passed first.
+// Completes `request` by polling: MPI_Test in a tight loop for the first 2 ms (a small send
+// completes at once, a large one as soon as the receiver has posted its receive, and rank 0
+// must not lose time in either), then with 0.2 ms naps; false when `deadline_s` (> 0)
+// passed first.
 bool Wait(MPI_Request* request, const char* what, double deadline_s = 0.0) {
   const auto t0 = std::chrono::steady_clock::now();
   while (true) {
     int done = 0;
     Check(MPI_Test(request, &done, MPI_STATUS_IGNORE), what);
     if (done) return true;
-    if (deadline_s > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > deadline_s) {
-      return false;
-    }
-    Nap();
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (deadline_s > 0 && waited > deadline_s) return false;
+    if (waited > 2e-3) Nap();
   }
 }
 #endif

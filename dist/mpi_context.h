@@ -4,9 +4,10 @@
 // Carlo batch is a collective step (sim/monte_carlo.cpp holds the scheduling). Messages are
 // text: the results module's record lines, which carry every field at full precision.
 //
-// Waiting is done by polling with short sleeps (MPI_Test/MPI_Iprobe + 0.5 ms), never in a
-// blocking MPI call: Open MPI's blocking calls spin a core, which would take it from the
-// worker threads of the same rank (or of a rank sharing the node).
+// Waiting is done by polling (MPI_Test/MPI_Iprobe with 0.2 ms sleeps; a send polls without
+// sleeping for its first 2 ms), never in a blocking MPI call: Open MPI's blocking calls spin
+// a core, which would take it from the worker threads of the same rank (or of a rank
+// sharing the node).
 #pragma once
 
 #include <string>
