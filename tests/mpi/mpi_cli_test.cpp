@@ -91,10 +91,12 @@ TEST_CASE("under mpirun a rank that dies ends the job with a message, the checkp
   TempDir dir;
   const auto f = dir.Write("one.toml", SingleBatch());
   const auto p = [&](const std::string& name) { return (dir.path() / name).string(); };
-  const std::string common = "mc --scenario " + f.string() + " --runs 30 --seed 8 --jobs 1";
+  // 100 runs: far more than rank 0 can finish alone before rank 1 has asked for work, even
+  // when the ranks start apart on a loaded machine.
+  const std::string common = "mc --scenario " + f.string() + " --runs 100 --seed 8 --jobs 1";
   REQUIRE(RunFasp(common + " --out " + p("ref")).status == 0);
-  // Rank 1 kills itself (SIGKILL) before run 20, once a checkpoint exists (cmd_mc.cpp).
-  auto r = MpiRun(dir, 2, common + " --out " + p("killed"), "FASP_TEST_KILL_RANK=1 FASP_TEST_KILL_AT_RUN=20");
+  // Rank 1 kills itself (SIGKILL) before its first run, once a checkpoint exists (cmd_mc.cpp).
+  auto r = MpiRun(dir, 2, common + " --out " + p("killed"), "FASP_TEST_KILL_RANK=1 FASP_TEST_KILL_AT_RUN=0");
   INFO(r.err);
   CHECK(r.status != 0);
   CHECK(r.err.find("rank 1") != std::string::npos);
