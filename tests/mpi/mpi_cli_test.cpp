@@ -48,7 +48,10 @@ CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, con
   static int n = 0;
   const std::filesystem::path out = dir.path() / ("mpi-out-" + std::to_string(n));
   const std::filesystem::path err = dir.path() / ("mpi-err-" + std::to_string(n++));
-  const std::string cmd = env + " " MPIEXEC " --oversubscribe --allow-run-as-root -n " + std::to_string(ranks) + " " +
+  // Under `make sanitize`: full malloc stacks, so that scripts/lsan.supp's Open MPI entries
+  // match through its uninstrumented libraries (no effect in other builds).
+  const std::string lsan = "LSAN_OPTIONS=\"${LSAN_OPTIONS:+$LSAN_OPTIONS:}fast_unwind_on_malloc=0\" ";
+  const std::string cmd = lsan + env + " " MPIEXEC " --oversubscribe --allow-run-as-root -n " + std::to_string(ranks) + " " +
                           FASP_BINARY + " " + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   CommandResult r;
