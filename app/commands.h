@@ -46,5 +46,6 @@ Action RegisterPaper(CLI::App& app);
 Action RegisterCalibrate(CLI::App& app);
 Action RegisterMerge(CLI::App& app);
 Action RegisterKeys(CLI::App& app);
+Action RegisterEstimation(CLI::App& app);
 
 }  // namespace fasp::app

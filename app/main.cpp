@@ -97,6 +97,7 @@ int RunMain(int argc, char** argv) {
   add(&fasp::app::RegisterCalibrate);
   add(&fasp::app::RegisterMerge);
   add(&fasp::app::RegisterKeys);
+  add(&fasp::app::RegisterEstimation);
 
   try {
     app.parse(argc, argv);

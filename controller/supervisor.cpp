@@ -102,7 +102,7 @@ void ConfigureProblem(const SupervisorOptions& o, MpcProblem* p) {
 
 Supervisor::Supervisor(SupervisorOptions options, const gp::FrictionField& field,
                        std::unique_ptr<MpcSolver> solver)
-    : options_(std::move(options)), field_(field), solver_(std::move(solver)) {
+    : options_(std::move(options)), field_(&field), solver_(std::move(solver)) {
   options_.Validate();
   if (!solver_) throw std::invalid_argument("Supervisor: solver is null");
   ConfigureProblem(options_, &problem_);
@@ -131,7 +131,7 @@ bool Supervisor::UsesAbs() const {
 
 double Supervisor::WorkQuantile(double ego_m, double from_m, double to_m, double hold) const {
   if (!(to_m > from_m)) return 0.0;
-  return controller::WorkQuantile(field_.Work(from_m, to_m, ego_m, hold), options_.risk);
+  return controller::WorkQuantile(field_->Work(from_m, to_m, ego_m, hold), options_.risk);
 }
 
 double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m,
@@ -145,7 +145,7 @@ double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to
   double sum = 0.0;
   for (int k = 0; k <= panels; ++k) {
     const double w = (k == 0 || k == panels) ? 1.0 : (k % 2 ? 4.0 : 2.0);
-    sum += w * std::max(0.0, field_.Lower(from_m + k * h, ego_m, options_.risk, hold));
+    sum += w * std::max(0.0, field_->Lower(from_m + k * h, ego_m, options_.risk, hold));
   }
   return problem_.gravity_mps2 * sum * h / 3.0;
 }
@@ -158,7 +158,7 @@ void Supervisor::FullBrakingCommand(double speed_mps, double position_m) {
   // m_lower at the ego; should the GP give a non-finite value there, the perception lower
   // envelope μ_envL (finite by construction) stands in, so the fallback never commands NaN.
   double mu = problem_.mu_lower[0];
-  if (!std::isfinite(mu)) mu = std::max(0.0, field_.options().envelope.Lower(position_m));
+  if (!std::isfinite(mu)) mu = std::max(0.0, field_->options().envelope.Lower(position_m));
   output_.command_mps2 = speed_mps > options_.target_speed_mps ? -problem_.gravity_mps2 * mu : 0.0;
 }
 
@@ -199,7 +199,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   output_.stop_node = 0;
 
   // 1. Available distance (27)-(30).
-  const AvailableDistance avail = ComputeAvailableDistance(o, field_, ego, req);
+  const AvailableDistance avail = ComputeAvailableDistance(o, *field_, ego, req);
   output_.available_distance_m = avail.effective_m;
   output_.required_distance_m = avail.required_m;
   output_.lead_stopping_m = avail.lead_stopping_m;
@@ -218,7 +218,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       lower = (quantile_next - quantile_prev) / (problem_.gravity_mps2 * ds);
       quantile_prev = quantile_next;
     } else {
-      lower = field_.Lower(s + i * ds, s, o.risk, hold);
+      lower = field_->Lower(s + i * ds, s, o.risk, hold);
     }
     // NaN stays NaN (the solver reports kNonFinite); std::max would turn it into 0.
     problem_.mu_lower[i] = std::isfinite(lower) ? std::max(0.0, lower) : lower;
@@ -256,7 +256,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
     output_.stop_node = problem_.stop_node;
   } else {
     output_.mode = ControlMode::kTail;
-    output_.tail = ComputeTail(field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps,
+    output_.tail = ComputeTail(*field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps,
                                o.risk, hold);
     const double vf2 = o.target_speed_mps * o.target_speed_mps;
     if (o.braking_model == BrakingModel::kPointwiseTail ||

@@ -213,13 +213,17 @@ class Supervisor {
   const MpcProblem& problem() const { return problem_; }
   const MpcSolution& plan() const { return solution_; }
   const SupervisorOptions& options() const { return options_; }
+  /// The friction field the next updates plan with (closed-loop estimation, issue 17:
+  /// the posterior (16) conditioned on the observations so far). Must outlive its use.
+  void SetField(const gp::FrictionField& field) { field_ = &field; }
+  const gp::FrictionField& field() const { return *field_; }
   int solver_failures() const { return solver_failures_; }
   /// Updates that fell back because the problem was certainly infeasible (no solve).
   int infeasible_skips() const { return infeasible_skips_; }
 
  private:
   SupervisorOptions options_;
-  const gp::FrictionField& field_;
+  const gp::FrictionField* field_;
   std::unique_ptr<MpcSolver> solver_;
   MpcProblem problem_;
   MpcSolution solution_;

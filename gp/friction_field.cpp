@@ -94,6 +94,7 @@ FrictionField::FrictionField(const FrictionField& other)
       amplitude_steps_(other.amplitude_steps_),
       amplitude0_(other.amplitude0_),
       observation_m_(other.observation_m_),
+      state_prior_(other.state_prior_),
       id_(NextFieldId()) {}
 
 FrictionField& FrictionField::operator=(const FrictionField& other) {
@@ -107,6 +108,7 @@ FrictionField& FrictionField::operator=(const FrictionField& other) {
     amplitude_steps_ = std::move(copy.amplitude_steps_);
     amplitude0_ = copy.amplitude0_;
     observation_m_ = std::move(copy.observation_m_);
+    state_prior_ = copy.state_prior_;
     id_ = NextFieldId();
   }
   return *this;
@@ -156,6 +158,55 @@ FrictionField::FrictionField(FrictionModelOptions options)
     previous_half = half;
   }
   for (const FrictionObservation& o : options_.observations) observation_m_.push_back(o.at_m);
+}
+
+void FrictionField::ReplaceObservations(std::vector<FrictionObservation> observations,
+                                        const internal::StatePrior& filtered) {
+  FrictionModelOptions check;
+  check.envelope = options_.envelope;
+  check.observations = std::move(observations);
+  for (std::size_t i = 0; i < check.observations.size(); ++i) {
+    const FrictionObservation& o = check.observations[i];
+    if (!std::isfinite(o.at_m) || !std::isfinite(o.mu) || !std::isfinite(o.noise_std) ||
+        !(o.noise_std > 0.0)) {
+      Fail("observations[" + std::to_string(i) + "]: at_m = " + Str(o.at_m) + ", mu = " +
+           Str(o.mu) + ", noise_std = " + Str(o.noise_std) +
+           " must be finite with noise_std > 0");
+    }
+  }
+  if (filtered.active) {
+    const internal::Sym2& c = filtered.cov;
+    if (!std::isfinite(filtered.at_m) || !std::isfinite(filtered.mean.v0) || !std::isfinite(filtered.mean.v1) ||
+        !(c.a00 > 0.0) || !(c.a11 >= 0.0) || !(c.a00 * c.a11 - c.a01 * c.a01 >= -1e-15)) {
+      Fail("ReplaceObservations: the filtered state must be finite with a positive covariance");
+    }
+  }
+  options_.observations = std::move(check.observations);
+  observation_m_.clear();
+  for (const FrictionObservation& o : options_.observations) observation_m_.push_back(o.at_m);
+  state_prior_ = filtered;
+  id_ = NextFieldId();
+}
+
+// ---------------------------------------------------------------------------
+// ObservationFilter
+
+ObservationFilter::ObservationFilter(const FrictionField& prior)
+    : prior_(&prior), filter_(prior.options().spatially_uniform ? 0.0 : prior.lambda_per_m()) {}
+
+void ObservationFilter::Add(const FrictionObservation& o) {
+  if (!std::isfinite(o.at_m) || !std::isfinite(o.mu) || !(o.noise_std > 0.0) || !std::isfinite(o.noise_std)) {
+    Fail("ObservationFilter::Add: at_m = " + Str(o.at_m) + ", mu = " + Str(o.mu) + ", noise_std = " +
+         Str(o.noise_std) + " must be finite with noise_std > 0");
+  }
+  if (count_ > 0 && !(o.at_m >= last_m_)) {
+    Fail("ObservationFilter::Add: at_m = " + Str(o.at_m) + " is before the last one, " + Str(last_m_));
+  }
+  ++count_;
+  last_m_ = o.at_m;
+  const double a = prior_->PhysicalAmplitude(o.at_m);
+  if (!(a > 0.0)) return;  // no covariance with anything (as in PlanningPosterior)
+  filter_.Add(o.at_m, (o.mu - prior_->PriorMean(o.at_m)) / a, (o.noise_std / a) * (o.noise_std / a));
 }
 
 internal::AmplitudeModel FrictionField::PhysicalAmplitudeModel() const {
@@ -262,6 +313,17 @@ PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
       hold_m_(hold_beyond_m),
       amplitude_(field.PlanningAmplitudeModel(ego_m, hold_beyond_m)) {
   if (std::isnan(hold_beyond_m)) Fail("PlanningPosterior: hold_beyond_m must not be NaN");
+  const internal::StatePrior& prior = field.state_prior();
+  const bool uniform = field.lambda_per_m() == 0.0;
+  if (prior.active && !uniform) {
+    // The filtered state was normalised with the physical amplitude a0, which is the
+    // planning amplitude a_h only at and behind the ego (c_cam = 1) and before the hold.
+    if (!(prior.at_m <= ego_m) || !(prior.at_m <= hold_beyond_m)) {
+      Fail("PlanningPosterior: the filtered state at " + Str(prior.at_m) + " must be at or behind the ego " +
+           Str(ego_m) + " and the hold " + Str(hold_beyond_m));
+    }
+  }
+  conditioned_ = prior.active;
   const auto& obs = field.options().observations;
   // Occlusion: nothing is observed beyond the hold. An observation where the amplitude is
   // 0 (a zero-width envelope) has no covariance with anything, so it changes nothing.
@@ -272,7 +334,19 @@ PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
   std::stable_sort(used.begin(), used.end(),
                    [&](int a, int b) { return obs[a].at_m < obs[b].at_m; });
   const int n = static_cast<int>(used.size());
-  if (n == 0) return;
+  if (prior.active && !uniform && n > 0 && !(obs[used[0]].at_m >= prior.at_m)) {
+    Fail("PlanningPosterior: observation at " + Str(obs[used[0]].at_m) + " lies before the filtered state at " +
+         Str(prior.at_m));
+  }
+  if (prior.active) {
+    prior_deficit_ = internal::Sub2(internal::StationaryCovariance(field.lambda_per_m()), prior.cov);
+    if (uniform) prior_deficit_.a01 = prior_deficit_.a11 = 0.0;
+  }
+  if (n == 0) {
+    if (prior.active) smoother_ = internal::MaternSmoother(field.lambda_per_m(), {}, {}, {}, prior);
+    return;
+  }
+  conditioned_ = true;
   positions_.resize(used.size());
   obs_amplitude_.resize(n);
   std::vector<double> noise(used.size()), data(used.size());
@@ -284,7 +358,7 @@ PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
     noise[i] = (o.noise_std / a) * (o.noise_std / a);
     data[i] = (o.mu - field.PriorMean(o.at_m)) / a;
   }
-  smoother_ = internal::MaternSmoother(field.lambda_per_m(), positions_, std::move(noise), data);
+  smoother_ = internal::MaternSmoother(field.lambda_per_m(), positions_, std::move(noise), data, prior);
   alpha_.resize(n);
   for (int i = 0; i < n; ++i) alpha_[i] = smoother_.weights()[i] / obs_amplitude_[i];
 }
@@ -293,20 +367,41 @@ double PlanningPosterior::PriorMean(double s_m) const {
   return field_->PriorMean(std::min(s_m, hold_m_));
 }
 
-void PlanningPosterior::CrossCovariance(double s_m, Eigen::VectorXd& out) const {
+double PlanningPosterior::PriorCorrelation(double s_m, double t_m) const {
   const double lambda = field_->lambda_per_m();
+  const double r = lambda * std::fabs(s_m - t_m);
+  double k = (1.0 + r) * std::exp(-r);
+  const internal::StatePrior& prior = smoother_.prior();
+  if (prior.active) {
+    const double x0 = prior.at_m;
+    const internal::Vec2 ps = internal::TransitionRow(lambda, lambda == 0.0 ? 0.0 : s_m - x0);
+    const internal::Vec2 pt = internal::TransitionRow(lambda, lambda == 0.0 ? 0.0 : t_m - x0);
+    k -= internal::Quadratic(prior_deficit_, ps, pt);
+  }
+  return k;
+}
+
+void PlanningPosterior::CheckQuery(double s_m) const {
+  const internal::StatePrior& prior = smoother_.prior();
+  if (prior.active && field_->lambda_per_m() != 0.0 && !(s_m >= prior.at_m)) {
+    Fail("PlanningPosterior: query at " + Str(s_m) + " before the filtered state at " + Str(prior.at_m) +
+         " (its observations are summarised there)");
+  }
+}
+
+void PlanningPosterior::CrossCovariance(double s_m, Eigen::VectorXd& out) const {
   const double a = amplitude_.At(s_m);
   const auto n = static_cast<Eigen::Index>(positions_.size());
   out.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double r = lambda * std::fabs(s_m - positions_[static_cast<std::size_t>(i)]);
-    out[i] = a * obs_amplitude_[i] * (1.0 + r) * std::exp(-r);
+    out[i] = a * obs_amplitude_[i] * PriorCorrelation(s_m, positions_[static_cast<std::size_t>(i)]);
   }
 }
 
 double PlanningPosterior::Mean(double s_m) const {
   double m = PriorMean(s_m);
-  if (alpha_.size() > 0) {
+  if (conditioned_) {
+    CheckQuery(s_m);
     double z = 0.0, var = 0.0;
     smoother_.Query(s_m, &z, &var);
     m += amplitude_.At(s_m) * z;
@@ -315,8 +410,9 @@ double PlanningPosterior::Mean(double s_m) const {
 }
 
 double PlanningPosterior::Covariance(double s_m, double t_m) const {
-  const double r = field_->lambda_per_m() * std::fabs(s_m - t_m);
-  double k = amplitude_.At(s_m) * amplitude_.At(t_m) * (1.0 + r) * std::exp(-r);
+  CheckQuery(s_m);
+  CheckQuery(t_m);
+  double k = amplitude_.At(s_m) * amplitude_.At(t_m) * PriorCorrelation(s_m, t_m);
   if (alpha_.size() > 0) {
     // k(s, X)(K + Σ)^{-1} k(X, t) = a(s)a(t) k0(s, X)(K0 + R)^{-1} k0(X, t): one O(n) solve.
     Eigen::VectorXd ks, kt;
@@ -334,7 +430,8 @@ double PlanningPosterior::Covariance(double s_m, double t_m) const {
 }
 
 double PlanningPosterior::Std(double s_m) const {
-  if (alpha_.size() == 0) return std::fabs(amplitude_.At(s_m));
+  if (!conditioned_) return std::fabs(amplitude_.At(s_m));
+  CheckQuery(s_m);
   double z = 0.0, var = 0.0;
   smoother_.Query(s_m, &z, &var);
   return std::fabs(amplitude_.At(s_m)) * std::sqrt(std::max(0.0, var));
@@ -355,8 +452,19 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
     Fail("Work: from_m = " + Str(from_m) + ", to_m = " + Str(to_m) + " must be finite");
   }
   if (!(to_m > from_m)) return WorkStats{};
+  CheckQuery(from_m);
   const double lambda = field_->lambda_per_m();
   const bool uniform = field_->options().spatially_uniform;
+  // With a filtered state at x0 <= from (file comment of matern_smoother_internal.h):
+  // w = ∫ a(s) φ(s) ds, φ(s) = e^{−λΔ}(1 + λΔ, Δ), Δ = s − x0; from the moments P, Q of a
+  // relative to `from` (d = from − x0): w0 = e^{−λd}((1 + λd) P + λ Q), w1 = e^{−λd}(Q + d P).
+  const internal::StatePrior& prior = smoother_.prior();
+  internal::Vec2 w_prior{};
+  auto prior_moments = [&](double p, double q) {
+    const double d = std::max(0.0, from_m - prior.at_m);
+    const double e = std::exp(-lambda * d);
+    w_prior = {e * ((1.0 + lambda * d) * p + lambda * q), e * (q + d * p)};
+  };
   // Mean of the held prior: ∫ m over [from, c] in closed form (m = m0 + Σ Δm σ(s)),
   // plus m(h) over the part beyond the hold h.
   const double c = std::clamp(hold_m_, from_m, to_m);
@@ -371,6 +479,7 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
   if (uniform) {
     const double total = internal::AmplitudeIntegral(amplitude_, from_m, to_m, positions);
     variance = total * total;
+    w_prior = {total, 0.0};
     for (int i = 0; i < n; ++i) v[i] = obs_amplitude_[i] * total;
   } else if (amplitude_.ConstantOn(from_m, to_m)) {
     // Constant amplitude on [from, to] (also beyond the hold): (47) and closed-form
@@ -379,9 +488,10 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
     const double length = to_m - from_m;
     const double x = lambda * length;
     variance = a * a * length * length * internal::MaternPsi(x);
+    const double p1 = length * internal::MaternPhi1(x);
+    const double q1 = length * length * internal::MaternPhi2(x);
+    if (prior.active) prior_moments(a * p1, a * q1);
     if (n > 0) {
-      const double p1 = length * internal::MaternPhi1(x);
-      const double q1 = length * length * internal::MaternPhi2(x);
       for (int i = 0; i < n; ++i) {
         const double xi = positions[i];
         double integral;  // ∫_from^to k0(|s − x_i|) ds
@@ -410,14 +520,15 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
     const internal::MaternSweepResult fwd = internal::MaternSweep(
         amplitude_, from_m, to_m, lambda, +1, positions, inner, forward.data());
     variance = fwd.double_integral;
-    if (n > 0) {
-      bool need_backward = false;
+    if (n > 0 || prior.active) {
+      bool need_backward = prior.active;
       for (double xi : positions) need_backward = need_backward || xi < to_m;
       internal::MaternSweepResult bwd;
       if (need_backward) {
         bwd = internal::MaternSweep(amplitude_, from_m, to_m, lambda, -1, positions, inner,
                                     backward.data());
       }
+      if (prior.active) prior_moments(bwd.end.p, bwd.end.q);
       for (int i = 0; i < n; ++i) {
         const double xi = positions[i];
         const int j = inner_index[static_cast<std::size_t>(i)];
@@ -435,6 +546,15 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
         }
         v[i] = obs_amplitude_[i] * integral;
       }
+    }
+  }
+  if (prior.active) {
+    const internal::Vec2 dw = internal::Mul2(prior_deficit_, w_prior);
+    mean += w_prior.v0 * prior.mean.v0 + w_prior.v1 * prior.mean.v1;
+    variance -= w_prior.v0 * dw.v0 + w_prior.v1 * dw.v1;
+    for (int i = 0; i < n; ++i) {
+      const internal::Vec2 phi = internal::TransitionRow(lambda, uniform ? 0.0 : positions[i] - prior.at_m);
+      v[i] -= obs_amplitude_[i] * (phi.v0 * dw.v0 + phi.v1 * dw.v1);
     }
   }
   if (n > 0) {

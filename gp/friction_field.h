@@ -111,6 +111,10 @@ class PlanningPosterior {
  private:
   // k_h(s, x_i) for all used observations into out (size n).
   void CrossCovariance(double s_m, Eigen::VectorXd& out) const;
+  // k0(|s − t|), less the filtered state's rank-2 correction φ(s)ᵀ D φ(t) when there is one.
+  double PriorCorrelation(double s_m, double t_m) const;
+  // Throws for a query before the filtered state (Matérn case).
+  void CheckQuery(double s_m) const;
 
   const FrictionField* field_;
   double ego_m_;
@@ -120,6 +124,8 @@ class PlanningPosterior {
   Eigen::VectorXd obs_amplitude_;       // a(x_i)
   Eigen::VectorXd alpha_;               // (K + diag(noise²))^{-1} (y − m(X))
   internal::MaternSmoother smoother_;   // the normalised posterior (O(n), see its header)
+  bool conditioned_ = false;            // observations or a filtered state
+  internal::Sym2 prior_deficit_;        // D = P∞ − P0 of the filtered state
 };
 
 class FrictionField {
@@ -129,6 +135,18 @@ class FrictionField {
   FrictionField& operator=(const FrictionField& other);
 
   const FrictionModelOptions& options() const { return options_; }
+  /// Replaces the observations (closed-loop estimation, issue 17): validated like the
+  /// constructor's, O(n); the field gets a new identity, so posteriors cached for the old
+  /// observations are not reused.
+  ///
+  /// `filtered` (optional): the observations behind it summarised by ObservationFilter (the
+  /// Kalman-filtered state of the normalised field at its last position x0, O(1) per
+  /// observation). Posteriors then answer only queries at s >= x0 (and need x0 at or behind
+  /// the ego and the hold; the explicit observations at >= x0); spatially uniform: anywhere.
+  /// Equal to conditioning on all of them at once (tests/gp: 1e-9 of the dense posterior).
+  void ReplaceObservations(std::vector<FrictionObservation> observations,
+                           const internal::StatePrior& filtered = {});
+  const internal::StatePrior& state_prior() const { return state_prior_; }
 
   /// Prior mean m(s) (8).
   double PriorMean(double s_m) const;
@@ -197,7 +215,30 @@ class FrictionField {
   std::vector<internal::AmplitudeStep> amplitude_steps_;  // a0(s) = base + Σ ... (Δh ≠ 0)
   double amplitude0_ = 0.0;
   std::vector<double> observation_m_;
+  internal::StatePrior state_prior_;
   std::uint64_t id_ = 0;  // identity for the per-thread posterior cache (new for every copy)
+};
+
+/// Sequential conditioning along the road (closed-loop estimation, issue 17): observations
+/// added in non-decreasing position are folded into the Kalman-filtered state of the
+/// normalised Matérn-3/2 field z = (μ − m)/a0 (physical amplitude: the planning amplitude
+/// at and behind the ego), O(1) each; FrictionField::ReplaceObservations(explicit, state())
+/// conditions a planning field on them for queries at or ahead of the last one.
+class ObservationFilter {
+ public:
+  explicit ObservationFilter(const FrictionField& prior);
+  /// Throws std::invalid_argument for a non-finite value, noise_std <= 0 or an at_m before
+  /// the last one.
+  void Add(const FrictionObservation& observation);
+  int count() const { return count_; }
+  double last_m() const { return last_m_; }
+  internal::StatePrior state() const { return filter_.state(); }
+
+ private:
+  const FrictionField* prior_;
+  internal::MaternFilter filter_;
+  int count_ = 0;
+  double last_m_ = 0.0;
 };
 
 }  // namespace fasp::gp

@@ -68,24 +68,91 @@ Mat2 SmootherGain(const Sym2& p, const Mat2& a, const Sym2& pred) {
 
 }  // namespace
 
+Vec2 TransitionRow(double lambda, double delta) {
+  const Mat2 a = Transition(lambda, delta);
+  return {a.a00, a.a01};
+}
+
+Sym2 StationaryCovariance(double lambda) { return {1.0, 0.0, lambda * lambda}; }
+
+MaternFilter::MaternFilter(double lambda) : lambda_(lambda) {}
+
+void MaternFilter::Add(double x, double data, double noise_variance) {
+  if (!(noise_variance > 0.0) || !std::isfinite(data)) throw std::invalid_argument("MaternFilter: bad observation");
+  Vec2 m{};
+  Sym2 p = StationaryCovariance(lambda_);
+  if (count_ > 0) {
+    if (!(x >= x_)) throw std::invalid_argument("MaternFilter: positions must be non-decreasing");
+    if (lambda_ == 0.0) {
+      m = mean_;
+      p = cov_;
+    } else {
+      const Mat2 a = Transition(lambda_, x - x_);
+      m = Mul(a, mean_);
+      p = internal::Add(Congruence(a, cov_), ProcessNoise(lambda_, x - x_));
+    }
+  }
+  const double s = p.a00 + noise_variance;
+  const double innovation = data - m.v0;
+  mean_ = {m.v0 + p.a00 / s * innovation, m.v1 + p.a01 / s * innovation};
+  cov_ = {p.a00 - p.a00 * p.a00 / s, p.a01 - p.a00 * p.a01 / s, p.a11 - p.a01 * p.a01 / s};
+  if (lambda_ == 0.0) mean_.v1 = cov_.a01 = cov_.a11 = 0.0;
+  x_ = x;
+  ++count_;
+}
+
+StatePrior MaternFilter::state() const {
+  StatePrior p;
+  if (count_ == 0) return p;
+  p.active = true;
+  p.at_m = x_;
+  p.mean = mean_;
+  p.cov = cov_;
+  return p;
+}
+
+void MaternSmoother::PriorAt(double x, Vec2* mean, Sym2* cov) const {
+  if (!prior_.active) {
+    *mean = {};
+    *cov = StationaryCovariance(lambda_);
+    return;
+  }
+  const double d = x - prior_.at_m;
+  if (!(d >= 0.0)) throw std::domain_error("MaternSmoother: query before the state prior's position");
+  const Mat2 a = Transition(lambda_, d);
+  *mean = Mul(a, prior_.mean);
+  *cov = Add(Congruence(a, prior_.cov), ProcessNoise(lambda_, d));
+}
+
 MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions, std::vector<double> noise_variance,
-                               std::span<const double> data)
-    : lambda_(lambda), x_(std::move(positions)), r_(std::move(noise_variance)) {
+                               std::span<const double> data, const StatePrior& prior)
+    : lambda_(lambda), prior_(prior), x_(std::move(positions)), r_(std::move(noise_variance)) {
   const std::size_t n = x_.size();
   if (r_.size() != n || data.size() != n) throw std::invalid_argument("MaternSmoother: sizes differ");
   for (std::size_t i = 0; i + 1 < n; ++i) {
     if (!(x_[i] <= x_[i + 1])) throw std::invalid_argument("MaternSmoother: positions must be ascending");
   }
+  if (prior_.active && lambda_ != 0.0 && n > 0 && !(x_[0] >= prior_.at_m)) {
+    throw std::invalid_argument("MaternSmoother: an observation lies before the state prior's position");
+  }
+  if (lambda_ == 0.0 && prior_.active) {
+    uniform_prior_variance_ = prior_.cov.a00;
+    uniform_prior_mean_ = prior_.mean.v0;
+    uniform_precision_ = 1.0 / uniform_prior_variance_;
+    uniform_mean_ = uniform_prior_mean_;
+  }
   if (n == 0) return;
   if (lambda_ == 0.0) {
-    double precision = 1.0, sum = 0.0;
+    double precision = 1.0 / uniform_prior_variance_, sum = uniform_prior_mean_ / uniform_prior_variance_;
     for (std::size_t i = 0; i < n; ++i) {
       precision += 1.0 / r_[i];
       sum += data[i] / r_[i];
     }
     uniform_precision_ = precision;
     uniform_mean_ = sum / precision;
-    weights_ = Solve(data);
+    std::vector<double> centred(data.begin(), data.end());
+    for (double& c : centred) c -= uniform_prior_mean_;
+    weights_ = Solve(centred);
     return;
   }
   pred_cov_.resize(n);
@@ -93,9 +160,11 @@ MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions, std
   smooth_cov_.resize(n);
   gain_.resize(n);
   smoother_gain_.assign(4 * n, 0.0);
-  const Sym2 stationary{1.0, 0.0, lambda_ * lambda_};
+  Vec2 first_mean;
+  Sym2 first_cov;
+  PriorAt(x_[0], &first_mean, &first_cov);
   for (std::size_t i = 0; i < n; ++i) {
-    Sym2 pred = stationary;
+    Sym2 pred = first_cov;
     if (i > 0) {
       const double d = x_[i] - x_[i - 1];
       pred = Add(Congruence(Transition(lambda_, d), filt_cov_[i - 1]), ProcessNoise(lambda_, d));
@@ -116,17 +185,17 @@ MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions, std
     smoother_gain_[4 * i + 3] = g.a11;
     smooth_cov_[i] = Add(filt_cov_[i], Congruence(g, Sub(smooth_cov_[i + 1], pred_cov_[i + 1])));
   }
-  SmoothedMeans(data, &filt_mean_, &smooth_mean_);
+  SmoothedMeans(data, &filt_mean_, &smooth_mean_, first_mean);
   weights_.resize(n);
   for (std::size_t i = 0; i < n; ++i) weights_[i] = (data[i] - smooth_mean_[i].v0) / r_[i];
 }
 
 void MaternSmoother::SmoothedMeans(std::span<const double> b, std::vector<Vec2>* filtered,
-                                   std::vector<Vec2>* smoothed) const {
+                                   std::vector<Vec2>* smoothed, Vec2 first_mean) const {
   const std::size_t n = x_.size();
   filtered->resize(n);
   smoothed->resize(n);
-  Vec2 m{};
+  Vec2 m = first_mean;
   std::vector<Vec2> pred(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (i > 0) m = Mul(Transition(lambda_, x_[i] - x_[i - 1]), m);
@@ -149,13 +218,13 @@ std::vector<double> MaternSmoother::Solve(std::span<const double> b) const {
   std::vector<double> out(n);
   if (n == 0) return out;
   if (lambda_ == 0.0) {
-    // Sherman–Morrison with K0 = 1 1ᵀ.
+    // Sherman–Morrison with K0 = v0 1 1ᵀ (v0 = 1, or the state prior's variance).
     double wb = 0.0, w1 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       wb += b[i] / r_[i];
       w1 += 1.0 / r_[i];
     }
-    const double c = wb / (1.0 + w1);
+    const double c = wb / (1.0 / uniform_prior_variance_ + w1);
     for (std::size_t i = 0; i < n; ++i) out[i] = (b[i] - c) / r_[i];
     return out;
   }
@@ -167,17 +236,22 @@ std::vector<double> MaternSmoother::Solve(std::span<const double> b) const {
 
 void MaternSmoother::Query(double s, double* mean, double* variance) const {
   const std::size_t n = x_.size();
-  if (n == 0) {
-    *mean = 0.0;
-    *variance = 1.0;
-    return;
-  }
   if (lambda_ == 0.0) {
     *mean = uniform_mean_;
     *variance = 1.0 / uniform_precision_;
     return;
   }
-  const Sym2 stationary{1.0, 0.0, lambda_ * lambda_};
+  if (prior_.active && !(s >= prior_.at_m)) {
+    throw std::domain_error("MaternSmoother: query before the state prior's position");
+  }
+  if (n == 0) {
+    Vec2 m;
+    Sym2 c;
+    PriorAt(s, &m, &c);
+    *mean = m.v0;
+    *variance = std::max(0.0, c.a00);
+    return;
+  }
   // k = number of observations at or before s.
   const std::size_t k = static_cast<std::size_t>(std::upper_bound(x_.begin(), x_.end(), s) - x_.begin());
   if (k == n) {
@@ -190,7 +264,8 @@ void MaternSmoother::Query(double s, double* mean, double* variance) const {
   }
   // Prediction at s from the left (filtered at k − 1, or the prior), smoothed with k.
   Vec2 pm{};
-  Sym2 pc = stationary;
+  Sym2 pc;
+  if (k == 0) PriorAt(s, &pm, &pc);
   if (k > 0) {
     const double d = s - x_[k - 1];
     const Mat2 a = Transition(lambda_, d);

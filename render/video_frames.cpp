@@ -151,6 +151,13 @@ Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
     Axes& a = *cells[0];
     for (const scene::Band& b : sc.friction_bands) Draw(a, b, FrictionBandStyle(b));
     Draw(a, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.5f * k, .label = "true μ"});
+    if (sc.observations.size() > 0) {
+      a.ErrorBars(sc.observations.x, sc.observations.lower, sc.observations.upper,
+                  LineStyle{.color = palette::kGreen.WithAlpha(0.6), .width_px = 1.0f * k}, 2.0f * k);
+      a.Scatter(sc.observations.x, sc.observations.y,
+                MarkerStyle{.shape = MarkerShape::kCircle, .size_px = 5.0f * k, .color = palette::kGreen,
+                            .label = "observations ± 2σ"});
+    }
     if (!sc.plan_mu_lower.empty()) {
       Draw(a, sc.plan_mu_lower, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .label = "m_lower (plan)"});
     }

@@ -31,6 +31,12 @@ AccRunScene BuildAccRunScene(const sim::RunLog& log, const sim::Scenario& scenar
 /// it). The log must have samples.
 FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& scenario, double t_s);
 
+/// Closed-loop estimation (issue 17): `count` moments evenly spread over a run recorded with
+/// estimation on, each with the prior and posterior bands (37)-(38) on [from_m, to_m]
+/// (sim::PosteriorSnapshots). Throws std::invalid_argument without samples.
+EstimationScene BuildEstimationScene(const sim::RunLog& log, const sim::Scenario& scenario, int count,
+                                     double from_m, double to_m, std::string title);
+
 /// A run's frames: BuildFrameScene on a log and scenario that must outlive it.
 class RunFrameSource final : public FrameSource {
  public:

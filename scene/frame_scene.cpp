@@ -71,6 +71,24 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   // Friction ahead.
   const std::vector<double> s = Linspace(x0, x1, kFrictionSamples);
   f.friction_bands.push_back(EnvelopeBand(sc.friction.envelope, s));
+  if (c && !c->posterior_s_m.empty()) {
+    // Closed-loop estimation (issue 17): the planning posterior's bounds at this update
+    // (computed by the closed loop from the field it planned with) and the observations.
+    Band post;
+    post.kind = BandKind::kPosteriorBounds;
+    post.level = sc.controller.risk;
+    post.x = c->posterior_s_m;
+    post.lower = c->posterior_lower;
+    post.upper = c->posterior_upper;
+    f.friction_bands.push_back(std::move(post));
+  }
+  for (const sim::ObservationRecord& o : log.observations) {
+    if (o.time_s > p.time_s || o.at_m < x0 || o.at_m > x1) continue;
+    f.observations.x.push_back(o.at_m);
+    f.observations.y.push_back(o.mu);
+    f.observations.lower.push_back(o.mu - 2.0 * o.noise_std);
+    f.observations.upper.push_back(o.mu + 2.0 * o.noise_std);
+  }
   // Further bands (e.g. an estimator's posterior, BandKind::kPosterior) go here, before the
   // y range below, which covers every band.
   f.truth = TrueFriction(log.true_friction, s);

@@ -135,6 +135,9 @@ struct FrameScene {
   std::vector<Band> friction_bands;
   Polyline truth;
   Polyline plan_mu_lower;
+  /// Closed-loop estimation (issue 17): the friction observations available at this time
+  /// on the road window, with ±2 noise_std bars (empty without estimation).
+  Markers observations;
   AxisRange friction_y;
 
   // Speed over position.
@@ -157,6 +160,26 @@ class FrameSource {
   /// Simulated time of the last logged sample [s] (frames cover [0, end_time_s]).
   virtual double end_time_s() const = 0;
   virtual FrameScene At(double t_s) const = 0;
+};
+
+// ---- Closed-loop friction estimation (issue 17) ---------------------------------------------
+
+/// One moment of a run: prior and posterior bands (37)-(38) along the road, the posterior
+/// mean, the truth, the observations available then by source (±2 noise_std bars).
+struct EstimationPanel {
+  double time_s = 0.0;
+  double ego_m = 0.0;
+  int observation_count = 0;
+  Band prior;       // kPriorBounds: prior m ± z_{1−α} σ
+  Band posterior;   // kPosteriorBounds at risk α
+  Polyline posterior_mean, truth;
+  Markers abs, slip_slope, reports;
+};
+
+struct EstimationScene {
+  std::string title;
+  std::vector<EstimationPanel> panels;
+  AxisRange x, y;
 };
 
 // ---- Calibration suite (issue 11) ----------------------------------------------------------

@@ -5,14 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "controller/mpc_solver.h"
 #include "controller/rss_baseline.h"
 #include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
 #include "gp/friction_sampler.h"
+#include "gp/normal_rng.h"
+#include "sim/friction_estimator.h"
 #include "sim/lead_vehicle.h"
 #include "results/statistics.h"
+#include "sim/seeding.h"
 #include "sim/vehicle_plant.h"
 
 namespace fasp::sim {
@@ -91,6 +95,9 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
     supervisor_ = std::make_unique<controller::Supervisor>(scenario.controller, field,
                                                            controller::MakeSolver(scenario.solver));
   }
+  if (scenario.estimation.enabled || !scenario.reports.empty()) {
+    planning_field_ = std::make_unique<gp::FrictionField>(field);
+  }
 }
 
 ClosedLoop::~ClosedLoop() = default;
@@ -98,6 +105,13 @@ ClosedLoop::~ClosedLoop() = default;
 gp::FrictionProfile ClosedLoop::SampleTruth(std::uint64_t run_seed) const {
   const double start = scenario_.initial_position_m - 10.0;
   const double end = scenario_.initial_position_m + scenario_.sim.road_length_m;
+  if (scenario_.TruthDiffersFromPrior()) {
+    gp::FrictionModelOptions truth = scenario_.friction;
+    truth.envelope.lower = scenario_.truth_envelope.lower;
+    truth.envelope.upper = scenario_.truth_envelope.upper;
+    truth.observations.clear();
+    return gp::SampleTrueFriction(truth, start, end, scenario_.sim.friction_grid_step_m, run_seed);
+  }
   return gp::SampleTrueFriction(scenario_.friction, start, end, scenario_.sim.friction_grid_step_m, run_seed);
 }
 
@@ -119,6 +133,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
   const double gap_min = co.standstill_gap_m;
 
   RunLog log;
+  log.stop_time_s = kNaN;
   log.scenario_name = sc.name;
   log.seed = run_seed;
   log.run_index = run_index;
@@ -151,6 +166,115 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
   if (supervisor_) supervisor_->Reset();
   const int failures_before = supervisor_ ? supervisor_->solver_failures() : 0;
 
+  // Closed-loop estimation (issue 17). The planner's field: the prior when off; else the
+  // prior conditioned at every control update on the file's observations, the fleet
+  // reports (noise grown with their age) and the estimator's observations so far. The
+  // truth stays the run's one sampled road; the sensors and the simulated reports have
+  // their own random streams, so turning estimation on does not change the road.
+  const bool estimating = planning_field_ != nullptr;
+  const gp::FrictionField& plan_field = estimating ? *planning_field_ : field_;
+  std::vector<gp::FrictionObservation> reports_mu;  // reports as observations (noise at t = 0)
+  std::vector<EstimatedObservation> own;            // the estimator's observations so far
+  std::optional<SensorModel> sensors;
+  std::optional<FrictionEstimator> estimator;
+  std::size_t own_used = 0;
+  if (estimating) {
+    gp::NormalRng report_rng(MixSeed(run_seed, 0x5245504F5254ull));  // "REPORT"
+    for (const FrictionReport& r : sc.reports) {
+      gp::FrictionObservation o;
+      o.at_m = r.at_m;
+      o.noise_std = ReportNoiseStd(r, sc.estimation.report_drift_per_sqrt_s, 0.0);
+      o.mu = std::isnan(r.mu) ? truth.At(r.at_m) + o.noise_std * report_rng() : r.mu;
+      reports_mu.push_back(o);
+      log.observations.push_back({0.0, o.at_m, o.mu, o.noise_std, "report"});
+    }
+    if (sc.estimation.enabled) {
+      sensors.emplace(sc.estimation, MixSeed(run_seed, 0x53454E534F52ull));  // "SENSOR"
+      estimator.emplace(sc.estimation, plant.params(), field_);
+    }
+    if (supervisor_) supervisor_->SetField(plan_field);
+  }
+  // Sequential conditioning (gp::ObservationFilter): an observation (own, report or the
+  // file's) at least estimation.freeze_margin_m behind the ego is folded into the Kalman
+  // filter along s once, in position order (O(1) each; one arriving behind the filter's
+  // last position rebuilds the filter from the folded list, O(n), which the margin makes
+  // rare); the others condition each update explicitly. Reports are folded with their
+  // noise at that moment (their later growth concerns road the car has driven). The
+  // result equals conditioning on everything at once (tests/gp/sequential_posterior_test).
+  struct Pending {
+    gp::FrictionObservation observation;
+    int report = -1;  // index into sc.reports (noise grows with t), or -1
+  };
+  std::vector<Pending> pending;
+  for (const gp::FrictionObservation& o : field_.options().observations) pending.push_back({o, -1});
+  for (std::size_t i = 0; i < reports_mu.size(); ++i) pending.push_back({reports_mu[i], static_cast<int>(i)});
+  std::vector<gp::FrictionObservation> folded, conditioning;
+  std::optional<gp::ObservationFilter> filter;
+  if (estimating) filter.emplace(field_);
+  bool field_dirty = true;
+  auto noise_at = [&](const Pending& p, double t) {
+    return p.report < 0 ? p.observation.noise_std
+                        : ReportNoiseStd(sc.reports[static_cast<std::size_t>(p.report)],
+                                         sc.estimation.report_drift_per_sqrt_s, t);
+  };
+  auto update_planning_field = [&](double t, double ego_m) {
+    if (!estimating) return;
+    for (; own_used < own.size(); ++own_used) {
+      pending.push_back({own[own_used].observation, -1});
+      field_dirty = true;
+    }
+    const double freeze_at = ego_m - sc.estimation.freeze_margin_m;
+    std::vector<gp::FrictionObservation> ready;
+    std::size_t keep = 0;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      if (pending[i].observation.at_m <= freeze_at) {
+        gp::FrictionObservation o = pending[i].observation;
+        o.noise_std = noise_at(pending[i], t);
+        ready.push_back(o);
+      } else {
+        pending[keep++] = pending[i];
+      }
+    }
+    pending.resize(keep);
+    if (!ready.empty()) {
+      field_dirty = true;
+      auto by_position = [](const gp::FrictionObservation& a, const gp::FrictionObservation& b) {
+        return a.at_m < b.at_m;
+      };
+      std::stable_sort(ready.begin(), ready.end(), by_position);
+      const bool in_order = filter->count() == 0 || ready.front().at_m >= filter->last_m();
+      folded.insert(folded.end(), ready.begin(), ready.end());
+      if (in_order) {
+        for (const gp::FrictionObservation& o : ready) filter->Add(o);
+      } else {
+        std::stable_sort(folded.begin(), folded.end(), by_position);
+        filter.emplace(field_);
+        for (const gp::FrictionObservation& o : folded) filter->Add(o);
+      }
+    }
+    if (!field_dirty && sc.reports.empty()) return;
+    conditioning.clear();
+    for (const Pending& p : pending) {
+      gp::FrictionObservation o = p.observation;
+      o.noise_std = noise_at(p, t);
+      conditioning.push_back(o);
+    }
+    field_dirty = false;
+    planning_field_->ReplaceObservations(conditioning, filter->state());
+  };
+  // The whole posterior (behind the ego too), for the logged bands only.
+  auto full_posterior_field = [&](double t) {
+    gp::FrictionField f(field_);
+    std::vector<gp::FrictionObservation> all = folded;
+    for (const Pending& p : pending) {
+      gp::FrictionObservation o = p.observation;
+      o.noise_std = noise_at(p, t);
+      all.push_back(o);
+    }
+    f.ReplaceObservations(std::move(all));
+    return f;
+  };
+
   std::vector<double> accel_series;
   accel_series.reserve(static_cast<size_t>(max_steps / log_every) + 2);
   double command = 0.0;
@@ -165,6 +289,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
     const double v = plant.speed_mps();
 
     if (k % control_every == 0) {
+      update_planning_field(t, s);
       ControlRecord rec;
       rec.time_s = t;
       rec.position_m = s;
@@ -239,7 +364,7 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         in.ego_speed_mps = v;
         in.lead_position_m = lead.position_m();
         in.lead_speed_mps = lead.speed_mps();
-        controller::RssOutput out = controller::RssBaselineCommand(co, sc.rss.k1, sc.rss.k2, field_, in, sc.rss.reading);
+        controller::RssOutput out = controller::RssBaselineCommand(co, sc.rss.k1, sc.rss.k2, plan_field, in, sc.rss.reading);
         command = out.command_mps2;
         last_mu_lower0 = out.mean_lower_bound;
         if (options.keep_log) {
@@ -249,6 +374,23 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         }
       }
       rec.command_mps2 = command;
+      if (estimating && options.keep_log) {
+        const double hold = mpc && !aeb ? controller::OcclusionHold(co, [&] {
+          controller::StoppingRequirement q;
+          q.kind = controller::StoppingRequirement::Kind::kLead;
+          q.lead_position_m = lead.position_m();
+          q.lead_speed_mps = lead.speed_mps();
+          return q;
+        }()) : gp::kNoHold;
+        const gp::FrictionField everything = full_posterior_field(t);
+        const gp::PlanningPosterior post = everything.Posterior(s, hold);
+        for (int i = 0; i <= 60; ++i) {
+          const double x = s - 20.0 + 2.0 * i;
+          rec.posterior_s_m.push_back(x);
+          rec.posterior_lower.push_back(post.Lower(x, co.risk));
+          rec.posterior_upper.push_back(post.Upper(x, co.risk));
+        }
+      }
       if (options.keep_log) log.controls.push_back(std::move(rec));
     }
 
@@ -278,6 +420,15 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
 
     plant.Step(command, dt, truth);
     if (!aeb) lead.Step(dt, truth);
+    if (estimator) {
+      const std::size_t before = own.size();
+      estimator->Feed(sensors->Read(plant), dt, &own);
+      for (std::size_t i = before; i < own.size(); ++i) {
+        const EstimatedObservation& o = own[i];
+        log.observations.push_back({o.time_s, o.observation.at_m, o.observation.mu, o.observation.noise_std,
+                                    o.source == ObservationSource::kAbs ? "abs" : "slip_slope"});
+      }
+    }
 
     const double s1 = plant.position_m();
     const double v1 = plant.speed_mps();
@@ -285,12 +436,21 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
       if (s < sc.aeb.braking_start_m && s1 >= sc.aeb.braking_start_m) {
         m.pre_braking_speed_mps = Lerp(v, v1, (sc.aeb.braking_start_m - s) / std::max(s1 - s, 1e-12));
         m.friction_bound = last_mu_lower0;
+        if (estimating) {
+          // Attribution as the planner sees the braking stretch now, with what it has learnt.
+          update_planning_field(t, s);
+          m.braking_work_quantile_J_per_kg = PlannedWorkQuantile(
+              plan_field, sc.aeb.braking_start_m, sc.aeb.stop_at_m, sc.aeb.braking_start_m, gp::kNoHold, co.risk);
+          m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
+        }
       }
       if (!reached_vf && v1 <= vf && s1 <= sc.aeb.stop_at_m) {
         reached_vf = true;
+        log.stop_time_s = t + dt;
         break;  // V_f reached before the stop point: safe
       }
       if (s1 >= sc.aeb.stop_at_m) {
+        log.stop_time_s = t + dt;
         m.hit = true;
         m.impact_speed_mps = Lerp(v, v1, (sc.aeb.stop_at_m - s) / std::max(s1 - s, 1e-12));
         break;
@@ -310,12 +470,12 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
         req.lead_position_m = lead.position_m();
         req.lead_speed_mps = lead.speed_mps();
         const controller::AvailableDistance predicted = controller::ComputeAvailableDistance(
-            co, field_, controller::EgoState{s1, v1, 0.0, false}, req);
+            co, plan_field, controller::EgoState{s1, v1, 0.0, false}, req);
         const double hold = controller::OcclusionHold(co, req);
         m.braking_work_true_J_per_kg =
             TrueWork(truth, s1, ahead.position_m() - co.standstill_gap_m);
         m.braking_work_quantile_J_per_kg =
-            PlannedWorkQuantile(field_, s1, s1 + predicted.required_m, s1, hold, co.risk);
+            PlannedWorkQuantile(plan_field, s1, s1 + predicted.required_m, s1, hold, co.risk);
         m.friction_event = m.braking_work_true_J_per_kg < m.braking_work_quantile_J_per_kg;
       }
       if (gap < gap_min) {

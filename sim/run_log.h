@@ -60,6 +60,9 @@ struct ControlRecord {
   double tail_work_mean_J_per_kg = 0.0, tail_work_std_J_per_kg = 0.0;
   double terminal_speed_bound_mps = 0.0;
   std::vector<PlanNode> plan;     // empty for full braking / baseline
+  /// Closed-loop estimation only (empty otherwise): the planning posterior's bounds
+  /// m_lower (37) and m_upper (38) at this update on [s − 20 m, s + 100 m] (the frames' road).
+  std::vector<double> posterior_s_m, posterior_lower, posterior_upper;
 };
 
 // What a run produces for the batch lives in the results module (one schema for sim,
@@ -67,6 +70,15 @@ struct ControlRecord {
 using results::FallbackReasons;
 using results::HitCause;
 using results::RunMetrics;
+
+/// A friction observation that conditioned the planning posterior (issue 17).
+struct ObservationRecord {
+  double time_s = 0.0;    // when it became available (reports: 0)
+  double at_m = 0.0;
+  double mu = 0.0;
+  double noise_std = 0.0; // as stated when it became available
+  std::string source;     // "abs", "slip_slope", "report"
+};
 
 struct RunLog {
   std::string scenario_name;
@@ -76,6 +88,11 @@ struct RunLog {
   std::vector<PlantSample> samples;
   std::vector<ControlRecord> controls;
   RunMetrics metrics;
+  /// Closed-loop estimation only: every observation of the run, in order of arrival.
+  std::vector<ObservationRecord> observations;
+  /// AEB: time at which the run ended (V_f reached before the stop point, or the stop
+  /// point reached) [s]; ACC: NaN.
+  double stop_time_s = 0.0;
 };
 
 }  // namespace fasp::sim

@@ -504,6 +504,17 @@ void ReadTable(const Context& ctx, const TableSchema& t, const SourceTable* tree
       er.Finish();
       s.friction.observations.push_back(ob);
     }
+    i = 0;
+    for (const toml::table* e : r.TableArray("reports")) {
+      auto et = Build(*e);
+      TableReader er(ctx, et.get(), "friction.reports[" + std::to_string(i++) + "]");
+      FrictionReport rep;
+      for (const auto& f : schema::ReportFields()) {
+        if (f.key != "mu" || et->Find("mu")) er.Read(f, rep);  // no mu: simulated from the truth
+      }
+      er.Finish();
+      s.reports.push_back(rep);
+    }
   }
   r.Finish();
 }
@@ -858,6 +869,7 @@ ScenarioSet LoadScenarioFile(const std::filesystem::path& path, const ReadOption
 std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scenario& s) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const TableSchema& t : schema::ScenarioTables()) {
+    if (t.listed && !t.listed(s)) continue;
     for (const Field<Scenario>& f : t.fields) out.emplace_back(t.name + "." + f.key, schema::FileValueText(f, s));
     if (t.name == "friction") {
       for (size_t i = 0; i < s.friction.envelope.steps.size(); ++i) {
@@ -870,6 +882,13 @@ std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scena
         for (const auto& f : schema::ObservationFields()) {
           out.emplace_back("friction.observations[" + std::to_string(i) + "]." + f.key,
                            schema::FileValueText(f, s.friction.observations[i]));
+        }
+      }
+      for (size_t i = 0; i < s.reports.size(); ++i) {
+        for (const auto& f : schema::ReportFields()) {
+          if (f.key == "mu" && std::isnan(s.reports[i].mu)) continue;
+          out.emplace_back("friction.reports[" + std::to_string(i) + "]." + f.key,
+                           schema::FileValueText(f, s.reports[i]));
         }
       }
     }

@@ -16,6 +16,7 @@
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 #include "sim/vehicle_plant.h"
+#include "sim/friction_estimator.h"
 
 namespace fasp::sim {
 
@@ -98,6 +99,19 @@ struct Scenario {
   double initial_speed_mps = 60.0 / 3.6;
   double initial_position_m = 0.0;
   gp::FrictionModelOptions friction;
+  /// `[[friction.reports]]`: fleet/cloud observations of the road ahead (issue 17 §3);
+  /// they condition the planning posterior whenever present.
+  std::vector<FrictionReport> reports;
+  /// `[estimation]`: the vehicle's own friction observations (issue 17); off by default.
+  EstimationOptions estimation;
+  /// `[truth]`: lower/upper of the envelope the Monte Carlo truth is sampled from (the
+  /// prior's transitions kept); by default the prior's own (the paper). Differing: a prior
+  /// that is wrong on purpose (issue 17 §4). Only lower and upper are used.
+  gp::FrictionEnvelope truth_envelope;
+  /// truth_envelope's lower/upper differ from the prior's.
+  bool TruthDiffersFromPrior() const {
+    return truth_envelope.lower != friction.envelope.lower || truth_envelope.upper != friction.envelope.upper;
+  }
   ControllerKind controller_kind = ControllerKind::kMpc;
   /// "ipopt" or "fast".
   std::string solver = "fast";

@@ -12,6 +12,7 @@
 #include "sim/scenario_schema.h"
 
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "controller/mpc_problem.h"
@@ -42,7 +43,7 @@ std::vector<Choice> BrakingModels() {
 }
 
 TableSchema ScenarioTable() {
-  TableSchema t{"scenario", true, {}, {}, {}};
+  TableSchema t{"scenario", true, {}, {}, {}, {}};
   auto& f = t.fields;
   f.push_back(String<S>("name", &S::name).Doc("Title shown in reports, tables and progress lines", "–"));
   f.push_back(String<S>("description", &S::description).Default(std::string()).Doc("Free text", "–"));
@@ -73,7 +74,7 @@ TableSchema ScenarioTable() {
 
 TableSchema FrictionTable() {
   using gp::FrictionModelOptions;
-  TableSchema t{"friction", true, {}, {}, {}};
+  TableSchema t{"friction", true, {}, {}, {}, {}};
   auto& f = t.fields;
   f.push_back(Number<S>("lower", "–", Open(0.0, 10.0), &S::friction, &FrictionModelOptions::envelope,
                         &gp::FrictionEnvelope::lower)
@@ -105,7 +106,10 @@ TableSchema FrictionTable() {
                "– | none | any number of entries, `at_m` strictly increasing | §V-A (double-sigmoid fit) |"},
               {"observations",
                "| `observations` | Written as `[[friction.observations]]`: point measurements of friction for the "
-               "posterior (16) | – | none | any number of entries | (16), §V-B-a |"}};
+               "posterior (16) | – | none | any number of entries | (16), §V-B-a |"},
+              {"reports",
+               "| `reports` | Written as `[[friction.reports]]`: fleet/cloud observations of the road ahead whose noise "
+               "grows with age (issue 17 §3, below) | – | none | any number of entries | (16), §V-B-a (\"cloud data\") |"}};
   t.rules = [](const S& s, const RuleContext& ctx) {
     const auto& e = s.friction.envelope;
     if (e.lower > e.upper) {
@@ -132,7 +136,7 @@ TableSchema FrictionTable() {
 TableSchema CameraTable() {
   using gp::CameraConfidence;
   using gp::FrictionModelOptions;
-  TableSchema t{"camera", false, {}, {}, {}};
+  TableSchema t{"camera", false, {}, {}, {}, {}};
   t.fields.push_back(Number<S>("view_distance_m", "m", Positive(), &S::friction, &FrictionModelOptions::camera,
                                &CameraConfidence::view_distance_m)
                          .Default(100.0)
@@ -149,7 +153,7 @@ TableSchema CameraTable() {
 
 TableSchema ControllerTable() {
   using controller::MpcWeights;
-  TableSchema t{"controller", false, {}, {}, {}};
+  TableSchema t{"controller", false, {}, {}, {}, {}};
   auto& f = t.fields;
   f.push_back(Choices<S>("kind",
                          {{"mpc", static_cast<int>(ControllerKind::kMpc)},
@@ -328,7 +332,7 @@ TableSchema ControllerTable() {
 }
 
 TableSchema AebTable() {
-  TableSchema t{"aeb", false, {}, {}, {}};
+  TableSchema t{"aeb", false, {}, {}, {}, {}};
   const std::string pos_note = "(±1000 km; assumption: beyond, runs hang in the GP integrals)";
   t.fields.push_back(Number<S>("braking_start_m", "m", Position(), &S::aeb, &AebOptions::braking_start_m)
                          .Default(50.0)
@@ -362,7 +366,7 @@ TableSchema AebTable() {
 }
 
 TableSchema AccTable() {
-  TableSchema t{"acc", false, {}, {}, {}};
+  TableSchema t{"acc", false, {}, {}, {}, {}};
   auto& f = t.fields;
   // Assumption (issue 13): a lead within 10 km (far beyond sensing); the tail integrals grow
   // with the gap (1e6 m took > 20 s per run).
@@ -403,7 +407,7 @@ TableSchema AccTable() {
 
 TableSchema RssTable() {
   using controller::RssReading;
-  TableSchema t{"rss", false, {}, {}, {}};
+  TableSchema t{"rss", false, {}, {}, {}, {}};
   t.fields.push_back(Number<S>("k1", "1/s²", NonNegative(), &S::rss, &RssOptions::k1)
                          .Default(15.0)
                          .Doc("Proportional gain on e_Δs", "(44), §X-B: [k1, k2] = [15, 0.2]"));
@@ -434,7 +438,7 @@ TableSchema RssTable() {
 }
 
 TableSchema SimTable() {
-  TableSchema t{"sim", false, {}, {}, {}};
+  TableSchema t{"sim", false, {}, {}, {}, {}};
   auto& f = t.fields;
   f.push_back(Number<S>("plant_step_s", "s", OpenClosed(0.0, 0.001), &S::sim, &SimOptions::plant_step_s)
                   .Default(0.001)
@@ -481,7 +485,7 @@ TableSchema SimTable() {
 }
 
 TableSchema MonteCarloTable() {
-  TableSchema t{"monte_carlo", false, {}, {}, {}};
+  TableSchema t{"monte_carlo", false, {}, {}, {}, {}};
   t.fields.push_back(Integer<S>("runs", 1, 100000000, &S::monte_carlo, &MonteCarloOptions::runs)
                          .Default(1000LL)
                          .Doc("Runs per scenario (per combination of a sweep). `fasp mc --runs` overrides it",
@@ -499,7 +503,7 @@ TableSchema MonteCarloTable() {
 // road vehicles (assumption): they keep a mistyped value from producing a plant that
 // diverges or a run that never ends.
 TableSchema VehicleTable() {
-  TableSchema t{"vehicle", false, {}, {}, {}};
+  TableSchema t{"vehicle", false, {}, {}, {}, {}};
   auto& f = t.fields;
   const VehicleParams d;
   auto num = [&](std::string key, std::string unit, Range range, double VehicleParams::*m, std::string meaning,
@@ -590,9 +594,120 @@ TableSchema VehicleTable() {
   return t;
 }
 
+// [estimation] (issue 17; the paper leaves closed-loop estimation open, §XI-h). Every value
+// is an assumption (the paper has no estimator); sim/friction_estimator.h gives the reasons.
+TableSchema EstimationTable() {
+  TableSchema t{"estimation", false, {}, {}, {}, {}};
+  auto& f = t.fields;
+  using E = EstimationOptions;
+  const E d;
+  f.push_back(Boolean<S>("enabled", &S::estimation, &E::enabled)
+                  .Default(d.enabled)
+                  .Doc("Own-vehicle friction observations condition the planning posterior (16) at every control "
+                       "update. `false`: the paper's planner",
+                       "§XI-h (future work in the paper); issue 17"));
+  auto num = [&](std::string key, std::string unit, Range range, double E::*m, std::string meaning,
+                 std::string paper) {
+    f.push_back(Number<S>(std::move(key), std::move(unit), range, &S::estimation, m)
+                    .Default(d.*m)
+                    .Doc(std::move(meaning), std::move(paper)));
+  };
+  num("wheel_speed_noise_radps", "rad/s", Closed(0.0, 100.0), &E::wheel_speed_noise_radps,
+      "White noise on each 1 ms wheel-speed sample", "assumption: 0.02 rad/s, a 48-tooth sensor with edge timing");
+  num("accel_noise_mps2", "m/s²", Closed(0.0, 100.0), &E::accel_noise_mps2,
+      "White noise on each 1 ms longitudinal-acceleration sample", "assumption: 0.05 m/s², automotive MEMS at 1 kHz");
+  num("radius_mismatch_std", "–", Closed(0.0, 0.1), &E::radius_mismatch_std,
+      "Per-run relative rear/front rolling-radius mismatch (tyre wear, pressure); the slip-slope fit estimates it",
+      "assumption: 1e-3 after the ESC's radius adaptation");
+  f.push_back(Boolean<S>("abs_observations", &S::estimation, &E::abs_observations)
+                  .Default(d.abs_observations)
+                  .Doc("ABS observations (utilised friction while both axles are ABS-limited) on/off", "issue 17 §1"));
+  num("abs_bin_m", "m", Closed(0.01, 1000.0), &E::abs_bin_m, "Travel per ABS observation",
+      "assumption: 1 m (Fig. 2 averages over 5 m; ℓ = 15 m loses little at 1 m)");
+  num("abs_settle_s", "s", Closed(0.0, 10.0), &E::abs_settle_s,
+      "ABS must have been active on both axles this long before samples count",
+      "assumption: 0.1 s, five slip time constants");
+  num("abs_model_floor_std", "–", OpenClosed(0.0, 10.0), &E::abs_model_floor_std,
+      "Model floor of an ABS observation's noise standard deviation",
+      "assumption: 0.01; tests/sim/friction_estimator_test.cpp checks the z-scores over μ in [0.2, 1.2]");
+  f.push_back(Boolean<S>("slip_slope_observations", &S::estimation, &E::slip_slope_observations)
+                  .Default(d.slip_slope_observations)
+                  .Doc("Slip-slope observations (normal driving: slip regressed on the measured tyre force) on/off",
+                       "issue 17 §1"));
+  num("slip_window_m", "m", Closed(0.1, 1000.0), &E::slip_window_m, "Travel per slip-slope regression window",
+      "assumption: 5 m");
+  num("slip_block_s", "s", Closed(0.001, 10.0), &E::slip_block_s, "Block averaging before the regression",
+      "assumption: 0.05 s");
+  num("slip_min_force_spread", "–", Closed(0.0, 10.0), &E::slip_min_force_spread,
+      "Excitation gate: a window whose standard deviation of f = F_r / F_zr across blocks is smaller is dropped",
+      "assumption: 0.01 (with less, the window says little and the linearised noise is unreliable)");
+  num("slip_max_std", "–", OpenClosed(0.0, 10.0), &E::slip_max_std,
+      "A window whose standard error of 1/μ times μ̂² exceeds this is dropped",
+      "assumption: 0.25 (less informative than the damp prior's own ±0.1 amplitude is hardly worth it)");
+  num("slip_model_floor_std", "–", OpenClosed(0.0, 10.0), &E::slip_model_floor_std,
+      "Model floor of a slip-slope observation's noise standard deviation",
+      "assumption: 0.03; tests/sim/friction_estimator_test.cpp checks the z-scores");
+  num("report_drift_per_sqrt_s", "1/√s", Closed(0.0, 10.0), &E::report_drift_per_sqrt_s,
+      "Fleet reports: noise grows with age as sqrt(noise_std² + drift² · age)",
+      "assumption: 0.002 1/√s, an extra ±0.05 after 10 minutes");
+  f.push_back(Number<S>("freeze_margin_m", "m", Closed(0.0, 1000.0), &S::estimation, &E::freeze_margin_m)
+                  .Default(d.freeze_margin_m)
+                  .Doc("Own observations (and reports) this far behind the ego enter the Kalman filter along s "
+                       "(O(1) each); nearer ones condition each update explicitly",
+                       "assumption: 10 m, more than an observation's position lags its arrival (window 5 m)"));
+  t.listed = [](const S& s) { return !(s.estimation == EstimationOptions{}); };
+  return t;
+}
+
+// [truth] (issue 17 §4): a prior that is wrong on purpose.
+TableSchema TruthTable() {
+  TableSchema t{"truth", false, {}, {}, {}, {}};
+  auto& f = t.fields;
+  using gp::FrictionEnvelope;
+  f.push_back(Number<S>("lower", "–", Open(0.0, 10.0), &S::truth_envelope, &FrictionEnvelope::lower)
+                  .DefaultOf([](const S& s) { return Value(s.friction.envelope.lower); }, "`friction.lower`")
+                  .RangeNote(", and `lower <= upper`")
+                  .Doc("Lower envelope of the road the Monte Carlo truth is sampled from, at the road start (the "
+                       "prior's transitions, confidence level, length scale and uniformity are kept). Differing "
+                       "from `friction.lower`: the prior is wrong on purpose",
+                       "issue 17 §4; the paper's truth is sampled from the prior"));
+  f.push_back(Number<S>("upper", "–", Open(0.0, 10.0), &S::truth_envelope, &FrictionEnvelope::upper)
+                  .DefaultOf([](const S& s) { return Value(s.friction.envelope.upper); }, "`friction.upper`")
+                  .Doc("Upper envelope of the true road", "issue 17 §4"));
+  t.rules = [](const S& s, const RuleContext& ctx) {
+    if (s.truth_envelope.lower > s.truth_envelope.upper) {
+      ctx.AtKey("truth.lower", "lower " + FormatNumber(s.truth_envelope.lower) + " must be <= upper " +
+                                   FormatNumber(s.truth_envelope.upper));
+    }
+  };
+  t.listed = [](const S& s) { return s.TruthDiffersFromPrior(); };
+  return t;
+}
+
 std::vector<TableSchema> MakeTables() {
-  return {ScenarioTable(), FrictionTable(), CameraTable(), ControllerTable(), AebTable(),
-          AccTable(),      RssTable(),      SimTable(),    MonteCarloTable(), VehicleTable()};
+  return {ScenarioTable(), FrictionTable(), CameraTable(),       ControllerTable(), AebTable(),
+          AccTable(),      RssTable(),      SimTable(),          MonteCarloTable(), VehicleTable(),
+          EstimationTable(), TruthTable()};
+}
+
+std::vector<Field<FrictionReport>> MakeReports() {
+  using R = FrictionReport;
+  std::vector<Field<R>> f;
+  f.push_back(Number<R>("at_m", "m", Position(), &R::at_m).Doc("Position of the reported friction", "(16), §V-B-a (\"cloud data\")"));
+  f.push_back(Number<R>("mu", "–", Open(0.0, 10.0), &R::mu)
+                  .DefaultOf([](const R&) { return Value(std::numeric_limits<double>::quiet_NaN()); },
+                             "none: simulated from the run's truth")
+                  .Doc("Reported friction; omitted: truth(`at_m`) plus noise of the report's standard deviation at "
+                       "t = 0 (own random stream, so the truth stays the one sampled road)",
+                       "(16)"));
+  f.push_back(Number<R>("noise_std", "–", OpenClosed(0.0, 10.0), &R::noise_std)
+                  .Doc("Noise standard deviation when it was measured", "assumption of each file"));
+  f.push_back(Number<R>("age_s", "s", Closed(0.0, 1e9), &R::age_s)
+                  .Default(0.0)
+                  .Doc("Age of the report when the run starts; the noise at run time t is sqrt(noise_std² + "
+                       "`estimation.report_drift_per_sqrt_s`² (age_s + t))",
+                       "assumption of each file"));
+  return f;
 }
 
 std::vector<Field<gp::EnvelopeStep>> MakeTransitions() {
@@ -673,6 +788,11 @@ const std::vector<Field<gp::FrictionObservation>>& ObservationFields() {
   return f;
 }
 
+const std::vector<Field<FrictionReport>>& ReportFields() {
+  static const auto f = MakeReports();
+  return f;
+}
+
 std::vector<std::string> KeysTableNames() {
   std::vector<std::string> names;
   for (const TableSchema& t : ScenarioTables()) {
@@ -685,6 +805,7 @@ std::vector<std::string> KeysTableNames() {
 std::string KeysMarkdown(const std::string& table) {
   if (table == "friction.transitions") return MarkdownTable(TransitionFields());
   if (table == "friction.observations") return MarkdownTable(ObservationFields());
+  if (table == "friction.reports") return MarkdownTable(ReportFields());
   const TableSchema* t = FindTable(table);
   if (!t) throw std::invalid_argument("no scenario table '" + table + "'");
   std::string o = MarkdownTable(t->fields);
@@ -700,6 +821,7 @@ std::string KeysText() {
     if (t.name == "friction") {
       o += "[[friction.transitions]]\n" + TextLines("friction.transitions[].", TransitionFields());
       o += "[[friction.observations]]\n" + TextLines("friction.observations[].", ObservationFields());
+      o += "[[friction.reports]]\n" + TextLines("friction.reports[].", ReportFields());
     }
   }
   return o;

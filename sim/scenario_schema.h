@@ -1,6 +1,7 @@
 // The field lists of every table of a scenario file (issue 14 §2): [scenario], [friction]
 // (with [[friction.transitions]] and [[friction.observations]]), [camera], [controller],
-// [aeb], [acc], [rss], [sim], [monte_carlo] and [vehicle]. One list per table drives the
+// [aeb], [acc], [rss], [sim], [monte_carlo], [vehicle], [estimation] and [truth]
+// (with [[friction.reports]]). One list per table drives the
 // reader (sim/scenario.cpp), EffectiveParameters, `fasp keys` and the key tables of
 // docs/scenarios.md. See sim/options_schema.h for what a field holds.
 #pragma once
@@ -39,6 +40,10 @@ struct TableSchema {
   /// Rules between keys, checked once every table is read; each documented line of the
   /// docs' "Rules between keys" is one check here.
   std::function<void(const Scenario&, const RuleContext&)> rules;
+  /// When set: EffectiveParameters lists the table only where this is true (the tables of
+  /// issue 17 appear only when they change something, so earlier summaries stay byte for
+  /// byte).
+  std::function<bool(const Scenario&)> listed;
 };
 
 /// Every table, in the order of the docs and of EffectiveParameters.
@@ -49,6 +54,8 @@ const TableSchema* FindTable(const std::string& name);
 /// [[friction.transitions]] and [[friction.observations]] elements.
 const std::vector<Field<gp::EnvelopeStep>>& TransitionFields();
 const std::vector<Field<gp::FrictionObservation>>& ObservationFields();
+/// [[friction.reports]] elements (issue 17 §3); `mu` is read only when given.
+const std::vector<Field<FrictionReport>>& ReportFields();
 
 /// The km/h keys' scale: stored m/s = kph * kKph (exactly as the reader always multiplied).
 inline constexpr double kKph = 1.0 / 3.6;

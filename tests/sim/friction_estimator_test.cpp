@@ -1,0 +1,205 @@
+// Tests of the closed-loop friction estimator (issue 17): on the plant over a range of
+// constant and varying true friction, ABS and slip-slope observations separately are
+// unbiased within their stated noise (z = (μ̂ − μ(x)) / noise_std has mean ≈ 0 within
+// 3 standard errors and a spread not above 1 + tolerance: never overconfident); with
+// many observations of a constant road the posterior converges to the truth.
+#include "sim/friction_estimator.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <vector>
+
+#include "gp/friction_field.h"
+#include "gp/friction_sampler.h"
+#include "sim/vehicle_plant.h"
+
+namespace {
+
+using fasp::sim::EstimatedObservation;
+using fasp::sim::EstimationOptions;
+using fasp::sim::FrictionEstimator;
+using fasp::sim::ObservationSource;
+using fasp::sim::SensorModel;
+using fasp::sim::VehicleParams;
+using fasp::sim::VehiclePlant;
+
+fasp::gp::FrictionProfile Constant(double mu) {
+  fasp::gp::FrictionProfile p;
+  p.start_m = -1000.0;
+  p.step_m = 5000.0;
+  p.mu = {mu, mu};
+  return p;
+}
+
+fasp::gp::FrictionModelOptions Prior(double lower, double upper, bool uniform) {
+  fasp::gp::FrictionModelOptions o;
+  o.envelope.lower = lower;
+  o.envelope.upper = upper;
+  o.spatially_uniform = uniform;
+  o.length_scale_m = 15.0;
+  return o;
+}
+
+struct ZStats {
+  int n = 0;
+  double sum = 0.0, sum_sq = 0.0, sum_err = 0.0;
+  void Add(double err, double std) {
+    ++n;
+    const double z = err / std;
+    sum += z;
+    sum_sq += z * z;
+    sum_err += err;
+  }
+  double mean() const { return sum / n; }
+  double sd() const { return std::sqrt(std::max(0.0, sum_sq / n - mean() * mean())); }
+};
+
+// Drives the plant with `command(t)` over `truth` and collects observations of `source`.
+template <typename Command>
+void Drive(const fasp::gp::FrictionProfile& truth, const fasp::gp::FrictionField& prior,
+           double speed_mps, double duration_s, std::uint64_t seed, Command command,
+           ObservationSource source, ZStats* stats, std::vector<EstimatedObservation>* all = nullptr) {
+  EstimationOptions eo;
+  eo.enabled = true;
+  eo.slip_slope_observations = true;
+  VehicleParams params;
+  VehiclePlant plant(params);
+  plant.Reset(0.0, speed_mps);
+  SensorModel sensors(eo, seed);
+  FrictionEstimator est(eo, params, prior);
+  std::vector<EstimatedObservation> out;
+  const double dt = 1e-3;
+  for (int k = 0; k * dt < duration_s && plant.speed_mps() > 1.5; ++k) {
+    plant.Step(command(k * dt), dt, truth);
+    est.Feed(sensors.Read(plant), dt, &out);
+  }
+  for (const EstimatedObservation& o : out) {
+    if (o.source != source) continue;
+    stats->Add(o.observation.mu - truth.At(o.observation.at_m), o.observation.noise_std);
+    if (all) all->push_back(o);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("ABS observations are unbiased within their stated noise over mu in [0.2, 1.2]") {
+  const fasp::gp::FrictionField prior(Prior(0.1, 1.3, true));
+  for (double mu : {0.2, 0.4, 0.6, 0.8, 1.0, 1.2}) {
+    ZStats z;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      Drive(Constant(mu), prior, 25.0, 10.0, seed, [](double) { return -12.0; },
+            ObservationSource::kAbs, &z);
+    }
+    WARN("mu = " << mu << ", n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
+                 << ", mean error = " << z.sum_err / z.n);
+    REQUIRE(z.n >= 20);
+    CHECK(std::fabs(z.mean()) < 3.0 / std::sqrt(z.n) + 0.3);
+    CHECK(z.sd() < 1.2);
+    CHECK(std::fabs(z.sum_err / z.n) < 0.01);
+  }
+}
+
+TEST_CASE("ABS observations are unbiased within their stated noise on a sampled Matern road") {
+  fasp::gp::FrictionModelOptions po = Prior(0.6, 1.0, false);
+  const fasp::gp::FrictionField prior(po);
+  ZStats z;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const fasp::gp::FrictionProfile truth = fasp::gp::SampleTrueFriction(po, -20.0, 300.0, 0.25, seed);
+    Drive(truth, prior, 25.0, 10.0, 100 + seed, [](double) { return -12.0; }, ObservationSource::kAbs, &z);
+  }
+  WARN("n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd());
+  REQUIRE(z.n >= 100);
+  CHECK(std::fabs(z.mean()) < 3.0 * 1.2 / std::sqrt(z.n) + 0.1);
+  CHECK(z.sd() < 1.2);
+}
+
+TEST_CASE("slip-slope observations are unbiased within their stated noise over mu in [0.3, 1.2]") {
+  const fasp::gp::FrictionField prior(Prior(0.1, 1.3, true));
+  // Normal driving with some excitation: a gently varying drive demand (never braking).
+  auto command = [](double t) { return 0.35 + 0.25 * std::sin(2.0 * 3.14159265358979 * t / 1.5); };
+  for (double mu : {0.3, 0.5, 0.8, 1.2}) {
+    ZStats z;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      Drive(Constant(mu), prior, 15.0, 12.0, seed, command, ObservationSource::kSlipSlope, &z);
+    }
+    WARN("mu = " << mu << ", n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
+                 << ", mean error = " << z.sum_err / z.n);
+    REQUIRE(z.n >= 20);
+    CHECK(std::fabs(z.mean()) < 3.0 / std::sqrt(z.n) + 0.3);
+    CHECK(z.sd() < 1.2);
+  }
+}
+
+TEST_CASE("slip-slope observations are unbiased within their stated noise on sampled Matern roads") {
+  // The ACC case of Table II: friction varies along the window (snow 0.3-0.5 and damp
+  // 0.6-1.0, ℓ = 15 m) and the drive force varies little. Slip then varies with μ at a given
+  // force, so a regression of force on slip is biased low; slip on force is not.
+  auto command = [](double t) { return 0.25 + 0.2 * std::sin(2.0 * 3.14159265358979 * t / 2.0); };
+  for (auto [lower, upper] : {std::pair{0.3, 0.5}, std::pair{0.6, 1.0}}) {
+    fasp::gp::FrictionModelOptions po = Prior(lower, upper, false);
+    const fasp::gp::FrictionField prior(po);
+    ZStats z;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      const fasp::gp::FrictionProfile truth = fasp::gp::SampleTrueFriction(po, -20.0, 400.0, 0.25, seed);
+      Drive(truth, prior, 18.0, 14.0, 200 + seed, command, ObservationSource::kSlipSlope, &z);
+    }
+    WARN("envelope " << lower << "-" << upper << ": n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
+                     << ", mean error = " << z.sum_err / z.n);
+    REQUIRE(z.n >= 30);
+    CHECK(std::fabs(z.mean()) < 3.0 * 1.2 / std::sqrt(z.n) + 0.1);
+    CHECK(z.sd() < 1.2);
+  }
+}
+
+TEST_CASE("slip-slope observations stay unbiased in hard acceleration (nonlinear tyre range)") {
+  // 0.5–2.5 m/s² of drive: the rear slip reaches a few per cent, where the radius mismatch
+  // ε no longer acts as an intercept (the Gauss–Newton fit of (μ, ε) handles it).
+  const fasp::gp::FrictionField prior(Prior(0.1, 1.3, true));
+  auto command = [](double t) { return 1.5 + 1.0 * std::sin(2.0 * 3.14159265358979 * t / 3.0); };
+  for (double mu : {0.5, 0.8, 1.1}) {
+    ZStats z;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      Drive(Constant(mu), prior, 8.0, 5.0, seed, command, ObservationSource::kSlipSlope, &z);
+    }
+    WARN("mu = " << mu << ", n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
+                 << ", mean error = " << z.sum_err / z.n);
+    REQUIRE(z.n >= 15);
+    CHECK(std::fabs(z.mean()) < 3.0 / std::sqrt(z.n) + 0.3);
+    CHECK(z.sd() < 1.2);
+  }
+}
+
+TEST_CASE("cruise without excitation gives no (or only weak) slip-slope observations") {
+  const fasp::gp::FrictionField prior(Prior(0.1, 1.3, true));
+  VehicleParams p;
+  ZStats z;
+  std::vector<EstimatedObservation> obs;
+  // Hold speed: the command is exactly the drag (k_d V² at 15 m/s).
+  const double hold = p.drag_per_m() * 15.0 * 15.0;
+  Drive(Constant(0.8), prior, 15.0, 10.0, 5, [&](double) { return hold; }, ObservationSource::kSlipSlope,
+        &z, &obs);
+  for (const EstimatedObservation& o : obs) CHECK(o.observation.noise_std > 0.1);
+}
+
+TEST_CASE("many ABS observations of a constant road: the posterior converges to the truth") {
+  for (bool uniform : {true, false}) {
+    fasp::gp::FrictionModelOptions po = Prior(0.6, 1.0, uniform);
+    const double truth = 0.72;
+    std::vector<EstimatedObservation> obs;
+    ZStats z;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      Drive(Constant(truth), fasp::gp::FrictionField(po), 25.0, 10.0, seed, [](double) { return -12.0; },
+            ObservationSource::kAbs, &z, &obs);
+    }
+    // Four brakings over the same 0–35 m stretch: condition on all of them.
+    for (const EstimatedObservation& o : obs) po.observations.push_back(o.observation);
+    REQUIRE(po.observations.size() > 100);
+    const fasp::gp::FrictionField posterior(po);
+    INFO("uniform = " << uniform << ", n = " << po.observations.size());
+    const double at = 15.0;
+    CHECK(std::fabs(posterior.PosteriorMean(at, 0.0) - truth) < 0.01);
+    CHECK(posterior.PosteriorStd(at, 0.0) < 0.01);
+    CHECK(posterior.PosteriorStd(at, 0.0) < 0.2 * std::sqrt(posterior.PriorCovariance(at, at, 0.0)));
+  }
+}
