@@ -57,7 +57,11 @@ Action RegisterCalibrate(CLI::App& app) {
     }
     const sim::CalibrationResult r = sim::RunCalibration(files, o, args->out);
     if (r.interrupted) {
-      if (dist::IsRoot()) std::cerr << "fasp: interrupted; rerun with the same arguments to continue\n";
+      // The suite has no --resume (its batches are checkpointed, but nothing continues them).
+      if (dist::IsRoot()) {
+        std::cerr << "fasp: interrupted; the roads finished so far are in " << args->out
+                  << "; fasp calibrate has no --resume: rerun it from the start\n";
+      }
       return 130;
     }
     if (!dist::IsRoot()) return 0;  // under MPI rank 0 writes and prints
