@@ -70,4 +70,33 @@ inline std::string Asset(const std::string& rel) {
   return std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + rel;
 }
 
+/// A small AEB sweep (two risks, spatially uniform friction) for end-to-end tests of how
+/// batches are split and put back together (shards, MPI ranks).
+inline const std::string kTinyRiskSweep = R"([scenario]
+name = "tiny risk sweep"
+mode = "aeb"
+initial_speed_kph = 60
+
+[friction]
+lower = 0.6
+upper = 1.0
+spatially_uniform = true
+
+[controller]
+risk = 0.2
+
+[[sweep]]
+key = "controller.risk"
+values = [0.1, 0.5]
+labels = ["risk 10 %", "risk 50 %"]
+)";
+
+/// kTinyRiskSweep without its sweep: one batch.
+inline std::string TinyRiskBatch() { return kTinyRiskSweep.substr(0, kTinyRiskSweep.find("[[sweep]]")); }
+
+/// The results files (timing apart) that `fasp mc` writes for kTinyRiskSweep.
+inline const char* const kTinyRiskSweepFiles[] = {"table.json",       "table.csv",           "scenario.toml",
+                                                  "risk-10/runs.csv", "risk-10/summary.json", "risk-50/runs.csv",
+                                                  "risk-50/summary.json"};
+
 }  // namespace fasp::testing

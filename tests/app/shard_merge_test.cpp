@@ -8,40 +8,16 @@
 
 #include "tests/app/cli_harness.h"
 
+using fasp::testing::kTinyRiskSweep;
+using fasp::testing::kTinyRiskSweepFiles;
 using fasp::testing::ReadAll;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
-
-namespace {
-
-const std::string kSweep = R"([scenario]
-name = "shard sweep"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = 0.2
-
-[[sweep]]
-key = "controller.risk"
-values = [0.1, 0.5]
-labels = ["risk 10 %", "risk 50 %"]
-)";
-
-const char* kResultsFiles[] = {"table.json",           "table.csv",           "scenario.toml",
-                               "risk-10/runs.csv",     "risk-10/summary.json", "risk-50/runs.csv",
-                               "risk-50/summary.json"};
-
-}  // namespace
+using fasp::testing::TinyRiskBatch;
 
 TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the single run") {
   TempDir dir;
-  const auto f = dir.Write("sweep.toml", kSweep);
+  const auto f = dir.Write("sweep.toml", kTinyRiskSweep);
   const auto p = [&](const char* name) { return (dir.path() / name).string(); };
   auto ref = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 1 --out " + p("ref"));
   REQUIRE(ref.status == 0);
@@ -57,7 +33,7 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   auto m = RunFasp("merge " + p("s2") + " " + p("s0") + " " + p("s1") + " --out " + p("merged"));
   INFO(m.err);
   REQUIRE(m.status == 0);
-  for (const char* file : kResultsFiles) {
+  for (const char* file : kTinyRiskSweepFiles) {
     INFO(file);
     const std::string want = ReadAll(dir.path() / "ref" / file);
     REQUIRE_FALSE(want.empty());
@@ -89,7 +65,7 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   }
   {
     INFO("a foreign shard (another scenario)");
-    std::string other = kSweep;
+    std::string other = kTinyRiskSweep;
     other.replace(other.find("initial_speed_kph = 60"), 22, "initial_speed_kph = 61");
     const auto g = dir.Write("other.toml", other);
     auto r = RunFasp("mc --scenario " + g.string() + " --runs 7 --seed 4 --jobs 1 --shard 2/3 --out " + p("y2"));
@@ -138,8 +114,7 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
 
 TEST_CASE("a single batch sharded in two and merged equals the unsharded batch, and a bad --shard is refused") {
   TempDir dir;
-  std::string single = kSweep.substr(0, kSweep.find("[[sweep]]"));
-  const auto f = dir.Write("one.toml", single);
+  const auto f = dir.Write("one.toml", TinyRiskBatch());
   const auto p = [&](const char* name) { return (dir.path() / name).string(); };
   REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --jobs 1 --out " + p("ref")).status == 0);
   REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --shard 0/2 --out " + p("a")).status == 0);

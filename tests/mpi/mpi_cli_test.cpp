@@ -13,36 +13,15 @@
 #include "tests/app/cli_harness.h"
 
 using fasp::testing::CommandResult;
+using fasp::testing::kTinyRiskSweep;
+using fasp::testing::kTinyRiskSweepFiles;
 using fasp::testing::ReadAll;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
+using fasp::testing::TinyRiskBatch;
 
 namespace {
 
-const std::string kSweep = R"([scenario]
-name = "mpi sweep"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = 0.2
-
-[[sweep]]
-key = "controller.risk"
-values = [0.1, 0.5]
-labels = ["risk 10 %", "risk 50 %"]
-)";
-
-std::string SingleBatch() { return kSweep.substr(0, kSweep.find("[[sweep]]")); }
-
-const char* kResultsFiles[] = {"table.json",           "table.csv",           "scenario.toml",
-                               "risk-10/runs.csv",     "risk-10/summary.json", "risk-50/runs.csv",
-                               "risk-50/summary.json"};
 
 CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, const std::string& env = "") {
   static int n = 0;
@@ -65,7 +44,7 @@ CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, con
 
 TEST_CASE("mpirun -n 1/2/3 with --jobs 1/2: results byte-identical to one process with --jobs 1") {
   TempDir dir;
-  const auto f = dir.Write("sweep.toml", kSweep);
+  const auto f = dir.Write("sweep.toml", kTinyRiskSweep);
   const auto p = [&](const std::string& name) { return (dir.path() / name).string(); };
   const std::string common = "mc --scenario " + f.string() + " --runs 9 --seed 6";
   auto ref = RunFasp(common + " --jobs 1 --out " + p("ref"));
@@ -75,7 +54,7 @@ TEST_CASE("mpirun -n 1/2/3 with --jobs 1/2: results byte-identical to one proces
     auto r = MpiRun(dir, ranks, common + " --jobs " + std::to_string(jobs) + " --out " + p(name));
     INFO(name << "\n" << r.err);
     REQUIRE(r.status == 0);
-    for (const char* file : kResultsFiles) {
+    for (const char* file : kTinyRiskSweepFiles) {
       INFO(file);
       const std::string want = ReadAll(dir.path() / "ref" / file);
       REQUIRE_FALSE(want.empty());
@@ -92,7 +71,7 @@ TEST_CASE("mpirun -n 1/2/3 with --jobs 1/2: results byte-identical to one proces
 
 TEST_CASE("under mpirun a rank that dies ends the job with a message, the checkpoint survives and --resume completes it identically") {
   TempDir dir;
-  const auto f = dir.Write("one.toml", SingleBatch());
+  const auto f = dir.Write("one.toml", TinyRiskBatch());
   const auto p = [&](const std::string& name) { return (dir.path() / name).string(); };
   // 100 runs: far more than rank 0 can finish alone before rank 1 has asked for work, even
   // when the ranks start apart on a loaded machine.
@@ -120,7 +99,7 @@ TEST_CASE("under mpirun a rank that dies ends the job with a message, the checkp
 
 TEST_CASE("under mpirun refusals end every rank with exit 2 and one message") {
   TempDir dir;
-  const auto f = dir.Write("one.toml", SingleBatch());
+  const auto f = dir.Write("one.toml", TinyRiskBatch());
   std::filesystem::create_directories(dir.path() / "o");
   dir.Write("o/runs.partial.csv", "checkpoint v2,scenario_hash=0,seed=1,runs=3\n");
   auto r = MpiRun(dir, 2, "mc --scenario " + f.string() + " --runs 4 --resume --out " + (dir.path() / "o").string());
@@ -144,7 +123,7 @@ TEST_CASE("under mpirun refusals end every rank with exit 2 and one message") {
 TEST_CASE("mpirun -n 2 fasp calibrate writes the same calibration table as one process") {
   TempDir dir;
   std::filesystem::create_directories(dir.path() / "suite");
-  dir.Write("suite/road.toml", kSweep);
+  dir.Write("suite/road.toml", kTinyRiskSweep);
   const std::string common = "calibrate --suite " + (dir.path() / "suite").string() + " --runs 6 --seed 3";
   REQUIRE(RunFasp(common + " --jobs 1 --out " + (dir.path() / "ref").string()).status == 0);
   auto r = MpiRun(dir, 2, common + " --jobs 1 --out " + (dir.path() / "n2").string());
