@@ -12,6 +12,7 @@
 #include "results/atomic_file.h"
 #include "scene/builders.h"
 #include "sim/calibration.h"
+#include "sim/random_roads.h"
 
 namespace fasp::app {
 
@@ -25,11 +26,21 @@ Action RegisterCalibrate(CLI::App& app) {
     std::string solver;
     std::string braking_model;
     bool json = false;
+    int random_roads = 0;
+    std::uint64_t road_seed = 1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "Calibration suite: hit rate against prescribed risk on many roads (issue 11)");
-  cmd->add_option("--suite", args->suite, "Folder of road files (*.toml, each sweeping controller.risk)")
+  CLI::Option* suite =
+      cmd->add_option("--suite", args->suite, "Folder of road files (*.toml, each sweeping controller.risk)")
+          ->capture_default_str();
+  cmd->add_option("--random-roads", args->random_roads,
+                  "Instead of a suite folder: K random roads (AEB/ACC, uniform/Matern, steps, patches, camera), "
+                  "written to OUT/roads/ and run")
+      ->check(CLI::Range(1, 100000))
+      ->excludes(suite);
+  cmd->add_option("--road-seed", args->road_seed, "Seed of the random roads (with --random-roads)")
       ->capture_default_str();
   cmd->add_option("--runs", args->runs, "Runs per road and risk")->check(CLI::Range(1, 100000000))->capture_default_str();
   cmd->add_option("--seed", args->seed, "Base seed")->capture_default_str();
@@ -43,8 +54,20 @@ Action RegisterCalibrate(CLI::App& app) {
   AddMpiFooter(cmd);
 
   return [args]() {
-    const auto files = sim::SuiteFiles(args->suite);
     if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
+    std::string suite_dir = args->suite;
+    if (args->random_roads > 0) {
+      suite_dir = (std::filesystem::path(args->out) / "roads").string();
+      if (dist::IsRoot()) {
+        std::filesystem::create_directories(suite_dir);
+        for (const sim::RandomRoad& road : sim::GenerateRandomRoads(args->random_roads, args->road_seed)) {
+          results::WriteFileAtomic(std::filesystem::path(suite_dir) / (road.stem + ".toml"),
+                                   sim::RandomRoadToml(road, args->road_seed));
+        }
+      }
+      if (dist::Size() > 1) dist::BroadcastText(suite_dir);  // the other ranks read the files once rank 0 wrote them
+    }
+    const auto files = sim::SuiteFiles(suite_dir);
     sim::CalibrationOptions o;
     o.mc.runs = args->runs;
     o.mc.seed = args->seed;
