@@ -4,11 +4,21 @@
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 
+#include <cstdlib>
+#include <mutex>
+
 #include "render/render_error.h"
 
 namespace fasp::render {
 
 GlContext::GlContext() {
+  // llvmpipe rasterises on LP_NUM_THREADS helper threads per context (default: one per
+  // core). Our frames are rendered by one thread per core already (video_frames.h), so the
+  // helpers only add hand-offs: with 0 (rasterise in the calling thread) a 1280×720 frame's
+  // raster costs ~0.6× the process CPU and the PNGs are byte-identical (DEVELOPERS.md,
+  // "Frame speed"). Set once, before the first context, unless the user set it.
+  static std::once_flag lp_threads;
+  std::call_once(lp_threads, [] { ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
   context_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
   if (context_ == nullptr) {
     throw RenderError(

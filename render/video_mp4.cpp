@@ -1,7 +1,7 @@
 // H.264 MP4 through the ffmpeg program (see video_mp4.h). ffmpeg runs through posix_spawnp
 // with an argument vector (no shell, so any path is safe), its messages into a temporary
 // log that is quoted when it fails; stdin is /dev/null (EncodeMp4) or a pipe carrying raw
-// RGB frames (Mp4Writer), written with SIGPIPE blocked in the writing thread so a dead
+// yuv420p frames (Mp4Writer converts each RGB frame, render/yuv420_internal.h), written with SIGPIPE blocked in the writing thread so a dead
 // ffmpeg is an error message, not a killed process.
 #include "render/video_mp4.h"
 
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "render/render_error.h"
+#include "render/yuv420_internal.h"
 
 extern char** environ;
 
@@ -129,14 +130,20 @@ void Prepare(const fs::path& out, fs::path* tmp, fs::path* log) {
   *log = dir / (out.filename().string() + ".log-" + pid);
 }
 
-/// The encoder half of the command line: H.264 (x264) in yuv420p at `fps`, MP4 with the
-/// index up front, no metadata, into `tmp`.
-void AppendEncoderArgs(std::vector<std::string>& args, const Mp4Options& o, const fs::path& tmp) {
+/// The encoder half of the command line: H.264 (x264) in yuv420p at `fps`, tagged BT.709
+/// limited range (what Mp4Writer's conversion produces and what EncodeMp4's scale filter is
+/// told to produce: browsers assume BT.709 for untagged HD video anyway), MP4 with the index
+/// up front, no metadata, into `tmp`. `filter`: the -vf chain, or empty for none.
+void AppendEncoderArgs(std::vector<std::string>& args, const Mp4Options& o, const fs::path& tmp,
+                       const std::string& filter) {
+  if (!filter.empty()) {
+    args.push_back("-vf");
+    args.push_back(filter);
+  }
   const std::vector<std::string> tail = {
-      // yuv420p needs even sizes; pad an odd edge by one pixel.
-      "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", o.preset, "-crf",
-      std::to_string(o.crf), "-pix_fmt", "yuv420p", "-r", FpsText(o.fps), "-movflags", "+faststart",
-      "-map_metadata", "-1", "-f", "mp4", tmp.string()};
+      "-c:v", "libx264", "-preset", o.preset, "-crf", std::to_string(o.crf), "-pix_fmt", "yuv420p",
+      "-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc", "bt709", "-color_range", "tv",
+      "-r", FpsText(o.fps), "-movflags", "+faststart", "-map_metadata", "-1", "-f", "mp4", tmp.string()};
   args.insert(args.end(), tail.begin(), tail.end());
 }
 
@@ -184,7 +191,9 @@ void EncodeMp4(const fs::path& frames_dir, int count, const fs::path& out, const
   std::vector<std::string> args = {"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-y",
                                    "-framerate", FpsText(options.fps), "-start_number", "0", "-i",
                                    (frames_dir / "frame_%05d.png").string(), "-frames:v", std::to_string(count)};
-  AppendEncoderArgs(args, options, tmp);
+  // yuv420p needs even sizes: pad an odd edge by one (black) pixel, then convert with the
+  // BT.709 matrix the output is tagged with.
+  AppendEncoderArgs(args, options, tmp, "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv");
   int err = 0;
   const pid_t pid = Spawn(args, log, nullptr, &err);
   if (pid < 0) throw RenderError("cannot start ffmpeg: " + std::system_category().message(err));
@@ -200,10 +209,11 @@ Mp4Writer::Mp4Writer(const fs::path& out, int width, int height, const Mp4Option
   }
   Prepare(out, &tmp_, &log_);
   std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "rgb24",
-                                   "-video_size", std::to_string(width) + "x" + std::to_string(height),
+                                   "-f", "rawvideo", "-pix_fmt", "yuv420p",
+                                   "-video_size", std::to_string(internal::EvenUp(width)) + "x" +
+                                       std::to_string(internal::EvenUp(height)),
                                    "-framerate", FpsText(options.fps), "-i", "pipe:0"};
-  AppendEncoderArgs(args, options, tmp_);
+  AppendEncoderArgs(args, options, tmp_, "");
   int err = 0;
   pid_ = Spawn(args, log_, &fd_, &err);
   if (pid_ < 0) throw RenderError("cannot start ffmpeg: " + std::system_category().message(err));
@@ -239,8 +249,9 @@ void Mp4Writer::Write(const Image& frame) {
   sigemptyset(&pipe_set);
   sigaddset(&pipe_set, SIGPIPE);
   pthread_sigmask(SIG_BLOCK, &pipe_set, &old_set);
-  const std::uint8_t* p = frame.rgb.data();
-  std::size_t left = frame.rgb.size();
+  internal::RgbToYuv420Bt709(frame.rgb.data(), width_, height_, yuv_);
+  const std::uint8_t* p = yuv_.data();
+  std::size_t left = yuv_.size();
   int write_errno = 0;
   while (left > 0) {
     const ssize_t n = ::write(fd_, p, left);

@@ -6,8 +6,10 @@
 // No paper equations.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "render/image.h"
 
@@ -28,7 +30,8 @@ struct Mp4Options {
 /// True when an `ffmpeg` executable is on PATH.
 bool FfmpegAvailable();
 
-/// Streams frames straight from memory into ffmpeg (raw RGB on its stdin: no PNG decoding)
+/// Streams frames straight from memory into ffmpeg (raw yuv420p on its stdin, converted here
+/// with the BT.709 matrix: no PNG decoding, no swscale conversion in ffmpeg)
 /// and writes the MP4 atomically on Finish. Frames must be written in order, all of the
 /// size given at construction. One writer per video; not thread-safe.
 class Mp4Writer {
@@ -55,6 +58,7 @@ class Mp4Writer {
   int fd_ = -1;      // write end of ffmpeg's stdin
   int pid_ = -1;
   int frames_ = 0;
+  std::vector<std::uint8_t> yuv_;  // the frame converted to yuv420p (allocated once)
 };
 
 /// Encodes frames_dir/frame_00000.png .. frame_<count-1>.png into `out`. Throws
