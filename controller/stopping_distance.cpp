@@ -2,7 +2,9 @@
 // cumulative friction work (28), ACC (29), actuator-lag buffer (30).
 #include "controller/stopping_distance.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace fasp::controller {
 
@@ -23,6 +25,40 @@ double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField&
              : field.PosteriorMean(s_m, ego_m, hold_beyond_m);
 }
 
+namespace {
+// m_lead(s) of (28) for many points at one (ego, hold): the posterior FrictionField's
+// per-call functions would rebuild for every point (without observations) is built once,
+// and the same expressions are evaluated on it, so every value is bit-identical to
+// LeadFrictionAt's.
+class LeadFrictionQuery {
+ public:
+  LeadFrictionQuery(const SupervisorOptions& options, const gp::FrictionField& field, double ego_m,
+                    double hold_beyond_m)
+      : field_(field), upper_(options.lead_friction == LeadFriction::kUpper), risk_(options.risk),
+        hold_m_(hold_beyond_m), prior_only_(field.options().observations.empty()) {
+    if (prior_only_) {
+      if (upper_) own_.emplace(field, ego_m, hold_beyond_m);
+    } else {
+      post_ = &field.CachedPosterior(ego_m, hold_beyond_m);
+    }
+    if (own_) post_ = &*own_;
+  }
+  double operator()(double s_m) const {
+    if (upper_) return post_->Upper(s_m, risk_);
+    // FrictionField::PosteriorMean: the held prior mean without observations.
+    return prior_only_ ? field_.PriorMean(std::min(s_m, hold_m_)) : post_->Mean(s_m);
+  }
+
+ private:
+  const gp::FrictionField& field_;
+  bool upper_;
+  double risk_, hold_m_;
+  bool prior_only_;
+  std::optional<gp::PlanningPosterior> own_;
+  const gp::PlanningPosterior* post_ = nullptr;
+};
+}  // namespace
+
 double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field,
                             double ego_m, double lead_m, double lead_speed_mps,
                             double hold_beyond_m, double max_distance_m) {
@@ -31,12 +67,13 @@ double LeadStoppingDistance(const SupervisorOptions& options, const gp::Friction
   const double required = 0.5 * (lead_speed_mps * lead_speed_mps - vf * vf);  // [J/kg]
   const double h = options.lead_grid_step_m;
   const double g = gp::kGravity_mps2;
+  const LeadFrictionQuery lead_mu(options, field, ego_m, hold_beyond_m);
   double work = 0.0;
-  double mu_prev = LeadFrictionAt(options, field, lead_m, ego_m, hold_beyond_m);
+  double mu_prev = lead_mu(lead_m);
   for (int k = 1;; ++k) {
     const double x = k * h;
     if (x > max_distance_m) return max_distance_m;
-    const double mu = LeadFrictionAt(options, field, lead_m + x, ego_m, hold_beyond_m);
+    const double mu = lead_mu(lead_m + x);
     const double dw = 0.5 * g * (mu_prev + mu) * h;
     if (work + dw >= required && dw > 0.0) {
       return (x - h) + h * (required - work) / dw;  // linear interpolation of W
