@@ -37,16 +37,7 @@ double IncompleteGamma3(double y) {
 
 }  // namespace
 
-double FrictionProfile::At(double s_m) const {
-  CheckNonEmpty(*this);
-  const double x = (s_m - start_m) / step_m;
-  if (!(x > 0.0)) return mu.front();
-  const double last = static_cast<double>(mu.size() - 1);
-  if (x >= last) return mu.back();
-  const std::size_t i = static_cast<std::size_t>(x);
-  const double f = x - static_cast<double>(i);
-  return mu[i] + f * (mu[i + 1] - mu[i]);
-}
+void FrictionProfile::ThrowEmpty() { throw std::invalid_argument("FrictionProfile: mu is empty"); }
 
 double FrictionProfile::min() const {
   CheckNonEmpty(*this);

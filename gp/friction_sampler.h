@@ -18,9 +18,22 @@ struct FrictionProfile {
   double start_m = 0.0;
   double step_m = 0.5;
   std::vector<double> mu;
-  double At(double s_m) const;
+  /// Inline: the plant and the lead read it several times per 1 ms step.
+  double At(double s_m) const {
+    if (mu.empty()) ThrowEmpty();
+    const double x = (s_m - start_m) / step_m;
+    if (!(x > 0.0)) return mu.front();
+    const double last = static_cast<double>(mu.size() - 1);
+    if (x >= last) return mu.back();
+    const std::size_t i = static_cast<std::size_t>(x);
+    const double f = x - static_cast<double>(i);
+    return mu[i] + f * (mu[i + 1] - mu[i]);
+  }
   double min() const;
   double mean() const;
+
+ private:
+  [[noreturn]] static void ThrowEmpty();
 };
 
 /// Draws one realisation on the nodes start_m + i·step_m, i = 0..n−1, the last node at

@@ -187,6 +187,7 @@ void VehiclePlant::Reset(double position_m, double speed_mps) {
   pi_integral_mps2_ = 0.0;
   accel_mps2_ = -half_rho_cda_ * speed_mps * speed_mps / params_.mass_kg;
   front_slip_ = rear_slip_ = 0.0;
+  slip_state_valid_ = false;  // the next Step computes v_den and the slips of this state
   front_force_N_ = rear_force_N_ = 0.0;
   abs_front_ = abs_rear_ = false;
   UpdateLoads();
@@ -227,12 +228,21 @@ void VehiclePlant::Step(double accel_command_mps2, double dt_s,
   const double mu_front = std::max(0.0, true_mu.At(position_m_ + p.cog_to_front_axle_m));
   const double mu_rear = std::max(0.0, true_mu.At(position_m_ - rear_arm_m_));
   // Axle loads are those of the current state (set by Reset / the previous step).
-  const double v_den = std::sqrt(V * V + p.slip_regularisation_speed_mps * p.slip_regularisation_speed_mps);
-  const double inv_v_den = 1.0 / v_den;
-  const double slip_f = (r * omega_front_radps_ - V) * inv_v_den;
-  const double slip_r = (r * omega_rear_radps_ - V) * inv_v_den;
+  // v_den, 1/v_den and the slips of this state were computed at the end of the previous
+  // step by the same expressions (same bits); after Reset they are computed here.
+  if (!slip_state_valid_) {
+    v_den_ = std::sqrt(V * V + p.slip_regularisation_speed_mps * p.slip_regularisation_speed_mps);
+    inv_v_den_ = 1.0 / v_den_;
+    front_slip_ = (r * omega_front_radps_ - V) * inv_v_den_;
+    rear_slip_ = (r * omega_rear_radps_ - V) * inv_v_den_;
+  }
+  const double v_den = v_den_;
+  const double inv_v_den = inv_v_den_;
+  const double slip_f = front_slip_;
+  const double slip_r = rear_slip_;
   const TireEval tire_f = EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_f);
-  const TireEval tire_r = EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_r);
+  // Equal slips (both wheels rolling freely or locked) give the same tyre curve value.
+  const TireEval tire_r = slip_r == slip_f ? tire_f : EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_r);
   const double grip_f = mu_front * front_load_N_;
   const double grip_r = mu_rear * rear_load_N_;
   const double force_f = grip_f * tire_f.force;
@@ -354,10 +364,11 @@ void VehiclePlant::Step(double accel_command_mps2, double dt_s,
 
   // --- outputs at the new state --------------------------------------------------------
   UpdateLoads();
-  const double inv_v_den_new =
-      1.0 / std::sqrt(V_new * V_new + p.slip_regularisation_speed_mps * p.slip_regularisation_speed_mps);
-  front_slip_ = (r * omega_f - V_new) * inv_v_den_new;
-  rear_slip_ = (r * omega_r - V_new) * inv_v_den_new;
+  v_den_ = std::sqrt(V_new * V_new + p.slip_regularisation_speed_mps * p.slip_regularisation_speed_mps);
+  inv_v_den_ = 1.0 / v_den_;
+  front_slip_ = (r * omega_f - V_new) * inv_v_den_;
+  rear_slip_ = (r * omega_r - V_new) * inv_v_den_;
+  slip_state_valid_ = true;
 }
 
 }  // namespace fasp::sim

@@ -246,6 +246,10 @@ class VehiclePlant {
   double accel_mps2_ = 0.0;
   double front_load_N_ = 0.0, rear_load_N_ = 0.0;
   double front_slip_ = 0.0, rear_slip_ = 0.0;
+  // sqrt(V² + v_ε²), its inverse and the slips above for the current state, valid after a
+  // Step (Reset reports zero slips and leaves them to the next Step).
+  double v_den_ = 1.0, inv_v_den_ = 1.0;
+  bool slip_state_valid_ = false;
   double front_force_N_ = 0.0, rear_force_N_ = 0.0;
   bool abs_front_ = false, abs_rear_ = false;
 };
