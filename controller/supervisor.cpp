@@ -38,13 +38,15 @@ std::string_view ToString(BrakingModel model) {
     case BrakingModel::kPointwiseTail: return "pointwise_tail";
     case BrakingModel::kPointwiseTailAbs: return "pointwise_tail_abs";
     case BrakingModel::kWholeStop: return "whole_stop";
+    case BrakingModel::kAbsTight: return "abs_tight";
   }
   return "paper";
 }
 
 bool ParseBrakingModel(std::string_view name, BrakingModel* model) {
   for (BrakingModel m : {BrakingModel::kPaper, BrakingModel::kAbs, BrakingModel::kPointwiseTail,
-                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop}) {
+                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop,
+                         BrakingModel::kAbsTight}) {
     if (ToString(m) == name) {
       *model = m;
       return true;
@@ -83,6 +85,18 @@ void SupervisorOptions::Validate() const {
   if (!(lead_grid_step_m > 0.0)) Bad("lead_grid_step_m", lead_grid_step_m, "> 0");
   if (!(abs_demand_mps2 > 0.0) || !std::isfinite(abs_demand_mps2))
     Bad("abs_demand_mps2", abs_demand_mps2, "(0, inf)");
+  if (!(control_period_s > 0.0) || !std::isfinite(control_period_s))
+    Bad("control_period_s", control_period_s, "(0, inf)");
+}
+
+double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2,
+                   double lag_s) {
+  const double d0 = -accel_mps2;
+  const double v = std::max(0.0, speed_mps);
+  if (limit_mps2 >= demand_mps2) return v * lag_s * std::max(0.0, demand_mps2 - d0);
+  if (d0 >= limit_mps2) return 0.0;
+  const double t_star = lag_s * std::log((demand_mps2 - d0) / (demand_mps2 - limit_mps2));
+  return v * ((limit_mps2 - demand_mps2) * t_star + lag_s * (limit_mps2 - d0));
 }
 
 void ConfigureProblem(const SupervisorOptions& o, MpcProblem* p) {
@@ -126,7 +140,27 @@ void Supervisor::Reset() {
 bool Supervisor::UsesAbs() const {
   return options_.braking_model == BrakingModel::kAbs ||
          options_.braking_model == BrakingModel::kPointwiseTailAbs ||
-         options_.braking_model == BrakingModel::kWholeStop;
+         options_.braking_model == BrakingModel::kWholeStop ||
+         options_.braking_model == BrakingModel::kAbsTight;
+}
+
+bool Supervisor::StopConstraintTight(const EgoState& ego, double available_m, double hold) const {
+  const SupervisorOptions& o = options_;
+  // One control period ahead at the present a_v (drag neglected: it would only lower V').
+  const double t = o.control_period_s;
+  const double a = ego.accel_mps2;
+  const double v_next = std::max(0.0, ego.speed_mps + a * t);
+  const double moved = std::max(0.0, ego.speed_mps * t + 0.5 * a * t * t);
+  const double remaining = available_m - moved;
+  if (!(remaining > 0.0)) return true;
+  const double to_m = ego.position_m + available_m;
+  // W_q over what is left of the stop (22)-(25), as the planner sees it from the ego now.
+  const double quantile = WorkQuantile(ego.position_m, ego.position_m + moved, to_m, hold);
+  const double limit = quantile / remaining;  // mean deceleration of the α-quantile road
+  const double available = std::min(quantile, o.abs_demand_mps2 * remaining);
+  const double need = 0.5 * (v_next * v_next - o.target_speed_mps * o.target_speed_mps) +
+                      StopLagLoss(v_next, a, limit, o.abs_demand_mps2, o.lag_s);
+  return need >= available;
 }
 
 double Supervisor::WorkQuantile(double ego_m, double from_m, double to_m, double hold) const {
@@ -239,6 +273,12 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       // ABS while braking (not traction control while driving): output_ still holds the
       // previous update's command here.
       abs_latched_ = true;
+    }
+    if (o.braking_model == BrakingModel::kAbsTight && !abs_latched_ &&
+        req.kind == StoppingRequirement::Kind::kObstacle && ego.speed_mps > o.target_speed_mps &&
+        StopConstraintTight(ego, avail.effective_m, hold)) {
+      abs_latched_ = true;
+      ++tight_latches_;
     }
   }
   if (abs_latched_ || avail.effective_m < o.full_braking_below_m ||

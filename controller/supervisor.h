@@ -39,8 +39,23 @@ enum class LeadFriction { kUpper, kMean };
 ///    may brake at g m_eff,i with g m_eff,i δs = W_q(s, s+ρ_{i+1}) − W_q(s, s+ρ_i) and the
 ///    tail gets V_N² <= V_f² + 2 (W_q(s, s+S*_eff) − W_q(s, s+S)), where
 ///    W_q(a, b) = m_W − z σ_W over [a, b]; full braking as kAbs.
-enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop };
-/// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop".
+///  - kAbsTight: kAbs, and in a required stop before an obstacle (AEB) full braking also
+///    latches as soon as the stop's own chance constraint (24)-(25) over the remaining
+///    distance, from the ego to the stop point, would no longer hold at the next control
+///    update once the brakes' lag is paid:
+///        ½ (V'² − V_f²) + L_lag(V', a_v) >= W_q(s', s + S*_eff),
+///    with (s', V') the state one control period ahead at the current a_v (no extra
+///    braking assumed) and L_lag the friction work the road offers but the brakes do
+///    not use while a_v rises from its present value to the friction limit under the
+///    full-braking demand through the first-order lag (3) with τ_av (see StopLagLoss).
+///    The MPC's plan brakes at g m_lower in the horizon and puts off the rest; kAbs's
+///    hits on long-ℓ roads come from the stop being decided where ABS happens to fire —
+///    where the truth is low, which on a correlated road means low ahead too. Latching
+///    where the constraint becomes tight (a point the plan fixes, not the road) makes a
+///    hit imply W_true(s_t, stop) < W_q(s_t, stop), of probability <= α
+///    (docs/calibration.md).
+enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight };
+/// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight".
 std::string_view ToString(BrakingModel model);
 /// Inverse of ToString; false when the name is unknown.
 bool ParseBrakingModel(std::string_view name, BrakingModel* model);
@@ -100,9 +115,25 @@ struct SupervisorOptions {
   /// brakes saturate and ABS limits the deceleration to what the tyres can transmit (as a
   /// production AEB requests full brake pressure).
   double abs_demand_mps2 = 12.0;
+  /// Time between two Update calls [s]. > 0. kAbsTight looks one period ahead (a latch
+  /// decided now acts now; one not decided waits a period). Not a file key: the closed
+  /// loop sets it from sim.control_rate_hz and the plant step (sim::ClosedLoop). The
+  /// default is the default 20 Hz.
+  double control_period_s = 0.05;
   /// Throws std::invalid_argument naming the bad field.
   void Validate() const;
 };
+
+/// L_lag of kAbsTight [J/kg]: the friction work lost while the deceleration d = −a_v rises
+/// from d0 = −accel_mps2 to the friction limit limit_mps2 under the demand demand_mps2
+/// through the first-order lag (3), ḋ = (demand − d)/τ, at the speed speed_mps held (an
+/// upper bound: the speed only falls during the rise). With t* = τ ln((D − d0)/(D − d_lim))
+/// the time to reach the limit, L = V ∫_0^t* (d_lim − d) dt = V ((d_lim − D) t* + τ (d_lim − d0)).
+/// 0 when d0 >= limit. When the demand does not exceed the limit the deceleration tends
+/// to the demand and the loss against it is V τ (D − d0) (the limit t* → ∞ of the same
+/// integral with d_lim = D); callers then credit at most D per metre.
+double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2,
+                   double lag_s);
 
 /// The parts of problem (40) the options fix, the same at every update: N, δs = S/N, g,
 /// k_d, τ_av, a_cmax, V_min, the weights, and per node V_ref,i = ref_speed_mps and
@@ -220,6 +251,9 @@ class Supervisor {
   int solver_failures() const { return solver_failures_; }
   /// Updates that fell back because the problem was certainly infeasible (no solve).
   int infeasible_skips() const { return infeasible_skips_; }
+  /// kAbsTight: updates that latched full braking because the stop's chance constraint
+  /// became tight (StopConstraintTight), counted over the supervisor's life.
+  int tight_latches() const { return tight_latches_; }
 
  private:
   SupervisorOptions options_;
@@ -233,6 +267,9 @@ class Supervisor {
   void FullBrakingCommand(double speed_mps, double position_m);
   bool UsesAbs() const;
   bool abs_latched_ = false;  // ABS models: full braking latched until V <= V_f
+  // kAbsTight: the stop's chance constraint over the remaining distance is (about to be)
+  // tight, see BrakingModel.
+  bool StopConstraintTight(const EgoState& ego, double available_m, double hold) const;
   // W_q(a, b) = m_W − z_{1−α} σ_W over [a, b] (25) [J/kg]; 0 when b <= a.
   double WorkQuantile(double ego_m, double from_m, double to_m, double hold) const;
   // g ∫_a^b max(0, m_lower) [J/kg].
@@ -240,6 +277,7 @@ class Supervisor {
   ControlOutput output_;
   int solver_failures_ = 0;
   int infeasible_skips_ = 0;
+  int tight_latches_ = 0;
   MpcSolution last_good_;  // last successful plan (warm-start source)
   bool CertainlyInfeasible() const;
 };

@@ -92,7 +92,13 @@ double PlannedWorkQuantile(const gp::FrictionField& field, double from_m, double
 ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
     : scenario_(scenario), field_(field) {
   if (scenario.controller_kind == ControllerKind::kMpc) {
-    supervisor_ = std::make_unique<controller::Supervisor>(scenario.controller, field,
+    // The supervisor is updated every control_every plant steps (RunOn); it looks one such
+    // period ahead when it decides to latch full braking (kAbsTight).
+    controller::SupervisorOptions options = scenario.controller;
+    const double dt = scenario.sim.plant_step_s;
+    options.control_period_s =
+        static_cast<double>(std::max(1L, std::lround(1.0 / (scenario.sim.control_rate_hz * dt)))) * dt;
+    supervisor_ = std::make_unique<controller::Supervisor>(options, field,
                                                            controller::MakeSolver(scenario.solver));
   }
   if (scenario.estimation.enabled || !scenario.reports.empty()) {

@@ -35,7 +35,7 @@ inline constexpr double kMinRisk = 1e-12;
 
 /// `controller.braking_model` when a file does not set it (see controller::BrakingModel and
 /// docs/calibration.md for the measurement that chose it). The paper's files set "paper".
-inline constexpr controller::BrakingModel kDefaultBrakingModel = controller::BrakingModel::kAbs;
+inline constexpr controller::BrakingModel kDefaultBrakingModel = controller::BrakingModel::kAbsTight;
 enum class ControllerKind { kMpc, kRssBaseline };
 
 /// AEB reading of §IX: until braking_start_m the controller must always be able to stop

@@ -36,7 +36,7 @@ std::vector<Choice> BrakingModels() {
   std::vector<Choice> c;
   for (auto m : {controller::BrakingModel::kPaper, controller::BrakingModel::kAbs,
                  controller::BrakingModel::kPointwiseTail, controller::BrakingModel::kPointwiseTailAbs,
-                 controller::BrakingModel::kWholeStop}) {
+                 controller::BrakingModel::kWholeStop, controller::BrakingModel::kAbsTight}) {
     c.push_back({std::string(controller::ToString(m)), static_cast<int>(m)});
   }
   return c;
@@ -265,7 +265,7 @@ TableSchema ControllerTable() {
                        "§VII-D-2: \"e.g. S*_eff < 10 m\""));
   f.push_back(Choices<S>("braking_model", BrakingModels<S>(), &S::controller, &SupervisorOptions::braking_model)
                   .Default(std::string(controller::ToString(kDefaultBrakingModel)))
-                  .DefaultNote("`\"abs\"` (the paper's files set `\"paper\"`)")
+                  .DefaultNote("`\"abs_tight\"` (the paper's files set `\"paper\"`)")
                   .StructDefaultDiffers("SupervisorOptions keeps the paper's scheme for code that builds options "
                                         "directly; files get the calibrated design (docs/calibration.md)")
                   .Doc("How the controller models and uses its braking capability (issue 11; see "
@@ -277,7 +277,11 @@ TableSchema ControllerTable() {
                        "required stop the controller latches full braking until V ≤ V_f. `\"pointwise_tail\"`: tail "
                        "bound V_N² ≤ V_f² + 2 g ∫_tail m_lower. `\"pointwise_tail_abs\"`: both. `\"whole_stop\"`: one "
                        "chance constraint on the whole stop from the ego (node bounds from work-quantile "
-                       "increments, tail from W_q(s, s+S*) − W_q(s, s+S)) with the ABS full braking",
+                       "increments, tail from W_q(s, s+S*) − W_q(s, s+S)) with the ABS full braking. "
+                       "`\"abs_tight\"`: `\"abs\"`, and before an obstacle full braking also latches once the stop's "
+                       "chance constraint (25) over the remaining distance from the ego, ½(V² − V_f²) plus the "
+                       "friction work the brakes' lag (τ_av) loses, would exceed W_q(s, s+S*_eff) at the next "
+                       "control update",
                        "§VII-C, §VII-D-2; `\"paper\"` reproduces Tables I, II and IV; the others are not in the paper "
                        "(the paper mentions the ABS option in §VII-D-2 and does not pursue it)"));
   f.push_back(Number<S>("abs_demand_mps2", "m/s²", Positive(), &S::controller, &SupervisorOptions::abs_demand_mps2)

@@ -120,3 +120,97 @@ TEST_CASE("whole_stop: node bounds telescope to the horizon's work quantile and 
   // Sub-additivity of σ: the whole-stop tail allowance exceeds the paper's tail quantile.
   CHECK(tail > Quantile(field, 60.0, 80.0, 50.0, 0.10));
 }
+
+namespace {
+
+// ∫_0^∞ V (d_lim − min(d(t), d_lim))⁺ dt for ḋ = (D − d)/τ, d(0) = d0, by RK4 on a fine grid
+// (independent of the closed form in StopLagLoss).
+double LagLossByOde(double v, double d0, double limit, double demand, double tau) {
+  const double h = tau * 1e-4;
+  double d = d0, loss = 0.0;
+  auto f = [&](double x) { return (demand - x) / tau; };
+  auto gap = [&](double x) { return std::max(0.0, limit - std::min(x, limit)); };
+  for (int k = 0; k < 400000 && gap(d) > 0.0; ++k) {
+    const double k1 = f(d), k2 = f(d + 0.5 * h * k1), k3 = f(d + 0.5 * h * k2), k4 = f(d + h * k3);
+    const double next = d + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    loss += 0.5 * h * (gap(d) + gap(next));  // trapezoid (the kink at d_lim falls inside one step)
+    d = next;
+  }
+  return v * loss;
+}
+
+}  // namespace
+
+TEST_CASE("abs_tight: the lag loss equals the integral of the first-order lag (3) to the friction limit") {
+  // From cruising (d0 = 0), from a soft brake, from a negative deceleration (accelerating).
+  for (double d0 : {0.0, 3.0, 7.5, -1.5}) {
+    INFO("d0 = " << d0);
+    CHECK(fc::StopLagLoss(28.0, -d0, 8.5, 12.0, 0.15) ==
+          Approx(LagLossByOde(28.0, d0, 8.5, 12.0, 0.15)).epsilon(2e-4));
+  }
+  // Already at the limit: nothing lost.
+  CHECK(fc::StopLagLoss(20.0, -9.0, 8.5, 12.0, 0.15) == 0.0);
+  // A demand at or below the limit: the deceleration tends to the demand, loss V τ (D − d0).
+  CHECK(fc::StopLagLoss(20.0, -2.0, 12.0, 12.0, 0.15) == Approx(20.0 * 0.15 * 10.0).epsilon(1e-12));
+  CHECK(fc::StopLagLoss(20.0, -2.0, 12.0, 12.0, 0.15) ==
+        Approx(LagLossByOde(20.0, 2.0, 12.0 - 1e-9, 12.0, 0.15)).epsilon(1e-3));
+}
+
+TEST_CASE("abs_tight: full braking latches where the stop's chance constraint over the remaining distance is tight") {
+  const fg::FrictionField field(MaternDamp());
+  fc::SupervisorOptions o = With(fc::BrakingModel::kAbsTight);
+  const double s = 100.0, stop = 150.0, a = -kG * 0.9;  // braking beyond the limit: no lag loss
+  const double t = o.control_period_s;
+  // The switching speed from the supervisor (bisection on V, a fresh supervisor each time).
+  auto latches = [&](double v) {
+    fc::Supervisor sup(o, field, fc::MakeSolver("fast"));
+    return sup.Update({s, v, a, false}, Obstacle(stop)).mode == fc::ControlMode::kFullBraking;
+  };
+  double lo = 5.0, hi = 40.0;
+  REQUIRE_FALSE(latches(lo));
+  REQUIRE(latches(hi));
+  for (int k = 0; k < 50; ++k) (latches(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+  // Independently: ½ (V'² − V_f²) = W_q(s', stop) with V' = V + a T and s' = s + V T + ½ a T².
+  auto excess = [&](double v) {
+    const double vn = v + a * t, moved = v * t + 0.5 * a * t * t;
+    return 0.5 * (vn * vn - kVf * kVf) - Quantile(field, s + moved, stop, s, o.risk);
+  };
+  CHECK(std::abs(excess(hi)) < 0.05);  // J/kg, the bisection's resolution in V
+  fc::Supervisor abs(With(fc::BrakingModel::kAbs), field, fc::MakeSolver("fast"));
+  // Latched once, it stays until V <= V_f although the constraint is slack again...
+  fc::Supervisor tight(o, field, fc::MakeSolver("fast"));
+  REQUIRE(tight.Update({s, hi + 0.5, a, false}, Obstacle(stop)).mode == fc::ControlMode::kFullBraking);
+  CHECK(tight.tight_latches() == 1);
+  const auto& slack = tight.Update({s + 5.0, 10.0, a, false}, Obstacle(stop));
+  CHECK(slack.mode == fc::ControlMode::kFullBraking);
+  CHECK(slack.command_mps2 == -o.abs_demand_mps2);
+  CHECK(tight.Update({s + 20.0, 0.9 * kVf, a, false}, Obstacle(stop)).command_mps2 == 0.0);
+  // ...whereas kAbs, at the same slack state, plans.
+  CHECK(abs.Update({s + 5.0, 10.0, a, false}, Obstacle(stop)).mode == fc::ControlMode::kTail);
+}
+
+TEST_CASE("abs_tight: the lag and the next update move the latch earlier, and cruising never latches") {
+  const fg::FrictionField field(MaternDamp());
+  fc::SupervisorOptions o = With(fc::BrakingModel::kAbsTight);
+  auto switching_speed = [&](double accel, fc::StoppingRequirement req) {
+    double lo = 5.0, hi = 40.0;
+    for (int k = 0; k < 40; ++k) {
+      fc::Supervisor sup(o, field, fc::MakeSolver("fast"));
+      const double v = 0.5 * (lo + hi);
+      (sup.Update({100.0, v, accel, false}, req).mode == fc::ControlMode::kFullBraking ? hi : lo) = v;
+    }
+    return hi;
+  };
+  const double braking = switching_speed(-kG * 0.9, Obstacle(150.0));
+  const double coasting = switching_speed(0.0, Obstacle(150.0));
+  // From a_v = 0 the brakes need ≈ τ ln(D/(D − d_lim)) to reach the limit and the next
+  // update comes a period later: the latch must come at a lower speed.
+  CHECK(coasting < braking - 0.3);
+  // The cruise phase (constant S*) is no stop: no latch at any speed the MPC can plan.
+  fc::StoppingRequirement cruise;
+  cruise.kind = fc::StoppingRequirement::Kind::kConstantDistance;
+  cruise.distance_m = 50.0;
+  fc::Supervisor sup(o, field, fc::MakeSolver("fast"));
+  sup.Update({100.0, braking + 0.5, -kG * 0.9, false}, cruise);
+  CHECK(sup.tight_latches() == 0);
+}
