@@ -1,0 +1,47 @@
+// `fasp calibrate --random-roads`: the generated roads are written where the table says and
+// rerun as a suite give the same table; the option is refused with a suite folder or out of
+// range (exit 2).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "tests/app/cli_harness.h"
+
+namespace {
+
+using fasp::testing::ReadAll;
+using fasp::testing::RunFasp;
+using fasp::testing::TempDir;
+
+TEST_CASE("fasp calibrate --random-roads writes its roads and runs them as a suite", "[app][random_roads]") {
+  TempDir dir;
+  const auto a = dir.path() / "a";
+  const auto b = dir.path() / "b";
+  auto r = RunFasp("calibrate --random-roads 2 --road-seed 5 --runs 3 --jobs 2 --out " + a.string());
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(a / "roads")) files += e.path().extension() == ".toml";
+  CHECK(files == 2);
+  const std::string table = ReadAll(a / "calibration.csv");
+  CHECK(std::count(table.begin(), table.end(), '\n') == 1 + 2 * 4);  // header + 2 roads x 4 risks
+  // The written files are the suite: rerun from them, the table is the same bytes.
+  r = RunFasp("calibrate --suite " + (a / "roads").string() + " --runs 3 --jobs 1 --out " + b.string());
+  REQUIRE(r.status == 0);
+  CHECK(ReadAll(b / "calibration.csv") == table);
+}
+
+TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out of range", "[app][random_roads]") {
+  TempDir dir;
+  auto r = RunFasp("calibrate --random-roads 2 --suite " + dir.path().string() + " --out " +
+                   (dir.path() / "o").string());
+  CHECK(r.status == 2);
+  CHECK(r.err.find("excludes") != std::string::npos);
+  r = RunFasp("calibrate --random-roads 0 --out " + (dir.path() / "o").string());
+  CHECK(r.status == 2);
+  CHECK(r.err.find("--random-roads") != std::string::npos);
+  CHECK(!std::filesystem::exists(dir.path() / "o"));
+}
+
+}  // namespace
