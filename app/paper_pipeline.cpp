@@ -122,6 +122,7 @@ bool RunTable(const PaperOptions& o, const std::string& table, const std::string
   mc.runs = o.runs;
   mc.seed = o.seed;
   mc.jobs = o.jobs;
+  mc.reuse = o.reuse;
   return sim::RunSweep(set, mc, o.out_dir / table, table);
 }
 
@@ -282,7 +283,10 @@ void MakeFrames(const PaperOptions& o) {
   }
 }
 
-int RunPaper(const PaperOptions& o) {
+int RunPaper(const PaperOptions& options) {
+  sim::RunCache reused_batches;
+  PaperOptions o = options;
+  if (dist::Size() == 1) o.reuse = &reused_batches;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   if (dist::IsRoot()) results::RequireOutputDir(o.out_dir, true);
@@ -358,6 +362,8 @@ int RunPaper(const PaperOptions& o) {
     p["solver"] = o.solver.empty() ? "scenario default" : o.solver;
     p["command"] = o.command_line;
     p["stages"] = stages;
+    // Batches taken from an identical earlier batch of this job instead of being run again.
+    if (o.reuse != nullptr) p["batches_reused"] = o.reuse->hits();
     p["wall_time_s"] = std::chrono::duration<double>(Clock::now() - t0).count();
     results::WriteFileAtomic(o.out_dir / "provenance.json", p.dump(2) + "\n");
   };

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/monte_carlo.h"
+
 namespace fasp::app {
 
 struct PaperOptions {
@@ -28,6 +30,11 @@ struct PaperOptions {
   bool calibration_paper = false;
   /// A previous run's output folder to compare the report with ("" = none).
   std::filesystem::path baseline_dir;
+  /// Batches already run by this job (RunPaper sets it): a table row or sensitivity point
+  /// that is the same batch as an earlier one takes its runs instead of running them again
+  /// (sim::RunCache; Table IV's baseline is a row of the RSS readings, the sensitivity's
+  /// points at the chosen values are Table II rows). nullptr: run everything.
+  sim::RunCache* reuse = nullptr;
 };
 
 /// Runs one table sweep (`scenario_file` under assets_dir/scenarios) into out_dir/<table>.
@@ -41,6 +48,6 @@ void MakeFigures(const PaperOptions& o);
 void MakeFrames(const PaperOptions& o);
 
 /// Everything, then the report; returns the process exit status.
-int RunPaper(const PaperOptions& o);
+int RunPaper(const PaperOptions& options);
 
 }  // namespace fasp::app

@@ -189,6 +189,7 @@ bool RunSensitivity(const PaperOptions& o) {
           mc.runs = runs;
           mc.seed = o.seed;
           mc.jobs = o.jobs;
+          mc.reuse = o.reuse;
           mc.progress_label = "sensitivity " + p.id + " " + Num(pt.value);
           const sim::McResult r = sim::RunMonteCarlo(s, mc, {});
           if (r.interrupted) return false;

@@ -15,6 +15,7 @@ OJson ToJson(const McTiming& t) {
   j["wall_time_s"] = t.wall_time_s;
   j["runs_per_s"] = t.runs_per_s;
   j["runs_resumed"] = t.runs_resumed;
+  if (t.runs_reused > 0) j["runs_reused"] = t.runs_reused;
   j["solves"] = t.solves;
   j["solve_time_ms_median"] = or_null(t.solve_time_ms_median);
   j["solve_time_ms_p95"] = or_null(t.solve_time_ms_p95);
@@ -32,6 +33,7 @@ McTiming McTimingFromJson(const OJson& ordered, const std::filesystem::path& fil
   t.wall_time_s = f.Number("wall_time_s");
   t.runs_per_s = f.Number("runs_per_s");
   t.runs_resumed = f.Has("runs_resumed") ? f.Integer("runs_resumed") : 0;
+  t.runs_reused = f.Has("runs_reused") ? f.Integer("runs_reused") : 0;
   t.solves = f.Integer("solves");
   t.solve_time_ms_median = f.NumberOrNull("solve_time_ms_median");
   t.solve_time_ms_p95 = f.NumberOrNull("solve_time_ms_p95");

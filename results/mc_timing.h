@@ -16,6 +16,9 @@ struct McTiming {
   /// Runs computed in this invocation (resumed ones excluded) per wall second.
   double runs_per_s = 0.0;
   std::int64_t runs_resumed = 0;
+  /// Runs taken from an earlier identical batch of the same process (sim::RunCache) instead
+  /// of being run; written only when > 0.
+  std::int64_t runs_reused = 0;
   /// MPC solves of this invocation and their solve times; nullopt (null) without solves.
   std::int64_t solves = 0;
   std::optional<double> solve_time_ms_median, solve_time_ms_p95, solve_time_ms_max;

@@ -304,6 +304,25 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     return result;
   }
 
+  if (options.reuse != nullptr && ranks == 1 && !sharded && !options.resume) {
+    if (const std::vector<RunRow>* earlier = options.reuse->Find(scenario, options.seed, runs)) {
+      McResult result;
+      result.rows.assign(earlier->begin(), earlier->begin() + runs);
+      result.summary = Summarize(scenario, result.rows, options.seed);
+      results::McTiming& t = result.timing;
+      t.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+      t.runs_reused = runs;
+      t.jobs = jobs;
+      t.cores = cores;
+      if (!out_dir.empty()) {
+        results::WriteFileAtomic(out_dir / "runs.csv", results::RunsCsv(result.rows));
+        results::WriteFileAtomic(out_dir / "summary.json", results::ToJson(result.summary).dump(2) + "\n");
+        results::WriteFileAtomic(out_dir / "timing.json", results::ToJson(result.timing).dump(2) + "\n");
+      }
+      return result;
+    }
+  }
+
   std::vector<RunRow> rows(runs);
   std::unique_ptr<std::atomic<bool>[]> done(new std::atomic<bool>[runs]);
   for (int i = 0; i < runs; ++i) done[i].store(false);
@@ -588,7 +607,38 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     std::error_code ec;
     std::filesystem::remove(partial, ec);
   }
+  if (options.reuse != nullptr && ranks == 1 && !sharded) options.reuse->Store(scenario, options.seed, result.rows);
   return result;
+}
+
+std::string RunCache::Key(const Scenario& scenario, std::uint64_t seed) {
+  std::string key = "seed=" + std::to_string(seed);
+  for (const auto& [name, value] : EffectiveParameters(scenario)) {
+    if (name == "scenario.name" || name == "scenario.description" || name.rfind("monte_carlo.", 0) == 0) continue;
+    key += '\n' + name + '=' + value;
+  }
+  return key;
+}
+
+const std::vector<RunRow>* RunCache::Find(const Scenario& scenario, std::uint64_t seed, int runs) const {
+  const std::string key = Key(scenario, seed);
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = batches_.find(key);
+  if (it == batches_.end() || static_cast<int>(it->second->size()) < runs) return nullptr;
+  ++hits_;
+  return it->second.get();
+}
+
+void RunCache::Store(const Scenario& scenario, std::uint64_t seed, const std::vector<RunRow>& rows) {
+  std::string key = Key(scenario, seed);
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto& slot = batches_[std::move(key)];
+  if (!slot || slot->size() < rows.size()) slot = std::make_unique<std::vector<RunRow>>(rows);
+}
+
+int RunCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
 }
 
 bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::filesystem::path& out_dir,

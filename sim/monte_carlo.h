@@ -22,6 +22,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -33,6 +36,8 @@
 #include "sim/scenario.h"
 
 namespace fasp::sim {
+
+class RunCache;
 
 struct McOptions {
   int runs = 1000;
@@ -61,6 +66,9 @@ struct McOptions {
   /// The command can continue this batch with --resume (fasp mc): said in the message of a
   /// job ended by the MPI launcher.
   bool resumable = false;
+  /// Finished batches to reuse (see RunCache), or nullptr. Used only in one process without
+  /// shards (under MPI every rank takes part in every batch) and without --resume.
+  RunCache* reuse = nullptr;
   /// Fault injection for tests: called in the worker before run k (an exception thrown
   /// here is handled like one thrown by the run itself).
   std::function<void(int run_index)> before_run;
@@ -82,8 +90,34 @@ struct McResult {
   bool interrupted = false;
 };
 
+/// Finished batches of one process, for later batches of the same scenario and seed
+/// (issue 15 §4: `fasp paper` meets Table IV's baseline row again as a row of the RSS
+/// readings, and Table II's rows again as the sensitivity's points at the chosen values).
+/// Two scenarios are the same batch when their effective parameters (EffectiveParameters:
+/// every key of the schema, numbers as exact round-trip text) agree apart from the
+/// scenario's name and description and the monte_carlo keys. Run k depends only on the
+/// scenario, the seed and k (the Monte Carlo rule), so a batch of N runs is the first N rows
+/// of any earlier batch of at least N runs, byte for byte. Thread-safe.
+class RunCache {
+ public:
+  /// The rows of an earlier batch of `scenario` with `seed` and at least `runs` runs, or
+  /// nullptr. The pointer stays valid until the cache is destroyed.
+  const std::vector<RunRow>* Find(const Scenario& scenario, std::uint64_t seed, int runs) const;
+  /// Keeps a finished batch's rows (run order, indices 0..n−1).
+  void Store(const Scenario& scenario, std::uint64_t seed, const std::vector<RunRow>& rows);
+  /// How many batches Find has answered.
+  int hits() const;
+
+ private:
+  static std::string Key(const Scenario& scenario, std::uint64_t seed);
+  mutable std::mutex mutex_;
+  std::map<std::string, std::unique_ptr<std::vector<RunRow>>> batches_;
+  mutable int hits_ = 0;
+};
+
 /// Runs the batch; when out_dir is non-empty writes runs.csv, summary.json (results) and
-/// timing.json.
+/// timing.json. With options.reuse: a batch found there is not run again (its timing.json
+/// says runs_reused), and a batch run here is stored.
 McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
                        const std::filesystem::path& out_dir);
 

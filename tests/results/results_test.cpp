@@ -216,7 +216,7 @@ TEST_CASE("summary reader names the key of a wrong field") {
   CHECK_THROWS_WITH(McSummaryFromJson(j, "s.json"), "s.json: key 'fallback_reasons.other': expected an integer, found string");
 }
 
-TEST_CASE("timing.json round trip, with and without MPI ranks") {
+TEST_CASE("timing.json round trip, with and without MPI ranks and reused runs") {
   TempDir tmp("timing");
   McTiming t;
   t.wall_time_s = 12.3456789;
@@ -233,6 +233,11 @@ TEST_CASE("timing.json round trip, with and without MPI ranks") {
     CHECK(ReadMcTiming(tmp.path / "timing.json") == t);
   }
   CHECK(ToJson(t).contains("ranks"));
+  // runs_reused (sim::RunCache) is written only when some runs were reused.
+  CHECK_FALSE(ToJson(t).contains("runs_reused"));
+  t.runs_reused = 40;
+  WriteFileAtomic(tmp.path / "timing.json", ToJson(t).dump(2));
+  CHECK(ReadMcTiming(tmp.path / "timing.json") == t);
 }
 
 TEST_CASE("table.json, table.csv and table_timing.json round trip") {

@@ -1,4 +1,5 @@
-// Monte Carlo engine: Wilson interval, determinism across --jobs, replay of run k, and
+// Monte Carlo engine: Wilson interval, determinism across --jobs, replay of run k, reuse of
+// an identical earlier batch (RunCache), and
 // the closed loop's hit logic at the extremes.
 #include <catch2/catch.hpp>
 
@@ -101,6 +102,65 @@ TEST_CASE("one job and two jobs give byte-identical summary.json and runs.csv, a
   CHECK(fasp::sim::RunsCsvLine(row) == fasp::sim::RunsCsvLine(r1.rows[4]));
   std::filesystem::remove_all(d1);
   std::filesystem::remove_all(d2);
+}
+
+TEST_CASE("a batch found in the run cache is not run again and writes the bytes a fresh batch writes") {
+  fasp::sim::RunCache cache;
+  fasp::sim::McOptions o;
+  o.runs = 6;
+  o.seed = 5;
+  o.jobs = 2;
+  o.progress = false;
+  o.reuse = &cache;
+  auto s = Aeb(0.3);
+  auto d_first = TempDir("cache-first"), d_again = TempDir("cache-again"), d_fresh = TempDir("cache-fresh");
+  const auto first = fasp::sim::RunMonteCarlo(s, o, d_first);
+  CHECK(first.timing.runs_reused == 0);
+  CHECK(cache.hits() == 0);
+
+  // The same batch under another name and label, with fewer runs: its first runs, not run.
+  auto renamed = s;
+  renamed.name = "another name";
+  renamed.label = "a row label";
+  int ran = 0;
+  o.before_run = [&](int) { ++ran; };
+  o.runs = 4;
+  const auto again = fasp::sim::RunMonteCarlo(renamed, o, d_again);
+  CHECK(ran == 0);
+  CHECK(cache.hits() == 1);
+  CHECK(again.timing.runs_reused == 4);
+  // What a batch run without the cache writes.
+  fasp::sim::McOptions plain = o;
+  plain.reuse = nullptr;
+  const auto fresh = fasp::sim::RunMonteCarlo(renamed, plain, d_fresh);
+  CHECK(ran == 4);
+  CHECK(Slurp(d_again / "runs.csv") == Slurp(d_fresh / "runs.csv"));
+  CHECK(Slurp(d_again / "summary.json") == Slurp(d_fresh / "summary.json"));
+  CHECK(Slurp(d_again / "timing.json").find("\"runs_reused\": 4") != std::string::npos);
+
+  // More runs than the cache holds, another seed, or any other parameter: run.
+  ran = 0;
+  o.runs = 7;
+  fasp::sim::RunMonteCarlo(s, o, {});
+  CHECK(ran == 7);
+  ran = 0;
+  o.runs = 4;
+  o.seed = 6;
+  fasp::sim::RunMonteCarlo(s, o, {});
+  CHECK(ran == 4);
+  ran = 0;
+  o.seed = 5;
+  auto other = s;
+  other.controller.risk = 0.31;
+  fasp::sim::RunMonteCarlo(other, o, {});
+  CHECK(ran == 4);
+  auto heavier = s;
+  heavier.vehicle.mass_kg += 1.0;
+  ran = 0;
+  fasp::sim::RunMonteCarlo(heavier, o, {});
+  CHECK(ran == 4);
+  CHECK(cache.hits() == 1);
+  for (const auto& d : {d_first, d_again, d_fresh}) std::filesystem::remove_all(d);
 }
 
 TEST_CASE("a sweep's results files are byte-identical across two runs and --jobs 1 vs 2; timings apart") {
