@@ -52,6 +52,7 @@ void EstimationOptions::Validate() const {
   Positive("slip_window_m", slip_window_m);
   Positive("slip_block_s", slip_block_s);
   Positive("slip_max_std", slip_max_std);
+  if (!(slip_max_slip > 0.0 && slip_max_slip < 1.0)) Bad("slip_max_slip", slip_max_slip, "in (0, 1)");
   Positive("slip_model_floor_std", slip_model_floor_std);
   NonNegative("report_drift_per_sqrt_s", report_drift_per_sqrt_s);
 }
@@ -171,7 +172,8 @@ void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
   // --- slip slope in normal driving ---------------------------------------------------
   const bool driving = options_.slip_slope_observations && s.rear_torque_N_m > 0.0 &&
                        s.front_torque_N_m >= 0.0 && !s.abs_front && !s.abs_rear &&
-                       V > kMinSlipSpeed && s.wheel_speed_front_radps > 0.0;
+                       V > kMinSlipSpeed && s.wheel_speed_front_radps > 0.0 &&
+                       s.wheel_speed_rear_radps / s.wheel_speed_front_radps - 1.0 <= options_.slip_max_slip;
   if (!driving) {
     if (slip_open_) FlushSlip(s.time_s, out);
     return;

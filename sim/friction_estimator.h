@@ -97,6 +97,14 @@ struct EstimationOptions {
   /// Assumption: 0.25 (less informative than the damp prior's own ±0.1 amplitude is hardly
   /// worth it).
   double slip_max_std = 0.25;
+  /// Samples whose measured rear slip κ̂ = ω̂_r/ω̂_f − 1 exceeds this are not used (the
+  /// window is cut there) [-]. In (0, 1). Near the peak of the tyre curve the slip says
+  /// little about μ and the inverse curve K is ill-conditioned; a block beyond the curve's
+  /// reach at the true θ (right after the TCS lets go, f ≈ μ) confines the fit to
+  /// μ̂ > f / reach, which biased the first window of Table I from 40 km/h by +0.007.
+  /// Assumption: 0.09, half the nominal curve's peak slip (0.18), where its slope is still
+  /// 1/7 of the initial slope (MF = 0.93 of the peak).
+  double slip_max_slip = 0.09;
   /// Model floor of a slip-slope observation's noise [-]. > 0. Assumption: 0.03 (steady
   /// load transfer, the free-rolling front wheel's slip taken as zero, tyre curve shape).
   double slip_model_floor_std = 0.03;

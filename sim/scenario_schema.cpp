@@ -648,6 +648,10 @@ TableSchema EstimationTable() {
   num("slip_max_std", "–", OpenClosed(0.0, 10.0), &E::slip_max_std,
       "A window whose standard error of 1/μ times μ̂² exceeds this is dropped",
       "assumption: 0.25 (less informative than the damp prior's own ±0.1 amplitude is hardly worth it)");
+  num("slip_max_slip", "–", Open(0.0, 1.0), &E::slip_max_slip,
+      "Samples whose measured rear slip exceeds this are not used for slip slope (near the tyre curve's peak the "
+      "slip says little about μ and a block beyond the curve's reach bounds the fit from below)",
+      "assumption: 0.09, half the nominal peak slip (the first window after a TCS event was biased +0.007)");
   num("slip_model_floor_std", "–", OpenClosed(0.0, 10.0), &E::slip_model_floor_std,
       "Model floor of a slip-slope observation's noise standard deviation",
       "assumption: 0.03; tests/sim/friction_estimator_test.cpp checks the z-scores");

@@ -203,3 +203,28 @@ TEST_CASE("many ABS observations of a constant road: the posterior converges to 
     CHECK(posterior.PosteriorStd(at, 0.0) < 0.2 * std::sqrt(posterior.PriorCovariance(at, at, 0.0)));
   }
 }
+
+TEST_CASE("the first slip-slope window after the TCS lets go is unbiased (Table I from 40 km/h)") {
+  // The start of Table I entered at 40 km/h: the MPC demands ~7.7 m/s², decaying over a
+  // second; the rear axle reaches its limit (TCS) and the first window starts when the TCS
+  // lets go, with the rear slip still near the curve's peak (f ≈ μ). A block beyond the
+  // curve's reach at the true θ confined the fit to μ̂ > f / 0.98: mean error +0.007 over
+  // the closed loop (hit rate 67.5 % at α = 50 %). Samples above slip_max_slip are not used.
+  const fasp::gp::FrictionField prior(Prior(0.6, 1.0, true));
+  auto command = [](double t) { return 7.7 * std::exp(-t / 1.0); };
+  for (double mu : {0.7, 0.84, 0.95}) {
+    double sum_err = 0.0;
+    int n = 0;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      ZStats z;
+      std::vector<EstimatedObservation> obs;
+      Drive(Constant(mu), prior, 40.0 / 3.6, 2.5, seed, command, ObservationSource::kSlipSlope, &z, &obs);
+      REQUIRE(!obs.empty());
+      sum_err += obs.front().observation.mu - mu;
+      ++n;
+    }
+    WARN("mu = " << mu << ": mean error of the first window " << sum_err / n);
+    // The observations' own spread is ~0.001 here (stated noise 0.03): 0.003 is 3 standard errors of 5 plus a margin.
+    CHECK(std::fabs(sum_err / n) < 0.003);
+  }
+}
