@@ -101,17 +101,26 @@ void FrictionEstimator::Reset() {
 
 double FrictionEstimator::AveragingVariance(const std::vector<double>& positions,
                                             const std::vector<double>& weights, double at_m) const {
-  if (prior_->options().spatially_uniform) return 0.0;  // μ is one value: no averaging error
+  // The observation measures L μ = Σ w_i μ(x_i) and is stated as μ(at). Under the physical
+  // prior (mean m, amplitude a0, correlation k0) the error L μ − μ(at) has
+  //   mean  b = Σ w_i m(x_i) − m(at)          (a step of the envelope across the bin/axles)
+  //   var   Σ_ij w_i w_j a_i a_j k0_ij − 2 Σ_i w_i a_i a_at k0_i,at + a_at².
+  // Both count as noise (b² as variance rather than a correction, so that an envelope step
+  // the prior places slightly wrong does not turn into a bias). Spatially uniform: k0 ≡ 1,
+  // which with a constant amplitude and mean gives zero.
   const double lambda = prior_->lambda_per_m();
-  const double a = prior_->PhysicalAmplitude(at_m);
-  double ww = 0.0, wk = 0.0;
+  const double a_at = prior_->PhysicalAmplitude(at_m);
+  double mean = -prior_->PriorMean(at_m), ww = 0.0, wk = 0.0;
+  std::vector<double> wa(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    wk += weights[i] * K0(lambda, positions[i] - at_m);
-    for (std::size_t j = 0; j < positions.size(); ++j) {
-      ww += weights[i] * weights[j] * K0(lambda, positions[i] - positions[j]);
-    }
+    wa[i] = weights[i] * prior_->PhysicalAmplitude(positions[i]);
+    mean += weights[i] * prior_->PriorMean(positions[i]);
   }
-  return std::max(0.0, a * a * (ww - 2.0 * wk + 1.0));
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    wk += wa[i] * a_at * K0(lambda, positions[i] - at_m);
+    for (std::size_t j = 0; j < positions.size(); ++j) ww += wa[i] * wa[j] * K0(lambda, positions[i] - positions[j]);
+  }
+  return std::max(0.0, ww - 2.0 * wk + a_at * a_at) + mean * mean;
 }
 
 void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,

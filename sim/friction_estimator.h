@@ -38,8 +38,10 @@
 // noise_std of every observation: the sampling error of its own average (from the sensor
 // noise and, for slip slope, the regression residuals), the error of treating the average
 // of μ over the bin or window (and over the two axles) as μ at one point, computed from the
-// prior's Matérn-3/2 kernel with the physical amplitude a0 (this is zero on a spatially
-// uniform road), and a model floor (abs_model_floor_std, slip_model_floor_std:
+// prior's Matérn-3/2 kernel with the physical amplitude a0(x) at each position (this is zero
+// on a spatially uniform road) plus the square of its mean Σ w_i m(x_i) − m(x) (an envelope
+// step across the bin or the two axles, which made ABS bins at a hard damp→ice step
+// overconfident, z rms 3.7), and a model floor (abs_model_floor_std, slip_model_floor_std:
 // assumptions, checked by tests/sim/friction_estimator_test.cpp over μ in [0.2, 1.2]).
 // The errors of different observations are independent (the GP (16) assumes it): no
 // per-run sensor bias is simulated (a shared bias would need a bias state in the GP).
@@ -211,7 +213,8 @@ class FrictionEstimator {
   void FlushAbs(double time_s, std::vector<EstimatedObservation>* out);
   void FlushSlip(double time_s, std::vector<EstimatedObservation>* out);
   void CloseBlock();
-  // Variance of (weighted average of μ at positions) − μ(at) under the physical prior.
+  // Mean square of (weighted average of μ at positions) − μ(at) under the physical prior:
+  // its variance plus its squared mean (an envelope step across the positions).
   double AveragingVariance(const std::vector<double>& positions, const std::vector<double>& weights,
                            double at_m) const;
 

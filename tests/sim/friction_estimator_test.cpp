@@ -228,3 +228,46 @@ TEST_CASE("the first slip-slope window after the TCS lets go is unbiased (Table 
     CHECK(std::fabs(sum_err / n) < 0.003);
   }
 }
+
+TEST_CASE("ABS observations across a hard friction step state their noise honestly") {
+  // The calibration road aeb_07: damp 0.6–1.0 with an ice patch 0.1–0.3 at 70–76 m (1 m
+  // sigmoid steps). A 1 m bin of two axles 2.7 m apart that straddles a step measures a
+  // load-weighted mix of two frictions; stated as μ at one point its error has the mean
+  // b = Σ w_i m(x_i) − m(x) of the envelope step, which the Matérn averaging error alone
+  // did not include (z rms 3.7–3.9 in the closed loop). Now b² counts as noise.
+  fasp::gp::FrictionModelOptions po = Prior(0.6, 1.0, false);
+  po.envelope.steps.push_back({70.0, 1.0, 0.1, 0.3});
+  po.envelope.steps.push_back({76.0, 1.0, 0.6, 1.0});
+  const fasp::gp::FrictionField prior(po);
+  ZStats near_step, all;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    const fasp::gp::FrictionProfile truth = fasp::gp::SampleTrueFriction(po, 0.0, 200.0, 0.25, seed);
+    std::vector<EstimatedObservation> obs;
+    ZStats z;
+    EstimationOptions eo;
+    eo.enabled = true;
+    VehicleParams params;
+    VehiclePlant plant(params);
+    plant.Reset(55.0, 18.0);
+    SensorModel sensors(eo, 300 + seed);
+    FrictionEstimator est(eo, params, prior);
+    const double dt = 1e-3;
+    for (int k = 0; k * dt < 10.0 && plant.speed_mps() > 1.5; ++k) {
+      plant.Step(-12.0, dt, truth);
+      est.Feed(sensors.Read(plant), dt, &obs);
+    }
+    for (const EstimatedObservation& o : obs) {
+      if (o.source != ObservationSource::kAbs) continue;
+      const double x = o.observation.at_m;
+      const double err = o.observation.mu - truth.At(x);
+      all.Add(err, o.observation.noise_std);
+      if (std::fabs(x - 70.0) < 3.0 || std::fabs(x - 76.0) < 3.0) near_step.Add(err, o.observation.noise_std);
+    }
+  }
+  const double rms_near = std::sqrt(near_step.sum_sq / near_step.n), rms_all = std::sqrt(all.sum_sq / all.n);
+  WARN("near the steps: n = " << near_step.n << ", z rms = " << rms_near << "; all: n = " << all.n
+                              << ", z mean = " << all.mean() << ", z rms = " << rms_all);
+  REQUIRE(near_step.n >= 20);
+  CHECK(rms_near < 1.3);
+  CHECK(rms_all < 1.2);
+}
