@@ -91,10 +91,17 @@ Action RegisterEstimation(CLI::App& app) {
     if (files.empty()) throw UsageError("fasp estimation: give --scenario FILE or --suite DIR");
     results::RequireOutputDir(args->out, true);
     std::vector<sim::Scenario> rows;
+    bool warned = false;  // the estimation/braking caveat, once
     for (const auto& f : files) {
       sim::ScenarioSet set = sim::LoadScenarioFile(f);
       for (sim::Scenario s : set.combinations) {
         if (!args->braking_model.empty()) controller::ParseBrakingModel(args->braking_model, &s.controller.braking_model);
+        sim::Scenario on = s;
+        on.estimation.enabled = true;
+        if (const std::string caveat = sim::EstimationBrakingCaveat(on); !caveat.empty() && !warned) {
+          std::fprintf(stderr, "fasp: warning: %s: %s\n", f.string().c_str(), caveat.c_str());
+          warned = true;
+        }
         if (s.label.empty()) s.label = s.name;
         else s.label = s.name + " · " + s.label;
         rows.push_back(std::move(s));

@@ -16,6 +16,7 @@
 #include "results/atomic_file.h"
 #include "results/sweep_table.h"
 #include "sim/monte_carlo.h"
+#include "sim/estimation_study.h"
 #include "sim/scenario.h"
 
 namespace fasp::app {
@@ -113,6 +114,13 @@ Action RegisterMc(CLI::App& app) {
       controller::ParseBrakingModel(args->braking_model, &model);
       set.base.controller.braking_model = model;
       for (sim::Scenario& c : set.combinations) c.controller.braking_model = model;
+    }
+    if (dist::IsRoot()) {
+      std::string caveat = sim::EstimationBrakingCaveat(set.base);
+      for (const sim::Scenario& c : set.combinations) {
+        if (caveat.empty()) caveat = sim::EstimationBrakingCaveat(c);
+      }
+      if (!caveat.empty()) std::fprintf(stderr, "fasp: warning: %s: %s\n", args->scenario.c_str(), caveat.c_str());
     }
     // Only rank 0 writes (under MPI the other ranks may not even see its file system).
     if (dist::IsRoot()) results::RequireOutputDir(args->out, true);

@@ -13,6 +13,7 @@
 #include "results/atomic_file.h"
 #include "scene/builders.h"
 #include "sim/closed_loop.h"
+#include "sim/estimation_study.h"
 #include "sim/monte_carlo.h"
 #include "sim/run_log_io.h"
 #include "sim/scenario.h"
@@ -55,6 +56,9 @@ Action RegisterRun(CLI::App& app) {
     }
     sim::Scenario s = set.base;
     if (!args->solver.empty()) s.solver = args->solver;
+    if (const std::string caveat = sim::EstimationBrakingCaveat(s); !caveat.empty()) {
+      std::fprintf(stderr, "fasp: warning: %s: %s\n", args->scenario.c_str(), caveat.c_str());
+    }
     if (!args->out.empty()) results::RequireOutputDir(args->out, true);
     if (!args->frames.empty()) results::RequireOutputDir(args->frames, true);
     if (!args->video.empty()) {

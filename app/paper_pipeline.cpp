@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "render/calibration_suite_figure.h"
+#include "render/estimation_figure.h"
 #include "sim/calibration.h"
 #include "app/paper_sensitivity.h"
 #include "dist/mpi_context.h"
@@ -226,6 +227,49 @@ void MakeFigures(const PaperOptions& o) {
         "Histograms over the batch at risk 10 %: pre-braking speed at 50 m (all runs) and impact speed at 80 m "
         "(hits only).",
         src2);
+  }
+  // Closed-loop friction estimation (issue 17 §4, docs/estimation.md): prior and posterior
+  // bands along the road with the observations at four moments of one run, computed here.
+  // Two roads: Table I entered at 40 km/h (slip slope of the acceleration informs the
+  // uniform road before braking) and the calibration road with the ice patch at 70–76 m
+  // (ABS observations across the hard steps while braking).
+  {
+    struct Case {
+      fs::path file;
+      std::string label, png, title, caption;
+    };
+    const std::vector<Case> cases = {
+        {o.assets_dir / "estimation" / "table1_from_40kph.toml", "risk 10 %", "estimation_table1_40kph.png",
+         "Closed-loop estimation — Table I entered at 40 km/h (risk 10 %)",
+         "Run 0 with estimation on: the prior bounds (37)-(38) at risk 10 % (grey), the posterior bounds (blue) "
+         "and mean, the true friction and the ego position at four moments; the slip-slope observations of the "
+         "acceleration (±2 noise_std) inform the whole spatially uniform road before braking starts at 50 m."},
+        {o.assets_dir / "calibration" / "aeb_07_matern15_ice_patch_before_stop.toml", "risk 10 %",
+         "estimation_ice_patch.png", "Closed-loop estimation — ice patch at 70–76 m (risk 10 %)",
+         "Run 0 of the calibration road with an ice patch before the stop point, estimation on: ABS observations "
+         "(±2 noise_std; bins that straddle a step state the envelope step as noise) narrow the posterior around "
+         "the car as it brakes; ahead of the observations the posterior returns to the prior (ℓ = 15 m)."},
+    };
+    for (const Case& c : cases) {
+      sim::ScenarioSet set = sim::LoadScenarioFile(c.file);
+      std::optional<sim::Scenario> row;
+      for (const auto& s : set.combinations) {
+        if (s.label.size() >= c.label.size() && s.label.compare(s.label.size() - c.label.size(), c.label.size(), c.label) == 0) row = s;
+      }
+      if (!row) throw std::runtime_error(c.file.string() + ": no sweep row labelled \"" + c.label + "\"");
+      if (!o.solver.empty()) row->solver = o.solver;
+      row->estimation.enabled = true;
+      const sim::RunLog log = Replay(o, *row, 0);
+      const double from = row->initial_position_m - 5.0, to = row->aeb.stop_at_m + 40.0;
+      render::DrawEstimationFigure(scene::BuildEstimationScene(log, *row, 4, from, to, c.title), dir / c.png);
+      Json src;
+      src["scenario"] = c.file.filename().string();
+      src["row"] = c.label;
+      src["seed"] = o.seed;
+      src["run_index"] = 0;
+      src["estimation"] = true;
+      add(c.png, c.title, c.caption, src);
+    }
   }
   results::WriteFileAtomic(dir / "figures.json", list.dump(2) + "\n");
 }

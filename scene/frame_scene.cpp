@@ -113,7 +113,10 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   }
   f.speed_so_far.x.push_back(p.position_m);
   f.speed_so_far.y.push_back(p.speed_mps);
+  // The speed axis covers the whole run (so it does not jump between frames), also where the
+  // car accelerates above its initial speed (Table I entered at 40 km/h cruises at ~63 km/h).
   double vmax = sc.initial_speed_mps * 1.1;
+  for (const auto& sample : log.samples) vmax = std::max(vmax, sample.speed_mps * 1.1);
   if (!aeb) {
     for (std::size_t i = 0; i <= si; i += stride) {
       if (!std::isfinite(log.samples[i].lead_position_m)) continue;

@@ -118,6 +118,14 @@ void PairedDiff(const std::vector<double>& on, const std::vector<double>& off, d
 
 }  // namespace
 
+std::string EstimationBrakingCaveat(const Scenario& scenario) {
+  if (!scenario.estimation.enabled || scenario.controller.braking_model != controller::BrakingModel::kPaper) return "";
+  return "estimation is on with controller.braking_model = \"paper\": its full braking u = -g m_lower "
+         "(paper §VII-D-2) brakes less once an ABS observation of a low patch lowers m_lower, and with it the hit "
+         "rate can rise above the risk (Table II, docs/estimation.md); braking_model = \"abs\" does not have this "
+         "flaw";
+}
+
 StudyRow RunEstimationStudy(const Scenario& scenario, int runs, std::uint64_t seed, int jobs) {
   Scenario off = scenario;
   off.estimation.enabled = false;
@@ -175,8 +183,15 @@ std::vector<BandSnapshot> PosteriorSnapshots(const Scenario& scenario, const Run
   const double risk = scenario.controller.risk;
   const double z = gp::NormalQuantile(1.0 - risk);
   const double t_end = log.samples.back().time_s;
+  // The first moment is the start (the prior); the others are spread evenly from the first
+  // observation to the end, so that they show the posterior as it is learnt (at a steady
+  // 60 km/h the first ABS observation comes only after braking starts).
+  double t_first = t_end;
+  for (const ObservationRecord& o : log.observations) t_first = std::min(t_first, o.time_s);
   for (int j = 0; j < count; ++j) {
-    const double t = count == 1 ? t_end : t_end * j / (count - 1);
+    double t = t_end;
+    if (count >= 3) t = j == 0 ? 0.0 : t_first + (t_end - t_first) * (j - 1) / (count - 2);
+    else if (count == 2) t = j == 0 ? 0.0 : t_end;
     BandSnapshot b;
     b.time_s = t;
     // Ego position at t from the plant samples.

@@ -58,6 +58,13 @@ struct StudyRow {
 /// depend on jobs.
 StudyRow RunEstimationStudy(const Scenario& scenario, int runs, std::uint64_t seed, int jobs);
 
+/// Non-empty when `scenario` runs estimation with the paper's full braking (braking_model
+/// "paper"): the full-braking rule u = −g m_lower (§VII-D-2) brakes *less* once an ABS
+/// observation of a low patch under the car lowers m_lower, while the road ahead may be
+/// better; on Table II this raised the hit rate with estimation (docs/estimation.md). The
+/// command line prints it as a warning where the user chooses the combination.
+std::string EstimationBrakingCaveat(const Scenario& scenario);
+
 /// Prior and posterior bands at one moment of a run.
 struct BandSnapshot {
   double time_s = 0.0;
@@ -67,8 +74,8 @@ struct BandSnapshot {
   std::vector<ObservationRecord> observations;
 };
 
-/// The bands m ± z_{1−α} σ (37)-(38) of the prior and of the posterior at `count` moments
-/// evenly spread over the run (the last one at its end), on [from_m, to_m] with 241 points,
+/// The bands m ± z_{1−α} σ (37)-(38) of the prior and of the posterior at `count` moments:
+/// the start, then evenly spread from the first observation to the end of the run, on [from_m, to_m] with 241 points,
 /// from a log recorded with estimation on (log.observations).
 std::vector<BandSnapshot> PosteriorSnapshots(const Scenario& scenario, const RunLog& log, int count,
                                              double from_m, double to_m);

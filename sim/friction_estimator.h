@@ -107,9 +107,14 @@ struct EstimationOptions {
   /// Assumption: 0.09, half the nominal curve's peak slip (0.18), where its slope is still
   /// 1/7 of the initial slope (MF = 0.93 of the peak).
   double slip_max_slip = 0.09;
-  /// Model floor of a slip-slope observation's noise [-]. > 0. Assumption: 0.03 (steady
-  /// load transfer, the free-rolling front wheel's slip taken as zero, tyre curve shape).
-  double slip_model_floor_std = 0.03;
+  /// Model floor of a slip-slope observation's noise [-]. > 0. Assumption: 0.01 (steady
+  /// load transfer, the free-rolling front wheel's slip taken as zero, tyre curve shape; the
+  /// open-loop tests give sd z 0.14–0.83 with it). It was 0.03, which dominated every window's
+  /// noise (stated 0.030–0.032 whether the window's error was 0.003 or 0.012): the weights
+  /// were wrong, and because the car's speed and so its later, noisier windows depend on
+  /// what the first showed, the posterior median was biased (Table I at α = 50 %: 57 % hits
+  /// over 300 runs, P(truth < m_post) 55 %; with 0.01: 52.7 %, 51.3 %).
+  double slip_model_floor_std = 0.01;
   /// Fleet reports: noise grows with age as σ² = noise_std² + drift² · age (road friction
   /// drifts like a random walk in time) [1/√s]. >= 0. Assumption: 0.002 1/√s, an extra
   /// ±0.05 after 10 minutes.

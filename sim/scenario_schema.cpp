@@ -654,7 +654,7 @@ TableSchema EstimationTable() {
       "assumption: 0.09, half the nominal peak slip (the first window after a TCS event was biased +0.007)");
   num("slip_model_floor_std", "–", OpenClosed(0.0, 10.0), &E::slip_model_floor_std,
       "Model floor of a slip-slope observation's noise standard deviation",
-      "assumption: 0.03; tests/sim/friction_estimator_test.cpp checks the z-scores");
+      "assumption: 0.01 (0.03 dominated every window and mis-weighted them); tests/sim/friction_estimator_test.cpp checks the z-scores");
   num("report_drift_per_sqrt_s", "1/√s", Closed(0.0, 10.0), &E::report_drift_per_sqrt_s,
       "Fleet reports: noise grows with age as sqrt(noise_std² + drift² · age)",
       "assumption: 0.002 1/√s, an extra ±0.05 after 10 minutes");

@@ -156,3 +156,31 @@ TEST_CASE("with estimation the hit rate stays within risk + 3 sigma where the pr
   CHECK(row.on.hit_rate <= 0.1 + 3.0 * sigma);
   CHECK(row.on.observations > 0.0);
 }
+
+TEST_CASE("Table I entered at 40 km/h at risk 50 %: estimation keeps the hit rate within risk + 3 sigma") {
+  // At α = 50 % the bound is the posterior mean (z = 0): any bias of the observations shows
+  // directly. The first slip-slope window after the TCS let go was biased +0.007 (a block
+  // beyond the tyre curve's reach bounded the fit from below): 67.5 % hits over 200 runs,
+  // P(truth < m_post at braking start) 68 %. Fixed seed, 300 runs per arm (binomial σ 2.9 %).
+  const std::string file = std::string(FASP_SOURCE_DIR) + "/assets/estimation/table1_from_40kph.toml";
+  fasp::sim::Scenario s = fasp::sim::ParseScenario(ReadFile(file), file).base;
+  s.controller.risk = 0.5;
+  const int runs = 300;
+  const fasp::sim::StudyRow row = fasp::sim::RunEstimationStudy(s, runs, 1, 2);
+  const double sigma = std::sqrt(0.5 * 0.5 / runs);
+  INFO("hit rate off " << row.off.hit_rate << ", on " << row.on.hit_rate << ", slip obs/run "
+                       << row.on.slip_observations << ", slip z mean " << row.on.slip_z_mean);
+  CHECK(row.on.slip_observations > 1.0);
+  CHECK(row.on.hit_rate <= 0.5 + 3.0 * sigma);
+}
+
+TEST_CASE("estimation with the paper's full braking carries a caveat, the abs model and estimation off do not") {
+  fasp::sim::Scenario s = fasp::sim::ParseScenario(Asset("aeb_damp_asphalt.toml"), "aeb").base;
+  s.controller.braking_model = fasp::controller::BrakingModel::kPaper;
+  s.estimation.enabled = false;
+  CHECK(fasp::sim::EstimationBrakingCaveat(s).empty());
+  s.estimation.enabled = true;
+  CHECK(fasp::sim::EstimationBrakingCaveat(s).find("braking_model") != std::string::npos);
+  s.controller.braking_model = fasp::controller::BrakingModel::kAbs;
+  CHECK(fasp::sim::EstimationBrakingCaveat(s).empty());
+}
