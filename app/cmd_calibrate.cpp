@@ -47,9 +47,7 @@ Action RegisterCalibrate(CLI::App& app) {
   cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   cmd->add_option("--solver", args->solver, "Override controller.solver")->check(CLI::IsMember({"ipopt", "fast"}));
-  cmd->add_option("--braking-model", args->braking_model,
-                  "Override controller.braking_model (paper, abs, pointwise_tail, pointwise_tail_abs, whole_stop, abs_tight)")
-      ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight"}));
+  AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_flag("--json", args->json, "Print calibration.json");
   AddMpiFooter(cmd);
 

@@ -77,8 +77,7 @@ Action RegisterEstimation(CLI::App& app) {
   cmd->add_option("--seed", args->seed, "Base seed (run k: MixSeed(seed, k), as fasp mc)")->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
-  cmd->add_option("--braking-model", args->braking_model, "Override controller.braking_model")
-      ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop"}));
+  AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_option("--figure-run", args->figure_run, "Run index of the posterior-band figure (first row)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
 

@@ -93,9 +93,7 @@ Action RegisterMc(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   cmd->add_option("--solver", args->solver, "MPC solver backend (default: controller.solver)")
       ->check(CLI::IsMember({"ipopt", "fast"}));
-  cmd->add_option("--braking-model", args->braking_model,
-                  "Override controller.braking_model (paper, abs, pointwise_tail, pointwise_tail_abs, whole_stop, abs_tight)")
-      ->check(CLI::IsMember({"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight"}));
+  AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_flag("--resume", args->resume, "Continue an interrupted batch from its checkpoint");
   cmd->add_flag("--json", args->json, "Print the summary (or the table) as JSON");
   AddMpiFooter(cmd);

@@ -32,6 +32,10 @@ std::string JobsHelp();
 /// only when fasp was built with MPI.
 void AddMpiFooter(CLI::App* cmd);
 
+/// `--braking-model NAME`: overrides controller.braking_model; the allowed names are every
+/// controller::BrakingModel (one list, so a new model is accepted by every command).
+CLI::Option* AddBrakingModelOption(CLI::App* cmd, std::string* name);
+
 /// A registered subcommand: returns the process exit status.
 using Action = std::function<int()>;
 

@@ -4,10 +4,12 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include "app/assets_dir.h"
 #include "app/build_info.h"
 #include "app/commands.h"
+#include "controller/supervisor.h"
 #include "dist/mpi_context.h"
 #include "render/render_error.h"
 #include "sim/scenario.h"
@@ -34,6 +36,19 @@ void AddMpiFooter(CLI::App* cmd) {
   cmd->footer(
       "Under `mpirun -n R` the runs of every batch are distributed over R ranks x --jobs threads (dynamic "
       "chunks); rank 0 gathers and writes, and the results are byte-identical to one process.");
+}
+
+CLI::Option* AddBrakingModelOption(CLI::App* cmd, std::string* name) {
+  using controller::BrakingModel;
+  std::vector<std::string> names;
+  for (BrakingModel m : {BrakingModel::kPaper, BrakingModel::kAbs, BrakingModel::kPointwiseTail,
+                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop, BrakingModel::kAbsTight}) {
+    names.emplace_back(controller::ToString(m));
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return cmd->add_option("--braking-model", *name, "Override controller.braking_model (" + list + ")")
+      ->check(CLI::IsMember(names));
 }
 
 sim::ReadOptions ScenarioReadOptions() {
