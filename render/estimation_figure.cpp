@@ -49,8 +49,8 @@ void DrawEstimationFigure(const scene::EstimationScene& sc, const std::filesyste
     a.VLine(p.ego_m, LineStyle{.color = palette::kOrange, .width_px = 2.0f, .dash = Dash::kDashed,
                                .label = first ? "ego position" : ""});
     char title[160];
-    std::snprintf(title, sizeof title, "t = %.2f s, ego at %.1f m, %d observations", p.time_s, p.ego_m,
-                  p.observation_count);
+    std::snprintf(title, sizeof title, "t = %.2f s, ego at %.1f m, %d observation%s", p.time_s, p.ego_m,
+                  p.observation_count, p.observation_count == 1 ? "" : "s");
     a.SetXLimits(sc.x.min, sc.x.max).SetYLimits(sc.y.min, sc.y.max).SetTitle(title).SetYLabel("friction μ [−]");
     if (j == n - 1) a.SetXLabel("position s [m]");
     a.Legend(LegendOptions{.corner = Corner::kBest, .columns = 2});
