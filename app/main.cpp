@@ -39,12 +39,8 @@ void AddMpiFooter(CLI::App* cmd) {
 }
 
 CLI::Option* AddBrakingModelOption(CLI::App* cmd, std::string* name) {
-  using controller::BrakingModel;
   std::vector<std::string> names;
-  for (BrakingModel m : {BrakingModel::kPaper, BrakingModel::kAbs, BrakingModel::kPointwiseTail,
-                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop, BrakingModel::kAbsTight}) {
-    names.emplace_back(controller::ToString(m));
-  }
+  for (controller::BrakingModel m : controller::kBrakingModels) names.emplace_back(controller::ToString(m));
   std::string list;
   for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
   return cmd->add_option("--braking-model", *name, "Override controller.braking_model (" + list + ")")

@@ -44,9 +44,7 @@ std::string_view ToString(BrakingModel model) {
 }
 
 bool ParseBrakingModel(std::string_view name, BrakingModel* model) {
-  for (BrakingModel m : {BrakingModel::kPaper, BrakingModel::kAbs, BrakingModel::kPointwiseTail,
-                         BrakingModel::kPointwiseTailAbs, BrakingModel::kWholeStop,
-                         BrakingModel::kAbsTight}) {
+  for (BrakingModel m : kBrakingModels) {
     if (ToString(m) == name) {
       *model = m;
       return true;

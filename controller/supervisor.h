@@ -55,6 +55,10 @@ enum class LeadFriction { kUpper, kMean };
 ///    hit imply W_true(s_t, stop) < W_q(s_t, stop), of probability <= α
 ///    (docs/calibration.md).
 enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight };
+/// Every BrakingModel, in declaration order (the one list commands and the schema offer).
+inline constexpr BrakingModel kBrakingModels[] = {BrakingModel::kPaper,         BrakingModel::kAbs,
+                                                  BrakingModel::kPointwiseTail, BrakingModel::kPointwiseTailAbs,
+                                                  BrakingModel::kWholeStop,     BrakingModel::kAbsTight};
 /// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight".
 std::string_view ToString(BrakingModel model);
 /// Inverse of ToString; false when the name is unknown.

@@ -34,9 +34,7 @@ std::string G3(double x) {
 template <class Owner>
 std::vector<Choice> BrakingModels() {
   std::vector<Choice> c;
-  for (auto m : {controller::BrakingModel::kPaper, controller::BrakingModel::kAbs,
-                 controller::BrakingModel::kPointwiseTail, controller::BrakingModel::kPointwiseTailAbs,
-                 controller::BrakingModel::kWholeStop, controller::BrakingModel::kAbsTight}) {
+  for (auto m : controller::kBrakingModels) {
     c.push_back({std::string(controller::ToString(m)), static_cast<int>(m)});
   }
   return c;
