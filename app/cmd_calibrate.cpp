@@ -1,6 +1,8 @@
 // `fasp calibrate`: the calibration suite (issue 11) — every road of a suite folder at every
 // risk it sweeps, hit rate against the prescribed risk, with the verdict per row, a table
 // (calibration.csv/json) and a figure (calibration.png).
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -54,16 +56,29 @@ Action RegisterCalibrate(CLI::App& app) {
   return [args]() {
     if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
     std::string suite_dir = args->suite;
-    if (args->random_roads > 0) {
-      suite_dir = (std::filesystem::path(args->out) / "roads").string();
-      if (dist::IsRoot()) {
-        std::filesystem::create_directories(suite_dir);
-        for (const sim::RandomRoad& road : sim::GenerateRandomRoads(args->random_roads, args->road_seed)) {
-          results::WriteFileAtomic(std::filesystem::path(suite_dir) / (road.stem + ".toml"),
-                                   sim::RandomRoadToml(road, args->road_seed));
-        }
+    // Under MPI a rank need not see rank 0's file system: every rank writes the same roads
+    // (drawn deterministically) itself, rank 0 into OUT/roads/, the others into a private
+    // temporary folder removed when the command ends.
+    struct RemoveAtExit {
+      std::filesystem::path dir;
+      ~RemoveAtExit() {
+        std::error_code ec;
+        if (!dir.empty()) std::filesystem::remove_all(dir, ec);
       }
-      if (dist::Size() > 1) dist::BroadcastText(suite_dir);  // the other ranks read the files once rank 0 wrote them
+    } private_roads;
+    if (args->random_roads > 0) {
+      if (dist::IsRoot()) {
+        suite_dir = (std::filesystem::path(args->out) / "roads").string();
+      } else {
+        private_roads.dir = std::filesystem::temp_directory_path() /
+                            ("fasp-roads-" + std::to_string(::getpid()) + "-rank" + std::to_string(dist::Rank()));
+        suite_dir = private_roads.dir.string();
+      }
+      std::filesystem::create_directories(suite_dir);
+      for (const sim::RandomRoad& road : sim::GenerateRandomRoads(args->random_roads, args->road_seed)) {
+        results::WriteFileAtomic(std::filesystem::path(suite_dir) / (road.stem + ".toml"),
+                                 sim::RandomRoadToml(road, args->road_seed));
+      }
     }
     const auto files = sim::SuiteFiles(suite_dir);
     sim::CalibrationOptions o;
