@@ -35,7 +35,7 @@ class LeadFrictionQuery {
   LeadFrictionQuery(const SupervisorOptions& options, const gp::FrictionField& field, double ego_m,
                     double hold_beyond_m)
       : field_(field), upper_(options.lead_friction == LeadFriction::kUpper), risk_(options.risk),
-        hold_m_(hold_beyond_m), prior_only_(field.options().observations.empty()) {
+        hold_m_(hold_beyond_m), prior_only_(!field.conditioned()) {
     if (prior_only_) {
       if (upper_) own_.emplace(field, ego_m, hold_beyond_m);
     } else {
@@ -45,7 +45,7 @@ class LeadFrictionQuery {
   }
   double operator()(double s_m) const {
     if (upper_) return post_->Upper(s_m, risk_);
-    // FrictionField::PosteriorMean: the held prior mean without observations.
+    // FrictionField::PosteriorMean: the held prior mean when nothing conditions the prior.
     return prior_only_ ? field_.PriorMean(std::min(s_m, hold_m_)) : post_->Mean(s_m);
   }
 

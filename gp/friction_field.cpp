@@ -254,12 +254,12 @@ double FrictionField::PriorCovariance(double s_m, double t_m, double ego_m) cons
 }
 
 namespace {
-// The posterior for a per-call query: built on the spot without observations (it is then
-// only the held amplitude model), else the calling thread's cached one.
+// The posterior for a per-call query: built on the spot when nothing conditions the prior
+// (it is then only the held amplitude model), else the calling thread's cached one.
 class PosteriorRef {
  public:
   PosteriorRef(const FrictionField& f, double ego_m, double hold_m) {
-    if (f.options().observations.empty()) {
+    if (!f.conditioned()) {
       own_.emplace(f, ego_m, hold_m);
       p_ = &*own_;
     } else {
@@ -275,7 +275,7 @@ class PosteriorRef {
 }  // namespace
 
 double FrictionField::PosteriorMean(double s_m, double ego_m, double hold_beyond_m) const {
-  if (options_.observations.empty()) return PriorMean(std::min(s_m, hold_beyond_m));
+  if (!conditioned()) return PriorMean(std::min(s_m, hold_beyond_m));
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Mean(s_m);
 }
 

@@ -147,6 +147,9 @@ class FrictionField {
   void ReplaceObservations(std::vector<FrictionObservation> observations,
                            const internal::StatePrior& filtered = {});
   const internal::StatePrior& state_prior() const { return state_prior_; }
+  /// Whether anything conditions the prior: explicit observations or a filtered state
+  /// (ReplaceObservations). Without either the posterior is the (held) prior.
+  bool conditioned() const { return !options_.observations.empty() || state_prior_.active; }
 
   /// Prior mean m(s) (8).
   double PriorMean(double s_m) const;

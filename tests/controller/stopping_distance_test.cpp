@@ -91,6 +91,27 @@ TEST_CASE("upper lead friction gives a shorter lead stopping distance than the m
         fc::LeadFrictionAt(mean, field, 70.0, 0.0, fg::kNoHold));
 }
 
+TEST_CASE("the lead's mean friction uses a filtered state without explicit observations") {
+  // Uniform road, prior 0.4-0.6 at 95 %: one filtered observation mu = 0.3 +- 0.01 behind the
+  // ego is all that conditions the field (closed-loop estimation once everything is folded).
+  fg::FrictionModelOptions road;
+  road.envelope.lower = 0.4;
+  road.envelope.upper = 0.6;
+  road.spatially_uniform = true;
+  fg::FrictionField field(road);
+  fg::ObservationFilter filter(field);
+  filter.Add({10.0, 0.3, 0.01});
+  field.ReplaceObservations({}, filter.state());
+  const double a0 = 0.1 / 1.959963984540054, var = a0 * a0;
+  const double mean = 0.5 + var / (var + 1e-4) * (0.3 - 0.5);  // scalar Gaussian update
+  fc::SupervisorOptions o;
+  o.lead_friction = fc::LeadFriction::kMean;
+  CHECK(fc::LeadFrictionAt(o, field, 70.0, 20.0, fg::kNoHold) == Approx(mean).epsilon(1e-9));
+  const double vl = 60.0 / 3.6;
+  const double d = fc::LeadStoppingDistance(o, field, 20.0, 40.0, vl, fg::kNoHold);
+  CHECK(d == Approx((vl * vl - kVf * kVf) / (2 * kG * mean)).epsilon(1e-3));
+}
+
 TEST_CASE("occlusion holds the lead's friction at its value at the lead") {
   fg::FrictionModelOptions road;
   road.envelope.lower = 0.3;

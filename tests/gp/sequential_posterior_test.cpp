@@ -115,7 +115,15 @@ TEST_CASE("a filtered state with no explicit observations predicts forward like 
     const Eigen::VectorXd cs = rf.Cross(s);
     CHECK(post.Mean(s) == Approx(rf.Mean(s) + cs.dot(alpha)).margin(1e-9));
     CHECK(post.Std(s) == Approx(std::sqrt(rf.K(s, s) - cs.dot(inv * cs))).margin(1e-9));
+    // The per-call functions answer from the same conditioned posterior: with no explicit
+    // observations left the filtered state still conditions them (it once fell back to the
+    // prior mean in PosteriorMean, and so in the lead's m_lead = mean of (28)).
+    const double ego = sp.x0 + 5.0;
+    CHECK(sp.filtered.PosteriorMean(s, ego) == Approx(rf.Mean(s) + cs.dot(alpha)).margin(1e-9));
+    CHECK(sp.filtered.PosteriorStd(s, ego) == Approx(post.Std(s)).margin(1e-12));
+    CHECK(sp.filtered.Lower(s, ego, 0.1) == Approx(post.Lower(s, 0.1)).margin(1e-12));
   }
+  REQUIRE(std::abs(post.Mean(sp.x0 + 1.0) - sp.filtered.PriorMean(sp.x0 + 1.0)) > 1e-3);  // the test can fail
 }
 
 TEST_CASE("the filtered posterior refuses what it cannot answer") {
