@@ -39,6 +39,7 @@ std::string_view ToString(BrakingModel model) {
     case BrakingModel::kPointwiseTailAbs: return "pointwise_tail_abs";
     case BrakingModel::kWholeStop: return "whole_stop";
     case BrakingModel::kAbsTight: return "abs_tight";
+    case BrakingModel::kAbsFull: return "abs_full";
   }
   return "paper";
 }
@@ -139,7 +140,8 @@ bool Supervisor::UsesAbs() const {
   return options_.braking_model == BrakingModel::kAbs ||
          options_.braking_model == BrakingModel::kPointwiseTailAbs ||
          options_.braking_model == BrakingModel::kWholeStop ||
-         options_.braking_model == BrakingModel::kAbsTight;
+         options_.braking_model == BrakingModel::kAbsTight ||
+         options_.braking_model == BrakingModel::kAbsFull;
 }
 
 bool Supervisor::StopConstraintTight(const EgoState& ego, double available_m, double hold) const {
@@ -277,6 +279,10 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
         StopConstraintTight(ego, avail.effective_m, hold)) {
       abs_latched_ = true;
       ++tight_latches_;
+    }
+    if (o.braking_model == BrakingModel::kAbsFull && req.kind == StoppingRequirement::Kind::kObstacle &&
+        ego.speed_mps > o.target_speed_mps) {
+      abs_latched_ = true;
     }
   }
   if (abs_latched_ || avail.effective_m < o.full_braking_below_m ||

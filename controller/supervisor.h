@@ -54,12 +54,19 @@ enum class LeadFriction { kUpper, kMean };
 ///    where the constraint becomes tight (a point the plan fixes, not the road) makes a
 ///    hit imply W_true(s_t, stop) < W_q(s_t, stop), of probability <= α
 ///    (docs/calibration.md).
-enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight };
+///  - kAbsFull: kAbs, and a required stop before an obstacle (AEB) is braked fully from
+///    its first control update: the demand abs_demand_mps2 with ABS until V <= V_f. The
+///    plan before the stop is the paper's; the stop then uses all the friction the road
+///    has from the braking point on, so a hit needs W_true(s_b, stop) below the kinetic
+///    energy to shed (plus the lag loss): the event the chance constraint (25) planned
+///    at s_b bounds by α, whatever the road does after s_b.
+enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight, kAbsFull };
 /// Every BrakingModel, in declaration order (the one list commands and the schema offer).
 inline constexpr BrakingModel kBrakingModels[] = {BrakingModel::kPaper,         BrakingModel::kAbs,
                                                   BrakingModel::kPointwiseTail, BrakingModel::kPointwiseTailAbs,
-                                                  BrakingModel::kWholeStop,     BrakingModel::kAbsTight};
-/// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight".
+                                                  BrakingModel::kWholeStop,     BrakingModel::kAbsTight,
+                                                  BrakingModel::kAbsFull};
+/// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight", "abs_full".
 std::string_view ToString(BrakingModel model);
 /// Inverse of ToString; false when the name is unknown.
 bool ParseBrakingModel(std::string_view name, BrakingModel* model);

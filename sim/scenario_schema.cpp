@@ -279,7 +279,8 @@ TableSchema ControllerTable() {
                        "`\"abs_tight\"`: `\"abs\"`, and before an obstacle full braking also latches once the stop's "
                        "chance constraint (25) over the remaining distance from the ego, ½(V² − V_f²) plus the "
                        "friction work the brakes' lag (τ_av) loses, would exceed W_q(s, s+S*_eff) at the next "
-                       "control update",
+                       "control update. `\"abs_full\"`: `\"abs\"`, and a required stop before an obstacle is braked "
+                       "fully (ABS) from its first control update; the plan before it is the same",
                        "§VII-C, §VII-D-2; `\"paper\"` reproduces Tables I, II and IV; the others are not in the paper "
                        "(the paper mentions the ABS option in §VII-D-2 and does not pursue it)"));
   f.push_back(Number<S>("abs_demand_mps2", "m/s²", Positive(), &S::controller, &SupervisorOptions::abs_demand_mps2)

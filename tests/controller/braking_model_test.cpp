@@ -214,3 +214,28 @@ TEST_CASE("abs_tight: the lag and the next update move the latch earlier, and cr
   sup.Update({100.0, braking + 0.5, -kG * 0.9, false}, cruise);
   CHECK(sup.tight_latches() == 0);
 }
+
+TEST_CASE("abs_full: a required stop before an obstacle is braked fully from its first update; cruising plans") {
+  const fg::FrictionField field(MaternDamp());
+  fc::SupervisorOptions o = With(fc::BrakingModel::kAbsFull);
+  fc::Supervisor full(o, field, fc::MakeSolver("fast"));
+  fc::Supervisor abs(With(fc::BrakingModel::kAbs), field, fc::MakeSolver("fast"));
+  fc::StoppingRequirement cruise;
+  cruise.kind = fc::StoppingRequirement::Kind::kConstantDistance;
+  cruise.distance_m = 60.0;
+  // Cruise: the same plan as kAbs (the model changes only the stop).
+  const auto& c = full.Update({0.0, 15.0, 0.0, false}, cruise);
+  const double abs_cruise = abs.Update({0.0, 15.0, 0.0, false}, cruise).command_mps2;
+  CHECK(c.mode == fc::ControlMode::kTail);
+  CHECK(c.command_mps2 == abs_cruise);
+  // The stop: 60 m ahead, far from tight (kAbs plans a gentle stop), kAbsFull brakes fully.
+  const auto& gentle = abs.Update({1.5, 15.0, 0.0, false}, Obstacle(61.5));
+  CHECK(gentle.mode != fc::ControlMode::kFullBraking);
+  CHECK(gentle.command_mps2 > -o.abs_demand_mps2 / 2);
+  const auto& f = full.Update({1.5, 15.0, 0.0, false}, Obstacle(61.5));
+  CHECK(f.mode == fc::ControlMode::kFullBraking);
+  CHECK(f.command_mps2 == -o.abs_demand_mps2);
+  // Until V <= V_f, then it releases.
+  CHECK(full.Update({30.0, 4.0, -8.0, false}, Obstacle(61.5)).command_mps2 == -o.abs_demand_mps2);
+  CHECK(full.Update({40.0, 0.9 * kVf, -8.0, false}, Obstacle(61.5)).command_mps2 == 0.0);
+}

@@ -215,7 +215,7 @@ TEST_CASE("calibration rows judge the promise against the Monte Carlo tolerance"
 
 TEST_CASE("braking models: paper is the struct default, names round-trip, the scenario key selects") {
   CHECK(fasp::controller::SupervisorOptions{}.braking_model == fasp::controller::BrakingModel::kPaper);
-  for (const char* name : {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight"}) {
+  for (const char* name : {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight", "abs_full"}) {
     fasp::controller::BrakingModel m{};
     REQUIRE(fasp::controller::ParseBrakingModel(name, &m));
     CHECK(fasp::controller::ToString(m) == name);
