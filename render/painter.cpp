@@ -150,7 +150,7 @@ ImDrawList* DrawTarget::Start(std::size_t index) {
   if (index >= lists_.size()) lists_.push_back(std::make_unique<ImDrawList>(&shared_));
   ImDrawList* dl = lists_[index].get();
   dl->_ResetForNewFrame();
-  dl->PushTextureID(texture_);
+  dl->PushTextureID(current_);
   dl->PushClipRectFullScreen();
   for (const ImVec4& c : clips_) dl->PushClipRect(ImVec2(c.x, c.y), ImVec2(c.z, c.w), false);
   used_.push_back(dl);
@@ -165,13 +165,31 @@ void DrawTarget::Begin(float width, float height) {
   data_.DisplayPos = ImVec2(0.0f, 0.0f);
   data_.DisplaySize = ImVec2(width, height);
   data_.FramebufferScale = ImVec2(1.0f, 1.0f);
+  current_ = texture_;
   Start(0);
 }
 
-ImDrawList* DrawTarget::Get(int vertices) {
+ImTextureID DrawTarget::PassId(Pass pass) const {
+  switch (pass) {
+    case Pass::kText: return texture_;
+    case Pass::kOpaque: return kOpaquePassId;
+    default: return kBlendPassId;
+  }
+}
+
+ImDrawList* DrawTarget::Get(int vertices, Pass pass) {
   ImDrawList* dl = used_.back();
+  const ImTextureID id = PassId(pass);
   if (dl->VtxBuffer.Size + vertices > kMaxVerticesPerList && dl->VtxBuffer.Size > 0) {
-    dl = Start(used_.size());
+    current_ = id;
+    return Start(used_.size());
+  }
+  if (id != current_) {
+    // Replace the top of the list's texture stack (ImGui starts a new draw command, or
+    // reuses an empty one / merges with the previous one of the same state).
+    dl->PopTextureID();
+    dl->PushTextureID(id);
+    current_ = id;
   }
   return dl;
 }
@@ -215,26 +233,28 @@ void Painter::Snap(float p_out, float w_out, float* a, float* b) const {
 
 void Painter::FillRect(ImVec2 a, ImVec2 b, Color c) {
   if (c.a == 0) return;
-  t_.Get(4)->AddRectFilled(ImVec2(std::min(a.x, b.x), std::min(a.y, b.y)),
-                          ImVec2(std::max(a.x, b.x), std::max(a.y, b.y)), Col(c));
+  // A non-rounded AddRectFilled has no AA fringe: an opaque colour needs no blending.
+  t_.Get(4, c.a == 255 ? Pass::kOpaque : Pass::kBlend)
+      ->AddRectFilled(ImVec2(std::min(a.x, b.x), std::min(a.y, b.y)), ImVec2(std::max(a.x, b.x), std::max(a.y, b.y)),
+                      Col(c));
 }
 
 void Painter::FillConvex(std::vector<ImVec2> pts, Color c) {
   if (c.a == 0 || pts.size() < 3) return;
   if (Shoelace(pts) < 0.0f) std::reverse(pts.begin(), pts.end());  // ImGui AA fill: clockwise
-  t_.Get(static_cast<int>(pts.size()) * 2 + 4)->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), Col(c));
+  t_.Get(static_cast<int>(pts.size()) * 2 + 4, Pass::kBlend)->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), Col(c));
 }
 
 void Painter::Segments(const std::vector<ImVec2>& pts, Color c, float width, bool closed) {
   if (pts.size() < 2 || c.a == 0) return;
   if (closed) {
-    t_.Get(static_cast<int>(pts.size()) * 4 + 8)
+    t_.Get(static_cast<int>(pts.size()) * 4 + 8, Pass::kBlend)
         ->AddPolyline(pts.data(), static_cast<int>(pts.size()), Col(c), ImDrawFlags_Closed, width);
     return;
   }
   for (std::size_t i = 0; i + 1 < pts.size(); i += kChunkPoints - 1) {
     const std::size_t n = std::min(kChunkPoints, pts.size() - i);
-    t_.Get(static_cast<int>(n) * 4 + 8)->AddPolyline(pts.data() + i, static_cast<int>(n), Col(c), 0, width);
+    t_.Get(static_cast<int>(n) * 4 + 8, Pass::kBlend)->AddPolyline(pts.data() + i, static_cast<int>(n), Col(c), 0, width);
   }
 }
 
@@ -284,7 +304,7 @@ void Painter::Marker(ImVec2 p, const MarkerStyle& m) {
   const float ew = m.edge_width_px * s_;
   const Color fill = m.filled ? m.color : palette::kWhite;
   const Color edge = m.filled ? Darker(m.color, 0.25) : m.color;
-  ImDrawList* dl = t_.Get(200);
+  ImDrawList* dl = t_.Get(200, Pass::kBlend);  // for the circle and the crosses below
   switch (m.shape) {
     case MarkerShape::kCircle:
       dl->AddCircleFilled(p, r, Col(fill), 0);
@@ -332,7 +352,7 @@ void Painter::ArrowShape(ImVec2 p0, ImVec2 p1, const ArrowStyle& st) {
   const ImVec2 base(p1.x - ux * hl, p1.y - uy * hl);
   // Shaft stops a little inside the head so the butt end does not poke out.
   const ImVec2 shaft_end(p1.x - ux * hl * 0.8f, p1.y - uy * hl * 0.8f);
-  if (len - hl > 0.0f) t_.Get(16)->AddLine(p0, shaft_end, Col(st.color), st.width_px * s_);
+  if (len - hl > 0.0f) t_.Get(16, Pass::kBlend)->AddLine(p0, shaft_end, Col(st.color), st.width_px * s_);
   FillConvex({p1, ImVec2(base.x - uy * 0.5f * hw, base.y + ux * 0.5f * hw),
               ImVec2(base.x + uy * 0.5f * hw, base.y - ux * 0.5f * hw)},
              st.color);
@@ -356,7 +376,7 @@ void Painter::Text(ImVec2 anchor, const std::string& text, const TextStyle& st, 
     const float ox = std::round(x - anchor.x), oy = std::round(y - anchor.y);
     const ImVec2 origin(std::round(-ox), std::round(-oy));  // where the anchor sits unrotated
     const ImVec2 at(0.0f, 0.0f);                            // text top-left, unrotated
-    ImDrawList* dl = t_.Get(static_cast<int>(text.size()) * 4 + 8);
+    ImDrawList* dl = t_.Get(static_cast<int>(text.size()) * 4 + 8, Pass::kText);
     dl->PushClipRectFullScreen();
     const int v0 = dl->VtxBuffer.Size;
     if (st.background.a > 0) {
@@ -373,7 +393,7 @@ void Painter::Text(ImVec2 anchor, const std::string& text, const TextStyle& st, 
     return;
   }
   const ImVec2 pos(std::round(x), std::round(y));
-  ImDrawList* dl = t_.Get(static_cast<int>(text.size()) * 4 + 8);
+  ImDrawList* dl = t_.Get(static_cast<int>(text.size()) * 4 + 8, Pass::kText);
   if (st.background.a > 0) {
     const float p = st.padding_px * s_;
     dl->AddRectFilled(ImVec2(pos.x - p, pos.y - p), ImVec2(pos.x + size.x + p, pos.y + size.y + p), Col(st.background));
@@ -475,7 +495,8 @@ void Painter::PaintItem(const Axes& a, const Axes::Item& item) {
               }
               const std::vector<std::size_t> keep = SimplifyIndices({&lo_px, &hi_px}, 0.5f * s_);
               const int m = static_cast<int>(keep.size());
-              ImDrawList* dl = t_.Get(2 * m);
+              // Non-AA triangles: an opaque colour needs no blending.
+              ImDrawList* dl = t_.Get(2 * m, it.style.color.a == 255 ? Pass::kOpaque : Pass::kBlend);
               dl->PrimReserve(6 * (m - 1), 2 * m);
               const auto base = static_cast<ImDrawIdx>(dl->_VtxCurrentIdx);
               for (std::size_t k : keep) {
@@ -514,7 +535,7 @@ void Painter::PaintItem(const Axes& a, const Axes::Item& item) {
             if (!std::isfinite(it.x[i]) || !std::isfinite(it.lo[i]) || !std::isfinite(it.hi[i])) continue;
             const ImVec2 p = px(it.x[i], it.lo[i]), q = px(it.x[i], it.hi[i]);
             const float c = it.cap_px * s_;
-            ImDrawList* dl = t_.Get(40);
+            ImDrawList* dl = t_.Get(40, Pass::kBlend);
             dl->AddLine(p, q, Col(it.style.color), w);
             dl->AddLine(ImVec2(p.x - c, p.y), ImVec2(p.x + c, p.y), Col(it.style.color), w);
             dl->AddLine(ImVec2(q.x - c, q.y), ImVec2(q.x + c, q.y), Col(it.style.color), w);
@@ -726,7 +747,7 @@ void Painter::PaintLegend(const Axes& a) {
           if constexpr (std::is_same_v<T, Axes::LineItem> || std::is_same_v<T, Axes::RefLineItem>) {
             Polyline({l0, l1}, it.style.color, w, it.style.dash);
           } else if constexpr (std::is_same_v<T, Axes::ErrorItem>) {
-            ImDrawList* dl = t_.Get(30);
+            ImDrawList* dl = t_.Get(30, Pass::kBlend);
             const float h = 0.45f * px * s_;
             dl->AddLine(ImVec2(mid.x, mid.y - h), ImVec2(mid.x, mid.y + h), Col(it.style.color), w * s_);
             dl->AddLine(ImVec2(mid.x - 0.3f * h, mid.y - h), ImVec2(mid.x + 0.3f * h, mid.y - h), Col(it.style.color), w * s_);

@@ -4,6 +4,7 @@
 // No paper equations.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -14,14 +15,33 @@
 
 namespace fasp::render::internal {
 
+/// How the geometry of a draw command is rasterised. llvmpipe's per-pixel cost depends on
+/// the GL state: sampling the font atlas and blending each cost about as much as the rest
+/// of the fragment work on our frames, so only text samples the atlas and only geometry
+/// with partial alpha (anti-aliased edges, translucent fills) blends. Each pass is a
+/// pseudo texture ID of the draw commands (ImGui starts a new command when it changes);
+/// the Renderer sets the GL state from it. The pixels are those of drawing everything
+/// textured (white atlas pixel) and blended: a texel of alpha 1 and a source alpha of 1
+/// leave the colour unchanged.
+enum class Pass {
+  kText,    // textured with the font atlas, blended (glyphs and their background boxes)
+  kBlend,   // untextured, blended
+  kOpaque,  // untextured, not blended: only for vertices of alpha 255 (no AA fringe)
+};
+/// The pseudo texture IDs of the untextured passes (kText uses the atlas' TexID, a GL
+/// texture name; these two are never GL names).
+inline const ImTextureID kBlendPassId = reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(-1));
+inline const ImTextureID kOpaquePassId = reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(-2));
+
 /// A growing sequence of ImDrawLists with a shared clip-rect stack.
 class DrawTarget {
  public:
   DrawTarget();
   /// Starts a frame of width × height internal pixels.
   void Begin(float width, float height);
-  /// The current list, or a fresh one when `vertices` more would not fit.
-  ImDrawList* Get(int vertices);
+  /// The current list, or a fresh one when `vertices` more would not fit, with its pass
+  /// set to `pass` (primitives added to it are drawn in that pass).
+  ImDrawList* Get(int vertices, Pass pass);
   void PushClip(const ImVec4& rect);
   void PopClip();
   /// Draw data over the lists used this frame (valid until the next Begin).
@@ -30,8 +50,10 @@ class DrawTarget {
 
  private:
   ImDrawList* Start(std::size_t index);
+  ImTextureID PassId(Pass pass) const;
   ImDrawListSharedData shared_;
-  ImTextureID texture_ = nullptr;
+  ImTextureID texture_ = nullptr;  // the font atlas (kText)
+  ImTextureID current_ = nullptr;  // the pass of the current list
   std::vector<std::unique_ptr<ImDrawList>> lists_;
   std::vector<ImDrawList*> used_;
   std::vector<ImVec4> clips_;

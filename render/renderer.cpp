@@ -4,6 +4,8 @@
 #include <GL/gl.h>
 
 #include <chrono>
+#include <cstddef>
+#include <cstdint>
 #include <ctime>
 #include <cstring>
 #include <stdexcept>
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include <imgui.h>
-#include <backends/imgui_impl_opengl2.h>
 
 #include "render/allocator_internal.h"
 #include "render/fonts_internal.h"
@@ -28,6 +29,71 @@ double ProcessCpu() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+// Draws the lists as ImGui's OpenGL2 backend (ImGui_ImplOpenGL2_RenderDrawData) does — same
+// blend function, projection, scissor rectangles and vertex arrays — except that the GL
+// state of each command follows its pass (painter_internal.h): the atlas is sampled only
+// for text, and opaque geometry is not blended. The context is ours, so no state is saved.
+void Submit(const ImDrawData& data, int fb_height, GLuint font_texture) {
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_LIGHTING);
+  glDisable(GL_COLOR_MATERIAL);
+  glEnable(GL_SCISSOR_TEST);
+  glEnableClientState(GL_VERTEX_ARRAY);
+  glEnableClientState(GL_TEXTURE_COORD_ARRAY);
+  glEnableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_NORMAL_ARRAY);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+  glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_MODULATE);
+  glBindTexture(GL_TEXTURE_2D, font_texture);
+  glMatrixMode(GL_PROJECTION);
+  glLoadIdentity();
+  glOrtho(data.DisplayPos.x, data.DisplayPos.x + data.DisplaySize.x, data.DisplayPos.y + data.DisplaySize.y,
+          data.DisplayPos.y, -1.0f, +1.0f);
+  glMatrixMode(GL_MODELVIEW);
+  glLoadIdentity();
+  enum class State { kUnset, kText, kBlend, kOpaque };
+  State state = State::kUnset;
+  const ImVec2 clip_off = data.DisplayPos, clip_scale = data.FramebufferScale;
+  for (int n = 0; n < data.CmdListsCount; ++n) {
+    const ImDrawList* list = data.CmdLists[n];
+    const ImDrawVert* vtx = list->VtxBuffer.Data;
+    glVertexPointer(2, GL_FLOAT, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, pos));
+    glTexCoordPointer(2, GL_FLOAT, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, uv));
+    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, col));
+    for (const ImDrawCmd& cmd : list->CmdBuffer) {
+      if (cmd.ElemCount == 0) continue;
+      if (cmd.UserCallback != nullptr) throw RenderError("draw list callbacks are not supported");
+      const ImVec2 clip_min((cmd.ClipRect.x - clip_off.x) * clip_scale.x, (cmd.ClipRect.y - clip_off.y) * clip_scale.y);
+      const ImVec2 clip_max((cmd.ClipRect.z - clip_off.x) * clip_scale.x, (cmd.ClipRect.w - clip_off.y) * clip_scale.y);
+      if (clip_max.x <= clip_min.x || clip_max.y <= clip_min.y) continue;
+      glScissor(static_cast<int>(clip_min.x), static_cast<int>(fb_height - clip_max.y),
+                static_cast<int>(clip_max.x - clip_min.x), static_cast<int>(clip_max.y - clip_min.y));
+      const ImTextureID id = cmd.GetTexID();
+      const State want = id == internal::kOpaquePassId ? State::kOpaque
+                         : id == internal::kBlendPassId ? State::kBlend
+                                                        : State::kText;
+      if (want == State::kText && id != reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(font_texture))) {
+        throw RenderError("draw command with an unknown texture");
+      }
+      if (want != state) {
+        if (want == State::kText) glEnable(GL_TEXTURE_2D); else glDisable(GL_TEXTURE_2D);
+        if (want == State::kOpaque) glDisable(GL_BLEND); else glEnable(GL_BLEND);
+        // Text and opaque fills have one colour per primitive, where flat shading gives
+        // the interpolated colour exactly and skips interpolating it.
+        glShadeModel(want == State::kBlend ? GL_SMOOTH : GL_FLAT);
+        state = want;
+      }
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(cmd.ElemCount),
+                     sizeof(ImDrawIdx) == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT, list->IdxBuffer.Data + cmd.IdxOffset);
+    }
+  }
+  glDisableClientState(GL_COLOR_ARRAY);
+  glDisableClientState(GL_TEXTURE_COORD_ARRAY);
+  glDisableClientState(GL_VERTEX_ARRAY);
 }
 }  // namespace
 
@@ -108,7 +174,7 @@ Image Renderer::Render(Figure& figure) {
   const Color bg = figure.options().background;
   glClearColor(bg.r / 255.0f, bg.g / 255.0f, bg.b / 255.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  ImGui_ImplOpenGL2_RenderDrawData(data);
+  Submit(*data, h, impl_->font_texture);
   glFinish();
   if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
     throw RenderError("OpenGL error 0x" + std::to_string(err) + " while rendering");

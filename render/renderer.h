@@ -1,5 +1,5 @@
 // Renders a Figure off-screen: Figure::Layout, the Painter fills Dear ImGui draw lists,
-// ImGui's OpenGL2 backend (ImGui_ImplOpenGL2_RenderDrawData, which needs no ImGuiContext)
+// the same GL calls as ImGui's OpenGL2 backend (per draw command, in the GL state of its pass)
 // draws them into an OSMesa context whose colour buffer is then converted to RGB (2×
 // supersampling box-filtered down). One Renderer per thread; it must be used on the
 // thread that created it. Output is deterministic (llvmpipe rasterises the same way for

@@ -15,9 +15,14 @@
 #include <thread>
 #include <vector>
 
+#include <backends/imgui_impl_opengl2.h>
+#include <imgui.h>
+
 #include "render/color.h"
 #include "render/figure.h"
+#include "render/fonts_internal.h"
 #include "render/image.h"
+#include "render/painter_internal.h"
 
 using namespace fasp::render;
 
@@ -353,4 +358,51 @@ TEST_CASE("the image equals glReadPixels of the framebuffer") {
                       img.rgb.begin() + row * y);
   }
   CHECK(same);
+}
+
+TEST_CASE("drawing each command in its pass gives the pixels of drawing everything textured and blended") {
+  // Renderer::Render samples the font atlas only for text and blends only geometry that is
+  // not opaque (painter_internal.h, Pass). Reference: the same draw lists through ImGui's
+  // OpenGL2 backend with every command textured (glyphs and the atlas' white pixel) and
+  // blended, as before the passes; the colour buffers must be byte-identical.
+  for (int ss : {1, 2}) {
+    Figure f = DemoFigure(ss);
+    f.Rect(PixelRect{20, 20, 200, 60}, palette::kRed.WithAlpha(0.5));  // translucent over the title
+    f.Rect(PixelRect{300, 10, 340, 30}, palette::kGreen);               // opaque
+    f.Text(320, 20, "H 8", TextStyle{.size_px = 18.0f, .color = palette::kBlack, .h_align = HAlign::kCenter,
+                                      .v_align = VAlign::kMiddle});      // text over an opaque fill
+    TestRenderer().Render(f);  // leaves its context current, holding the supersampled frame
+    const int w = f.width_px() * ss, h = f.height_px() * ss;
+    std::vector<std::uint8_t> passes(static_cast<std::size_t>(w) * h * 4), reference(passes.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, passes.data());
+
+    const ImTextureID atlas = fasp::render::internal::FontAtlas::Get().atlas().TexID;
+    fasp::render::internal::DrawTarget target;
+    target.set_texture(atlas);
+    target.Begin(static_cast<float>(w), static_cast<float>(h));
+    fasp::render::internal::Painter(target, static_cast<float>(ss)).Paint(f);
+    ImDrawData* data = target.Finish();
+    int opaque = 0, untextured = 0;
+    for (int n = 0; n < data->CmdListsCount; ++n) {
+      for (ImDrawCmd& cmd : data->CmdLists[n]->CmdBuffer) {
+        opaque += cmd.TextureId == fasp::render::internal::kOpaquePassId;
+        untextured += cmd.TextureId != atlas;
+        cmd.TextureId = atlas;
+      }
+    }
+    CHECK(opaque > 0);
+    CHECK(untextured > opaque);
+    glDisable(GL_SCISSOR_TEST);
+    glClearColor(1.0f, 1.0f, 1.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL2_RenderDrawData(data);  // enables GL_BLEND and GL_TEXTURE_2D for all
+    glFinish();
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, reference.data());
+    REQUIRE(glGetError() == GL_NO_ERROR);
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < passes.size(); ++i) differing += passes[i] != reference[i];
+    INFO("supersample " << ss);
+    CHECK(differing == 0);
+  }
 }
