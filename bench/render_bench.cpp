@@ -2,7 +2,9 @@
 // llvmpipe rasterisation + readback, and PNG encoding. The frame has a realistic amount of
 // content on synthetic data: two time-series panels with 2,000 points each, a band, a
 // friction panel, a road strip of 200 coloured quads, a vehicle outline, arrows and ~60
-// text items. Reports the median per frame and the split.
+// text items. Reports the median per frame and the split. BM_RenderFrame1280x720/filter:F/
+// encoder:E renders and encodes one frame at a time on one thread (E = 0: libdeflate level 2,
+// what figures use; E = 1: the run-length deflate the video frames are written with).
 //
 // Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame), in one
 // benchmark that interleaves them in blocks of 10 frames so that load from other processes
@@ -218,9 +220,11 @@ Figure BuildFrame(double t_s) {
 
 void BM_RenderFrame1280x720(benchmark::State& state) {
   Renderer renderer;
-  PngOptions png;
+  // Encoder 0: libdeflate at its default level (PngOptions{}, figures); 1: what the video
+  // frames are written with (FrameOptions::png_options, the run-length deflate).
+  PngOptions png = state.range(1) == 0 ? PngOptions{} : FrameOptions{}.png_options;
   png.filter = static_cast<int>(state.range(0));
-  std::vector<double> total, layout, draw, raster, readback, encode;
+  std::vector<double> total, render, layout, draw, raster, readback, encode;
   std::vector<double> total_cpu, raster_cpu, readback_cpu, encode_cpu;
   std::size_t bytes = 0;
   int vertices = 0;
@@ -253,11 +257,13 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
     raster_cpu.push_back(tm.raster_cpu_s);
     readback_cpu.push_back(tm.readback_cpu_s);
     encode.push_back(std::chrono::duration<double>(t2 - t1).count());
+    render.push_back(std::chrono::duration<double>(t1 - t0).count());
     total.push_back(std::chrono::duration<double>(t2 - t0).count());
     bytes = out.size();
     vertices = tm.vertices;
   }
   state.counters["median_total_ms"] = Median(total) * 1e3;
+  state.counters["median_render_ms"] = Median(render) * 1e3;
   state.counters["median_layout_ms"] = Median(layout) * 1e3;
   state.counters["median_draw_ms"] = Median(draw) * 1e3;
   state.counters["median_raster_ms"] = Median(raster) * 1e3;
@@ -272,8 +278,16 @@ void BM_RenderFrame1280x720(benchmark::State& state) {
   state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
   state.counters["vertices"] = vertices;
 }
-// Argument: the forced PNG filter (0 none, 1 sub, 2 up; 2 is the default).
-BENCHMARK(BM_RenderFrame1280x720)->Arg(2)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arguments: the forced PNG filter (0 none, 1 sub, 2 up; 2 is the default) and the encoder
+// (0 libdeflate level 2, 1 the video frames' run-length deflate).
+BENCHMARK(BM_RenderFrame1280x720)
+    ->ArgNames({"filter", "encoder"})
+    ->Args({2, 0})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 std::filesystem::path BenchDir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("fasp_render_bench_" + std::to_string(::getpid())) / name;
