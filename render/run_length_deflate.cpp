@@ -121,37 +121,37 @@ void CanonicalCodes(const std::uint8_t* len, int n, Code* code) {
   }
 }
 
-/// LSB-first bit writer into a byte vector.
+/// LSB-first bit writer into a buffer the caller has sized (no bounds checks: see the bound
+/// in AppendRunLengthZlib).
 class BitWriter {
  public:
-  explicit BitWriter(std::vector<std::uint8_t>& out) : out_(out) {}
+  explicit BitWriter(std::uint8_t* p) : p_(p) {}
+  /// Up to 32 bits.
   void Put(std::uint32_t bits, int len) {
     acc_ |= static_cast<std::uint64_t>(bits) << count_;
     count_ += len;
     if (count_ >= 32) {
-      const std::size_t at = out_.size();
-      out_.resize(at + 4);
-      const std::uint32_t w = static_cast<std::uint32_t>(acc_);
-      out_[at] = static_cast<std::uint8_t>(w);
-      out_[at + 1] = static_cast<std::uint8_t>(w >> 8);
-      out_[at + 2] = static_cast<std::uint8_t>(w >> 16);
-      out_[at + 3] = static_cast<std::uint8_t>(w >> 24);
+      const std::uint32_t w = static_cast<std::uint32_t>(acc_);  // little-endian store
+      std::memcpy(p_, &w, 4);
+      p_ += 4;
       acc_ >>= 32;
       count_ -= 32;
     }
   }
   void Put(const Code& c) { Put(c.bits, c.len); }
-  void Flush() {
+  /// Writes the last partial byte; returns the end of the data.
+  std::uint8_t* Flush() {
     while (count_ > 0) {
-      out_.push_back(static_cast<std::uint8_t>(acc_));
+      *p_++ = static_cast<std::uint8_t>(acc_);
       acc_ >>= 8;
       count_ -= 8;
     }
     count_ = 0;
+    return p_;
   }
 
  private:
-  std::vector<std::uint8_t>& out_;
+  std::uint8_t* p_;
   std::uint64_t acc_ = 0;
   int count_ = 0;
 };
@@ -262,10 +262,26 @@ void AppendRunLengthZlib(const std::uint8_t* data, std::size_t n, std::vector<st
   int hclen = kCodeLengthSymbols;
   while (hclen > 4 && cl_len[kCodeLengthOrder[hclen - 1]] == 0) --hclen;
 
-  // Pass 2: the zlib header, one final dynamic block, the Adler-32.
-  out.push_back(0x78);  // CMF: deflate, 32 K window
-  out.push_back(0x01);  // FLG: fastest, no dictionary; (0x78 << 8 | 0x01) % 31 == 0
-  BitWriter w(out);
+  // Each match as one code: its length code, the length's extra bits and the distance code
+  // (at most 15 + 5 + 1 bits), the bits the three would put one after the other.
+  std::array<Code, kMaxMatch + 1> match{};
+  for (std::size_t L = kMinMatch; L <= kMaxMatch; ++L) {
+    const int k = length_index[L];
+    const Code& lc = litlen[static_cast<std::size_t>(257 + k)];
+    const std::uint32_t extra = static_cast<std::uint32_t>(static_cast<int>(L) - kLengthBase[k]);
+    match[L] = {lc.bits | (extra << lc.len) | (dist[2].bits << (lc.len + kLengthExtra[k])),
+                lc.len + kLengthExtra[k] + dist[2].len};
+  }
+
+  // Pass 2: the zlib header, one final dynamic block, the Adler-32. Bound: 2 header bytes,
+  // the block header (< 300 bytes: 17 + 19 × 3 bits and at most 289 code-length tokens of
+  // at most 7 + 7 bits), at most 21 bits per token and the end code, 4 bytes of slack for
+  // the writer's 32-bit stores.
+  const std::size_t start = out.size();
+  out.resize(start + 2 + 600 + (tokens.size() * 21 + 15 + 7) / 8 + 8);
+  out[start] = 0x78;      // CMF: deflate, 32 K window
+  out[start + 1] = 0x01;  // FLG: fastest, no dictionary; (0x78 << 8 | 0x01) % 31 == 0
+  BitWriter w(out.data() + start + 2);
   w.Put(0x1u | (0x2u << 1), 3);  // BFINAL = 1, BTYPE = 10 (dynamic Huffman)
   w.Put(static_cast<std::uint32_t>(hlit - 257), 5);
   w.Put(3 - 1, 5);  // HDIST: distance codes 0..2
@@ -275,19 +291,9 @@ void AppendRunLengthZlib(const std::uint8_t* data, std::size_t n, std::vector<st
     w.Put(cl_code[t.symbol]);
     if (t.extra_bits) w.Put(t.extra, t.extra_bits);
   }
-  for (const std::uint16_t t : tokens) {
-    if (t < 256) {
-      w.Put(litlen[t]);
-    } else {
-      const int L = t - 256;
-      const int k = length_index[static_cast<std::size_t>(L)];
-      w.Put(litlen[257 + k]);
-      if (kLengthExtra[k]) w.Put(static_cast<std::uint32_t>(L - kLengthBase[k]), kLengthExtra[k]);
-      w.Put(dist[2]);
-    }
-  }
+  for (const std::uint16_t t : tokens) w.Put(t < 256 ? litlen[t] : match[static_cast<std::size_t>(t - 256)]);
   w.Put(litlen[256]);
-  w.Flush();
+  out.resize(static_cast<std::size_t>(w.Flush() - out.data()));
   const std::uint32_t adler = libdeflate_adler32(1, data, n);
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<std::uint8_t>(adler >> s));
 }
