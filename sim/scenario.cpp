@@ -661,7 +661,14 @@ std::string SourceText(const LoadState& st, const SourceTable& tree, const std::
   if (st.files.size() <= 1) return text;
   std::ostringstream o;
   o << "# Resolved by fasp from these files (the scenario, its bases, vehicle files), with content hashes:\n";
-  for (const auto& [name, body] : st.files) o << "#   " << name << "  " << ContentHash(body) << '\n';
+  // Named relative to the scenario's own folder, so that the text (and the scenario_hash
+  // of the results) is the same wherever the files are (another checkout, another machine).
+  const fs::path home = fs::path(st.files.front().first).parent_path();
+  for (const auto& [name, body] : st.files) {
+    const fs::path rel = fs::path(name).lexically_normal().lexically_relative(home.lexically_normal());
+    o << "#   " << (rel.empty() ? fs::path(name).lexically_normal() : rel).generic_string() << "  "
+      << ContentHash(body) << '\n';
+  }
   auto copy = Clone(tree);
   copy->Erase("extends");
   o << toml::toml_formatter(ToToml(*copy)) << '\n';

@@ -130,6 +130,27 @@ TEST_CASE("a sweep file with extends gives byte-identical Monte Carlo results to
   }
 }
 
+TEST_CASE("the resolved text of a composed file does not depend on where the files are") {
+  // The same files in two folders, one reached through a relative path with "..": the
+  // resolved text (and so the results' scenario_hash) names them relative to the scenario.
+  const std::string base = "[scenario]\nname = \"b\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
+                           "[friction]\nlower = 0.6\nupper = 1.0\n";
+  const std::string top = "extends = \"../bases/road.toml\"\n[scenario]\nname = \"top\"\n";
+  TempDir a("where-a"), b("where-b");
+  a.Write("bases/road.toml", base);
+  b.Write("bases/road.toml", base);
+  const fs::path fa = a.Write("runs/top.toml", top), fb = b.Write("runs/top.toml", top);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(b.path);
+  const auto sb = LoadScenarioFile(fs::path("runs") / ".." / "runs" / "top.toml");
+  fs::current_path(cwd);
+  const auto sa = LoadScenarioFile(fa);
+  CHECK(sa.base.source_text == sb.base.source_text);
+  CHECK_THAT(sa.base.source_text, Catch::Contains("#   top.toml  ") && Catch::Contains("#   ../bases/road.toml  "));
+  CHECK(sa.base.source_text.find(a.path.string()) == std::string::npos);
+  (void)fb;
+}
+
 TEST_CASE("the resolved text of a composed file reads back to the same scenarios") {
   auto set = LoadScenarioFile(kSrc + "/assets/scenarios/table4_rss_readings.toml");
   const std::string& text = set.base.source_text;
