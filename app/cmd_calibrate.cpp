@@ -28,6 +28,7 @@ Action RegisterCalibrate(CLI::App& app) {
     std::string solver;
     std::string braking_model;
     bool json = false;
+    bool resume = false;
     int random_roads = 0;
     std::uint64_t road_seed = 1;
   };
@@ -51,6 +52,9 @@ Action RegisterCalibrate(CLI::App& app) {
   cmd->add_option("--solver", args->solver, "Override controller.solver")->check(CLI::IsMember({"ipopt", "fast"}));
   AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_flag("--json", args->json, "Print calibration.json");
+  cmd->add_flag("--resume", args->resume,
+                "Continue an interrupted suite: finished rows are read from OUT, the interrupted one continues "
+                "from its checkpoint (the same command and options as before)");
   AddMpiFooter(cmd);
 
   return [args]() {
@@ -85,6 +89,8 @@ Action RegisterCalibrate(CLI::App& app) {
     o.mc.runs = args->runs;
     o.mc.seed = args->seed;
     o.mc.jobs = args->jobs;
+    o.mc.resume = args->resume;
+    o.mc.resumable = true;
     o.solver = args->solver;
     if (!args->braking_model.empty()) {
       controller::BrakingModel m{};
@@ -93,10 +99,9 @@ Action RegisterCalibrate(CLI::App& app) {
     }
     const sim::CalibrationResult r = sim::RunCalibration(files, o, args->out);
     if (r.interrupted) {
-      // The suite has no --resume (its batches are checkpointed, but nothing continues them).
       if (dist::IsRoot()) {
-        std::cerr << "fasp: interrupted; the roads finished so far are in " << args->out
-                  << "; fasp calibrate has no --resume: rerun it from the start\n";
+        std::cerr << "fasp: interrupted; the rows finished so far and a checkpoint of the interrupted one are in "
+                  << args->out << " (continue with the same command and --resume)\n";
       }
       return 130;
     }

@@ -52,6 +52,32 @@ std::string FormatDuration(double s) {
   return buf;
 }
 
+// --resume and a batch that already finished (its folder has summary.json and runs.csv and
+// no checkpoint): the batch's identity in summary.json — scenario hash, label, seed, risk,
+// braking model, solver, every effective parameter, the run count — must be this batch's.
+// Returns the finished summary, nullopt when the folder holds no finished batch; throws
+// std::invalid_argument when it holds another batch's.
+std::optional<results::McSummary> FinishedBatch(const Scenario& scenario, std::uint64_t seed, int runs,
+                                                const std::filesystem::path& out_dir) {
+  const std::filesystem::path summary_file = out_dir / "summary.json", runs_file = out_dir / "runs.csv";
+  if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(runs_file)) return std::nullopt;
+  const results::McSummary done = results::ReadMcSummary(summary_file);
+  const results::McSummary want = results::Summarize(BatchInfoOf(scenario, seed), {});
+  auto differs = [&](const std::string& what) {
+    throw std::invalid_argument(summary_file.string() + ": a finished batch of another " + what +
+                                " is in this folder; remove it, or rerun without --resume");
+  };
+  if (done.scenario_hash != want.scenario_hash || done.name != want.name || done.label != want.label)
+    differs("scenario");
+  if (done.seed != want.seed) differs("seed (" + std::to_string(done.seed) + ")");
+  if (done.runs + done.runs_failed != runs) differs("run count (" + std::to_string(done.runs + done.runs_failed) + ")");
+  if (done.mode != want.mode || done.controller != want.controller || done.solver != want.solver ||
+      done.risk != want.risk || done.braking_model != want.braking_model || done.parameters != want.parameters)
+    differs("parameter set (an override such as --braking-model or --solver differs)");
+  if (static_cast<int>(results::ReadRunsCsv(runs_file).size()) != runs) differs("run count (runs.csv)");
+  return done;
+}
+
 }  // namespace
 
 std::atomic<bool>& InterruptFlag() {
@@ -282,6 +308,24 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   const int default_jobs = std::max(1, cores / std::max(1, dist::LocalSize()));
   const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : default_jobs, std::max(1, total)));
   const gp::FrictionField field(scenario.friction);
+
+  // --resume over a sweep or a suite: a batch that finished before the interruption is taken
+  // as it is on disk (its files are not rewritten). In one process only: under MPI the other
+  // ranks cannot see rank 0's folder, so a finished batch is run again (the same bytes).
+  if (options.resume && ranks == 1 && !sharded && !out_dir.empty() &&
+      !std::filesystem::exists(out_dir / "runs.partial.csv")) {
+    if (std::optional<results::McSummary> done = FinishedBatch(scenario, options.seed, runs, out_dir)) {
+      McResult result;
+      result.summary = std::move(*done);
+      result.rows = results::ReadRunsCsv(out_dir / "runs.csv");
+      results::McTiming& t = result.timing;
+      t.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
+      t.runs_resumed = runs;
+      t.jobs = jobs;
+      t.cores = cores;
+      return result;
+    }
+  }
 
   if (!root) {
     // Every rank runs the same command; rank 0 schedules, the others serve until it says

@@ -47,7 +47,8 @@ struct McOptions {
   int jobs = 0;
   /// Progress line on stderr (only when it is a terminal).
   bool progress = true;
-  /// Continue from DIR/runs.partial.csv.
+  /// Continue from DIR/runs.partial.csv; in one process, a batch whose folder already holds
+  /// its finished files (summary.json of this very batch, runs.csv) is taken from them.
   bool resume = false;
   /// Label printed in the progress line.
   std::string progress_label;

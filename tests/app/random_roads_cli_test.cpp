@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "tests/app/cli_harness.h"
 
@@ -45,3 +46,40 @@ TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out 
 }
 
 }  // namespace
+
+TEST_CASE("fasp calibrate --resume takes finished rows from disk and refuses another batch's", "[app][resume]") {
+  TempDir dir;
+  const auto a = dir.path() / "a";
+  const auto b = dir.path() / "b";
+  auto r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 2 --out " + a.string());
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  // b: the first road finished, the second never started (as after an interruption there).
+  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 2 --out " + b.string());
+  REQUIRE(r.status == 0);
+  std::vector<std::filesystem::path> roads;
+  for (const auto& e : std::filesystem::directory_iterator(b)) {
+    if (e.is_directory() && e.path().filename() != "roads") roads.push_back(e.path());
+  }
+  std::sort(roads.begin(), roads.end());
+  REQUIRE(roads.size() == 2);
+  const std::filesystem::path first = roads[0], second = roads[1];
+  std::filesystem::remove_all(second);
+  std::filesystem::remove(b / "calibration.csv");
+  const std::string first_timing = ReadAll(first / "risk-1" / "timing.json");
+  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 1 --out " + b.string() + " --resume");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
+  CHECK(ReadAll(second / "risk-10" / "runs.csv") == ReadAll(a / second.filename() / "risk-10" / "runs.csv"));
+  CHECK(ReadAll(first / "risk-1" / "timing.json") == first_timing);  // taken as it was, not rerun
+  // Another seed or braking model over the same folder: refused, nothing written.
+  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --seed 9 --out " + b.string() + " --resume");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("another seed") != std::string::npos);
+  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --braking-model abs --out " + b.string() +
+              " --resume");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("parameter set") != std::string::npos);
+  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
+}
