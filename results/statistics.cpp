@@ -26,11 +26,18 @@ Interval WilsonInterval(std::int64_t hits, std::int64_t runs, double z) {
 
 double Quantile(std::vector<double> values, double q) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(values.begin(), values.end());
+  // The lo-th and (lo+1)-th order statistics without a full sort (a run's jerk series and
+  // a batch's solve times, ~1 % of an ACC run): nth_element puts the lo-th in place and
+  // everything after it is no smaller, so the next one is their minimum. The same two
+  // values as sorted[lo], sorted[hi], hence the same result.
   const double h = (values.size() - 1) * q;
   const std::size_t lo = static_cast<std::size_t>(std::floor(h));
   const std::size_t hi = std::min(values.size() - 1, lo + 1);
-  return values[lo] + (h - lo) * (values[hi] - values[lo]);
+  const auto at_lo = values.begin() + static_cast<std::ptrdiff_t>(lo);
+  std::nth_element(values.begin(), at_lo, values.end());
+  const double v_lo = *at_lo;
+  const double v_hi = hi == lo ? v_lo : *std::min_element(at_lo + 1, values.end());
+  return v_lo + (h - lo) * (v_hi - v_lo);
 }
 
 }  // namespace fasp::results

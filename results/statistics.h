@@ -24,7 +24,8 @@ inline constexpr double kZ95 = 1.9599639845400536;
 /// Throws std::invalid_argument unless 0 <= hits <= runs and runs >= 1.
 Interval WilsonInterval(std::int64_t hits, std::int64_t runs, double z = kZ95);
 
-/// Linear-interpolated quantile (type 7) of `values` (copied and sorted); NaN when empty.
+/// Linear-interpolated quantile (type 7) of `values` (copied; partially ordered, not
+/// sorted); NaN when empty.
 double Quantile(std::vector<double> values, double q);
 
 }  // namespace fasp::results

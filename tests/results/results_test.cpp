@@ -5,11 +5,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "results/atomic_file.h"
 #include "results/error.h"
@@ -303,6 +306,25 @@ TEST_CASE("quantile: type 7 interpolation, NaN when empty") {
   CHECK(Quantile({5.0}, 0.95) == 5.0);
   CHECK(Quantile({0.0, 10.0}, 0.95) == Approx(9.5));
   CHECK(std::isnan(Quantile({}, 0.5)));
+}
+
+TEST_CASE("quantile equals type 7 on a fully sorted copy, ties and every q") {
+  // Values with many ties (a run's |jerk| series repeats values), shuffled by a fixed LCG.
+  std::vector<double> values;
+  std::uint64_t x = 12345;
+  for (int i = 0; i < 257; ++i) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    values.push_back(static_cast<double>((x >> 33) % 40) * 0.25);
+  }
+  std::vector<double> sorted = values;
+  std::sort(sorted.begin(), sorted.end());
+  for (double q : {0.0, 0.01, 0.25, 0.5, 0.73, 0.95, 0.999, 1.0}) {
+    const double h = (sorted.size() - 1) * q;
+    const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+    const std::size_t hi = std::min(sorted.size() - 1, lo + 1);
+    const double expected = sorted[lo] + (h - lo) * (sorted[hi] - sorted[lo]);
+    CHECK(Quantile(values, q) == expected);
+  }
 }
 
 TEST_CASE("an atomic write that fails half-way leaves the old file and no temporary") {
