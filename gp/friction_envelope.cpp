@@ -13,8 +13,16 @@ namespace fasp::gp {
 
 double SigmoidStep(double s_m, double at_m, double width_m) {
   if (width_m == 0.0) return s_m >= at_m ? 1.0 : 0.0;
-  // exp overflow for very negative arguments gives 1/inf = 0, which is the limit.
-  return 1.0 / (1.0 + std::exp(-(s_m - at_m) / width_m));
+  // 1 / (1 + exp(x)), x = −(s − at)/w. Far before the centre exp overflows to inf and the
+  // quotient is 0, which is the limit. The two tails are answered without the exp (most of
+  // this function's cost; it runs per node and per grid point of every control update),
+  // with the formula's own bits: for x < −40, exp(x) < 4.3e-18 < 2^-53, so 1 + exp(x)
+  // rounds to 1 and the quotient is 1.0; for x > 710 (> ln DBL_MAX) exp(x) is inf and the
+  // quotient 0.0. NaN falls through to the formula.
+  const double x = -(s_m - at_m) / width_m;
+  if (x < -40.0) return 1.0;
+  if (x > 710.0) return 0.0;
+  return 1.0 / (1.0 + std::exp(x));
 }
 
 double SigmoidStepIntegral(double from_m, double to_m, double at_m, double width_m) {

@@ -85,3 +85,25 @@ TEST_CASE("envelope validation names the field, its value and the range") {
   env.upper = std::nan("");
   CHECK_THROWS_AS(env.Validate(), std::invalid_argument);
 }
+
+TEST_CASE("sigmoid step equals 1/(1 + exp(-(s - at)/w)) bit for bit, tails included") {
+  // SigmoidStep answers its far tails without the exp; the values must be the formula's.
+  const double at = 150.0;
+  for (double w : {0.5, 2.0, 5.0, 37.0}) {
+    for (double x = -800.0; x <= 800.0; x += 0.37) {
+      const double s = at - x * w;  // so that −(s − at)/w is x up to rounding
+      const double formula = 1.0 / (1.0 + std::exp(-(s - at) / w));
+      CHECK(gp::SigmoidStep(s, at, w) == formula);
+    }
+    // Around the shortcut thresholds, in steps of a few ulp of the argument.
+    for (double x0 : {-40.0, 710.0}) {
+      for (int k = -50; k <= 50; ++k) {
+        const double s = at - (x0 + k * 1e-9) * w;
+        CHECK(gp::SigmoidStep(s, at, w) == 1.0 / (1.0 + std::exp(-(s - at) / w)));
+      }
+    }
+  }
+  CHECK(std::isnan(gp::SigmoidStep(std::nan(""), at, 2.0)));
+  CHECK(gp::SigmoidStep(1e300, at, 2.0) == 1.0);
+  CHECK(gp::SigmoidStep(-1e300, at, 2.0) == 0.0);
+}
