@@ -16,10 +16,27 @@ double AverageLower(const gp::PlanningPosterior& post, double a, double b, doubl
   if (!(b > a)) return post.Lower(a, risk);
   const int cells = std::max(1, static_cast<int>(std::ceil((b - a) / kRssAverageStep_m)));
   const double h = (b - a) / cells;
+  // The held prior (unconditioned, PlanningPosterior::conditioned) is constant at and
+  // beyond the hold: those points (the "to_stop" window under occlusion reaches past the
+  // lead) take the value of the first of them, computed once (same bits).
+  const bool held_prior = !post.conditioned();
+  bool have_held = false;
+  double held = 0.0;
   double sum = 0.0;
   for (int k = 0; k <= cells; ++k) {
     const double w = (k == 0 || k == cells) ? 0.5 : 1.0;
-    sum += w * post.Lower(a + k * h, risk);
+    const double x = a + k * h;
+    double lower;
+    if (held_prior && x >= post.hold_beyond_m()) {
+      if (!have_held) {
+        held = post.Lower(x, risk);
+        have_held = true;
+      }
+      lower = held;
+    } else {
+      lower = post.Lower(x, risk);
+    }
+    sum += w * lower;
   }
   return sum * h / (b - a);
 }

@@ -43,19 +43,35 @@ class LeadFrictionQuery {
     }
     if (own_) post_ = &*own_;
   }
-  double operator()(double s_m) const {
+  double operator()(double s_m) {
+    // The held prior is constant at and beyond the hold (PlanningPosterior::conditioned):
+    // under occlusion the hold is the lead itself, so every grid point of the integration
+    // has the value of the first one, computed once (same bits).
+    if (prior_only_ && s_m >= hold_m_) {
+      if (!have_held_) {
+        held_ = Evaluate(s_m);
+        have_held_ = true;
+      }
+      return held_;
+    }
+    return Evaluate(s_m);
+  }
+
+ private:
+  double Evaluate(double s_m) const {
     if (upper_) return post_->Upper(s_m, risk_);
     // FrictionField::PosteriorMean: the held prior mean when nothing conditions the prior.
     return prior_only_ ? field_.PriorMean(std::min(s_m, hold_m_)) : post_->Mean(s_m);
   }
 
- private:
   const gp::FrictionField& field_;
   bool upper_;
   double risk_, hold_m_;
   bool prior_only_;
   std::optional<gp::PlanningPosterior> own_;
   const gp::PlanningPosterior* post_ = nullptr;
+  bool have_held_ = false;
+  double held_ = 0.0;
 };
 }  // namespace
 
@@ -67,7 +83,7 @@ double LeadStoppingDistance(const SupervisorOptions& options, const gp::Friction
   const double required = 0.5 * (lead_speed_mps * lead_speed_mps - vf * vf);  // [J/kg]
   const double h = options.lead_grid_step_m;
   const double g = gp::kGravity_mps2;
-  const LeadFrictionQuery lead_mu(options, field, ego_m, hold_beyond_m);
+  LeadFrictionQuery lead_mu(options, field, ego_m, hold_beyond_m);
   double work = 0.0;
   double mu_prev = lead_mu(lead_m);
   for (int k = 1;; ++k) {

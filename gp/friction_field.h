@@ -107,6 +107,10 @@ class PlanningPosterior {
   WorkStats Work(double from_m, double to_m) const;
   /// Number of observations that condition this posterior (those at x_i <= hold).
   int observation_count() const { return static_cast<int>(positions_.size()); }
+  /// Whether observations or a filtered state condition it. When not, it is the held prior:
+  /// Mean, Std, Lower and Upper at any s >= hold_beyond_m() equal their values at the hold
+  /// (mean and amplitude are both evaluated at min(s, hold)), bit for bit.
+  bool conditioned() const { return conditioned_; }
 
  private:
   // k_h(s, x_i) for all used observations into out (size n).

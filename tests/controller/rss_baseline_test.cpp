@@ -1,4 +1,5 @@
 // RSS-like baseline (41)-(44) against a hand computation.
+#include <algorithm>
 #include <cmath>
 
 #include <catch2/catch.hpp>
@@ -167,4 +168,38 @@ TEST_CASE("baseline readings across a snow → ice step equal a hand computation
   CHECK(ego.min_distance_m == Approx(lit.min_distance_m).epsilon(1e-12));
   CHECK(ego.command_mps2 == Approx(-lower(100.0) * kG).epsilon(1e-12));
   CHECK(ego.command_mps2 < lit.command_mps2);
+}
+
+TEST_CASE("baseline m̄_lower under occlusion equals the trapezoid rule on the per-point bound") {
+  // The "to_stop" window reaches past the lead, where the held prior is constant: the
+  // average takes those points once; it must equal the plain trapezoid rule on
+  // FrictionField::Lower at every point, bit for bit (step and camera ramp: m_lower varies).
+  fg::FrictionModelOptions road;
+  road.envelope.lower = 0.3;
+  road.envelope.upper = 0.5;
+  road.envelope.steps.push_back(fg::EnvelopeStep{150.0, 4.0, 0.1, 0.3});
+  road.camera.confidence_at_view = 0.7;
+  road.camera.view_distance_m = 80.0;
+  const fg::FrictionField field(road);
+  fc::SupervisorOptions o;
+  o.risk = 0.10;
+  o.standstill_gap_m = 2.0;
+  for (bool occluded : {false, true}) {
+    o.occlusion = occluded;
+    for (double lead : {120.0, 147.0, 160.0}) {
+      const fc::RssInputs in{100.0, 20.0, lead, 15.0};
+      const auto out = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
+                                              fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
+      const double hold = occluded ? lead : fg::kNoHold;
+      const double a = in.ego_position_m, b = out.window_end_m;
+      REQUIRE(b > lead);
+      const int cells = std::max(1, static_cast<int>(std::ceil((b - a) / fc::kRssAverageStep_m)));
+      const double h = (b - a) / cells;
+      double sum = 0.0;
+      for (int k = 0; k <= cells; ++k)
+        sum += ((k == 0 || k == cells) ? 0.5 : 1.0) * field.Lower(a + k * h, a, o.risk, hold);
+      INFO("occluded " << occluded << " lead " << lead);
+      CHECK(out.mean_lower_bound == sum * h / (b - a));
+    }
+  }
 }

@@ -135,6 +135,45 @@ TEST_CASE("occlusion holds the lead's friction at its value at the lead") {
   CHECK(fc::OcclusionHold(o, r) == fg::kNoHold);
 }
 
+TEST_CASE("lead stopping distance equals the grid integration of LeadFrictionAt, bit for bit") {
+  // The integration evaluates m_lead once per grid point, and once for all points at or
+  // beyond the hold (the held prior is constant there); compare against the plain loop
+  // over the per-point LeadFrictionAt, with a step and a camera ramp so m_lead varies.
+  fg::FrictionModelOptions road;
+  road.envelope.lower = 0.3;
+  road.envelope.upper = 0.5;
+  road.envelope.steps.push_back(fg::EnvelopeStep{70.0, 3.0, 0.1, 0.3});
+  road.camera.confidence_at_view = 0.6;
+  road.camera.view_distance_m = 50.0;
+  const fg::FrictionField field(road);
+  const double ego = 40.0, vl = 60.0 / 3.6;
+  for (auto lf : {fc::LeadFriction::kUpper, fc::LeadFriction::kMean}) {
+    fc::SupervisorOptions o;
+    o.lead_friction = lf;
+    for (double lead : {45.0, 60.0, 68.5}) {
+      for (double hold : {fg::kNoHold, lead, lead + 7.3, lead + 1000.0}) {
+        const double h = o.lead_grid_step_m, g = fg::kGravity_mps2;
+        const double required = 0.5 * (vl * vl - kVf * kVf);
+        double work = 0.0, expect = -1.0;
+        double mu_prev = fc::LeadFrictionAt(o, field, lead, ego, hold);
+        for (int k = 1;; ++k) {
+          const double x = k * h;
+          REQUIRE(x < 1e4);
+          const double mu = fc::LeadFrictionAt(o, field, lead + x, ego, hold);
+          const double dw = 0.5 * g * (mu_prev + mu) * h;
+          if (work + dw >= required && dw > 0.0) {
+            expect = (x - h) + h * (required - work) / dw;
+            break;
+          }
+          work += dw;
+          mu_prev = mu;
+        }
+        CHECK(fc::LeadStoppingDistance(o, field, ego, lead, vl, hold) == expect);
+      }
+    }
+  }
+}
+
 TEST_CASE("tail (31)-(34) and bound (32) on uniform friction match the closed form") {
   fg::FrictionModelOptions road;
   road.envelope.lower = 0.6;
