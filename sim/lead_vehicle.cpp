@@ -100,9 +100,24 @@ void LeadVehicle::Step(double dt_s, const gp::FrictionProfile& true_mu) {
   auto demand = [&](double s) {
     return braking ? -p.gravity_mps2 * std::max(0.0, true_mu.At(s)) : demand_mps2_;
   };
-  const controller::ParticleState next = controller::ParticleRk4Step(
-      p.drag_per_m, p.tau_av_s, dt_s, {position_m_, speed_mps_, tangential_accel_mps2_},
-      demand_mps2_, demand);
+  const controller::ParticleState x{position_m_, speed_mps_, tangential_accel_mps2_};
+  controller::ParticleState next;
+  // Equilibrium under a held demand (the lead cruising before it brakes): V̇ = 0 and ȧ_v = 0
+  // at the start make every RK4 stage start from (V, a_v) itself, so every slope is the
+  // same zero and the step returns V and a_v unchanged and s + h/6 (V + 2V + 2V + V): the
+  // values ParticleRk4Step computes then, bit for bit, without its four stages. V > 0 and
+  // a_v > 0 keep signed zeros out of it (V + 0 = V, a_v + 0 = a_v exactly).
+  const double inv_tau = 1.0 / p.tau_av_s;
+  if (!braking && x.speed_mps > 0.0 && x.accel_mps2 > 0.0 &&
+      controller::ParticleSpeedRate(p.drag_per_m, x.speed_mps, x.accel_mps2) == 0.0 &&
+      controller::ParticleAccelRate(inv_tau, x.accel_mps2, demand_mps2_) == 0.0) {
+    const double v = x.speed_mps;
+    next.position_m = x.position_m + dt_s / 6.0 * (v + 2.0 * v + 2.0 * v + v);
+    next.speed_mps = v;
+    next.accel_mps2 = x.accel_mps2;
+  } else {
+    next = controller::ParticleRk4Step(p.drag_per_m, p.tau_av_s, dt_s, x, demand_mps2_, demand);
+  }
   position_m_ = next.position_m;
   speed_mps_ = next.speed_mps;
   tangential_accel_mps2_ = next.accel_mps2;

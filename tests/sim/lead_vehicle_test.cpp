@@ -3,6 +3,8 @@
 // and spatially varying friction, cruise, braking trigger and the hold at V_f.
 #include "sim/lead_vehicle.h"
 
+#include "controller/particle_model.h"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -139,6 +141,42 @@ TEST_CASE("lead cruises at constant speed before the braking point") {
   CHECK(lead.position_m() == Approx(v0 * 5.0).epsilon(1e-9));
   CHECK(lead.accel_mps2() == Approx(0.0).margin(1e-12));
   CHECK(lead.demand_mps2() == Approx(lead.params().drag_per_m * v0 * v0));
+}
+
+TEST_CASE("lead steps equal the plain RK4 of (3) bit for bit, at and away from equilibrium") {
+  // The lead skips the RK4 stages at a held-demand equilibrium (cruise, and the hold at V_f
+  // once it has settled); every step of a whole run (cruise, braking, hold) must still
+  // equal controller::ParticleRk4Step on the same state and demand.
+  for (double v0 : {60.0 / 3.6, 21.3, 8.0}) {
+    for (double mu_road : {0.35, 0.9}) {
+      LeadVehicleParams p;
+      p.brake_at_m = 80.0;
+      LeadVehicle lead{p};
+      lead.Reset(0.0, v0);
+      const FrictionProfile mu = Constant(mu_road);
+      int mismatches = 0;
+      for (int i = 0; i < 30000; ++i) {
+        const LeadVehicle before = lead;
+        lead.Step(kDt, mu);
+        const bool braking = lead.phase() == LeadVehicle::Phase::kBraking;
+        const double d = lead.demand_mps2();
+        auto demand = [&](double s) { return braking ? -p.gravity_mps2 * std::max(0.0, mu.At(s)) : d; };
+        fasp::controller::ParticleState ref = fasp::controller::ParticleRk4Step(
+            p.drag_per_m, p.tau_av_s, kDt, {before.position_m(), before.speed_mps(), before.tangential_accel_mps2()},
+            d, demand);
+        if (ref.speed_mps < 0.0) {
+          ref.speed_mps = 0.0;
+          if (ref.accel_mps2 < 0.0) ref.accel_mps2 = 0.0;
+        }
+        if (!(ref.position_m == lead.position_m() && ref.speed_mps == lead.speed_mps() &&
+              ref.accel_mps2 == lead.tangential_accel_mps2()))
+          ++mismatches;
+      }
+      INFO("v0 " << v0 << " mu " << mu_road);
+      CHECK(lead.final_speed_reached());
+      CHECK(mismatches == 0);
+    }
+  }
 }
 
 TEST_CASE("lead brakes at its true friction limit and then holds V_f") {
