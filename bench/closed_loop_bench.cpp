@@ -1,7 +1,8 @@
 // Cost of one whole closed-loop run as the Monte Carlo batches do it (sim::ClosedLoop::Run
 // with keep_log = false, the truth sampled from the run's seed): an AEB run of Table I
 // (risk 10 %), an ACC run of Table II (camera 100 %, not occluded, lead upper), the same ACC
-// run under the RSS baseline of Table IV and an AEB road of the calibration suite. Each
+// run under the RSS baseline of Table IV, the Table II row occluded, an RSS reading with the
+// stopping-stretch window, and an ACC and an AEB road of the calibration suite. Each
 // benchmark iteration is one run; every benchmark runs exactly 64 iterations, runs 0..63 of
 // seed 1, so that two builds time the same runs (compare with --benchmark_repetitions). `fasp paper` at 1,000 runs per row does ~37,000 such
 // runs (issue 15 §4), so CPU per run times the counts in DEVELOPERS.md is the job's CPU.
@@ -68,6 +69,30 @@ void BM_RssRunTable4(benchmark::State& state) {
   state.SkipWithError("table4_acc_baseline.toml: no RSS row");
 }
 BENCHMARK(BM_RssRunTable4)->Unit(benchmark::kMillisecond)->Iterations(64);
+
+void BM_AccRunTable2Occluded(benchmark::State& state) {
+  RunBatch(state, Row("scenarios/table2_acc_factors.toml", "camera 100 % · occluded · lead upper"));
+}
+BENCHMARK(BM_AccRunTable2Occluded)->Unit(benchmark::kMillisecond)->Iterations(64);
+
+// An RSS reading whose m̄_lower window is the ego's stopping stretch (reaches past the lead).
+void BM_RssRunReadingToStop(benchmark::State& state) {
+  fasp::sim::ScenarioSet set =
+      fasp::sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "table4_rss_readings.toml");
+  for (const auto& c : set.combinations) {
+    if (c.rss.reading.window == fasp::controller::RssWindow::kToStop) {
+      RunBatch(state, c);
+      return;
+    }
+  }
+  state.SkipWithError("table4_rss_readings.toml: no to_stop row");
+}
+BENCHMARK(BM_RssRunReadingToStop)->Unit(benchmark::kMillisecond)->Iterations(64);
+
+void BM_AccRunCalibrationRoad(benchmark::State& state) {
+  RunBatch(state, Row("calibration/acc_01_matern15_snow_ice.toml", ""));
+}
+BENCHMARK(BM_AccRunCalibrationRoad)->Unit(benchmark::kMillisecond)->Iterations(64);
 
 void BM_AebRunCalibrationRoad(benchmark::State& state) {
   RunBatch(state, Row("calibration/aeb_02_matern15_damp_60kph_30m.toml", ""));
