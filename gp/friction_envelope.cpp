@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -22,7 +23,16 @@ double SigmoidStep(double s_m, double at_m, double width_m) {
   const double x = -(s_m - at_m) / width_m;
   if (x < -40.0) return 1.0;
   if (x > 710.0) return 0.0;
-  return 1.0 / (1.0 + std::exp(x));
+  // The value is a function of x alone (±0 give the same), and the planner asks for the
+  // same x twice in a row: the prior mean m(s) and the amplitude a(s) of a bound (37)/(38)
+  // both step at an envelope step. The calling thread's last argument and value are kept
+  // (as NormalQuantile does), so the second asks no exp.
+  thread_local double last_x = std::numeric_limits<double>::quiet_NaN();
+  thread_local double last_value = 0.0;
+  if (x == last_x) return last_value;
+  last_value = 1.0 / (1.0 + std::exp(x));
+  last_x = x;
+  return last_value;
 }
 
 double SigmoidStepIntegral(double from_m, double to_m, double at_m, double width_m) {

@@ -103,6 +103,14 @@ TEST_CASE("sigmoid step equals 1/(1 + exp(-(s - at)/w)) bit for bit, tails inclu
       }
     }
   }
+  // Repeated and alternating arguments (the function keeps its last argument per thread).
+  for (double s : {140.0, 140.0, 151.0, 140.0, 151.0, 151.0, 149.5, 149.5}) {
+    for (double w : {2.0, 3.0, 2.0}) {
+      CHECK(gp::SigmoidStep(s, at, w) == 1.0 / (1.0 + std::exp(-(s - at) / w)));
+      CHECK(gp::SigmoidStep(s, at + 1.0, w) == 1.0 / (1.0 + std::exp(-(s - (at + 1.0)) / w)));
+    }
+  }
+  CHECK(std::isnan(gp::SigmoidStep(std::nan(""), at, 2.0)));
   CHECK(std::isnan(gp::SigmoidStep(std::nan(""), at, 2.0)));
   CHECK(gp::SigmoidStep(1e300, at, 2.0) == 1.0);
   CHECK(gp::SigmoidStep(-1e300, at, 2.0) == 0.0);
