@@ -58,7 +58,9 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   CHECK(html.find("on the same roads: 1 of 2 hold") != std::string::npos);
   CHECK(html.find("18.0 %") != std::string::npos);  // the paper scheme's road_a
   CHECK(html.find("badge exceeded") != std::string::npos);
-  const auto files = fasp::reports::internal::CalibrationFiles(fasp::reports::ReportInputs{.source_dir = d});
+  fasp::reports::ReportInputs in;
+  in.source_dir = d;
+  const auto files = fasp::reports::internal::CalibrationFiles(in);
   CHECK(files.size() == 2);
   fs::remove_all(d);
 }
