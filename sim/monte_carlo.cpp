@@ -22,6 +22,7 @@
 #include "gp/friction_field.h"
 #include "dist/mpi_context.h"
 #include "results/atomic_file.h"
+#include "results/error.h"
 #include "results/shard.h"
 #include "results/statistics.h"
 #include "sim/closed_loop.h"
@@ -61,7 +62,17 @@ std::optional<results::McSummary> FinishedBatch(const Scenario& scenario, std::u
                                                 const std::filesystem::path& out_dir) {
   const std::filesystem::path summary_file = out_dir / "summary.json", runs_file = out_dir / "runs.csv";
   if (!std::filesystem::exists(summary_file) || !std::filesystem::exists(runs_file)) return std::nullopt;
-  const results::McSummary done = results::ReadMcSummary(summary_file);
+  // A file that does not read back is bad input to --resume (exit 2), not a failure.
+  auto unreadable = [](const std::exception& e) {
+    throw std::invalid_argument(std::string(e.what()) +
+                                " (under --resume: remove the folder's files, or rerun without --resume)");
+  };
+  results::McSummary done;
+  try {
+    done = results::ReadMcSummary(summary_file);
+  } catch (const results::FileError& e) {
+    unreadable(e);
+  }
   const results::McSummary want = results::Summarize(BatchInfoOf(scenario, seed), {});
   auto differs = [&](const std::string& what) {
     throw std::invalid_argument(summary_file.string() + ": a finished batch of another " + what +
@@ -74,7 +85,11 @@ std::optional<results::McSummary> FinishedBatch(const Scenario& scenario, std::u
   if (done.mode != want.mode || done.controller != want.controller || done.solver != want.solver ||
       done.risk != want.risk || done.braking_model != want.braking_model || done.parameters != want.parameters)
     differs("parameter set (an override such as --braking-model or --solver differs)");
-  if (static_cast<int>(results::ReadRunsCsv(runs_file).size()) != runs) differs("run count (runs.csv)");
+  try {
+    if (static_cast<int>(results::ReadRunsCsv(runs_file).size()) != runs) differs("run count (runs.csv)");
+  } catch (const results::FileError& e) {
+    unreadable(e);
+  }
   return done;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <vector>
 
 #include "tests/app/cli_harness.h"
@@ -82,4 +83,9 @@ TEST_CASE("fasp calibrate --resume takes finished rows from disk and refuses ano
   CHECK(r.status == 2);
   CHECK(r.err.find("parameter set") != std::string::npos);
   CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
+  // A finished row whose file does not read back is bad input too (exit 2, the file named).
+  { std::ofstream(first / "risk-5" / "summary.json") << "{\"runs\": "; }
+  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --out " + b.string() + " --resume");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("risk-5/summary.json") != std::string::npos);
 }
