@@ -466,6 +466,11 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
 
   std::atomic<int> completed{resumed};
   std::atomic<int> local_running{jobs};
+  // The last local worker to finish wakes the main loop, which otherwise sleeps up to 100 ms
+  // between its progress/checkpoint rounds (that sleep ended every batch ~50 ms late on
+  // average, both cores idle: ~5 s of the 84 calibration batches of fasp paper).
+  std::mutex finish_mutex;
+  std::condition_variable finished;
   long long remote_solves = 0;
   std::vector<std::unique_ptr<Runner>> runners;
   for (int w = 0; w < jobs; ++w) runners.push_back(std::make_unique<Runner>(Runner{scenario, field, options, {}, {}}));
@@ -488,7 +493,10 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
         if (!worker_error) worker_error = std::current_exception();
         interrupted.store(true);
       }
-      local_running.fetch_sub(1);
+      if (local_running.fetch_sub(1) == 1) {
+        std::lock_guard<std::mutex> lock(finish_mutex);
+        finished.notify_all();
+      }
     });
   }
 
@@ -597,7 +605,8 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
       if (ranks > 1) {
         std::this_thread::sleep_for(std::chrono::microseconds(1000));
       } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        std::unique_lock<std::mutex> lock(finish_mutex);
+        finished.wait_for(lock, std::chrono::milliseconds(100), [&] { return local_running.load() == 0; });
       }
     }
   } catch (const std::exception& e) {
