@@ -4,10 +4,16 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <memory>
+#include <filesystem>
+#include <cstdlib>
+#include <csignal>
+#include <atomic>
 #include <iostream>
 #include <optional>
 
 #include "app/assets_dir.h"
+#include "app/build_info.h"
 #include "app/commands.h"
 #include "dist/mpi_context.h"
 #include "render/calibration_suite_figure.h"
@@ -91,6 +97,24 @@ Action RegisterCalibrate(CLI::App& app) {
     o.mc.jobs = args->jobs;
     o.mc.resume = args->resume;
     o.mc.resumable = true;
+    // Fault injection for the --resume test (tests/app): with FASP_TEST_INTERRUPT_AT_RUN=k the
+    // k-th run the suite starts (counted over all batches; use --jobs 1) raises SIGINT, as a
+    // user's Ctrl-C would.
+    if (const char* k = std::getenv("FASP_TEST_INTERRUPT_AT_RUN")) {
+      auto started = std::make_shared<std::atomic<long>>(0);
+      const long at = std::atol(k);
+      o.mc.before_run = [started, at](int) {
+        if (started->fetch_add(1) + 1 == at) std::raise(SIGINT);
+      };
+    }
+    // What a --resume must match: the build and every option that changes a result.
+    o.resume_identity = std::string("fasp ") + BuildGitCommit() + "; " +
+                        (args->random_roads > 0 ? "random roads " + std::to_string(args->random_roads) + " seed " +
+                                                      std::to_string(args->road_seed)
+                                                : "suite " + std::filesystem::absolute(suite_dir).lexically_normal().string()) +
+                        "; runs " + std::to_string(args->runs) + "; seed " + std::to_string(args->seed) + "; solver " +
+                        (args->solver.empty() ? "(files)" : args->solver) + "; braking model " +
+                        (args->braking_model.empty() ? "(files)" : args->braking_model);
     o.solver = args->solver;
     if (!args->braking_model.empty()) {
       controller::BrakingModel m{};

@@ -56,10 +56,11 @@ enum class LeadFriction { kUpper, kMean };
 ///    (docs/calibration.md).
 ///  - kAbsFull: kAbs, and a required stop before an obstacle (AEB) is braked fully from
 ///    its first control update: the demand abs_demand_mps2 with ABS until V <= V_f. The
-///    plan before the stop is the paper's; the stop then uses all the friction the road
-///    has from the braking point on, so a hit needs W_true(s_b, stop) below the kinetic
-///    energy to shed (plus the lag loss): the event the chance constraint (25) planned
-///    at s_b bounds by α, whatever the road does after s_b.
+///    plan before the stop is the paper's; the stop then brakes at the friction limit
+///    from the braking point on, so a hit needs W_true(s_b, stop) below the kinetic energy
+///    to shed plus what the stop loses (the lag, ABS below the peak): close to the event
+///    the chance constraint (25) bounds by α at s_b when the cruise plan was made for the
+///    stop's distance, whatever the road does after s_b (docs/calibration.md).
 enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight, kAbsFull };
 /// Every BrakingModel, in declaration order (the one list commands and the schema offer).
 inline constexpr BrakingModel kBrakingModels[] = {BrakingModel::kPaper,         BrakingModel::kAbs,

@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <set>
 
 #include "results/atomic_file.h"
+#include "results/error.h"
+#include "results/json_file.h"
 #include "sim/scenario.h"
 #include "dist/mpi_context.h"
 #include "results/statistics.h"
@@ -78,6 +81,52 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
   CalibrationResult result;
   const bool writes = dist::IsRoot();  // under MPI every rank runs every batch, rank 0 writes
   if (writes) std::filesystem::create_directories(out_dir);
+  // The resume marker: the command's identity and the batch folders finished so far (relative
+  // to out_dir). --resume needs it and takes exactly those folders from disk; everything else
+  // runs again, so rows left from an older run in the same folder are never mixed in.
+  const std::filesystem::path marker = out_dir / "calibration.resume.json";
+  std::set<std::string> finished;
+  nlohmann::ordered_json record;
+  McOptions mc_base = options.mc;
+  if (writes) {
+    if (options.mc.resume) {
+      if (!std::filesystem::exists(marker)) {
+        throw std::invalid_argument(marker.string() + ": missing: there is no interrupted fasp calibrate to resume in " +
+                                    out_dir.string() + " (the file is written when a suite starts and removed when "
+                                    "it ends); rerun without --resume");
+      }
+      try {
+        record = results::ReadOrderedJsonFile(marker);
+        if (record.at("identity").get<std::string>() != options.resume_identity) {
+          throw std::invalid_argument(marker.string() + ": the interrupted suite was another command or build ('" +
+                                      record.at("identity").get<std::string>() + "', this one is '" +
+                                      options.resume_identity + "'); rerun without --resume");
+        }
+        for (const auto& d : record.at("finished"))
+          finished.insert((out_dir / d.get<std::string>()).lexically_normal().string());
+      } catch (const results::FileError& e) {
+        throw std::invalid_argument(std::string(e.what()) + " (under --resume; rerun without it)");
+      } catch (const nlohmann::json::exception& e) {
+        throw std::invalid_argument(marker.string() + ": not a resume record of fasp calibrate (" + e.what() +
+                                    "); rerun without --resume");
+      }
+    } else {
+      // A suite started afresh abandons any earlier one in this folder: its checkpoints go, so
+      // that a later --resume of this suite cannot continue from them.
+      std::error_code ec;
+      for (auto it = std::filesystem::recursive_directory_iterator(out_dir, ec);
+           !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+        if (it->path().filename() == "runs.partial.csv") std::filesystem::remove(it->path(), ec);
+      }
+      record = {{"identity", options.resume_identity}, {"finished", nlohmann::ordered_json::array()}};
+      results::WriteFileAtomic(marker, record.dump(2) + "\n");
+    }
+    mc_base.finished_batches = &finished;
+    mc_base.on_batch_written = [&](const std::filesystem::path& dir) {
+      record["finished"].push_back(dir.lexically_relative(out_dir).generic_string());
+      results::WriteFileAtomic(marker, record.dump(2) + "\n");
+    };
+  }
   nlohmann::ordered_json timing;
   timing["roads"] = nlohmann::ordered_json::array();
   for (const std::filesystem::path& file : files) {
@@ -85,7 +134,7 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
     ApplyOverrides(options, &set.base);
     for (Scenario& c : set.combinations) ApplyOverrides(options, &c);
     const std::string road = file.stem().string();
-    McOptions mc = options.mc;
+    McOptions mc = mc_base;
     mc.progress_label = road;
     if (writes) std::filesystem::create_directories(out_dir / road);
     const auto r0 = std::chrono::steady_clock::now();
@@ -118,6 +167,8 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
   results::WriteFileAtomic(out_dir / "calibration.csv", CalibrationCsv(result.rows));
   results::WriteFileAtomic(out_dir / "calibration.json", CalibrationJson(result.rows).dump(2) + "\n");
   results::WriteFileAtomic(out_dir / "calibration_timing.json", timing.dump(2) + "\n");
+  std::error_code ec;
+  std::filesystem::remove(marker, ec);
   return result;
 }
 

@@ -24,6 +24,10 @@ struct CalibrationOptions {
   std::optional<controller::BrakingModel> braking_model;
   /// Overrides controller.solver of every file when non-empty.
   std::string solver;
+  /// What must match for mc.resume to continue a suite in out_dir (the command's options and
+  /// the build): recorded in out_dir/calibration.resume.json when a suite starts, with each
+  /// batch folder as it finishes; removed when the suite is done.
+  std::string resume_identity;
 };
 
 struct CalibrationRow {

@@ -37,7 +37,7 @@ void OnSigint(int) { InterruptFlag().store(true); }
 
 // First line of runs.partial.csv: which batch the rows belong to.
 std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs) {
-  return "checkpoint v2,scenario_hash=" + ContentHash(s.source_text) + ",seed=" + std::to_string(seed) +
+  return "checkpoint v2,scenario_hash=" + ScenarioHash(s) + ",seed=" + std::to_string(seed) +
          ",runs=" + std::to_string(runs);
 }
 
@@ -104,7 +104,7 @@ results::BatchInfo BatchInfoOf(const Scenario& s, std::uint64_t seed) {
   results::BatchInfo b;
   b.name = s.name;
   b.label = s.label;
-  b.scenario_hash = ContentHash(s.source_text);
+  b.scenario_hash = ScenarioHash(s);
   b.mode = s.mode == Mode::kAeb ? results::Mode::kAeb : results::Mode::kAcc;
   b.controller = s.controller_kind == ControllerKind::kMpc ? results::ControllerKind::kMpc
                                                            : results::ControllerKind::kRssBaseline;
@@ -324,15 +324,15 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   const int jobs = std::max(1, std::min(options.jobs > 0 ? options.jobs : default_jobs, std::max(1, total)));
   const gp::FrictionField field(scenario.friction);
 
-  // --resume over a sweep or a suite: a batch that finished before the interruption is taken
-  // as it is on disk (its files are not rewritten). In one process only: under MPI the other
-  // ranks cannot see rank 0's folder, so a finished batch is run again (the same bytes).
-  if (options.resume && ranks == 1 && !sharded && !out_dir.empty() &&
+  // --resume of a suite: a batch that finished in the interrupted run is taken as it is on
+  // disk (its files are not rewritten). In one process only: under MPI the other ranks
+  // cannot see rank 0's folder, so a finished batch is run again (the same bytes).
+  if (options.resume && options.finished_batches != nullptr && ranks == 1 && !sharded && !out_dir.empty() &&
+      options.finished_batches->count(out_dir.lexically_normal().string()) > 0 &&
       !std::filesystem::exists(out_dir / "runs.partial.csv")) {
     if (std::optional<results::McSummary> done = FinishedBatch(scenario, options.seed, runs, out_dir)) {
       McResult result;
       result.summary = std::move(*done);
-      result.rows = results::ReadRunsCsv(out_dir / "runs.csv");
       results::McTiming& t = result.timing;
       t.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
       t.runs_resumed = runs;
@@ -377,6 +377,7 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
         results::WriteFileAtomic(out_dir / "runs.csv", results::RunsCsv(result.rows));
         results::WriteFileAtomic(out_dir / "summary.json", results::ToJson(result.summary).dump(2) + "\n");
         results::WriteFileAtomic(out_dir / "timing.json", results::ToJson(result.timing).dump(2) + "\n");
+        if (options.on_batch_written) options.on_batch_written(out_dir);
       }
       return result;
     }
@@ -674,6 +675,7 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
     results::WriteFileAtomic(out_dir / "timing.json", results::ToJson(result.timing).dump(2) + "\n");
     std::error_code ec;
     std::filesystem::remove(partial, ec);
+    if (!sharded && options.on_batch_written) options.on_batch_written(out_dir);
   }
   if (options.reuse != nullptr && ranks == 1 && !sharded) options.reuse->Store(scenario, options.seed, result.rows);
   return result;

@@ -25,6 +25,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -47,9 +48,16 @@ struct McOptions {
   int jobs = 0;
   /// Progress line on stderr (only when it is a terminal).
   bool progress = true;
-  /// Continue from DIR/runs.partial.csv; in one process, a batch whose folder already holds
-  /// its finished files (summary.json of this very batch, runs.csv) is taken from them.
+  /// Continue from DIR/runs.partial.csv.
   bool resume = false;
+  /// With resume, in one process: batch folders (as passed to RunMonteCarlo) that finished in
+  /// the run being resumed (fasp calibrate records them as they finish). Their files are
+  /// taken as they are, after checking that summary.json is this very batch's; the result
+  /// then has the summary and no rows. Folders not listed run again. nullptr: none.
+  const std::set<std::string>* finished_batches = nullptr;
+  /// Called on rank 0 once a batch's results files are written (not for shards), with its
+  /// folder.
+  std::function<void(const std::filesystem::path& out_dir)> on_batch_written;
   /// Label printed in the progress line.
   std::string progress_label;
   /// Shortest time between two checkpoints [s] (the interval grows to 20× the time one

@@ -657,25 +657,44 @@ toml::table ToToml(const SourceTable& t) {
 
 /// The file as given when it used no other file, else the resolved scenario with a header
 /// naming every file read and its content hash.
-std::string SourceText(const LoadState& st, const SourceTable& tree, const std::string& text) {
-  if (st.files.size() <= 1) return text;
-  std::ostringstream o;
-  o << "# Resolved by fasp from these files (the scenario, its bases, vehicle files), with content hashes:\n";
-  // Named relative to the scenario's own folder, so that the text (and the scenario_hash
-  // of the results) is the same wherever the files are (another checkout, another machine).
-  const fs::path home = fs::path(st.files.front().first).parent_path();
-  for (const auto& [name, body] : st.files) {
-    const fs::path rel = fs::path(name).lexically_normal().lexically_relative(home.lexically_normal());
-    o << "#   " << (rel.empty() ? fs::path(name).lexically_normal() : rel).generic_string() << "  "
-      << ContentHash(body) << '\n';
-  }
+std::string ResolvedToml(const SourceTable& tree) {
   auto copy = Clone(tree);
   copy->Erase("extends");
+  std::ostringstream o;
   o << toml::toml_formatter(ToToml(*copy)) << '\n';
   return o.str();
 }
 
+std::string SourceText(const LoadState& st, const SourceTable& tree, const std::string& text) {
+  if (st.files.size() <= 1) return text;
+  std::ostringstream o;
+  o << "# Resolved by fasp from these files (the scenario, its bases, vehicle files), with content hashes:\n";
+  // Named relative to the scenario's own folder where they can be (for a reader; the hash
+  // does not use the names, see SourceHash).
+  std::error_code ec;
+  const fs::path home = fs::absolute(fs::path(st.files.front().first), ec).parent_path().lexically_normal();
+  for (const auto& [name, body] : st.files) {
+    const fs::path abs = fs::absolute(fs::path(name), ec).lexically_normal();
+    const fs::path rel = abs.lexically_relative(home);
+    o << "#   " << (rel.empty() ? abs : rel).generic_string() << "  " << ContentHash(body) << '\n';
+  }
+  o << ResolvedToml(tree);
+  return o.str();
+}
+
+// The identity hashed into scenario_hash: the same as SourceText without the file names.
+std::string SourceHash(const LoadState& st, const SourceTable& tree, const std::string& text) {
+  if (st.files.size() <= 1) return ContentHash(text);
+  std::string identity = "# Resolved by fasp from files with content hashes:\n";
+  for (const auto& file : st.files) identity += "#   " + ContentHash(file.second) + '\n';
+  return ContentHash(identity + ResolvedToml(tree));
+}
+
 }  // namespace
+
+std::string ScenarioHash(const Scenario& scenario) {
+  return scenario.source_hash.empty() ? ContentHash(scenario.source_text) : scenario.source_hash;
+}
 
 std::string ContentHash(const std::string& text) {
   std::uint64_t h = 1469598103934665603ull;
@@ -844,6 +863,7 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
 
   // Every file read (bases, vehicle files of every combination) is known now.
   const std::string source_text = SourceText(st, *tree, text);
+  const std::string source_hash = SourceHash(st, *tree, text);
   std::vector<std::string> files;
   for (const auto& [name, body] : st.files) files.push_back(name);
   for (Scenario* s : [&] {
@@ -853,6 +873,7 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
        }()) {
     s->source_path = source_name;
     s->source_text = source_text;
+    s->source_hash = source_hash;
     s->source_files = files;
   }
   return set;

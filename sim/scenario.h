@@ -132,6 +132,11 @@ struct Scenario {
   /// file used and its content hash (so a change in any of them changes the hash).
   std::string source_path;
   std::string source_text;
+  /// The scenario's identity hash (ScenarioHash): of source_text for a file that uses no other
+  /// file; for a composed one, of the resolved TOML and the content hashes of the files read,
+  /// in order, not of their names or places (the same for every checkout, install and
+  /// spelling of the path). Empty when not read from a file: ScenarioHash hashes source_text.
+  std::string source_hash;
   /// The files read, the scenario file first, then its bases (extends), then vehicle files.
   std::vector<std::string> source_files;
   /// Human label of the sweep combination ("" when not from a sweep).
@@ -169,6 +174,9 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
 
 /// FNV-1a 64-bit of the text, as 16 hex digits (the scenario's content hash).
 std::string ContentHash(const std::string& text);
+/// scenario.source_hash, or ContentHash(source_text) when it is empty: the scenario_hash of
+/// results, checkpoints and shards.
+std::string ScenarioHash(const Scenario& scenario);
 
 /// All effective parameters as dotted key → JSON value text, in file units, for reports:
 /// every field of every table (sim/scenario_schema.h) read from the struct itself, so a

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -48,44 +49,57 @@ TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out 
 
 }  // namespace
 
-TEST_CASE("fasp calibrate --resume takes finished rows from disk and refuses another batch's", "[app][resume]") {
+TEST_CASE("fasp calibrate --resume continues an interrupted suite to the bytes of an uninterrupted one", "[app][resume]") {
   TempDir dir;
   const auto a = dir.path() / "a";
   const auto b = dir.path() / "b";
-  auto r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 2 --out " + a.string());
+  const std::string roads = "calibrate --random-roads 2 --road-seed 3 ";
+  auto r = RunFasp(roads + "--runs 6 --jobs 1 --out " + a.string());
   INFO(r.err);
   REQUIRE(r.status == 0);
-  // b: the first road finished, the second never started (as after an interruption there).
-  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 2 --out " + b.string());
+  CHECK_FALSE(std::filesystem::exists(a / "calibration.resume.json"));  // removed at the end
+  // b: an older, complete suite at another run count, then this one interrupted (Ctrl-C) at
+  // its 15th run: two rows of the first road finished, the third has a checkpoint, the rest
+  // still hold the older suite's files (which must not be taken).
+  REQUIRE(RunFasp(roads + "--runs 4 --jobs 2 --out " + b.string()).status == 0);
+  ::setenv("FASP_TEST_INTERRUPT_AT_RUN", "15", 1);
+  r = RunFasp(roads + "--runs 6 --jobs 1 --out " + b.string());
+  ::unsetenv("FASP_TEST_INTERRUPT_AT_RUN");
+  REQUIRE(r.status == 130);
+  CHECK(r.err.find("--resume") != std::string::npos);
+  REQUIRE(std::filesystem::exists(b / "calibration.resume.json"));
+  // Another seed cannot continue it; a corrupt finished row is named (both exit 2).
+  r = RunFasp(roads + "--runs 6 --seed 9 --out " + b.string() + " --resume");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("another command or build") != std::string::npos);
+  std::vector<std::filesystem::path> dirs;
+  for (const auto& e : std::filesystem::directory_iterator(b))
+    if (e.is_directory() && e.path().filename() != "roads") dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end());
+  REQUIRE(dirs.size() == 2);
+  const std::filesystem::path row = dirs[0] / "risk-1";
+  const std::string good = ReadAll(row / "summary.json"), timing = ReadAll(row / "timing.json");
+  { std::ofstream(row / "summary.json") << "{\"runs\": "; }
+  r = RunFasp(roads + "--runs 6 --out " + b.string() + " --resume");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("risk-1/summary.json") != std::string::npos);
+  { std::ofstream(row / "summary.json") << good; }
+  // The same command with --resume: every results file is the uninterrupted run's.
+  r = RunFasp(roads + "--runs 6 --jobs 2 --out " + b.string() + " --resume");
+  INFO(r.err);
   REQUIRE(r.status == 0);
-  std::vector<std::filesystem::path> roads;
-  for (const auto& e : std::filesystem::directory_iterator(b)) {
-    if (e.is_directory() && e.path().filename() != "roads") roads.push_back(e.path());
+  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
+  for (const auto& d : dirs) {
+    for (const char* risk : {"risk-1", "risk-5", "risk-10", "risk-30"}) {
+      INFO(d.filename().string() << "/" << risk);
+      CHECK(ReadAll(d / risk / "runs.csv") == ReadAll(a / d.filename() / risk / "runs.csv"));
+      CHECK(ReadAll(d / risk / "summary.json") == ReadAll(a / d.filename() / risk / "summary.json"));
+    }
   }
-  std::sort(roads.begin(), roads.end());
-  REQUIRE(roads.size() == 2);
-  const std::filesystem::path first = roads[0], second = roads[1];
-  std::filesystem::remove_all(second);
-  std::filesystem::remove(b / "calibration.csv");
-  const std::string first_timing = ReadAll(first / "risk-1" / "timing.json");
-  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --jobs 1 --out " + b.string() + " --resume");
-  INFO(r.err);
-  REQUIRE(r.status == 0);
-  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
-  CHECK(ReadAll(second / "risk-10" / "runs.csv") == ReadAll(a / second.filename() / "risk-10" / "runs.csv"));
-  CHECK(ReadAll(first / "risk-1" / "timing.json") == first_timing);  // taken as it was, not rerun
-  // Another seed or braking model over the same folder: refused, nothing written.
-  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --seed 9 --out " + b.string() + " --resume");
+  CHECK(ReadAll(row / "timing.json") == timing);  // a finished row is taken, not rerun
+  CHECK_FALSE(std::filesystem::exists(b / "calibration.resume.json"));
+  // Nothing left to resume.
+  r = RunFasp(roads + "--runs 6 --out " + b.string() + " --resume");
   CHECK(r.status == 2);
-  CHECK(r.err.find("another seed") != std::string::npos);
-  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --braking-model abs --out " + b.string() +
-              " --resume");
-  CHECK(r.status == 2);
-  CHECK(r.err.find("parameter set") != std::string::npos);
-  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
-  // A finished row whose file does not read back is bad input too (exit 2, the file named).
-  { std::ofstream(first / "risk-5" / "summary.json") << "{\"runs\": "; }
-  r = RunFasp("calibrate --random-roads 2 --road-seed 3 --runs 4 --out " + b.string() + " --resume");
-  CHECK(r.status == 2);
-  CHECK(r.err.find("risk-5/summary.json") != std::string::npos);
+  CHECK(r.err.find("no interrupted fasp calibrate") != std::string::npos);
 }

@@ -140,15 +140,27 @@ TEST_CASE("the resolved text of a composed file does not depend on where the fil
   a.Write("bases/road.toml", base);
   b.Write("bases/road.toml", base);
   const fs::path fa = a.Write("runs/top.toml", top), fb = b.Write("runs/top.toml", top);
-  const fs::path cwd = fs::current_path();
-  fs::current_path(b.path);
-  const auto sb = LoadScenarioFile(fs::path("runs") / ".." / "runs" / "top.toml");
-  fs::current_path(cwd);
+  struct Cwd {  // restored even when a load throws
+    fs::path saved = fs::current_path();
+    ~Cwd() { fs::current_path(saved); }
+  };
+  fasp::sim::ScenarioSet sb;
+  {
+    Cwd keep;
+    fs::current_path(b.path);
+    sb = LoadScenarioFile(fs::path("runs") / ".." / "runs" / "top.toml");
+  }
   const auto sa = LoadScenarioFile(fa);
   CHECK(sa.base.source_text == sb.base.source_text);
   CHECK_THAT(sa.base.source_text, Catch::Contains("#   top.toml  ") && Catch::Contains("#   ../bases/road.toml  "));
   CHECK(sa.base.source_text.find(a.path.string()) == std::string::npos);
-  (void)fb;
+  CHECK(fasp::sim::ScenarioHash(sa.base) == fasp::sim::ScenarioHash(sb.base));
+  // The same files spelled through "..": the same hash.
+  const auto sc = LoadScenarioFile(a.path / "bases" / ".." / "runs" / "top.toml");
+  CHECK(fasp::sim::ScenarioHash(sc.base) == fasp::sim::ScenarioHash(sa.base));
+  // A change in a base changes it.
+  b.Write("bases/road.toml", base + "[controller]\nrisk = 0.05\n");
+  CHECK(fasp::sim::ScenarioHash(LoadScenarioFile(fb).base) != fasp::sim::ScenarioHash(sa.base));
 }
 
 TEST_CASE("the resolved text of a composed file reads back to the same scenarios") {
