@@ -12,8 +12,16 @@ catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
 
 # The installed fasp (cmake --install into a temporary prefix) runs the reduced paper without
 # the source tree (issue 14 §7).
+# A sanitizer build names its source files in the binary (for its reports): the install test
+# then checks only that no asset path is baked in.
+string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize" fasp_sanitized_at)
+if(fasp_sanitized_at EQUAL -1)
+  set(fasp_sanitized OFF)
+else()
+  set(fasp_sanitized ON)
+endif()
 add_test(NAME "app: installed fasp runs fasp paper (3 runs, no frames) without the source tree"
-  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSANITIZED=${fasp_sanitized}
     -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/install_test_prefix -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties("app: installed fasp runs fasp paper (3 runs, no frames) without the source tree"
