@@ -36,12 +36,8 @@ class LeadFrictionQuery {
                     double hold_beyond_m)
       : field_(field), upper_(options.lead_friction == LeadFriction::kUpper), risk_(options.risk),
         hold_m_(hold_beyond_m), prior_only_(!field.conditioned()) {
-    if (prior_only_) {
-      if (upper_) own_.emplace(field, ego_m, hold_beyond_m);
-    } else {
-      post_ = &field.CachedPosterior(ego_m, hold_beyond_m);
-    }
-    if (own_) post_ = &*own_;
+    // The held prior's mean needs no posterior (FrictionField::PosteriorMean).
+    if (upper_ || !prior_only_) post_.emplace(field, ego_m, hold_beyond_m);
   }
   double operator()(double s_m) {
     // The held prior is constant at and beyond the hold (PlanningPosterior::conditioned):
@@ -59,17 +55,16 @@ class LeadFrictionQuery {
 
  private:
   double Evaluate(double s_m) const {
-    if (upper_) return post_->Upper(s_m, risk_);
+    if (upper_) return (*post_)->Upper(s_m, risk_);
     // FrictionField::PosteriorMean: the held prior mean when nothing conditions the prior.
-    return prior_only_ ? field_.PriorMean(std::min(s_m, hold_m_)) : post_->Mean(s_m);
+    return prior_only_ ? field_.PriorMean(std::min(s_m, hold_m_)) : (*post_)->Mean(s_m);
   }
 
   const gp::FrictionField& field_;
   bool upper_;
   double risk_, hold_m_;
   bool prior_only_;
-  std::optional<gp::PlanningPosterior> own_;
-  const gp::PlanningPosterior* post_ = nullptr;
+  std::optional<gp::PosteriorRef> post_;
   bool have_held_ = false;
   double held_ = 0.0;
 };

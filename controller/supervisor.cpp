@@ -243,15 +243,10 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   // 2. Per-node data.
   const bool whole_stop = o.braking_model == BrakingModel::kWholeStop;
   double quantile_prev = 0.0;  // W_q(s, s + ρ_i), kWholeStop
-  // One posterior for the N + 1 nodes, as FrictionField::Lower sets it up per call (the
-  // held prior when nothing conditions the field, else the thread's cached posterior):
-  // the same values without N + 1 set-ups.
-  std::optional<gp::PlanningPosterior> own_posterior;
-  const gp::PlanningPosterior* posterior = nullptr;
-  if (!whole_stop) {
-    posterior = field_->conditioned() ? &field_->CachedPosterior(s, hold)
-                                      : &own_posterior.emplace(*field_, s, hold);
-  }
+  // One posterior for the N + 1 nodes, as FrictionField::Lower sets it up per call: the
+  // same values without N + 1 set-ups.
+  std::optional<gp::PosteriorRef> posterior;
+  if (!whole_stop) posterior.emplace(*field_, s, hold);
   for (int i = 0; i <= n; ++i) {
     problem_.ref_speed_mps[i] = o.ref_speed_mps;
     problem_.max_speed_mps[i] = o.ref_speed_mps + o.max_speed_offset_mps;
@@ -262,7 +257,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       lower = (quantile_next - quantile_prev) / (problem_.gravity_mps2 * ds);
       quantile_prev = quantile_next;
     } else {
-      lower = posterior->Lower(s + i * ds, o.risk);
+      lower = (*posterior)->Lower(s + i * ds, o.risk);
     }
     // NaN stays NaN (the solver reports kNonFinite); std::max would turn it into 0.
     problem_.mu_lower[i] = std::isfinite(lower) ? std::max(0.0, lower) : lower;

@@ -253,26 +253,14 @@ double FrictionField::PriorCovariance(double s_m, double t_m, double ego_m) cons
   return a.At(s_m) * a.At(t_m) * (1.0 + r) * std::exp(-r);
 }
 
-namespace {
-// The posterior for a per-call query: built on the spot when nothing conditions the prior
-// (it is then only the held amplitude model), else the calling thread's cached one.
-class PosteriorRef {
- public:
-  PosteriorRef(const FrictionField& f, double ego_m, double hold_m) {
-    if (!f.conditioned()) {
-      own_.emplace(f, ego_m, hold_m);
-      p_ = &*own_;
-    } else {
-      p_ = &f.CachedPosterior(ego_m, hold_m);
-    }
+PosteriorRef::PosteriorRef(const FrictionField& f, double ego_m, double hold_m) {
+  if (!f.conditioned()) {
+    own_.emplace(f, ego_m, hold_m);
+    p_ = &*own_;
+  } else {
+    p_ = &f.CachedPosterior(ego_m, hold_m);
   }
-  const PlanningPosterior* operator->() const { return p_; }
-
- private:
-  std::optional<PlanningPosterior> own_;
-  const PlanningPosterior* p_ = nullptr;
-};
-}  // namespace
+}
 
 double FrictionField::PosteriorMean(double s_m, double ego_m, double hold_beyond_m) const {
   if (!conditioned()) return PriorMean(std::min(s_m, hold_beyond_m));

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <limits>
 #include <vector>
 
@@ -224,6 +225,23 @@ class FrictionField {
   std::vector<double> observation_m_;
   internal::StatePrior state_prior_;
   std::uint64_t id_ = 0;  // identity for the per-thread posterior cache (new for every copy)
+};
+
+/// The posterior for queries at one (ego, hold): built on the spot when nothing conditions
+/// the prior (it is then only the held amplitude model), else the calling thread's cached
+/// one (FrictionField::CachedPosterior). FrictionField's per-call functions use it, and so
+/// do callers that ask many points at once; the values are the same either way.
+class PosteriorRef {
+ public:
+  PosteriorRef(const FrictionField& field, double ego_m, double hold_beyond_m);
+  PosteriorRef(const PosteriorRef&) = delete;  // p_ may point into own_
+  PosteriorRef& operator=(const PosteriorRef&) = delete;
+  const PlanningPosterior& operator*() const { return *p_; }
+  const PlanningPosterior* operator->() const { return p_; }
+
+ private:
+  std::optional<PlanningPosterior> own_;
+  const PlanningPosterior* p_ = nullptr;
 };
 
 /// Sequential conditioning along the road (closed-loop estimation, issue 17): observations
