@@ -37,8 +37,11 @@ Action RegisterPaper(CLI::App& app) {
       ->check(CLI::Range(1.0, 240.0));
   cmd->add_flag("--no-frames", *no_frames, "Skip the video-frame sequences");
   cmd->add_option("--calibration-runs", o->calibration_runs,
-                  "Runs per road and risk of the calibration suite (default 200, capped at --runs; 0 skips it)")
+                  "Runs per road and risk of the calibration suite (default 100, capped at --runs; 0 skips it)")
       ->check(CLI::Range(0, 10000000));
+  cmd->add_option("--readings-runs", o->readings_runs,
+                  "Runs per row of the RSS-baseline readings table (default 200, capped at --runs)")
+      ->check(CLI::Range(1, 10000000));
   cmd->add_flag("--calibration-paper", o->calibration_paper,
                 "Also run the calibration suite under the paper's literal braking scheme, beside ours");
   cmd->add_option("--baseline", o->baseline_dir,
@@ -51,7 +54,8 @@ Action RegisterPaper(CLI::App& app) {
     o->assets_dir = *assets;
     o->frames = !*no_frames;
     o->command_line = "fasp paper --runs " + std::to_string(o->runs) + " --seed " + std::to_string(o->seed) +
-                      " --out " + *out;
+                      " --calibration-runs " + std::to_string(o->calibration_runs) + " --readings-runs " +
+                      std::to_string(o->readings_runs) + " --out " + *out;
     if (!o->baseline_dir.empty() && !std::filesystem::is_directory(o->baseline_dir)) {
       throw UsageError("--baseline " + o->baseline_dir.string() + ": not a folder");
     }

@@ -335,7 +335,8 @@ int RunPaper(const PaperOptions& options) {
   const auto t0 = Clock::now();
   if (dist::IsRoot()) results::RequireOutputDir(o.out_dir, true);
   Json stages = Json::array();
-  auto stage = [&](const std::string& name, auto&& fn) {
+  // runs_per_row: of the stage's Monte Carlo batches (recorded in provenance.json), 0 = none.
+  auto stage = [&](const std::string& name, auto&& fn, int runs_per_row = 0) {
     const auto s0 = Clock::now();
     if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s ...\n", name.c_str());
     bool ok = fn();
@@ -343,19 +344,23 @@ int RunPaper(const PaperOptions& options) {
     Json st;
     st["name"] = name;
     st["wall_time_s"] = wall;
+    if (runs_per_row > 0) st["runs_per_row"] = runs_per_row;
     stages.push_back(st);
     if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s done in %.1f s\n", name.c_str(), wall);
     return ok;
   };
-  if (!stage("table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); })) return 130;
-  if (!stage("table2", [&] { return RunTable(o, "table2", "table2_acc_factors.toml"); })) return 130;
-  if (!stage("table4", [&] { return RunTable(o, "table4", "table4_acc_baseline.toml"); })) return 130;
-  // Issue 12: the readings of the RSS baseline (41)-(44) as labelled rows, and the
-  // sensitivity to the parameters the paper does not give (few runs per point).
+  if (!stage("table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); }, o.runs)) return 130;
+  if (!stage("table2", [&] { return RunTable(o, "table2", "table2_acc_factors.toml"); }, o.runs)) return 130;
+  if (!stage("table4", [&] { return RunTable(o, "table4", "table4_acc_baseline.toml"); }, o.runs)) return 130;
+  // Issue 12: the readings of the RSS baseline (41)-(44) as labelled rows (fewer runs per
+  // row: sensitivity rows), and the sensitivity to the parameters the paper does not give
+  // (few runs per point).
+  PaperOptions readings = o;
+  readings.runs = std::max(1, std::min(o.readings_runs, o.runs));
   if (!stage("table4_rss_readings",
-             [&] { return RunTable(o, "table4_rss_readings", "table4_rss_readings.toml"); }))
+             [&] { return RunTable(readings, "table4_rss_readings", "table4_rss_readings.toml"); }, readings.runs))
     return 130;
-  if (!stage("sensitivity", [&] { return RunSensitivity(o); })) return 130;
+  if (!stage("sensitivity", [&] { return RunSensitivity(o); }, SensitivityRunsPerPoint(o.runs))) return 130;
   // Issue 11: the calibration suite (hit rate against risk on many roads), timed apart.
   const int calibration_runs = std::min(o.calibration_runs, o.runs);
   if (calibration_runs > 0) {
@@ -374,9 +379,10 @@ int RunPaper(const PaperOptions& options) {
                                          o.out_dir / folder / "calibration.png");
       return true;
     };
-    if (!stage("calibration", [&] { return suite("calibration", std::nullopt); })) return 130;
+    if (!stage("calibration", [&] { return suite("calibration", std::nullopt); }, calibration_runs)) return 130;
     if (o.calibration_paper &&
-        !stage("calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); }))
+        !stage("calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); },
+               calibration_runs))
       return 130;
   }
   // Under MPI the other ranks' part ends with the last Monte Carlo stage: figures, frames

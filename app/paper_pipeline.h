@@ -24,8 +24,15 @@ struct PaperOptions {
   double fps = 30.0;
   std::string command_line;
   /// Runs per road and risk of the calibration suite (assets/calibration, issue 11); capped
-  /// at `runs`; 0 skips the suite.
-  int calibration_runs = 200;
+  /// at `runs`; 0 skips the suite. 100 in the main job (issue 15 §4: the suite, 21 roads ×
+  /// 4 risks, was a third of `make run`'s CPU at 200): per row a smoke check, pooled over
+  /// the roads 1,700 AEB and 400 ACC runs per risk; `fasp calibrate --runs 1000` is the
+  /// full check (docs/calibration.md).
+  int calibration_runs = 100;
+  /// Runs per row of the RSS-baseline readings table (issue 12 §2: sensitivity rows beside
+  /// Table IV, whose own baseline row keeps `runs`); capped at `runs`. 200: the readings
+  /// differ by tens of points (≈1 % against 96–100 %), which 200 runs resolve.
+  int readings_runs = 200;
   /// Also run the suite under the paper's literal braking scheme (calibration_paper/).
   bool calibration_paper = false;
   /// A previous run's output folder to compare the report with ("" = none).

@@ -18,13 +18,15 @@ namespace fasp::render {
 struct Mp4Options {
   /// Frames per second of the video (the frames' simulated-time rate). (0, 240].
   double fps = 30.0;
-  /// x264 constant rate factor (0 lossless .. 51 worst). Assumption: 23, x264's default,
-  /// visually clean for flat-colour plots. 0..51.
-  int crf = 23;
-  /// x264 preset. Assumption: "veryfast" — ~4× faster than the default "medium" on our
-  /// plot frames at a slightly larger file (bench/render_bench.cpp, BM_Mp4), which keeps
-  /// `fasp paper` quick. One of x264's preset names.
-  std::string preset = "veryfast";
+  /// x264 constant rate factor (0 lossless .. 51 worst). Assumption: 20 — with the
+  /// ultrafast preset below a frame of the report's ACC video is at 43.3 dB PSNR against its
+  /// PNG, as close as "veryfast" at x264's default 23 was (42.7 dB). 0..51.
+  int crf = 20;
+  /// x264 preset. Assumption: "ultrafast" — 2.9× less encoder CPU than "veryfast" on our
+  /// plot frames (569 frames of 1280×720: 0.93 against 2.68 s), at ~4× the file size
+  /// (4.7 against 1.15 MB for 19 s of video); x264 was 30 % of the CPU of `fasp paper`'s
+  /// frames stage (issue 15 §4). One of x264's preset names.
+  std::string preset = "ultrafast";
 };
 
 /// True when an `ffmpeg` executable is on PATH.

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "reports/html_escape.h"
+#include "reports/wilson.h"
 
 namespace fasp::reports::internal {
 namespace {
@@ -66,6 +67,43 @@ std::string Cell(const json& r) {
   return s;
 }
 
+// Per mode and risk, the rows pooled: with few runs per road a row resolves only a gross
+// miscalibration, the pool over the roads a small one (the promise is per road, so the mean
+// over roads must not exceed α either).
+void RenderPooled(std::ostringstream& o, const json& rows) {
+  struct Pool {
+    long runs = 0, hits = 0, roads = 0;
+  };
+  std::map<std::pair<std::string, double>, Pool> pools;  // (mode, risk)
+  for (const json& r : rows) {
+    Pool& p = pools[{r["mode"].get<std::string>(), r["risk"].get<double>()}];
+    p.runs += r.value("runs", 0L);
+    p.hits += r.value("hits", 0L);
+    ++p.roads;
+  }
+  if (pools.empty()) return;
+  o << "<p>Pooled over the roads of a mode: the hits of every road at one risk over all their runs, with the Wilson "
+       "95 % interval and the same α + 3σ_MC rule at the pooled N. The roads share the base seed (run k draws the "
+       "same normal variates on every road), so the pooled runs are not quite independent and the interval is a "
+       "little narrow.</p>\n<div class=\"scroll\"><table class=\"data\"><thead><tr><th>mode</th><th>risk</th>"
+       "<th>roads</th><th>runs</th><th>hits</th><th>pooled hit rate (95 % CI)</th><th>α + 3σ_MC</th></tr></thead>"
+       "<tbody>\n";
+  for (const auto& [key, p] : pools) {
+    const double alpha = key.second;
+    const double rate = p.runs > 0 ? static_cast<double>(p.hits) / static_cast<double>(p.runs) : 0.0;
+    const Interval ci = WilsonInterval(p.hits, std::max(1L, p.runs));
+    const double tolerance =
+        alpha + 3.0 * std::sqrt(alpha * (1.0 - alpha) / static_cast<double>(std::max(1L, p.runs)));
+    const bool holds = rate <= tolerance;
+    o << "<tr><td>" << E(key.first) << "</td><td>" << Pct(alpha, 0) << "</td><td>" << p.roads << "</td><td>"
+      << p.runs << "</td><td>" << p.hits << "</td><td>" << Pct(rate, 2) << " <span class=\"badge "
+      << (holds ? "met" : "exceeded") << "\">" << (holds ? "holds" : "above risk") << "</span><br><span "
+      << "class=\"muted\">" << Pct(ci.lo, 2) << "–" << Pct(ci.hi, 2) << "</span></td><td>" << Pct(tolerance, 2)
+      << "</td></tr>\n";
+  }
+  o << "</tbody></table></div>\n";
+}
+
 }  // namespace
 
 void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
@@ -119,6 +157,7 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
       << " of " << p_total << " hold.";
   }
   o << "</p>\n";
+  RenderPooled(o, rows);
   const json timing = ReadJson(in.source_dir / "calibration" / "calibration_timing.json");
   if (!timing.is_discarded() && timing.contains("wall_time_s") && timing["wall_time_s"].is_number()) {
     o << "<p class=\"muted\">Suite wall time " << Num(timing["wall_time_s"].get<double>(), 1)

@@ -604,10 +604,11 @@ void RenderProvenance(std::ostringstream& o, const Context& cx) {
   kv("Wall time", Fixed(p->wall_time_s, 1) + " s");
   o << "</tbody></table></div>\n";
   o << "<h3>Stages</h3><div class=\"scroll\"><table><thead><tr><th class=\"l\">Stage</th><th>Wall time [s]</th>"
-       "<th>Share of total</th></tr></thead><tbody>\n";
+       "<th>Share of total</th><th>Runs per row</th></tr></thead><tbody>\n";
   for (const auto& s : p->stages) {
     o << "<tr><td class=\"l\">" << E(s.name) << "</td><td>" << Fixed(s.wall_time_s, 1) << "</td><td>"
-      << (p->wall_time_s > 0 ? Percent(s.wall_time_s / p->wall_time_s) : std::string("—")) << "</td></tr>\n";
+      << (p->wall_time_s > 0 ? Percent(s.wall_time_s / p->wall_time_s) : std::string("—")) << "</td><td>"
+      << (s.runs_per_row > 0 ? std::to_string(s.runs_per_row) : std::string("—")) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n<p class=\"files\">" << FileLink("provenance.json", "provenance.json") << "</p>\n";
   o << "</section>\n";

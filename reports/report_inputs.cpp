@@ -159,7 +159,8 @@ Provenance ReadProvenance(const fs::path& file) {
   const json& stages = f.Array("stages");
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const Fields s = f.Element("stages", i);
-    p.stages.push_back({s.String("name"), s.Number("wall_time_s")});
+    p.stages.push_back({s.String("name"), s.Number("wall_time_s"),
+                        s.Has("runs_per_row") ? s.Integer("runs_per_row") : 0});
   }
   p.wall_time_s = f.Number("wall_time_s");
   return p;
@@ -284,11 +285,17 @@ ReportInputs ReadReportInputs(const fs::path& in_dir) {
   in.frames = ReadFrames(in_dir);
   if (in.provenance) {
     for (const TableInput& t : in.tables) {
+      // A stage may run fewer runs per row than the job (provenance stages[].runs_per_row).
+      std::int64_t expected = in.provenance->runs_per_row;
+      for (const Stage& s : in.provenance->stages) {
+        if (s.name == t.folder && s.runs_per_row > 0) expected = s.runs_per_row;
+      }
       for (const TableRow& r : t.rows) {
-        if (r.summary.runs != in.provenance->runs_per_row) {
+        if (r.summary.runs != expected) {
           in.warnings.push_back(Rel(in_dir / t.folder / r.dir / "summary.json") + ": runs = " +
                                 std::to_string(r.summary.runs) + " but provenance.json says runs_per_row = " +
-                                std::to_string(in.provenance->runs_per_row));
+                                std::to_string(expected) + (expected != in.provenance->runs_per_row
+                                                                ? " for stage " + t.folder : std::string()));
         }
       }
     }

@@ -58,10 +58,32 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   CHECK(html.find("on the same roads: 1 of 2 hold") != std::string::npos);
   CHECK(html.find("18.0 %") != std::string::npos);  // the paper scheme's road_a
   CHECK(html.find("badge exceeded") != std::string::npos);
+  // Pooled: 215 hits in 2,000 runs at 10 % is 10.75 %, below 10 % + 3·√(0.09/2000) = 12.01 %.
+  CHECK(html.find("<td>aeb</td><td>10 %</td><td>2</td><td>2000</td><td>215</td><td>10.75 % <span class=\"badge met\">holds") !=
+        std::string::npos);
+  CHECK(html.find("12.01 %") != std::string::npos);
   fasp::reports::ReportInputs in;
   in.source_dir = d;
   const auto files = fasp::reports::internal::CalibrationFiles(in);
   CHECK(files.size() == 2);
+  fs::remove_all(d);
+}
+
+TEST_CASE("calibration section flags a pool above α + 3σ even when every row holds") {
+  const fs::path d = Fresh("pool");
+  fs::create_directories(d / "calibration");
+  // Five roads at 1 % with 15 hits in 1,000 runs each: 1.5 % is inside a row's tolerance
+  // (1 % + 3·√(0.0099/1000) = 1.94 %), but the pool (75 / 5,000 = 1.5 %) is above its
+  // 1 % + 3·√(0.0099/5000) = 1.42 %.
+  std::ofstream f(d / "calibration" / "calibration.json");
+  f << "{\"rows\":[";
+  for (int i = 0; i < 5; ++i) f << (i ? "," : "") << Row("road_" + std::to_string(i), 0.01, 15, true, "abs");
+  f << "]}";
+  f.close();
+  const std::string html = Render(d);
+  CHECK(html.find("<td>5000</td><td>75</td><td>1.50 % <span class=\"badge exceeded\">above risk") !=
+        std::string::npos);
+  CHECK(html.find("1.42 %") != std::string::npos);
   fs::remove_all(d);
 }
 
