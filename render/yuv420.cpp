@@ -29,37 +29,56 @@ void RgbToYuv420Bt709(const std::uint8_t* rgb, int w, int h, std::vector<std::ui
   std::uint8_t* y_plane = out.data();
   std::uint8_t* cb_plane = y_plane + luma;
   std::uint8_t* cr_plane = cb_plane + chroma;
-  // Luma, row by row; padding black.
-  for (int r = 0; r < H; ++r) {
-    std::uint8_t* yrow = y_plane + static_cast<std::size_t>(r) * W;
-    if (r >= h) {
-      for (int c = 0; c < W; ++c) yrow[c] = 16;
-      continue;
-    }
-    const std::uint8_t* p = rgb + static_cast<std::size_t>(r) * w * 3;
-    for (int c = 0; c < w; ++c, p += 3) {
-      yrow[c] = static_cast<std::uint8_t>(((kYr * p[0] + kYg * p[1] + kYb * p[2] + kHalf) >> kShift) + 16);
-    }
-    if (W > w) yrow[w] = 16;
-  }
-  // Chroma from the 2×2 sums (a padded pixel counts as black, R = G = B = 0).
+  auto Y = [](int r, int g, int b) {
+    return static_cast<std::uint8_t>(((kYr * r + kYg * g + kYb * b + kHalf) >> kShift) + 16);
+  };
+  // Chroma from a 2×2 sum (a padded pixel counts as black, R = G = B = 0): shift two more bits.
+  auto Cb = [](int R, int G, int B) { return Clamp8(((kCbr * R + kCbg * G + kCbb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
+  auto Cr = [](int R, int G, int B) { return Clamp8(((kCrr * R + kCrg * G + kCrb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
+  // One pass over each pair of rows: both luma rows and their chroma row (the frame is read
+  // once; a frame of 1280×720 no longer fits the caches between two passes). Padding black.
+  const int full_pairs = w / 2;  // 2×2 blocks with every pixel inside the frame, per row pair
   for (int r2 = 0; r2 < H / 2; ++r2) {
-    const int r0 = 2 * r2, r1 = 2 * r2 + 1;
+    const int r0 = 2 * r2, r1 = r0 + 1;
     const std::uint8_t* p0 = rgb + static_cast<std::size_t>(r0) * w * 3;
-    const std::uint8_t* p1 = r1 < h ? rgb + static_cast<std::size_t>(r1) * w * 3 : nullptr;
+    const std::uint8_t* p1 = r1 < h ? p0 + static_cast<std::size_t>(w) * 3 : nullptr;
+    std::uint8_t* y0 = y_plane + static_cast<std::size_t>(r0) * W;
+    std::uint8_t* y1 = y0 + W;
     std::uint8_t* cb = cb_plane + static_cast<std::size_t>(r2) * (W / 2);
     std::uint8_t* cr = cr_plane + static_cast<std::size_t>(r2) * (W / 2);
-    for (int c2 = 0; c2 < W / 2; ++c2) {
-      const int c0 = 2 * c2, c1 = 2 * c2 + 1;
-      int R = p0[3 * c0], G = p0[3 * c0 + 1], B = p0[3 * c0 + 2];
-      if (c1 < w) R += p0[3 * c1], G += p0[3 * c1 + 1], B += p0[3 * c1 + 2];
-      if (p1) {
-        R += p1[3 * c0], G += p1[3 * c0 + 1], B += p1[3 * c0 + 2];
-        if (c1 < w) R += p1[3 * c1], G += p1[3 * c1 + 1], B += p1[3 * c1 + 2];
+    if (p1 != nullptr) {
+      for (int c2 = 0; c2 < full_pairs; ++c2) {
+        const std::uint8_t* a = p0 + 6 * c2;
+        const std::uint8_t* b = p1 + 6 * c2;
+        y0[2 * c2] = Y(a[0], a[1], a[2]);
+        y0[2 * c2 + 1] = Y(a[3], a[4], a[5]);
+        y1[2 * c2] = Y(b[0], b[1], b[2]);
+        y1[2 * c2 + 1] = Y(b[3], b[4], b[5]);
+        const int R = a[0] + a[3] + b[0] + b[3], G = a[1] + a[4] + b[1] + b[4], B = a[2] + a[5] + b[2] + b[5];
+        cb[c2] = Cb(R, G, B);
+        cr[c2] = Cr(R, G, B);
       }
-      // Sums of four: shift two more bits.
-      cb[c2] = Clamp8(((kCbr * R + kCbg * G + kCbb * B + (kHalf << 2)) >> (kShift + 2)) + 128);
-      cr[c2] = Clamp8(((kCrr * R + kCrg * G + kCrb * B + (kHalf << 2)) >> (kShift + 2)) + 128);
+      if (W > w) {  // odd width: the last block has one column inside
+        const std::uint8_t* a = p0 + 3 * (w - 1);
+        const std::uint8_t* b = p1 + 3 * (w - 1);
+        y0[w - 1] = Y(a[0], a[1], a[2]);
+        y1[w - 1] = Y(b[0], b[1], b[2]);
+        y0[w] = 16;
+        y1[w] = 16;
+        cb[full_pairs] = Cb(a[0] + b[0], a[1] + b[1], a[2] + b[2]);
+        cr[full_pairs] = Cr(a[0] + b[0], a[1] + b[1], a[2] + b[2]);
+      }
+    } else {  // odd height: the last row pair has one row inside
+      for (int c = 0; c < w; ++c) y0[c] = Y(p0[3 * c], p0[3 * c + 1], p0[3 * c + 2]);
+      if (W > w) y0[w] = 16;
+      for (int c = 0; c < W; ++c) y1[c] = 16;
+      for (int c2 = 0; c2 < W / 2; ++c2) {
+        const std::uint8_t* a = p0 + 6 * c2;
+        int R = a[0], G = a[1], B = a[2];
+        if (2 * c2 + 1 < w) R += a[3], G += a[4], B += a[5];
+        cb[c2] = Cb(R, G, B);
+        cr[c2] = Cr(R, G, B);
+      }
     }
   }
 }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -89,4 +90,54 @@ TEST_CASE("yuv420p of a random frame is within rounding of the double-precision 
   // The padded bottom row and right column are black in luma.
   for (int c = 0; c < W; ++c) CHECK(int(out[static_cast<std::size_t>(h) * W + c]) == 16);
   for (int r = 0; r < H; ++r) CHECK(int(out[static_cast<std::size_t>(r) * W + w]) == 16);
+}
+
+TEST_CASE("yuv420p equals the fixed-point formula evaluated pixel by pixel, at every size parity") {
+  // The one-pass conversion against the plain definition: each luma sample from its pixel,
+  // each chroma sample from its 2×2 sum, padding black; coefficients × 2^16 rounded.
+  auto fixed = [](double c) { return static_cast<int>(c * 65536.0 + (c >= 0.0 ? 0.5 : -0.5)); };
+  const double kr = 0.2126, kb = 0.0722, kg = 1.0 - kr - kb;
+  const double sb = 224.0 / 255.0 / (2.0 * (1.0 - kb)), sr = 224.0 / 255.0 / (2.0 * (1.0 - kr));
+  const int yr = fixed(219.0 / 255.0 * kr), yg = fixed(219.0 / 255.0 * kg), yb = fixed(219.0 / 255.0 * kb);
+  const int br = fixed(-sb * kr), bg = fixed(-sb * kg), bb = fixed(sb * (1.0 - kb));
+  const int rr = fixed(sr * (1.0 - kr)), rg = fixed(-sr * kg), rb = fixed(-sr * kb);
+  auto clamp8 = [](int v) { return v < 0 ? 0 : (v > 255 ? 255 : v); };
+  std::srand(11);
+  for (auto [w, h] : {std::pair{1280, 720}, {37, 23}, {36, 23}, {37, 24}, {1, 1}, {2, 1}, {1, 2}, {3, 5}}) {
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
+    for (auto& v : rgb) v = static_cast<std::uint8_t>(std::rand() % 256);
+    std::vector<std::uint8_t> out;
+    RgbToYuv420Bt709(rgb.data(), w, h, out);
+    const int W = w + (w & 1), H = h + (h & 1);
+    REQUIRE(out.size() == static_cast<std::size_t>(W * H + 2 * (W / 2) * (H / 2)));
+    auto px = [&](int r, int c, int k) -> int {
+      return (r < h && c < w) ? rgb[(static_cast<std::size_t>(r) * w + c) * 3 + k] : 0;
+    };
+    long mismatches = 0;
+    for (int r = 0; r < H; ++r) {
+      for (int c = 0; c < W; ++c) {
+        const int y = (r < h && c < w)
+                          ? ((yr * px(r, c, 0) + yg * px(r, c, 1) + yb * px(r, c, 2) + 32768) >> 16) + 16
+                          : 16;
+        mismatches += out[static_cast<std::size_t>(r) * W + c] != y;
+      }
+    }
+    const std::uint8_t* cbp = out.data() + static_cast<std::size_t>(W) * H;
+    const std::uint8_t* crp = cbp + (W / 2) * (H / 2);
+    for (int r = 0; r < H / 2; ++r) {
+      for (int c = 0; c < W / 2; ++c) {
+        int R = 0, G = 0, B = 0;
+        for (int d = 0; d < 4; ++d) {
+          R += px(2 * r + d / 2, 2 * c + d % 2, 0);
+          G += px(2 * r + d / 2, 2 * c + d % 2, 1);
+          B += px(2 * r + d / 2, 2 * c + d % 2, 2);
+        }
+        const std::size_t i = static_cast<std::size_t>(r) * (W / 2) + c;
+        mismatches += cbp[i] != clamp8(((br * R + bg * G + bb * B + (32768 << 2)) >> 18) + 128);
+        mismatches += crp[i] != clamp8(((rr * R + rg * G + rb * B + (32768 << 2)) >> 18) + 128);
+      }
+    }
+    INFO(w << " x " << h);
+    CHECK(mismatches == 0);
+  }
 }
