@@ -1,5 +1,6 @@
 // `fasp paper` and `fasp figures`: the paper reproduction and the figure set (`fasp report`
 // is app/cmd_report.cpp).
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <thread>
@@ -54,8 +55,8 @@ Action RegisterPaper(CLI::App& app) {
     o->assets_dir = *assets;
     o->frames = !*no_frames;
     o->command_line = "fasp paper --runs " + std::to_string(o->runs) + " --seed " + std::to_string(o->seed) +
-                      " --calibration-runs " + std::to_string(o->calibration_runs) + " --readings-runs " +
-                      std::to_string(o->readings_runs) + " --out " + *out;
+                      " --calibration-runs " + std::to_string(std::min(o->calibration_runs, o->runs)) +
+                      " --readings-runs " + std::to_string(std::min(o->readings_runs, o->runs)) + " --out " + *out;
     if (!o->baseline_dir.empty() && !std::filesystem::is_directory(o->baseline_dir)) {
       throw UsageError("--baseline " + o->baseline_dir.string() + ": not a folder");
     }

@@ -124,6 +124,7 @@ bool RunTable(const PaperOptions& o, const std::string& table, const std::string
   mc.seed = o.seed;
   mc.jobs = o.jobs;
   mc.reuse = o.reuse;
+  mc.reuse_whole_batch = o.reuse_whole_batches;
   return sim::RunSweep(set, mc, o.out_dir / table, table);
 }
 
@@ -335,7 +336,8 @@ int RunPaper(const PaperOptions& options) {
   const auto t0 = Clock::now();
   if (dist::IsRoot()) results::RequireOutputDir(o.out_dir, true);
   Json stages = Json::array();
-  // runs_per_row: of the stage's Monte Carlo batches (recorded in provenance.json), 0 = none.
+  // runs_per_row: of the stage's Monte Carlo batches (recorded in provenance.json; a batch
+  // taken whole from an earlier stage may have the job's count), 0 = not a Monte Carlo stage.
   auto stage = [&](const std::string& name, auto&& fn, int runs_per_row = 0) {
     const auto s0 = Clock::now();
     if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s ...\n", name.c_str());
@@ -357,6 +359,7 @@ int RunPaper(const PaperOptions& options) {
   // (few runs per point).
   PaperOptions readings = o;
   readings.runs = std::max(1, std::min(o.readings_runs, o.runs));
+  readings.reuse_whole_batches = true;  // Table IV's own reading: Table IV's batch, whole
   if (!stage("table4_rss_readings",
              [&] { return RunTable(readings, "table4_rss_readings", "table4_rss_readings.toml"); }, readings.runs))
     return 130;

@@ -26,13 +26,21 @@ struct PaperOptions {
   /// Runs per road and risk of the calibration suite (assets/calibration, issue 11); capped
   /// at `runs`; 0 skips the suite. 100 in the main job (issue 15 §4: the suite, 21 roads ×
   /// 4 risks, was a third of `make run`'s CPU at 200): per row a smoke check, pooled over
-  /// the roads 1,700 AEB and 400 ACC runs per risk; `fasp calibrate --runs 1000` is the
-  /// full check (docs/calibration.md).
+  /// the roads in the report (1,700 AEB and 400 ACC runs per risk, with the design effect
+  /// of their shared seeds); `fasp calibrate --runs 1000` is the full check
+  /// (docs/calibration.md).
   int calibration_runs = 100;
   /// Runs per row of the RSS-baseline readings table (issue 12 §2: sensitivity rows beside
-  /// Table IV, whose own baseline row keeps `runs`); capped at `runs`. 200: the readings
-  /// differ by tens of points (≈1 % against 96–100 %), which 200 runs resolve.
+  /// Table IV); capped at `runs`. The row of Table IV's own reading is Table IV's batch,
+  /// taken whole (`runs` runs) in one process. 200 (assumption, issue 15 §4): the literal
+  /// readings hit in 94–100 % of runs and the unclipped ones in 0.3–1 % (docs/rss_baseline.md,
+  /// 1,000 runs); at 200 runs their Wilson intervals (above 90 % against below 3.6 %) are far
+  /// apart, but the two unclipped readings are not told from each other or from the paper's
+  /// 0.6 %.
   int readings_runs = 200;
+  /// A batch this job has already run with more runs is taken whole (sim::McOptions::
+  /// reuse_whole_batch); RunPaper sets it for the readings table.
+  bool reuse_whole_batches = false;
   /// Also run the suite under the paper's literal braking scheme (calibration_paper/).
   bool calibration_paper = false;
   /// A previous run's output folder to compare the report with ("" = none).

@@ -5,12 +5,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "reports/html_escape.h"
 #include "reports/wilson.h"
+#include "results/run_record.h"
 
 namespace fasp::reports::internal {
 namespace {
@@ -67,12 +70,46 @@ std::string Cell(const json& r) {
   return s;
 }
 
+// The hit of every run of one row, by run index, from its runs.csv (found through the road
+// folder's table.json); empty when the files are missing or do not match the row.
+std::vector<int> RowHits(const fs::path& suite_dir, const json& row) {
+  const fs::path road = suite_dir / row["road"].get<std::string>();
+  const json table = ReadJson(road / "table.json");
+  if (table.is_discarded() || !table.contains("rows") || !table["rows"].is_array()) return {};
+  for (const json& r : table["rows"]) {
+    if (!r.is_object() || r.value("label", "") != row["label"].get<std::string>() || !r.contains("dir") ||
+        !r["dir"].is_string())
+      continue;
+    try {
+      const std::vector<results::RunRecord> runs = results::ReadRunsCsv(road / r["dir"].get<std::string>() / "runs.csv");
+      const long n = row.value("runs", 0L);
+      if (static_cast<long>(runs.size()) != n) return {};
+      std::vector<int> hits(runs.size(), -1);
+      for (const results::RunRecord& rec : runs) {
+        if (rec.run_index < 0 || rec.run_index >= n || hits[rec.run_index] != -1) return {};
+        hits[rec.run_index] = rec.metrics.hit ? 1 : 0;
+      }
+      return hits;
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+  return {};
+}
+
 // Per mode and risk, the rows pooled: with few runs per road a row resolves only a gross
-// miscalibration, the pool over the roads a small one (the promise is per road, so the mean
-// over roads must not exceed α either).
-void RenderPooled(std::ostringstream& o, const json& rows) {
+// miscalibration, the pool over the roads one common to them (the promise is per road, so
+// the mean over the roads must not exceed α either). The roads share the base seed — run k
+// draws the same normal variates on every road — so the hits of one run index are
+// correlated across the roads; the per-index sums S_k are independent over k, and
+// Var(ΣS_k) = n·Var(S_k) measures it: the design effect deff = n·Var(S_k) / (N p̂(1−p̂))
+// (1 for independent roads) widens the interval (Wilson at N/deff) and the tolerance
+// (α + 3·√(deff·α(1−α)/N)). deff is taken at least 1.
+void RenderPooled(std::ostringstream& o, const json& rows, const fs::path& suite_dir) {
   struct Pool {
     long runs = 0, hits = 0, roads = 0;
+    std::vector<long> per_index;  // S_k
+    bool paired = true;           // every row's runs.csv read, all of the same length
   };
   std::map<std::pair<std::string, double>, Pool> pools;  // (mode, risk)
   for (const json& r : rows) {
@@ -80,26 +117,52 @@ void RenderPooled(std::ostringstream& o, const json& rows) {
     p.runs += r.value("runs", 0L);
     p.hits += r.value("hits", 0L);
     ++p.roads;
+    if (!p.paired) continue;
+    const std::vector<int> hits = RowHits(suite_dir, r);
+    if (hits.empty() || (!p.per_index.empty() && p.per_index.size() != hits.size())) {
+      p.paired = false;
+      continue;
+    }
+    if (p.per_index.empty()) p.per_index.assign(hits.size(), 0);
+    for (std::size_t k = 0; k < hits.size(); ++k) p.per_index[k] += hits[k];
   }
   if (pools.empty()) return;
-  o << "<p>Pooled over the roads of a mode: the hits of every road at one risk over all their runs, with the Wilson "
-       "95 % interval and the same α + 3σ_MC rule at the pooled N. The roads share the base seed (run k draws the "
-       "same normal variates on every road), so the pooled runs are not quite independent and the interval is a "
-       "little narrow.</p>\n<div class=\"scroll\"><table class=\"data\"><thead><tr><th>mode</th><th>risk</th>"
-       "<th>roads</th><th>runs</th><th>hits</th><th>pooled hit rate (95 % CI)</th><th>α + 3σ_MC</th></tr></thead>"
-       "<tbody>\n";
+  o << "<p>Pooled over the roads of a mode: the hits of every road at one risk over all their runs. The roads "
+       "share the base seed (run k draws the same normal variates on every road), so their hits are correlated; "
+       "the design effect, measured from the per-run hits (the hits of run index k summed over the roads are "
+       "independent over k), widens the Wilson 95 % interval (at N / deff) and the tolerance "
+       "(α + 3·√(deff·α(1−α)/N)). A pool resolves a miscalibration common to the roads, not one road's: one "
+       "road at 2α moves a pool of 17 roads by α/17.</p>\n<div class=\"scroll\"><table class=\"data\"><thead>"
+       "<tr><th>mode</th><th>risk</th><th>roads</th><th>runs</th><th>hits</th><th>design effect</th>"
+       "<th>pooled hit rate (95 % CI)</th><th>tolerance</th></tr></thead><tbody>\n";
   for (const auto& [key, p] : pools) {
     const double alpha = key.second;
-    const double rate = p.runs > 0 ? static_cast<double>(p.hits) / static_cast<double>(p.runs) : 0.0;
-    const Interval ci = WilsonInterval(p.hits, std::max(1L, p.runs));
-    const double tolerance =
-        alpha + 3.0 * std::sqrt(alpha * (1.0 - alpha) / static_cast<double>(std::max(1L, p.runs)));
+    const double n_all = static_cast<double>(std::max(1L, p.runs));
+    const double rate = static_cast<double>(p.hits) / n_all;
+    double deff = 1.0;
+    std::string deff_text = "–";
+    if (p.paired && p.per_index.size() >= 2) {
+      const double n = static_cast<double>(p.per_index.size());
+      double mean = 0.0, m2 = 0.0;
+      for (long v : p.per_index) mean += static_cast<double>(v);
+      mean /= n;
+      for (long v : p.per_index) m2 += (static_cast<double>(v) - mean) * (static_cast<double>(v) - mean);
+      const double var_total = n * m2 / (n - 1.0);
+      const double var_independent = n_all * rate * (1.0 - rate);
+      if (var_independent > 0.0) deff = std::max(1.0, var_total / var_independent);
+      deff_text = Num(deff, 2);
+    }
+    const double n_eff = n_all / deff;
+    const auto n_eff_int = std::max<std::int64_t>(1, std::llround(n_eff));
+    const Interval ci = WilsonInterval(std::clamp<std::int64_t>(std::llround(rate * n_eff), 0, n_eff_int), n_eff_int);
+    const double tolerance = alpha + 3.0 * std::sqrt(deff * alpha * (1.0 - alpha) / n_all);
     const bool holds = rate <= tolerance;
     o << "<tr><td>" << E(key.first) << "</td><td>" << Pct(alpha, 0) << "</td><td>" << p.roads << "</td><td>"
-      << p.runs << "</td><td>" << p.hits << "</td><td>" << Pct(rate, 2) << " <span class=\"badge "
-      << (holds ? "met" : "exceeded") << "\">" << (holds ? "holds" : "above risk") << "</span><br><span "
-      << "class=\"muted\">" << Pct(ci.lo, 2) << "–" << Pct(ci.hi, 2) << "</span></td><td>" << Pct(tolerance, 2)
-      << "</td></tr>\n";
+      << p.runs << "</td><td>" << p.hits << "</td><td>" << deff_text
+      << (p.paired ? "" : " <span class=\"muted\">(runs.csv not found: independence assumed)</span>")
+      << "</td><td>" << Pct(rate, 2) << " <span class=\"badge " << (holds ? "met" : "exceeded") << "\">"
+      << (holds ? "holds" : "above risk") << "</span><br><span class=\"muted\">" << Pct(ci.lo, 2) << "–"
+      << Pct(ci.hi, 2) << "</span></td><td>" << Pct(tolerance, 2) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
 }
@@ -157,7 +220,7 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
       << " of " << p_total << " hold.";
   }
   o << "</p>\n";
-  RenderPooled(o, rows);
+  RenderPooled(o, rows, in.source_dir / "calibration");
   const json timing = ReadJson(in.source_dir / "calibration" / "calibration_timing.json");
   if (!timing.is_discarded() && timing.contains("wall_time_s") && timing["wall_time_s"].is_number()) {
     o << "<p class=\"muted\">Suite wall time " << Num(timing["wall_time_s"].get<double>(), 1)

@@ -123,8 +123,9 @@ struct FrameSequence {
 struct Stage {
   std::string name;
   double wall_time_s = 0.0;
-  /// Runs per row of the stage's batches when it is not the job's runs_per_row (the
-  /// beyond-paper stages of `fasp paper`); 0 = the job's.
+  /// Runs per row of the stage's Monte Carlo batches (`fasp paper` records it for each;
+  /// the readings and calibration stages run fewer than the job's runs_per_row); 0 = not
+  /// recorded (older files, or not a Monte Carlo stage): the job's count is expected.
   std::int64_t runs_per_row = 0;
 };
 

@@ -285,13 +285,15 @@ ReportInputs ReadReportInputs(const fs::path& in_dir) {
   in.frames = ReadFrames(in_dir);
   if (in.provenance) {
     for (const TableInput& t : in.tables) {
-      // A stage may run fewer runs per row than the job (provenance stages[].runs_per_row).
+      // A stage may run fewer runs per row than the job (provenance stages[].runs_per_row);
+      // a row of such a stage may also be a batch of the job's count taken whole from an
+      // earlier stage (Table IV's own reading in the readings table).
       std::int64_t expected = in.provenance->runs_per_row;
       for (const Stage& s : in.provenance->stages) {
         if (s.name == t.folder && s.runs_per_row > 0) expected = s.runs_per_row;
       }
       for (const TableRow& r : t.rows) {
-        if (r.summary.runs != expected) {
+        if (r.summary.runs != expected && r.summary.runs != in.provenance->runs_per_row) {
           in.warnings.push_back(Rel(in_dir / t.folder / r.dir / "summary.json") + ": runs = " +
                                 std::to_string(r.summary.runs) + " but provenance.json says runs_per_row = " +
                                 std::to_string(expected) + (expected != in.provenance->runs_per_row

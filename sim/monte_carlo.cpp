@@ -366,11 +366,12 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
   if (options.reuse != nullptr && ranks == 1 && !sharded && !options.resume) {
     if (const std::vector<RunRow>* earlier = options.reuse->Find(scenario, options.seed, runs)) {
       McResult result;
-      result.rows.assign(earlier->begin(), earlier->begin() + runs);
+      const std::size_t taken = options.reuse_whole_batch ? earlier->size() : static_cast<std::size_t>(runs);
+      result.rows.assign(earlier->begin(), earlier->begin() + static_cast<std::ptrdiff_t>(taken));
       result.summary = Summarize(scenario, result.rows, options.seed);
       results::McTiming& t = result.timing;
       t.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
-      t.runs_reused = runs;
+      t.runs_reused = static_cast<std::int64_t>(taken);
       t.jobs = jobs;
       t.cores = cores;
       if (!out_dir.empty()) {

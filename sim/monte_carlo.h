@@ -78,6 +78,10 @@ struct McOptions {
   /// Finished batches to reuse (see RunCache), or nullptr. Used only in one process without
   /// shards (under MPI every rank takes part in every batch) and without --resume.
   RunCache* reuse = nullptr;
+  /// With reuse: an earlier batch of more runs is taken whole (all of its runs), not only
+  /// its first `runs` (fasp paper's readings table shows Table IV's own baseline row at
+  /// Table IV's count, so that the report gives one number for one batch).
+  bool reuse_whole_batch = false;
   /// Fault injection for tests: called in the worker before run k (an exception thrown
   /// here is handled like one thrown by the run itself).
   std::function<void(int run_index)> before_run;

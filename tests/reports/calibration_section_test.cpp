@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "reports/calibration_section_internal.h"
+#include "results/run_record.h"
 
 namespace {
 
@@ -59,7 +61,9 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   CHECK(html.find("18.0 %") != std::string::npos);  // the paper scheme's road_a
   CHECK(html.find("badge exceeded") != std::string::npos);
   // Pooled: 215 hits in 2,000 runs at 10 % is 10.75 %, below 10 % + 3·√(0.09/2000) = 12.01 %.
-  CHECK(html.find("<td>aeb</td><td>10 %</td><td>2</td><td>2000</td><td>215</td><td>10.75 % <span class=\"badge met\">holds") !=
+  // (no runs.csv here: independence assumed, and said so)
+  CHECK(html.find("<td>aeb</td><td>10 %</td><td>2</td><td>2000</td><td>215</td><td>– <span class=\"muted\">(runs.csv "
+                  "not found: independence assumed)</span></td><td>10.75 % <span class=\"badge met\">holds") !=
         std::string::npos);
   CHECK(html.find("12.01 %") != std::string::npos);
   fasp::reports::ReportInputs in;
@@ -81,9 +85,43 @@ TEST_CASE("calibration section flags a pool above α + 3σ even when every row h
   f << "]}";
   f.close();
   const std::string html = Render(d);
-  CHECK(html.find("<td>5000</td><td>75</td><td>1.50 % <span class=\"badge exceeded\">above risk") !=
-        std::string::npos);
+  CHECK(html.find("<td>5000</td><td>75</td><td>– <span class=\"muted\">(runs.csv not found: independence "
+                  "assumed)</span></td><td>1.50 % <span class=\"badge exceeded\">above risk") != std::string::npos);
   CHECK(html.find("1.42 %") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("calibration section measures the design effect of the shared seeds from runs.csv") {
+  // Five roads of 100 runs at 10 %, and the same 10 run indices hit on every road (the
+  // roads fully correlated): S_k = 5 for 10 indices, 0 for 90, so n·Var(S_k) / (N p(1−p))
+  // = R·n/(n−1) = 5.05; the tolerance widens to 10 % + 3·√(5.05·0.09/500) = 19.05 %
+  // (12.01 % for independent roads), and the pooled 10 % holds.
+  const fs::path d = Fresh("deff");
+  fs::create_directories(d / "calibration");
+  std::ofstream f(d / "calibration" / "calibration.json");
+  f << "{\"rows\":[";
+  for (int i = 0; i < 5; ++i) {
+    const std::string road = "road_" + std::to_string(i);
+    std::string row = Row(road, 0.1, 10, true, "abs");
+    const std::string runs_1000 = "\"runs\":1000";
+    row.replace(row.find(runs_1000), runs_1000.size(), "\"runs\":100");
+    f << (i ? "," : "") << row;
+    fs::create_directories(d / "calibration" / road / "risk-10");
+    std::ofstream(d / "calibration" / road / "table.json")
+        << "{\"rows\":[{\"label\":\"risk 10 %\",\"dir\":\"risk-10\"}]}";
+    std::vector<fasp::results::RunRecord> runs(100);
+    for (int k = 0; k < 100; ++k) {
+      runs[k].run_index = k;
+      runs[k].metrics.hit = k % 10 == 3;
+    }
+    std::ofstream(d / "calibration" / road / "risk-10" / "runs.csv") << fasp::results::RunsCsv(runs);
+  }
+  f << "]}";
+  f.close();
+  const std::string html = Render(d);
+  CHECK(html.find("<td>500</td><td>50</td><td>5.05</td><td>10.00 % <span class=\"badge met\">holds") !=
+        std::string::npos);
+  CHECK(html.find("19.05 %") != std::string::npos);
   fs::remove_all(d);
 }
 

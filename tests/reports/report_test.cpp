@@ -442,3 +442,41 @@ TEST_CASE("inconsistent inputs are reported as warnings, not hidden") {
   // The report still uses the Wilson interval recomputed from hits/runs: 3/20 -> [5.2, 36.0].
   CHECK(RowContaining(Section(html, "verdict"), ">risk 50 %<").find("[5.2, 36.0] %") != std::string::npos);
 }
+
+TEST_CASE("a stage's own runs per row is what its table's rows are checked against") {
+  TempDir tmp("stage_runs");
+  WriteFixture(tmp.path());  // 20 runs per row in every table
+  const fs::path prov_file = tmp.path() / "provenance.json";
+  auto prov = nlohmann::json::parse(ReadFile(prov_file));
+  // The job claims 40 runs per row; the table4 stage records its own 20.
+  prov["runs_per_row"] = 40;
+  for (auto& s : prov["stages"]) {
+    if (s["name"] == "table4") s["runs_per_row"] = 20;
+  }
+  WriteFile(prov_file, prov.dump(2));
+  const std::string html = BuildAndRead(tmp.path(), tmp.path());
+  const std::string checks = Section(html, "checks");
+  CHECK(checks.find("table1/risk-50/summary.json: runs = 20 but provenance.json says runs_per_row = 40") !=
+        std::string::npos);
+  CHECK(checks.find("table4/") == std::string::npos);
+  // The stage table shows the stage's count, and a dash where none is recorded.
+  const std::string prov_section = Section(html, "provenance");
+  CHECK(prov_section.find(">table4</td><td>9.5</td>") != std::string::npos);
+  CHECK(RowContaining(prov_section, ">table4<").find("<td>20</td>") != std::string::npos);
+  CHECK(RowContaining(prov_section, ">table1<").find("<td>—</td>") != std::string::npos);
+
+  // A row may also have the job's count (a batch taken whole from an earlier stage): with
+  // the job at 20 and table4's stage at 10, table4's 20-run rows raise no warning.
+  prov["runs_per_row"] = 20;
+  for (auto& s : prov["stages"]) {
+    if (s["name"] == "table4") s["runs_per_row"] = 10;
+  }
+  WriteFile(prov_file, prov.dump(2));
+  CHECK(Section(BuildAndRead(tmp.path(), tmp.path()), "checks").find("summary.json: runs =") == std::string::npos);
+  // A count that matches neither the stage's nor the job's is reported, naming the stage.
+  prov["runs_per_row"] = 30;
+  WriteFile(prov_file, prov.dump(2));
+  const std::string checks3 = Section(BuildAndRead(tmp.path(), tmp.path()), "checks");
+  CHECK(checks3.find("table4/baseline/summary.json: runs = 20 but provenance.json says runs_per_row = 10 for stage "
+                     "table4") != std::string::npos);
+}

@@ -11,6 +11,7 @@
 #include "gp/friction_field.h"
 #include "gp/normal.h"
 #include "sim/closed_loop.h"
+#include "results/mc_summary.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
@@ -137,6 +138,15 @@ TEST_CASE("a batch found in the run cache is not run again and writes the bytes 
   CHECK(Slurp(d_again / "runs.csv") == Slurp(d_fresh / "runs.csv"));
   CHECK(Slurp(d_again / "summary.json") == Slurp(d_fresh / "summary.json"));
   CHECK(Slurp(d_again / "timing.json").find("\"runs_reused\": 4") != std::string::npos);
+  // reuse_whole_batch: the earlier batch is taken whole (its 6 runs), as the batch of 6
+  // writes it.
+  o.reuse_whole_batch = true;
+  const auto whole = fasp::sim::RunMonteCarlo(s, o, {});
+  o.reuse_whole_batch = false;
+  CHECK(ran == 4);
+  CHECK(whole.rows.size() == 6);
+  CHECK(whole.timing.runs_reused == 6);
+  CHECK(fasp::results::ToJson(whole.summary).dump() == fasp::results::ToJson(first.summary).dump());
 
   // More runs than the cache holds, another seed, or any other parameter: run.
   ran = 0;
@@ -159,7 +169,7 @@ TEST_CASE("a batch found in the run cache is not run again and writes the bytes 
   ran = 0;
   fasp::sim::RunMonteCarlo(heavier, o, {});
   CHECK(ran == 4);
-  CHECK(cache.hits() == 1);
+  CHECK(cache.hits() == 2);  // `again` and `whole`
   for (const auto& d : {d_first, d_again, d_fresh}) std::filesystem::remove_all(d);
 }
 
