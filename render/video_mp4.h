@@ -19,8 +19,9 @@ struct Mp4Options {
   /// Frames per second of the video (the frames' simulated-time rate). (0, 240].
   double fps = 30.0;
   /// x264 constant rate factor (0 lossless .. 51 worst). Assumption: 20 — with the
-  /// ultrafast preset below a frame of the report's ACC video is at 43.3 dB PSNR against its
-  /// PNG, as close as "veryfast" at x264's default 23 was (42.7 dB). 0..51.
+  /// ultrafast preset below, the report's videos are at 43.4 dB (ACC, 569 frames) and
+  /// 42.7 dB (AEB, 174 frames) RGB PSNR against their PNGs, averaged over every frame;
+  /// "veryfast" at x264's default 23 gave 38.8 and 39.3 dB. 0..51.
   int crf = 20;
   /// x264 preset. Assumption: "ultrafast" — 2.9× less encoder CPU than "veryfast" on our
   /// plot frames (569 frames of 1280×720: 0.93 against 2.68 s), at ~4× the file size
