@@ -172,7 +172,7 @@ bool FfmpegAvailable() {
   std::stringstream ss(path ? path : "/usr/bin:/bin");
   std::string dir;
   while (std::getline(ss, dir, ':')) {
-    if (dir.empty()) dir = ".";
+    if (dir.empty()) dir.assign(1, '.');  // (not = ".": GCC 12 warns -Wrestrict falsely there, PR 105329)
     const fs::path p = fs::path(dir) / "ffmpeg";
     if (::access(p.c_str(), X_OK) == 0) return true;
   }

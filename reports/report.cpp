@@ -227,7 +227,13 @@ void RenderRunSection(std::ostringstream& o, const Context& cx) {
   if (prov && !prov->command.empty()) o << "<p>Command: <code>" << E(prov->command) << "</code></p>\n";
   o << "<ul>\n";
   for (const auto& t : cx.in.tables) {
-    std::int64_t runs = t.rows.empty() ? 0 : t.rows.front().summary.runs;
+    // Rows of one table may differ in runs (a batch taken whole from an earlier stage).
+    std::int64_t lo = 0, hi = 0;
+    for (const auto& r : t.rows) {
+      lo = (lo == 0) ? r.summary.runs : std::min(lo, r.summary.runs);
+      hi = std::max(hi, r.summary.runs);
+    }
+    const std::string runs = lo == hi ? std::to_string(lo) : std::to_string(lo) + "–" + std::to_string(hi);
     o << "<li><a href=\"#" << E(cx.table_anchor.at(t.folder + "/" + t.name)) << "\">" << E(TableHeading(cx, t))
       << "</a>: " << t.rows.size() << " rows × " << runs << " runs"
       << (t.sweep_keys.empty() ? "" : ", sweep over ");
