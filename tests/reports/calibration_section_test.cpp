@@ -16,15 +16,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Row(const std::string& road, double risk, int hits, bool holds, const char* model) {
+std::string Row(const std::string& road, double risk, int hits, bool holds, const char* model, int runs = 1000) {
   std::ostringstream o;
   o << "{\"road\":\"" << road << "\",\"name\":\"n\",\"label\":\"risk " << risk * 100 << " %\",\"mode\":\"aeb\","
     << "\"spatially_uniform\":false,\"braking_model\":\"" << model << "\",\"risk\":" << risk
-    << ",\"runs\":1000,\"hits\":" << hits << ",\"hit_rate\":" << hits / 1000.0
+    << ",\"runs\":" << runs << ",\"hits\":" << hits << ",\"hit_rate\":" << hits / static_cast<double>(runs)
     << ",\"hit_rate_ci95\":[0.01,0.2],\"upper_tolerance\":0.13,\"holds\":" << (holds ? "true" : "false")
     << ",\"too_conservative\":false,\"friction_events\":90,\"hits_friction\":" << hits - 7
     << ",\"hits_controller\":7,\"pre_braking\":60.1,\"solver_failures\":0,\"fallback_steps\":0}";
   return o.str();
+}
+
+// calibration/calibration.json with these rows.
+void WriteRows(const fs::path& dir, const std::vector<std::string>& rows) {
+  std::ofstream f(dir / "calibration" / "calibration.json");
+  f << "{\"rows\":[";
+  for (std::size_t i = 0; i < rows.size(); ++i) f << (i ? "," : "") << rows[i];
+  f << "]}";
 }
 
 fs::path Fresh(const std::string& name) {
@@ -79,11 +87,9 @@ TEST_CASE("calibration section flags a pool above α + 3σ even when every row h
   // Five roads at 1 % with 15 hits in 1,000 runs each: 1.5 % is inside a row's tolerance
   // (1 % + 3·√(0.0099/1000) = 1.94 %), but the pool (75 / 5,000 = 1.5 %) is above its
   // 1 % + 3·√(0.0099/5000) = 1.42 %.
-  std::ofstream f(d / "calibration" / "calibration.json");
-  f << "{\"rows\":[";
-  for (int i = 0; i < 5; ++i) f << (i ? "," : "") << Row("road_" + std::to_string(i), 0.01, 15, true, "abs");
-  f << "]}";
-  f.close();
+  std::vector<std::string> rows;
+  for (int i = 0; i < 5; ++i) rows.push_back(Row("road_" + std::to_string(i), 0.01, 15, true, "abs"));
+  WriteRows(d, rows);
   const std::string html = Render(d);
   CHECK(html.find("<td>5000</td><td>75</td><td>– <span class=\"muted\">(runs.csv not found: independence "
                   "assumed)</span></td><td>1.50 % <span class=\"badge exceeded\">above risk") != std::string::npos);
@@ -98,14 +104,10 @@ TEST_CASE("calibration section measures the design effect of the shared seeds fr
   // (12.01 % for independent roads), and the pooled 10 % holds.
   const fs::path d = Fresh("deff");
   fs::create_directories(d / "calibration");
-  std::ofstream f(d / "calibration" / "calibration.json");
-  f << "{\"rows\":[";
+  std::vector<std::string> rows;
   for (int i = 0; i < 5; ++i) {
     const std::string road = "road_" + std::to_string(i);
-    std::string row = Row(road, 0.1, 10, true, "abs");
-    const std::string runs_1000 = "\"runs\":1000";
-    row.replace(row.find(runs_1000), runs_1000.size(), "\"runs\":100");
-    f << (i ? "," : "") << row;
+    rows.push_back(Row(road, 0.1, 10, true, "abs", 100));
     fs::create_directories(d / "calibration" / road / "risk-10");
     std::ofstream(d / "calibration" / road / "table.json")
         << "{\"rows\":[{\"label\":\"risk 10 %\",\"dir\":\"risk-10\"}]}";
@@ -116,8 +118,7 @@ TEST_CASE("calibration section measures the design effect of the shared seeds fr
     }
     std::ofstream(d / "calibration" / road / "risk-10" / "runs.csv") << fasp::results::RunsCsv(runs);
   }
-  f << "]}";
-  f.close();
+  WriteRows(d, rows);
   const std::string html = Render(d);
   CHECK(html.find("<td>500</td><td>50</td><td>5.05</td><td>10.00 % <span class=\"badge met\">holds") !=
         std::string::npos);
