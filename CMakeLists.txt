@@ -41,6 +41,12 @@ if(FASP_BUILD_BENCHMARKS)
   find_package(ZLIB REQUIRED)
 endif()
 find_package(Threads REQUIRED)
+# A fresh build compiles the files of the largest targets (the app, sim, results, reports,
+# render, scene) in batches of 10 per translation unit: their headers (CLI11, nlohmann/json,
+# toml++) are parsed and their templates instantiated once per batch instead of once per file,
+# about a third of the fresh build's compiler time. Results do not depend on it (no fast-math,
+# no FP contraction in ISO C++20). OFF compiles file by file (quicker edit-compile cycles).
+option(FASP_UNITY_BUILD "Compile the large targets in batches of files (faster fresh builds)" ON)
 
 # fasp_target_defaults(<target>): what every fasp target compiles with — C++20 without
 # GNU extensions and the warning set. Per target (issue 14 §7), not global, so that a parent
@@ -63,6 +69,14 @@ endfunction()
 function(fasp_test_defaults tgt)
   fasp_target_defaults(${tgt})
   target_compile_options(${tgt} PRIVATE $<$<CONFIG:Release>:-O1>)
+endfunction()
+
+# fasp_unity_build(<target>): batches of 10 files per translation unit when FASP_UNITY_BUILD is on.
+# File-local names (anonymous namespaces) must then differ between the files of the target.
+function(fasp_unity_build tgt)
+  if(FASP_UNITY_BUILD)
+    set_target_properties(${tgt} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 10)
+  endif()
 endfunction()
 
 # fasp_build_tree_link(<target> <link>): a symbolic link <link> -> <target> in the build tree

@@ -22,6 +22,7 @@ target_link_libraries(fasp PRIVATE fasp_all_modules fasp_build_info CLI11::CLI11
 # CLI11 2.1 (Debian 12) is header-only and costs ~9 s of compiler time per subcommand file at
 # -O3; one precompiled header shortens the fresh build of `make run` (issue 15 §4).
 target_precompile_headers(fasp PRIVATE <CLI/CLI.hpp>)
+fasp_unity_build(fasp)
 
 # Everything, for the app, benchmarks and end-to-end tests.
 add_library(fasp_all_modules INTERFACE)

@@ -67,7 +67,7 @@ results::FalsifyCandidateRow Row(const sim::FalsifySpace& space, sim::FalsifyMet
   return r;
 }
 
-std::string EstimateText(const results::ProbabilityEstimate& e) {
+std::string PercentEstimateText(const results::ProbabilityEstimate& e) {
   return G(100.0 * e.p, "%.3g") + " % [" + G(100.0 * e.lo, "%.3g") + ", " + G(100.0 * e.hi, "%.3g") + "] %";
 }
 
@@ -131,7 +131,7 @@ std::string WorstHeader(const FalsifyArgs& args, const sim::FalsifyOptions& o, c
                   ", candidate " + std::to_string(w.candidate) + "):\n# " + w.description + ".\n";
   h += "# Search: " + std::to_string(w.runs) + " runs, " + std::to_string(w.hits) +
        " hits, objective (hits + risk)/((runs + 1) risk) = " + G(w.objective, "%.4g") + ".\n";
-  h += "# Verified: hit rate " + EstimateText(v.hit) + " at risk " + G(100.0 * v.risk, "%.3g") + " % (" +
+  h += "# Verified: hit rate " + PercentEstimateText(v.hit) + " at risk " + G(100.0 * v.risk, "%.3g") + " % (" +
        G(v.hit.p / v.risk, "%.3g") + " x risk): " + v.verdict + ", by " +
        (mc ? "plain Monte Carlo" : "cross-entropy importance sampling") + ", " + std::to_string(v.runs) +
        " runs, seed " + std::to_string(v.seed) + ".\n";
@@ -168,7 +168,7 @@ void PrintSummary(const results::FalsifySummary& summary) {
   }
   for (const results::FalsifyWorstRoad& w : summary.worst) {
     std::printf("%s: %s\n  verified hit rate %s at risk %s %% (%s x risk, %s; %s, %d runs)\n", w.file.c_str(),
-                w.description.c_str(), EstimateText(w.verified.hit).c_str(), G(100.0 * w.verified.risk).c_str(),
+                w.description.c_str(), PercentEstimateText(w.verified.hit).c_str(), G(100.0 * w.verified.risk).c_str(),
                 G(w.verified.hit.p / w.verified.risk).c_str(), w.verified.verdict.c_str(), w.verified.method.c_str(),
                 w.verified.runs);
   }

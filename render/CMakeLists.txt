@@ -5,3 +5,5 @@
 # results::WriteFileAtomic (image.cpp), the project's one atomic write.
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 fasp_module(render DEPS fasp_scene_data PRIVATE_DEPS fasp_results PkgConfig::IMGUI PkgConfig::OSMESA PkgConfig::LIBDEFLATE Threads::Threads)
+
+fasp_unity_build(fasp_render)

@@ -13,11 +13,11 @@
 namespace fasp::render {
 namespace {
 
-constexpr double kFloor = 5e-4;  // hit rates of 0 are drawn at 0.05 % (open markers)
+constexpr double kRateFloor = 5e-4;  // hit rates of 0 are drawn at 0.05 % (open markers)
 
-double L(double p) { return std::log10(std::max(p, kFloor)); }
+double LogRate(double p) { return std::log10(std::max(p, kRateFloor)); }
 
-std::string Percent(double p) {
+std::string PercentLabel(double p) {
   char buf[32];
   std::snprintf(buf, sizeof buf, p < 0.01 ? "%.1f %%" : "%.0f %%", 100.0 * p);
   return buf;
@@ -46,8 +46,8 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
   fo.theme = Theme::Paper();
   Figure f(1400, 1000, fo);
   Axes& a = f.AddAxes(PixelRect{8, 8, 1392, 992});
-  const double x0 = L(risk_min) - 0.35, x1 = L(risk_max) + 0.35;
-  const double y0 = L(kFloor) - 0.1, y1 = 0.0;
+  const double x0 = LogRate(risk_min) - 0.35, x1 = LogRate(risk_max) + 0.35;
+  const double y0 = LogRate(kRateFloor) - 0.1, y1 = 0.0;
   {
     const double xs[] = {x0, x1};
     const double ys[] = {x0, x1};
@@ -60,7 +60,7 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
       const double lx = x0 + (x1 - x0) * i / 60.0;
       const double p = std::pow(10.0, lx);
       xs.push_back(lx);
-      ys.push_back(L(std::min(1.0, p + 3.0 * std::sqrt(p * (1.0 - p) / runs_max))));
+      ys.push_back(LogRate(std::min(1.0, p + 3.0 * std::sqrt(p * (1.0 - p) / runs_max))));
     }
     a.Line(xs, ys, LineStyle{.color = palette::kOrange, .width_px = 2.0f, .dash = Dash::kDotted,
                              .label = "tolerance α + 3σ_MC (N = " + std::to_string(runs_max) + ")"});
@@ -72,10 +72,10 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
     const double jitter = roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
     const int key = (r.holds ? 4 : 0) + (r.acc ? 2 : 0) + (r.hits == 0 ? 1 : 0);
     Series& s = series[key];
-    s.x.push_back(L(r.risk) + jitter);
-    s.y.push_back(L(r.hit_rate));
-    s.lo.push_back(L(r.ci95_low));
-    s.hi.push_back(L(r.ci95_high));
+    s.x.push_back(LogRate(r.risk) + jitter);
+    s.y.push_back(LogRate(r.hit_rate));
+    s.lo.push_back(LogRate(r.ci95_low));
+    s.hi.push_back(LogRate(r.ci95_high));
   }
   for (const auto& [key, s] : series) {
     const bool holds = key & 4, acc = key & 2, zero = key & 1;
@@ -89,23 +89,23 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
   for (const auto& r : rows) {
     if (r.holds) continue;
     const double jitter = roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
-    a.Text(L(r.risk) + jitter + 0.02, L(r.hit_rate), r.road.substr(0, 6),
+    a.Text(LogRate(r.risk) + jitter + 0.02, LogRate(r.hit_rate), r.road.substr(0, 6),
            TextStyle{.color = palette::kDarkRed, .h_align = HAlign::kLeft, .v_align = VAlign::kMiddle});
   }
   std::vector<double> ticks;
   std::vector<std::string> labels;
   for (double p : {0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0}) {
-    if (L(p) >= y0 - 1e-9 && L(p) <= y1 + 1e-9) {
-      ticks.push_back(L(p));
-      labels.push_back(Percent(p));
+    if (LogRate(p) >= y0 - 1e-9 && LogRate(p) <= y1 + 1e-9) {
+      ticks.push_back(LogRate(p));
+      labels.push_back(PercentLabel(p));
     }
   }
   std::vector<double> xt;
   std::vector<std::string> xl;
   for (double p : {0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0}) {
-    if (L(p) >= x0 && L(p) <= x1) {
-      xt.push_back(L(p));
-      xl.push_back(Percent(p));
+    if (LogRate(p) >= x0 && LogRate(p) <= x1) {
+      xt.push_back(LogRate(p));
+      xl.push_back(PercentLabel(p));
     }
   }
   a.SetXLimits(x0, x1).SetYLimits(y0, y1);

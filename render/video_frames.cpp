@@ -35,17 +35,17 @@ namespace {
 
 using internal::Draw;
 
-constexpr double kKph = 3.6;
+constexpr double kKphPerMps = 3.6;
 
-std::string Fmt(const char* fmt, double v) {
+std::string FrameFmt(const char* fmt, double v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, fmt, v);
   return buf;
 }
 
-std::vector<double> Kph(const std::vector<double>& v) {
+std::vector<double> ToKph(const std::vector<double>& v) {
   std::vector<double> out(v.size());
-  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * kKph;
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i] * kKphPerMps;
   return out;
 }
 
@@ -53,9 +53,9 @@ std::vector<double> Kph(const std::vector<double>& v) {
 FillStyle FrictionBandStyle(const scene::Band& b) {
   switch (b.kind) {
     case scene::BandKind::kPosterior:
-      return FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = Fmt("posterior %.0f %%", 100.0 * b.level)};
+      return FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = FrameFmt("posterior %.0f %%", 100.0 * b.level)};
     case scene::BandKind::kPosteriorBounds:
-      return FillStyle{.color = palette::kBlue.WithAlpha(0.12), .edge = palette::kBlue, .label = Fmt("posterior bounds (risk %.0f %%)", 100.0 * b.level)};
+      return FillStyle{.color = palette::kBlue.WithAlpha(0.12), .edge = palette::kBlue, .label = FrameFmt("posterior bounds (risk %.0f %%)", 100.0 * b.level)};
     default:
       return FillStyle{.color = palette::kGrey.WithAlpha(0.40), .label = "envelopes"};
   }
@@ -74,14 +74,14 @@ Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
   // Header.
   const float header = std::round(34.0f * k);
   f.Rect(PixelRect{0, 0, W, header}, Color::Hex(0xEFF1F4));
-  std::string h = Fmt("t = %.2f s", sc.time_s) + Fmt("    s = %.1f m", sc.ego.s_m) +
-                  Fmt("    v = %.1f km/h", sc.ego.speed_mps * kKph) + "    mode: " + (sc.mode.empty() ? std::string("—") : sc.mode) +
-                  Fmt("    risk %.0f %%", 100.0 * sc.risk);
-  if (!aeb && std::isfinite(sc.gap_m)) h += Fmt("    gap %.1f m", sc.gap_m);
+  std::string h = FrameFmt("t = %.2f s", sc.time_s) + FrameFmt("    s = %.1f m", sc.ego.s_m) +
+                  FrameFmt("    v = %.1f km/h", sc.ego.speed_mps * kKphPerMps) + "    mode: " + (sc.mode.empty() ? std::string("—") : sc.mode) +
+                  FrameFmt("    risk %.0f %%", 100.0 * sc.risk);
+  if (!aeb && std::isfinite(sc.gap_m)) h += FrameFmt("    gap %.1f m", sc.gap_m);
   if (sc.abs_active) h += "    ABS";
   f.Text(12.0f * k, 0.5f * header, h, TextStyle{.size_px = 16.0f * k, .v_align = VAlign::kMiddle, .bold = true});
   const std::string right_text =
-      std::string(aeb ? "AEB" : "ACC") + " · " + sc.scenario_name + Fmt(" · run %.0f", sc.run_index);
+      std::string(aeb ? "AEB" : "ACC") + " · " + sc.scenario_name + FrameFmt(" · run %.0f", sc.run_index);
   f.Text(W - 12.0f * k, 0.5f * header, right_text,
          TextStyle{.size_px = 13.0f * k, .h_align = HAlign::kRight, .v_align = VAlign::kMiddle});
   const float right_w = MeasureText(right_text, 13.0f * k).x;
@@ -103,8 +103,8 @@ Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
     const TextStyle ks{.size_px = 12.0f * k, .v_align = VAlign::kMiddle};
     TextStyle left = ks, right = ks;
     left.h_align = HAlign::kRight;
-    f.Text(kx0 - 5.0f * k, 0.5f * header, Fmt("road μ %.1f", kFrictionColorMin), left);
-    f.Text(kx1 + 5.0f * k, 0.5f * header, Fmt("%.1f", kFrictionColorMax), right);
+    f.Text(kx0 - 5.0f * k, 0.5f * header, FrameFmt("road μ %.1f", kFrictionColorMin), left);
+    f.Text(kx1 + 5.0f * k, 0.5f * header, FrameFmt("%.1f", kFrictionColorMax), right);
   }
 
   const double x0 = sc.road_x.min, x1 = sc.road_x.max;
@@ -170,15 +170,15 @@ Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
   // Speed over position: driven so far, the current MPC prediction, the tail bound.
   {
     Axes& a = *cells[1];
-    a.Line(sc.speed_so_far.x, Kph(sc.speed_so_far.y), LineStyle{.color = palette::kBlue, .label = "speed so far"});
+    a.Line(sc.speed_so_far.x, ToKph(sc.speed_so_far.y), LineStyle{.color = palette::kBlue, .label = "speed so far"});
     if (!aeb) {
-      a.Line(sc.lead_speed_so_far.x, Kph(sc.lead_speed_so_far.y), LineStyle{.color = palette::kRed, .width_px = 1.5f * k, .label = "lead"});
+      a.Line(sc.lead_speed_so_far.x, ToKph(sc.lead_speed_so_far.y), LineStyle{.color = palette::kRed, .width_px = 1.5f * k, .label = "lead"});
     }
     if (!sc.plan_speed.empty()) {
-      a.Line(sc.plan_speed.x, Kph(sc.plan_speed.y), LineStyle{.color = palette::kOrange, .width_px = 2.5f * k, .label = "MPC prediction"});
+      a.Line(sc.plan_speed.x, ToKph(sc.plan_speed.y), LineStyle{.color = palette::kOrange, .width_px = 2.5f * k, .label = "MPC prediction"});
     }
     if (sc.tail_bound) {
-      const double bx[] = {sc.tail_bound->first}, by[] = {sc.tail_bound->second * kKph};
+      const double bx[] = {sc.tail_bound->first}, by[] = {sc.tail_bound->second * kKphPerMps};
       a.Scatter(bx, by, MarkerStyle{.shape = MarkerShape::kTriangle, .size_px = 10.0f * k, .color = palette::kRed, .label = "tail bound (32)"});
     }
     // No plan at this update: the legend says why (entries without a swatch).
@@ -186,7 +186,7 @@ Figure FrameFigure(const scene::FrameScene& sc, const FrameOptions& o) {
       a.Line(std::span<const double>(), std::span<const double>(), LineStyle{.color = palette::kWhite.WithAlpha(0.0), .label = line});
     }
     if (sc.stop_m) a.VLine(*sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f * k, .dash = Dash::kDashDot});
-    a.SetXLimits(x0, x1).SetYLimits(sc.speed_y.min * kKph, sc.speed_y.max * kKph).SetXLabel("position s [m]").SetYLabel("speed v [km/h]").SetTitle("speed and MPC plan");
+    a.SetXLimits(x0, x1).SetYLimits(sc.speed_y.min * kKphPerMps, sc.speed_y.max * kKphPerMps).SetXLabel("position s [m]").SetYLabel("speed v [km/h]").SetTitle("speed and MPC plan");
     a.Legend(LegendOptions{.corner = Corner::kLowerLeft});
   }
   // Acceleration over time so far.

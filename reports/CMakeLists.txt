@@ -19,3 +19,5 @@ add_custom_command(OUTPUT ${embedded_cpp}
   COMMENT "Embedding report assets"
   VERBATIM)
 target_sources(fasp_reports PRIVATE ${embedded_cpp})
+
+fasp_unity_build(fasp_reports)

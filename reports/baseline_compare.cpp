@@ -10,27 +10,12 @@
 
 #include "reports/baseline_compare_internal.h"
 #include "reports/html_escape.h"
+#include "reports/text_format_internal.h"
 
 namespace fasp::reports::internal {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string E(std::string_view s) { return HtmlEscape(s); }
-
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
-
-std::string Signed(double v, int decimals) {
-  const std::string s = Fixed(v, decimals);
-  const bool plus = s[0] != '-' && s.find_first_not_of("0.") != std::string::npos;
-  return plus ? "+" + s : s;
-}
 
 std::string ZText(double z) {
   if (std::isinf(z)) return z > 0 ? "+∞" : "−∞";

@@ -13,6 +13,7 @@
 
 #include "reports/html_escape.h"
 #include "reports/wilson.h"
+#include "reports/text_format_internal.h"
 #include "results/run_record.h"
 
 namespace fasp::reports::internal {
@@ -21,9 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string E(std::string_view s) { return HtmlEscape(s); }
-
-std::string Pct(double p, int decimals = 1) {
+std::string PercentText(double p, int decimals = 1) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f %%", decimals, 100.0 * p);
   return buf;
@@ -60,9 +59,9 @@ std::string Cell(const json& r) {
   const bool conservative = r.value("too_conservative", false);
   const char* badge = holds ? (conservative ? "conservative" : "met") : "exceeded";
   const char* word = holds ? (conservative ? "conservative" : "holds") : "above risk";
-  std::string s = "<td>" + Pct(r.value("hit_rate", 0.0)) + " <span class=\"badge " + badge + "\">" + word +
+  std::string s = "<td>" + PercentText(r.value("hit_rate", 0.0)) + " <span class=\"badge " + badge + "\">" + word +
                   "</span><br><span class=\"muted\">" +
-                  Pct(r["hit_rate_ci95"].at(0).get<double>()) + "–" + Pct(r["hit_rate_ci95"].at(1).get<double>()) +
+                  PercentText(r["hit_rate_ci95"].at(0).get<double>()) + "–" + PercentText(r["hit_rate_ci95"].at(1).get<double>()) +
                   "</span></td>";
   s += "<td>" + std::to_string(r.value("hits_friction", 0)) + " / " + std::to_string(r.value("hits_controller", 0)) +
        "</td>";
@@ -111,12 +110,12 @@ void RenderPooled(std::ostringstream& o, const json& rows, const fs::path& suite
        "<th>pooled hit rate (95 % CI)</th><th>tolerance</th></tr></thead><tbody>\n";
   for (const CalibrationPool& p : pools) {
     const std::string deff_text = p.deff_measured ? Num(p.deff, 2) : std::string("–");
-    o << "<tr><td>" << E(p.mode) << "</td><td>" << Pct(p.risk, 0) << "</td><td>" << p.roads << "</td><td>"
+    o << "<tr><td>" << E(p.mode) << "</td><td>" << PercentText(p.risk, 0) << "</td><td>" << p.roads << "</td><td>"
       << p.runs << "</td><td>" << p.hits << "</td><td>" << deff_text
       << (p.paired ? "" : " <span class=\"muted\">(runs.csv not found: independence assumed)</span>")
-      << "</td><td>" << Pct(p.rate, 2) << " <span class=\"badge " << (p.holds ? "met" : "exceeded") << "\">"
-      << (p.holds ? "holds" : "above risk") << "</span><br><span class=\"muted\">" << Pct(p.ci.lo, 2) << "–"
-      << Pct(p.ci.hi, 2) << "</span></td><td>" << Pct(p.tolerance, 2) << "</td></tr>\n";
+      << "</td><td>" << PercentText(p.rate, 2) << " <span class=\"badge " << (p.holds ? "met" : "exceeded") << "\">"
+      << (p.holds ? "holds" : "above risk") << "</span><br><span class=\"muted\">" << PercentText(p.ci.lo, 2) << "–"
+      << PercentText(p.ci.hi, 2) << "</span></td><td>" << PercentText(p.tolerance, 2) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
 }
@@ -193,7 +192,7 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
   for (const json& r : rows) {
     o << "<tr><td>" << E(r["road"].get<std::string>()) << " <span class=\"muted\">(" << E(r["mode"].get<std::string>())
       << (r.value("spatially_uniform", false) ? ", uniform" : "") << ")</span></td><td>"
-      << Pct(r["risk"].get<double>(), 0) << "</td>" << Cell(r);
+      << PercentText(r["risk"].get<double>(), 0) << "</td>" << Cell(r);
     if (with_paper) {
       const auto it = paper_rows.find(Key(r));
       if (it != paper_rows.end()) {

@@ -3,6 +3,7 @@
 // table cell, a link or HTML; the XML is written with pugixml, which escapes attribute and
 // text values.
 #include "reports/ci_summary_internal.h"
+#include "reports/text_format_internal.h"
 
 #include <cmath>
 #include <cstdio>
@@ -17,14 +18,6 @@ namespace fasp::reports::internal {
 namespace {
 
 using nlohmann::json;
-
-std::string Fixed(double v, int decimals) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  std::string s = b;
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
 
 std::string Pct(double fraction, int decimals = 1) { return Fixed(100.0 * fraction, decimals) + " %"; }
 

@@ -11,7 +11,7 @@
 namespace fasp::reports::internal {
 namespace {
 
-std::string Fixed(double v, int decimals) {
+std::string FixedRaw(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
@@ -21,13 +21,13 @@ std::string Fixed(double v, int decimals) {
 std::string IntervalText(double rate, std::int64_t n) {
   const auto hits = static_cast<std::int64_t>(std::llround(rate * static_cast<double>(n)));
   const Interval ci = WilsonInterval(std::clamp<std::int64_t>(hits, 0, n), n);
-  return "[" + Fixed(100.0 * ci.lo, 1) + ", " + Fixed(100.0 * ci.hi, 1) + "] %";
+  return "[" + FixedRaw(100.0 * ci.lo, 1) + ", " + FixedRaw(100.0 * ci.hi, 1) + "] %";
 }
 
 std::string HalfWidthPp(double rate, std::int64_t n) {
   const auto hits = static_cast<std::int64_t>(std::llround(rate * static_cast<double>(n)));
   const Interval ci = WilsonInterval(std::clamp<std::int64_t>(hits, 0, n), n);
-  return "±" + Fixed(50.0 * (ci.hi - ci.lo), 1) + " pp";
+  return "±" + FixedRaw(50.0 * (ci.hi - ci.lo), 1) + " pp";
 }
 
 }  // namespace
@@ -53,7 +53,7 @@ void RenderReducedRunNotice(std::ostringstream& o, const ReportInputs& in, const
   const double widen = std::sqrt(static_cast<double>(np) / static_cast<double>(n));
   o << "<div class=\"reduced-run\" id=\"reduced-run\"><strong>Reduced run: " << n
     << " runs per row, the paper uses " << np << ".</strong> Monte Carlo error shrinks as 1/√n, so every "
-    << "interval here is about √(" << np << "/" << n << ") ≈ " << Fixed(widen, 1)
+    << "interval here is about √(" << np << "/" << n << ") ≈ " << FixedRaw(widen, 1)
     << "× wider than at the paper's run count: a 10 % hit rate has the Wilson 95 % interval "
     << HtmlEscape(IntervalText(0.10, n)) << " (" << HtmlEscape(HalfWidthPp(0.10, n)) << ") at " << n << " runs against "
     << HtmlEscape(IntervalText(0.10, np)) << " (" << HtmlEscape(HalfWidthPp(0.10, np)) << ") at " << np

@@ -24,34 +24,22 @@
 #include "reports/low_risk_section_internal.h"
 #include "reports/reduced_run_internal.h"
 #include "reports/wilson.h"
+#include "reports/text_format_internal.h"
 
 namespace fasp::reports {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::E;
+using internal::Fixed;
+using internal::Signed;
 using internal::PaperColumn;
 using internal::PaperRow;
 using internal::PaperTable;
 using internal::PaperTables;
 using nlohmann::json;
 
-std::string E(std::string_view s) { return HtmlEscape(s); }
 std::string Href(std::string_view rel) { return HtmlEscape(UrlPath(rel)); }
-
-std::string Fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  // "-0.0" reads like a sign error; print zero without it.
-  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
-  return s;
-}
-
-std::string Signed(double v, int decimals) {
-  const std::string s = Fixed(v, decimals);
-  const bool plus = s[0] != '-' && s.find_first_not_of("0.") != std::string::npos;
-  return plus ? "+" + s : s;
-}
 
 std::string General(double v, int significant = 4) {
   char buf[64];

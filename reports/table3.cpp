@@ -13,14 +13,13 @@
 
 #include "reports/html_escape.h"
 #include "reports/paper_tables_internal.h"
+#include "reports/text_format_internal.h"
 
 namespace fasp::reports::internal {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string E(std::string_view s) { return HtmlEscape(s); }
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -31,7 +30,7 @@ std::string Pp(double fraction_delta) {
   return buf;
 }
 
-std::string Pct(double fraction) {
+std::string PctOrDash(double fraction) {
   if (!std::isfinite(fraction)) return "—";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * fraction);
@@ -197,9 +196,9 @@ void RenderTable3Section(std::ostringstream& o, const ReportInputs& in, const st
     o << (f.pairs.empty() ? "—" : z) << "</td><td class=\"l\"><span class=\"badge " << cls << "\">" << E(f.verdict)
       << "</span></td><td class=\"l wrap pairs\">";
     for (const auto& p : f.pairs) {
-      o << E(p.label) << ": " << Pct(p.from_rate) << " → " << Pct(p.to_rate);
+      o << E(p.label) << ": " << PctOrDash(p.from_rate) << " → " << PctOrDash(p.to_rate);
       if (std::isfinite(p.paper_from) && std::isfinite(p.paper_to)) {
-        o << " (paper " << Pct(p.paper_from) << " → " << Pct(p.paper_to) << ")";
+        o << " (paper " << PctOrDash(p.paper_from) << " → " << PctOrDash(p.paper_to) << ")";
       }
       o << "<br>";
     }
@@ -230,8 +229,8 @@ void RenderRssReadingSection(std::ostringstream& o, const ReportInputs& in) {
          "<th>Hit rate</th><th>95 % interval</th></tr></thead><tbody>\n";
     for (const TableRow& r : readings->rows) {
       o << "<tr><td class=\"l\">" << E(r.label) << "</td><td>" << r.summary.runs << "</td><td>"
-        << Pct(r.summary.hit_rate) << "</td><td>" << Pct(r.summary.hit_rate_ci95_lo) << " – "
-        << Pct(r.summary.hit_rate_ci95_hi) << "</td></tr>\n";
+        << PctOrDash(r.summary.hit_rate) << "</td><td>" << PctOrDash(r.summary.hit_rate_ci95_lo) << " – "
+        << PctOrDash(r.summary.hit_rate_ci95_hi) << "</td></tr>\n";
     }
     o << "</tbody></table></div>\n";
   }
@@ -347,7 +346,7 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
         }
         const int side = Side(v);
         o << "<tr><td class=\"l label\">" << E(s.value("label", "")) << "</td><td>" << E(Value(p, pt.value("value", json()))) << (at_chosen ? " (tables)" : "") << "</td><td>"
-          << Integer(pt, "runs") << "</td><td>" << Pct(pt.value("hit_rate", kNaN)) << "</td><td>"
+          << Integer(pt, "runs") << "</td><td>" << PctOrDash(pt.value("hit_rate", kNaN)) << "</td><td>"
           << (at_chosen ? std::string("0 (the same runs)") : E(PpInterval(v)))
           << (side != 0 ? std::string(" <span class=\"badge conservative\">differs</span>") : std::string())
           << "</td><td>" << (v.is_object() ? Integer(v, "point_only") + " / " + Integer(v, "chosen_only") : "—")

@@ -10,7 +10,7 @@ namespace fasp::results {
 namespace {
 
 // Shortest text that reads back to the same double; empty when not finite.
-std::string Exact(double v) {
+std::string ExactOrEmpty(double v) {
   if (!std::isfinite(v)) return "";
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
@@ -34,7 +34,7 @@ std::string FalsifySearchCsv(const std::vector<std::string>& names, const std::v
     for (const std::string& p : r.parameters) out += ',' + p;
     const double rate = r.runs > 0 ? static_cast<double>(r.hits) / r.runs : std::nan("");
     out += ',' + std::to_string(r.runs) + ',' + std::to_string(r.failed) + ',' + std::to_string(r.hits) + ',' +
-           Exact(rate) + ',' + Exact(rate / r.risk) + ',' + Exact(r.objective) + ',' + Exact(r.robustness) + '\n';
+           ExactOrEmpty(rate) + ',' + ExactOrEmpty(rate / r.risk) + ',' + ExactOrEmpty(r.objective) + ',' + ExactOrEmpty(r.robustness) + '\n';
   }
   return out;
 }

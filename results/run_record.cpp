@@ -16,7 +16,7 @@
 namespace fasp::results {
 namespace {
 
-constexpr double kKph = 3.6;
+constexpr double kKphPerMps = 3.6;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string Fmt(double v, const char* fmt = "%.6f") {
@@ -215,8 +215,8 @@ const char* RunsCsvHeader() {
 std::string RunsCsvLine(const RunRecord& r) {
   const RunMetrics& m = r.metrics;
   std::string o = std::to_string(r.run_index) + ',' + std::to_string(r.seed) + ',' + Fmt(m.true_mu_min) + ',' +
-                  Fmt(m.true_mu_mean) + ',' + (m.hit ? "1" : "0") + ',' + Fmt(m.pre_braking_speed_mps * kKph) +
-                  ',' + Fmt(m.impact_speed_mps * kKph) + ',' + Fmt(m.pre_braking_gap_m) + ',' +
+                  Fmt(m.true_mu_mean) + ',' + (m.hit ? "1" : "0") + ',' + Fmt(m.pre_braking_speed_mps * kKphPerMps) +
+                  ',' + Fmt(m.impact_speed_mps * kKphPerMps) + ',' + Fmt(m.pre_braking_gap_m) + ',' +
                   Fmt(m.friction_bound) + ',' + Fmt(m.rms_jerk_mps3) + ',' + Fmt(m.p95_abs_jerk_mps3) + ',' +
                   std::to_string(m.solver_failures) + ',' + std::to_string(m.fallback_steps);
   o += ',';
@@ -276,8 +276,8 @@ std::vector<RunRecord> ParseRunsCsv(const std::string& text, const std::filesyst
     if (!ParseFlag(f[16], &m.friction_event)) fail("friction_event '" + f[16] + "' is not 0 or 1");
     r.run_index = static_cast<int>(index);
     r.status = *status;
-    m.pre_braking_speed_mps = pre_kph / kKph;
-    m.impact_speed_mps = impact_kph / kKph;
+    m.pre_braking_speed_mps = pre_kph / kKphPerMps;
+    m.impact_speed_mps = impact_kph / kKphPerMps;
     if (r.status == RunStatus::kFailed) m.solve_time_s_total = kNaN;
     if (f[17] != HitCause(m)) fail("hit_cause '" + f[17] + "' does not match hit and friction_event");
     out.push_back(std::move(r));

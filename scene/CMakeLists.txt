@@ -9,3 +9,5 @@ set(scene_data_root ${PROJECT_BINARY_DIR}/include/scene_data)
 fasp_build_tree_link(${CMAKE_CURRENT_SOURCE_DIR}/scene.h ${scene_data_root}/scene/scene.h)
 target_include_directories(fasp_scene_data INTERFACE $<BUILD_INTERFACE:${scene_data_root}>)
 fasp_module(scene DEPS fasp_scene_data fasp_sim fasp_gp)
+
+fasp_unity_build(fasp_scene)

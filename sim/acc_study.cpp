@@ -14,9 +14,9 @@
 namespace fasp::sim {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
 
-std::string Num(double v, const char* fmt) {
+std::string StudyNum(double v, const char* fmt) {
   if (!std::isfinite(v)) return "";
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
@@ -39,7 +39,7 @@ double FiniteMean(const std::vector<RunRow>& rows, Get get) {
     sum += v;
     ++n;
   }
-  return n > 0 ? sum / n : kNaN;
+  return n > 0 ? sum / n : kMissing;
 }
 
 }  // namespace
@@ -126,13 +126,13 @@ std::string AccStudyCsv(const std::vector<AccStudyRow>& rows) {
       "road,label,lead_friction,risk,runs,hits,hit_rate,ci95_low,ci95_high,upper_tolerance,holds,"
       "at_least_0_3_alpha,friction_events,hits_friction,hits_controller,pre_braking_gap_m,cruise_time_gap_s\n";
   for (const AccStudyRow& r : rows) {
-    out += r.road + ',' + r.label + ',' + r.lead_friction + ',' + Num(r.risk, "%.4f") + ',' +
-           std::to_string(r.runs) + ',' + std::to_string(r.hits) + ',' + Num(r.hit_rate, "%.6f") + ',' +
-           Num(r.ci95_low, "%.6f") + ',' + Num(r.ci95_high, "%.6f") + ',' + Num(r.upper_tolerance, "%.6f") + ',' +
+    out += r.road + ',' + r.label + ',' + r.lead_friction + ',' + StudyNum(r.risk, "%.4f") + ',' +
+           std::to_string(r.runs) + ',' + std::to_string(r.hits) + ',' + StudyNum(r.hit_rate, "%.6f") + ',' +
+           StudyNum(r.ci95_low, "%.6f") + ',' + StudyNum(r.ci95_high, "%.6f") + ',' + StudyNum(r.upper_tolerance, "%.6f") + ',' +
            (r.holds ? "1" : "0") + ',' + (r.at_least_0_3_alpha ? "1" : "0") + ',' +
            std::to_string(r.friction_events) + ',' + std::to_string(r.hits_friction) + ',' +
-           std::to_string(r.hits_controller) + ',' + Num(r.pre_braking_gap_m, "%.4f") + ',' +
-           Num(r.cruise_time_gap_s, "%.4f") + '\n';
+           std::to_string(r.hits_controller) + ',' + StudyNum(r.pre_braking_gap_m, "%.4f") + ',' +
+           StudyNum(r.cruise_time_gap_s, "%.4f") + '\n';
   }
   return out;
 }
@@ -185,8 +185,8 @@ std::vector<AccStudyRow> AccStudyRowsFromJson(const nlohmann::json& j) {
       r.friction_events = o.at("friction_events").get<long>();
       r.hits_friction = o.at("hits_friction").get<long>();
       r.hits_controller = o.at("hits_controller").get<long>();
-      r.pre_braking_gap_m = o.at("pre_braking_gap_m").is_number() ? o.at("pre_braking_gap_m").get<double>() : kNaN;
-      r.cruise_time_gap_s = o.at("cruise_time_gap_s").is_number() ? o.at("cruise_time_gap_s").get<double>() : kNaN;
+      r.pre_braking_gap_m = o.at("pre_braking_gap_m").is_number() ? o.at("pre_braking_gap_m").get<double>() : kMissing;
+      r.cruise_time_gap_s = o.at("cruise_time_gap_s").is_number() ? o.at("cruise_time_gap_s").get<double>() : kMissing;
       rows.push_back(std::move(r));
     }
   } catch (const nlohmann::json::exception& e) {

@@ -19,11 +19,11 @@
 namespace fasp::sim {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
 
 struct RunResult {
   RunMetrics metrics;
-  double stop_time_s = kNaN;
+  double stop_time_s = kNoValue;
   int observations = 0, abs = 0, slip = 0;
   // z = (μ̂ − truth(x)) / noise_std of the own observations: sums of z and z².
   double abs_z = 0.0, abs_zz = 0.0, slip_z = 0.0, slip_zz = 0.0;
@@ -31,7 +31,7 @@ struct RunResult {
   // and the travel after which its error stays below the threshold (NaN: never).
   long moments = 0, points = 0, z_points = 0;
   double prior_ee = 0.0, post_ee = 0.0, z = 0.0, zz = 0.0;
-  double settle_m = kNaN;
+  double settle_m = kNoValue;
 };
 
 // The observations the planner has at time t: the file's, then every logged one that has
@@ -133,7 +133,7 @@ double Mean(const std::vector<double>& v) {
       ++n;
     }
   }
-  return n ? s / n : kNaN;
+  return n ? s / n : kNoValue;
 }
 
 StudyArm Aggregate(const std::vector<RunResult>& rs) {
@@ -167,10 +167,10 @@ StudyArm Aggregate(const std::vector<RunResult>& rs) {
   a.observations = obs / n;
   a.abs_observations = abs / n;
   a.slip_observations = slip / n;
-  a.abs_z_mean = abs > 0 ? az / abs : kNaN;
-  a.abs_z_rms = abs > 0 ? std::sqrt(azz / abs) : kNaN;
-  a.slip_z_mean = slip > 0 ? sz / slip : kNaN;
-  a.slip_z_rms = slip > 0 ? std::sqrt(szz / slip) : kNaN;
+  a.abs_z_mean = abs > 0 ? az / abs : kNoValue;
+  a.abs_z_rms = abs > 0 ? std::sqrt(azz / abs) : kNoValue;
+  a.slip_z_mean = slip > 0 ? sz / slip : kNoValue;
+  a.slip_z_rms = slip > 0 ? std::sqrt(szz / slip) : kNoValue;
   return a;
 }
 
@@ -185,11 +185,11 @@ void PairedDiff(const std::vector<double>& on, const std::vector<double>& off, d
     ++n;
   }
   if (n == 0) {
-    *mean = *se = kNaN;
+    *mean = *se = kNoValue;
     return;
   }
   *mean = s / n;
-  *se = n > 1 ? std::sqrt(std::max(0.0, (ss - n * *mean * *mean) / (n - 1)) / n) : kNaN;
+  *se = n > 1 ? std::sqrt(std::max(0.0, (ss - n * *mean * *mean) / (n - 1)) / n) : kNoValue;
 }
 
 }  // namespace
@@ -274,12 +274,12 @@ StudyRow RunEstimationStudy(const Scenario& scenario, int runs, std::uint64_t se
       z_points += r.z_points;
       if (std::isfinite(r.settle_m)) settle.push_back(r.settle_m);
     }
-    t.prior_rmse = t.points ? std::sqrt(prior_ee / t.points) : kNaN;
-    t.posterior_rmse = t.points ? std::sqrt(post_ee / t.points) : kNaN;
-    t.z_mean = z_points ? z / z_points : kNaN;
-    t.z_std = z_points > 1 ? std::sqrt(std::max(0.0, (zz - z_points * t.z_mean * t.z_mean) / (z_points - 1))) : kNaN;
+    t.prior_rmse = t.points ? std::sqrt(prior_ee / t.points) : kNoValue;
+    t.posterior_rmse = t.points ? std::sqrt(post_ee / t.points) : kNoValue;
+    t.z_mean = z_points ? z / z_points : kNoValue;
+    t.z_std = z_points > 1 ? std::sqrt(std::max(0.0, (zz - z_points * t.z_mean * t.z_mean) / (z_points - 1))) : kNoValue;
     t.settled_runs = static_cast<int>(settle.size());
-    t.settle_distance_median_m = settle.empty() ? kNaN : results::Quantile(settle, 0.5);
+    t.settle_distance_median_m = settle.empty() ? kNoValue : results::Quantile(settle, 0.5);
   }
   const bool aeb = scenario.mode == Mode::kAeb;
   std::vector<double> a, b, ta, tb;

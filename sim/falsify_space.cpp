@@ -132,7 +132,7 @@ double Round4(double v) {
   return std::round(v * scale) / scale;
 }
 
-std::string Where(const toml::source_region& r, const std::string& file) {
+std::string SpaceWhere(const toml::source_region& r, const std::string& file) {
   std::ostringstream o;
   o << file;
   if (r.begin.line > 0) o << ':' << r.begin.line << ':' << r.begin.column;
@@ -141,10 +141,10 @@ std::string Where(const toml::source_region& r, const std::string& file) {
 
 [[noreturn]] void Fail(const std::string& file, const toml::source_region& r, const std::string& key,
                        const std::string& what) {
-  throw ScenarioError(Where(r, file) + ": key '" + key + "': " + what);
+  throw ScenarioError(SpaceWhere(r, file) + ": key '" + key + "': " + what);
 }
 
-std::string TypeName(const toml::node& n) {
+std::string SpaceTypeName(const toml::node& n) {
   switch (n.type()) {
     case toml::node_type::string:
       return "a string";
@@ -183,7 +183,7 @@ std::string Expected(const Spec& s) {
 
 std::string AllowedText(const Spec& s) { return "[" + Num(s.min) + ", " + Num(s.max) + "]"; }
 
-bool IsVehicleName(const std::string& s) {
+bool IsSpaceVehicleName(const std::string& s) {
   if (s.empty()) return false;
   for (char c : s) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
@@ -194,7 +194,7 @@ bool IsVehicleName(const std::string& s) {
 void CheckVehicle(const std::string& name, const ReadOptions& read, const std::string& file,
                   const toml::source_region& r, const std::string& key) {
   if (name == "builtin") return;
-  if (!IsVehicleName(name)) {
+  if (!IsSpaceVehicleName(name)) {
     Fail(file, r, key,
          "\"" + name + "\" is not a vehicle name (letters, digits, _ and -, e.g. \"van\"; or \"builtin\")");
   }
@@ -231,7 +231,7 @@ void ReadNumber(const Spec& s, const toml::node& n, const std::string& file, con
       if (sub == "range") {
         range = v.as_array();
         range_node = &v;
-        if (!range) Fail(file, v.source(), key + ".range", "expected [lo, hi], got " + TypeName(v));
+        if (!range) Fail(file, v.source(), key + ".range", "expected [lo, hi], got " + SpaceTypeName(v));
       } else if (sub == "scale") {
         const auto* str = v.as_string();
         const std::string text = str ? std::string(str->get()) : "";
@@ -241,7 +241,7 @@ void ReadNumber(const Spec& s, const toml::node& n, const std::string& file, con
           d->scale = SpaceScale::kLinear;
         } else {
           Fail(file, v.source(), key + ".scale",
-               "expected \"linear\" or \"log\", got " + (str ? "\"" + text + "\"" : TypeName(v)));
+               "expected \"linear\" or \"log\", got " + (str ? "\"" + text + "\"" : SpaceTypeName(v)));
         }
       } else {
         Fail(file, k.source(), key + "." + sub, "unknown key (known keys here: range, scale)");
@@ -249,7 +249,7 @@ void ReadNumber(const Spec& s, const toml::node& n, const std::string& file, con
     }
     if (!range) Fail(file, n.source(), key, "missing required key 'range' ([lo, hi])");
   }
-  if (!range) Fail(file, n.source(), key, "expected " + Expected(s) + ", got " + TypeName(n));
+  if (!range) Fail(file, n.source(), key, "expected " + Expected(s) + ", got " + SpaceTypeName(n));
   if (range->size() != 2) {
     Fail(file, range_node->source(), key,
          "expected [lo, hi] (two numbers), got an array of " + std::to_string(range->size()));
@@ -280,11 +280,11 @@ void ReadChoices(const Spec& s, const toml::node& n, const std::string& file, co
     std::string text;
     if (s.kind == Kind::kBoolean) {
       const auto* b = v.as_boolean();
-      if (!b) Fail(file, v.source(), key, "expected " + Expected(s) + ", got " + TypeName(v));
+      if (!b) Fail(file, v.source(), key, "expected " + Expected(s) + ", got " + SpaceTypeName(v));
       text = b->get() ? "true" : "false";
     } else {
       const auto* str = v.as_string();
-      if (!str) Fail(file, v.source(), key, "expected " + Expected(s) + ", got " + TypeName(v));
+      if (!str) Fail(file, v.source(), key, "expected " + Expected(s) + ", got " + SpaceTypeName(v));
       text = std::string(str->get());
       if (!s.names.empty() && std::find(s.names.begin(), s.names.end(), text) == s.names.end()) {
         std::string allowed;
@@ -382,7 +382,7 @@ FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& file,
   try {
     root = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(Where(e.source(), file) + ": not a valid TOML file: " + std::string(e.description()));
+    throw ScenarioError(SpaceWhere(e.source(), file) + ": not a valid TOML file: " + std::string(e.description()));
   }
   FalsifySpace space;
   space.source_path = file;
@@ -394,10 +394,10 @@ FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& file,
     const std::string key(k.str());
     if (key == "space") {
       head = v.as_table();
-      if (!head) Fail(file, v.source(), key, "expected a table [space], got " + TypeName(v));
+      if (!head) Fail(file, v.source(), key, "expected a table [space], got " + SpaceTypeName(v));
     } else if (key == "parameters") {
       params = v.as_table();
-      if (!params) Fail(file, v.source(), key, "expected a table [parameters], got " + TypeName(v));
+      if (!params) Fail(file, v.source(), key, "expected a table [parameters], got " + SpaceTypeName(v));
     } else {
       Fail(file, k.source(), key, "unknown key (known tables: space, parameters)");
     }
@@ -415,12 +415,12 @@ FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& file,
         space.mode = Mode::kAcc;
       } else {
         Fail(file, v.source(), key,
-             (str ? "value \"" + m + "\" is not allowed" : "expected a string, got " + TypeName(v)) +
+             (str ? "value \"" + m + "\" is not allowed" : "expected a string, got " + SpaceTypeName(v)) +
                  "; one of \"aeb\", \"acc\"");
       }
       have_mode = true;
     } else if (key == "space.name" || key == "space.description") {
-      if (!str) Fail(file, v.source(), key, "expected a string, got " + TypeName(v));
+      if (!str) Fail(file, v.source(), key, "expected a string, got " + SpaceTypeName(v));
       (key == "space.name" ? space.name : space.description) = std::string(str->get());
     } else {
       Fail(file, k.source(), key, "unknown key (known keys here: mode, name, description)");

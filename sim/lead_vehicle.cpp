@@ -12,7 +12,7 @@
 namespace fasp::sim {
 namespace {
 
-[[noreturn]] void Fail(const char* field, double value, const char* range) {
+[[noreturn]] void FailLead(const char* field, double value, const char* range) {
   std::ostringstream msg;
   msg.precision(17);
   msg << "LeadVehicleParams." << field << " = " << value << " is out of range: must be " << range;
@@ -22,16 +22,16 @@ namespace {
 }  // namespace
 
 void LeadVehicleParams::Validate() const {
-  if (!(tau_av_s > 0.0) || !std::isfinite(tau_av_s)) Fail("tau_av_s", tau_av_s, "> 0 and finite");
+  if (!(tau_av_s > 0.0) || !std::isfinite(tau_av_s)) FailLead("tau_av_s", tau_av_s, "> 0 and finite");
   if (!(drag_per_m >= 0.0) || !std::isfinite(drag_per_m))
-    Fail("drag_per_m", drag_per_m, ">= 0 and finite");
-  if (!std::isfinite(brake_at_m)) Fail("brake_at_m", brake_at_m, "finite");
+    FailLead("drag_per_m", drag_per_m, ">= 0 and finite");
+  if (!std::isfinite(brake_at_m)) FailLead("brake_at_m", brake_at_m, "finite");
   if (!(final_speed_mps >= 0.0) || !std::isfinite(final_speed_mps))
-    Fail("final_speed_mps", final_speed_mps, ">= 0 and finite");
+    FailLead("final_speed_mps", final_speed_mps, ">= 0 and finite");
   if (!(hold_gain_per_s >= 0.0) || !std::isfinite(hold_gain_per_s))
-    Fail("hold_gain_per_s", hold_gain_per_s, ">= 0 and finite");
+    FailLead("hold_gain_per_s", hold_gain_per_s, ">= 0 and finite");
   if (!(gravity_mps2 > 0.0) || !std::isfinite(gravity_mps2))
-    Fail("gravity_mps2", gravity_mps2, "> 0 and finite");
+    FailLead("gravity_mps2", gravity_mps2, "> 0 and finite");
 }
 
 LeadVehicle::LeadVehicle(const LeadVehicleParams& params) : params_(params) {

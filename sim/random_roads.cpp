@@ -11,12 +11,12 @@
 namespace fasp::sim {
 namespace {
 
-constexpr double kG = 9.81;
+constexpr double kG_mps2 = 9.81;
 
 // SplitMix64 stream; uniforms from the top 53 bits (exact, library-independent).
-class Stream {
+class RoadStream {
  public:
-  explicit Stream(std::uint64_t seed) : state_(seed) {}
+  explicit RoadStream(std::uint64_t seed) : state_(seed) {}
   double Uniform() {
     state_ += 0x9E3779B97F4A7C15ull;
     return static_cast<double>(SplitMix64(state_) >> 11) * 0x1.0p-53;
@@ -35,7 +35,7 @@ struct Envelope {
 };
 
 // Ice, snow, wet, damp, dry (the paper's §IX–§X and the suite's envelopes), plus a random one.
-Envelope DrawEnvelope(Stream& s) {
+Envelope DrawEnvelope(RoadStream& s) {
   static constexpr Envelope kNamed[] = {{"ice", 0.1, 0.3},  {"snow", 0.2, 0.4}, {"packed snow", 0.3, 0.5},
                                         {"wet", 0.4, 0.7},  {"damp", 0.6, 1.0}, {"dry", 0.8, 1.1}};
   const int k = s.Index(7);
@@ -47,7 +47,7 @@ Envelope DrawEnvelope(Stream& s) {
 double Round(double x, double step) { return std::round(x / step) * step; }
 
 RandomRoad DrawRoad(std::uint64_t seed, int index) {
-  Stream s(MixSeed(seed, static_cast<std::uint64_t>(index)));
+  RoadStream s(MixSeed(seed, static_cast<std::uint64_t>(index)));
   RandomRoad r;
   r.acc = s.Chance(0.25);
   const Envelope env = DrawEnvelope(s);
@@ -76,18 +76,18 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
     const double stop_m = Round(s.Uniform(15.0, 70.0), 1.0);
     // Pre-braking speeds from 0.6 to 1.6 times the speed that stops within the distance at
     // the lower bound: from comfortable to a stop the planner must prepare for.
-    const double v_stop = std::sqrt(2.0 * kG * mu_min * stop_m);
+    const double v_stop = std::sqrt(2.0 * kG_mps2 * mu_min * stop_m);
     const double v0 = std::clamp(v_stop * s.Uniform(0.6, 1.6), 15.0 / 3.6, 140.0 / 3.6);
     r.initial_speed_kph = Round(3.6 * v0, 1.0);
     // The reference speed: mostly above what the stop allows at the upper bound, so that the
     // chance constraint, not the reference, sets the pre-braking speed (the case under test).
-    const double v_stop_upper = std::sqrt(2.0 * kG * r.upper * stop_m);
+    const double v_stop_upper = std::sqrt(2.0 * kG_mps2 * r.upper * stop_m);
     const double ref_kph = s.Chance(0.7) ? 3.6 * v_stop_upper * s.Uniform(1.0, 1.5)
                                          : r.initial_speed_kph + s.Uniform(0.0, 25.0);
     r.ref_speed_kph = Round(std::clamp(ref_kph, r.initial_speed_kph, 150.0), 1.0);
     // Room to reach the stop's entry speed before it at half the lower bound.
     const double v_ref = r.ref_speed_kph / 3.6;
-    r.braking_start_m = Round(30.0 + v_ref * v_ref / (kG * mu_min), 1.0);
+    r.braking_start_m = Round(30.0 + v_ref * v_ref / (kG_mps2 * mu_min), 1.0);
     r.stop_at_m = r.braking_start_m + stop_m;
     r.road_length_m = r.stop_at_m + 60.0;
     r.max_time_s = std::min(120.0, Round(20.0 + 3.0 * r.stop_at_m / v0, 1.0));
@@ -96,7 +96,7 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
   } else {
     // ACC: ego speed limited so that the gap the chance constraint needs at the lower bound
     // (v²/2gμ) stays within reach of a 40–120 m drop-back.
-    const double v_cap = std::sqrt(2.0 * kG * mu_min * s.Uniform(40.0, 120.0));
+    const double v_cap = std::sqrt(2.0 * kG_mps2 * mu_min * s.Uniform(40.0, 120.0));
     const double v0 = std::clamp(std::min(s.Uniform(40.0, 110.0) / 3.6, v_cap), 20.0 / 3.6, 110.0 / 3.6);
     r.initial_speed_kph = Round(3.6 * v0, 1.0);
     r.ref_speed_kph = r.initial_speed_kph;
@@ -104,7 +104,7 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
     r.gap_m = Round(s.Uniform(25.0, 90.0), 1.0);
     r.lead_brake_at_m = Round(s.Uniform(150.0, 250.0), 1.0);
     const double vl = r.lead_speed_kph / 3.6;
-    r.road_length_m = Round(r.lead_brake_at_m + r.gap_m + vl * vl / (2.0 * kG * mu_min) + 100.0, 1.0);
+    r.road_length_m = Round(r.lead_brake_at_m + r.gap_m + vl * vl / (2.0 * kG_mps2 * mu_min) + 100.0, 1.0);
     r.max_time_s = std::min(120.0, Round(20.0 + 2.0 * r.road_length_m / vl, 1.0));
     event_m = r.lead_brake_at_m;
     what << "ACC, ego " << r.initial_speed_kph << " km/h behind a " << r.lead_speed_kph << " km/h lead " << r.gap_m
