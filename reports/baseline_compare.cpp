@@ -96,8 +96,9 @@ const std::vector<Metric>& MetricsFor(const std::string& mode) {
 }
 
 std::optional<double> SummaryNumber(const RowSummary& s, const std::string& field) {
-  if (!s.raw.is_object() || !s.raw.contains(field) || !s.raw.at(field).is_number()) return std::nullopt;
-  return s.raw.at(field).get<double>();
+  const nlohmann::json fields = SummaryFields(s);
+  if (!fields.contains(field) || !fields.at(field).is_number()) return std::nullopt;
+  return fields.at(field).get<double>();
 }
 
 std::string TableKey(const TableInput& t) { return t.folder.empty() ? t.name : t.folder; }
@@ -106,7 +107,7 @@ std::map<std::string, SampleStats> SamplesOf(const ReportInputs& in, const Table
   const fs::path file = in.source_dir / t.folder / r.dir / "runs.csv";
   std::error_code ec;
   if (in.source_dir.empty() || !fs::is_regular_file(file, ec)) return {};
-  return ReadRowSamples(file, r.summary.mode);
+  return ReadRowSamples(file, results::ToString(r.summary.mode));
 }
 
 RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const TableRow& r, const ReportInputs& base,
@@ -131,7 +132,7 @@ RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const Table
   }
   const auto ours_samples = SamplesOf(ours, t, r);
   const auto base_samples = SamplesOf(base, bt, br);
-  for (const Metric& m : MetricsFor(r.summary.mode)) {
+  for (const Metric& m : MetricsFor(results::ToString(r.summary.mode))) {
     CellCompare c;
     c.field = m.field;
     c.label = m.label;

@@ -92,15 +92,16 @@ bool MatchScalar(const json& paper, const json& ours) {
 
 std::optional<json> LookupRowValue(const TableRow& row, const std::string& key) {
   if (row.values.contains(key)) return DecodeParameter(row.values.at(key));
-  if (row.summary.parameters.contains(key)) return DecodeParameter(row.summary.parameters.at(key));
-  if (key.find('.') == std::string::npos && row.summary.raw.is_object() && row.summary.raw.contains(key) &&
-      key != "parameters") {
-    return row.summary.raw.at(key);
+  const json parameters(row.summary.parameters);
+  if (parameters.contains(key)) return DecodeParameter(parameters.at(key));
+  if (key.find('.') == std::string::npos && key != "parameters") {
+    const json fields = SummaryFields(row.summary);
+    if (fields.contains(key)) return fields.at(key);
   }
   const std::string last = LastComponent(key);
   std::optional<json> found;
   std::string found_key;
-  for (const json* source : {&row.values, &row.summary.parameters}) {
+  for (const json* source : {&row.values, &parameters}) {
     for (const auto& [k, v] : source->items()) {
       if (LastComponent(k) != last || k == found_key) continue;
       if (found) return std::nullopt;  // ambiguous

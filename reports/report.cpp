@@ -94,8 +94,9 @@ std::string Badge(Verdict v) {
 
 /// Our value of a summary field in display units, or nullopt (null / missing).
 std::optional<double> OurValue(const RowSummary& s, const PaperColumn& c) {
-  if (!s.raw.is_object() || !s.raw.contains(c.field)) return std::nullopt;
-  const json& v = s.raw.at(c.field);
+  const json fields = SummaryFields(s);
+  if (!fields.contains(c.field)) return std::nullopt;
+  const json& v = fields.at(c.field);
   if (!v.is_number()) return std::nullopt;
   return v.get<double>() * c.scale;
 }
@@ -103,7 +104,7 @@ std::optional<double> OurValue(const RowSummary& s, const PaperColumn& c) {
 std::string UnitSuffix(const std::string& unit) { return unit.empty() ? "" : " [" + unit + "]"; }
 
 std::vector<PaperColumn> DefaultColumns(const TableInput& t) {
-  const bool acc = !t.rows.empty() && t.rows.front().summary.mode == "acc";
+  const bool acc = !t.rows.empty() && t.rows.front().summary.mode == results::Mode::kAcc;
   std::vector<PaperColumn> cols;
   cols.push_back({"hit_rate", "Hit rate", "%", 100.0, 1, "pp"});
   if (acc) {
@@ -305,7 +306,7 @@ void RenderVerdictSection(std::ostringstream& o, Context& cx, const std::vector<
       const auto& r = t.rows[ri];
       const Interval ci = WilsonInterval(r.summary.hits, r.summary.runs);
       o << "<tr><td class=\"l\"><a href=\"#" << E(anchor) << "\">" << E(TableShortLabel(cx, t))
-        << "</a></td><td class=\"l label\">" << E(r.label) << "</td><td class=\"l\">" << E(r.summary.controller)
+        << "</a></td><td class=\"l label\">" << E(r.label) << "</td><td class=\"l\">" << E(results::ToString(r.summary.controller))
         << "</td><td>" << E(RiskText(r.summary.risk)) << "</td><td>" << r.summary.hits << " / " << r.summary.runs
         << "</td><td>" << Percent(static_cast<double>(r.summary.hits) / static_cast<double>(r.summary.runs))
         << "</td><td>[" << Fixed(100 * ci.lo, 1) << ", " << Fixed(100 * ci.hi, 1) << "] %</td><td class=\"l\">"
@@ -439,11 +440,12 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
   };
   for (const auto& r : t.rows) {
     const auto& s = r.summary;
+    const json fields = SummaryFields(s);
     o << "<tr><td class=\"l label\">" << E(r.label) << "</td><td class=\"l label\">" << E(s.name)
-      << "</td><td class=\"l\">" << E(s.mode) << "</td><td class=\"l\">" << E(s.controller) << "</td><td class=\"l\">"
+      << "</td><td class=\"l\">" << E(results::ToString(s.mode)) << "</td><td class=\"l\">" << E(results::ToString(s.controller)) << "</td><td class=\"l\">"
       << E(s.solver) << "</td><td>" << s.seed << "</td><td>" << opt(s.rms_jerk_mps3_mean, 2) << "</td><td>"
       << opt(s.p95_jerk_mps3_mean, 2) << "</td><td>" << s.solver_failures << "</td><td>" << s.fallback_steps
-      << "</td><td>" << reasons(s.raw) << "</td><td>" << failed_runs(s.raw) << "</td></tr>\n";
+      << "</td><td>" << reasons(fields) << "</td><td>" << failed_runs(fields) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
   o << "<h3>Solver and timing</h3>\n<div class=\"scroll\"><table>\n<thead><tr>"
@@ -704,7 +706,7 @@ internal::CiSummaryData internal::CollectCiSummaryData(const ReportInputs& input
       v.table_label = TableShortLabel(cx, t);
       v.table_heading = TableHeading(cx, t);
       v.row = r.label;
-      v.controller = r.summary.controller;
+      v.controller = results::ToString(r.summary.controller);
       v.risk = r.summary.risk;
       v.hits = r.summary.hits;
       v.runs = r.summary.runs;

@@ -49,37 +49,14 @@ struct ReportOptions {
   std::filesystem::path junit_file;
 };
 
-/// `summary.json` of one Monte Carlo batch (one table row). Optional metrics are null in
-/// the file when they do not apply (mode) or have no samples (no hits).
-struct RowSummary {
-  std::string name;
-  std::string scenario_hash;
-  std::string mode;        // "aeb" | "acc"
-  std::string controller;  // "mpc" | "rss_baseline"
-  std::string solver;
-  std::uint64_t seed = 0;
-  std::int64_t runs = 0;
-  std::int64_t hits = 0;
-  double hit_rate = 0.0;
-  double hit_rate_ci95_lo = 0.0, hit_rate_ci95_hi = 0.0;  // as written by the engine
-  double risk = 0.0;                                      // α_T
-  std::optional<double> pre_braking_speed_kph_mean;
-  std::optional<double> impact_speed_kph_mean;
-  std::optional<double> friction_bound;
-  std::optional<double> pre_braking_gap_m_mean;
-  std::optional<double> relative_impact_speed_kph_mean;
-  std::optional<double> rms_jerk_mps3_mean;
-  std::optional<double> p95_jerk_mps3_mean;
-  std::int64_t solver_failures = 0;
-  std::int64_t fallback_steps = 0;
-  /// Every effective scenario parameter, dotted key → value (sorted by key).
-  nlohmann::json parameters = nlohmann::json::object();
-  /// The JSON form of the summary, for fields looked up by name (paper-row matching, table
-  /// columns).
-  nlohmann::json raw;
-  /// The typed summary as read (results::ReadMcSummary).
-  results::McSummary typed;
-};
+/// `summary.json` of one Monte Carlo batch (one table row), as the results module reads it
+/// (results::ReadMcSummary); optional metrics are nullopt when they do not apply (mode) or
+/// have no samples (no hits).
+using RowSummary = results::McSummary;
+
+/// The summary's JSON object (summary.json's fields), for fields looked up by name
+/// (paper-row matching, table columns).
+nlohmann::json SummaryFields(const RowSummary& summary);
 
 /// `timing.json` of one batch.
 using RowTiming = results::McTiming;

@@ -33,40 +33,16 @@ std::string Format(const char* fmt, double v) {
   return buf;
 }
 
-// The report's view of a summary, read through the results module (one schema).
+// A summary as the report needs it: the results module's, with at least one run and a risk
+// in (0, 1).
 RowSummary ReadSummary(const fs::path& file) {
-  const results::McSummary t = results::ReadMcSummary(file);
+  RowSummary t = results::ReadMcSummary(file);
   auto fail = [&](const char* key, const std::string& what) {
     throw ReportError(file.string() + ": key '" + key + "': " + what);
   };
   if (t.runs < 1) fail("runs", std::to_string(t.runs) + " is not >= 1");
   if (!(t.risk > 0.0 && t.risk < 1.0)) fail("risk", Format("%g is not in (0, 1)", t.risk));
-  RowSummary s;
-  s.typed = t;
-  s.raw = nlohmann::json(results::ToJson(t));
-  s.name = t.name;
-  s.scenario_hash = t.scenario_hash;
-  s.mode = results::ToString(t.mode);
-  s.controller = results::ToString(t.controller);
-  s.solver = t.solver;
-  s.seed = t.seed;
-  s.runs = t.runs;
-  s.hits = t.hits;
-  s.hit_rate = t.hit_rate;
-  s.hit_rate_ci95_lo = t.hit_rate_ci95.lo;
-  s.hit_rate_ci95_hi = t.hit_rate_ci95.hi;
-  s.risk = t.risk;
-  s.pre_braking_speed_kph_mean = t.pre_braking_speed_kph_mean;
-  s.impact_speed_kph_mean = t.impact_speed_kph_mean;
-  s.friction_bound = t.friction_bound;
-  s.pre_braking_gap_m_mean = t.pre_braking_gap_m_mean;
-  s.relative_impact_speed_kph_mean = t.relative_impact_speed_kph_mean;
-  s.rms_jerk_mps3_mean = t.rms_jerk_mps3_mean;
-  s.p95_jerk_mps3_mean = t.p95_jerk_mps3_mean;
-  s.solver_failures = t.solver_failures;
-  s.fallback_steps = t.fallback_steps;
-  s.parameters = nlohmann::json(t.parameters);
-  return s;
+  return t;
 }
 
 void RequireFile(const fs::path& file) {
@@ -81,9 +57,9 @@ void CheckSummary(const RowSummary& s, const std::string& where, std::vector<std
                        Format("%.9g", rate));
   }
   const Interval w = WilsonInterval(s.hits, s.runs);
-  if (std::abs(w.lo - s.hit_rate_ci95_lo) > 1e-6 || std::abs(w.hi - s.hit_rate_ci95_hi) > 1e-6) {
-    warnings.push_back(where + ": hit_rate_ci95 [" + Format("%.6f", s.hit_rate_ci95_lo) + ", " +
-                       Format("%.6f", s.hit_rate_ci95_hi) + "] differs from the Wilson interval [" +
+  if (std::abs(w.lo - s.hit_rate_ci95.lo) > 1e-6 || std::abs(w.hi - s.hit_rate_ci95.hi) > 1e-6) {
+    warnings.push_back(where + ": hit_rate_ci95 [" + Format("%.6f", s.hit_rate_ci95.lo) + ", " +
+                       Format("%.6f", s.hit_rate_ci95.hi) + "] differs from the Wilson interval [" +
                        Format("%.6f", w.lo) + ", " + Format("%.6f", w.hi) +
                        "] recomputed from hits/runs (the report uses the recomputed one)");
   }
@@ -127,7 +103,7 @@ TableInput ReadTable(const fs::path& in_dir, const std::string& folder, std::vec
     RequireFile(row_dir / "runs.csv");
     const std::string where = Rel(row_dir / "summary.json");
     CheckSummary(row.summary, where, warnings);
-    if (j.at("rows")[i].contains("summary") && tr.summary != row.summary.typed) {
+    if (j.at("rows")[i].contains("summary") && tr.summary != row.summary) {
       warnings.push_back(Rel(file) + ": rows[" + std::to_string(i) +
                          "].summary differs from " + where + " (the report shows summary.json)");
     }
@@ -247,6 +223,8 @@ bool IsTableFolderName(const std::string& name) {
 }
 
 }  // namespace
+
+nlohmann::json SummaryFields(const RowSummary& summary) { return nlohmann::json(results::ToJson(summary)); }
 
 ReportInputs ReadReportInputs(const fs::path& in_dir) {
   std::error_code ec;

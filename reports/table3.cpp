@@ -230,8 +230,8 @@ void RenderRssReadingSection(std::ostringstream& o, const ReportInputs& in) {
          "<th>Hit rate</th><th>95 % interval</th></tr></thead><tbody>\n";
     for (const TableRow& r : readings->rows) {
       o << "<tr><td class=\"l\">" << E(r.label) << "</td><td>" << r.summary.runs << "</td><td>"
-        << Pct(r.summary.hit_rate) << "</td><td>" << Pct(r.summary.hit_rate_ci95_lo) << " – "
-        << Pct(r.summary.hit_rate_ci95_hi) << "</td></tr>\n";
+        << Pct(r.summary.hit_rate) << "</td><td>" << Pct(r.summary.hit_rate_ci95.lo) << " – "
+        << Pct(r.summary.hit_rate_ci95.hi) << "</td></tr>\n";
     }
     o << "</tbody></table></div>\n";
   }

@@ -47,9 +47,9 @@ rp::ReportInputs Inputs(double occlusion_effect) {
   t4.name = "table4";
   t4.sweep_keys = {"controller.kind"};
   t4.rows.push_back(Row("CC-MPC", {{"controller.kind", "mpc"}}, 0.08));
-  t4.rows.back().summary.raw = {{"controller", "mpc"}};
+  t4.rows.back().summary.controller = fasp::results::ControllerKind::kMpc;
   t4.rows.push_back(Row("baseline", {{"controller.kind", "rss_baseline"}}, 0.07));
-  t4.rows.back().summary.raw = {{"controller", "rss_baseline"}};
+  t4.rows.back().summary.controller = fasp::results::ControllerKind::kRssBaseline;
   in.tables = {t2, t4};
   return in;
 }

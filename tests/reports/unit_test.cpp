@@ -98,10 +98,13 @@ TEST_CASE("paper rows match our rows by sweep values, parameters or summary fiel
   TableRow row;
   row.values = {{"camera.confidence_at_view", 0.6}, {"acc.occlusion", true}};
   row.summary.parameters = {{"acc.lead_friction", "\"upper\""}, {"controller.risk", "0.1"}};
-  row.summary.raw = {{"controller", "mpc"}, {"risk", 0.1}, {"mode", "acc"}};
+  row.summary.controller = fasp::results::ControllerKind::kMpc;
+  row.summary.risk = 0.1;
+  row.summary.mode = fasp::results::Mode::kAcc;
   CHECK(internal::LookupRowValue(row, "camera.confidence_at_view") == json(0.6));
   CHECK(internal::LookupRowValue(row, "acc.lead_friction") == json("upper"));  // JSON text decoded
   CHECK(internal::LookupRowValue(row, "controller") == json("mpc"));           // summary field
+  CHECK(internal::LookupRowValue(row, "mode") == json("acc"));
   CHECK(internal::LookupRowValue(row, "occlusion") == json(true));             // last component
   CHECK(internal::LookupRowValue(row, "perception.occlusion") == json(true));
   CHECK_FALSE(internal::LookupRowValue(row, "nothing.here").has_value());
