@@ -3,8 +3,9 @@
 # extra labels or fixtures) is added as a subdirectory instead.
 add_library(fasp_catch_main STATIC catch_main.cpp)
 target_link_libraries(fasp_catch_main PUBLIC Catch2::Catch2)
-# Test support shared with bench/ (tests/support/CMakeLists.txt).
+# Test support shared with bench/ (tests/support/CMakeLists.txt); every test links its files.
 add_subdirectory(support)
+target_link_libraries(fasp_catch_main PUBLIC fasp_test_files)
 fasp_test_defaults(fasp_catch_main)
 
 foreach(module results gp controller sim scene render reports app mpi)

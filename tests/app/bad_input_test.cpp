@@ -1,26 +1,14 @@
 // Bad scenario files: each gives exit 2 and a message naming the key and the line.
 #include <catch2/catch.hpp>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
 namespace {
 
-const char* kGood = R"([scenario]
-name = "t"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = 0.1
-)";
+const std::string kGood = fasp::testing::TinyAebText("t", "0.1");
 
 struct Case {
   const char* what;

@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
@@ -92,7 +92,7 @@ TEST_CASE("fasp falsify writes the same files for any --jobs, and fasp mc repeat
   REQUIRE(one.status == 0);
   const auto two = RunFasp(Falsify(space, (dir.path() / "j2").string(), args + " --jobs 2"));
   REQUIRE(two.status == 0);
-  const nlohmann::json j = nlohmann::json::parse(ReadAll(dir.path() / "j1" / "falsify.json"));
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir.path() / "j1" / "falsify.json"));
   REQUIRE(j["worst"].size() == 2);
   REQUIRE(j["searches"].size() == 2);
   CHECK(j["searches"][0]["method"] == "ce");
@@ -102,11 +102,11 @@ TEST_CASE("fasp falsify writes the same files for any --jobs, and fasp mc repeat
   for (const auto& w : j["worst"]) files.push_back(w["file"].get<std::string>());
   for (const std::string& f : files) {
     INFO(f);
-    CHECK(ReadAll(dir.path() / "j1" / f) == ReadAll(dir.path() / "j2" / f));
+    CHECK(ReadFile(dir.path() / "j1" / f) == ReadFile(dir.path() / "j2" / f));
   }
   CHECK(std::filesystem::file_size(dir.path() / "j1" / "search.png") > 10000);
   // search.csv: a header and one line per candidate of both searches.
-  const std::string csv = ReadAll(dir.path() / "j1" / "search.csv");
+  const std::string csv = ReadFile(dir.path() / "j1" / "search.csv");
   CHECK(std::count(csv.begin(), csv.end(), '\n') == 1 + 8 + 8);
   // Each worst road's file: its header says the verified rate; fasp mc on it gives the same hits.
   for (const auto& w : j["worst"]) {
@@ -114,12 +114,12 @@ TEST_CASE("fasp falsify writes the same files for any --jobs, and fasp mc repeat
     INFO(file);
     CHECK(w["verified"]["method"] == "mc");
     CHECK(w["verified"]["runs"] == 50);
-    CHECK(ReadAll(file).find("# Verified: hit rate") != std::string::npos);
+    CHECK(ReadFile(file).find("# Verified: hit rate") != std::string::npos);
     const std::string mc_out = (dir.path() / ("mc" + std::to_string(w["rank"].get<int>()))).string();
     const auto mc = RunFasp("mc --scenario " + file + " --out " + mc_out + " --json");
     INFO(mc.err);
     REQUIRE(mc.status == 0);
-    const nlohmann::json s = nlohmann::json::parse(ReadAll(std::filesystem::path(mc_out) / "summary.json"));
+    const nlohmann::json s = nlohmann::json::parse(ReadFile(std::filesystem::path(mc_out) / "summary.json"));
     CHECK(s["runs"] == 50);
     CHECK(s["hits"] == w["verified"]["estimate"]["hits"]);
   }

@@ -6,18 +6,15 @@
 #include <sstream>
 
 #include "sim/scenario_schema.h"
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
+#include "tests/support/files.h"
 
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
+using fasp::testing::ReadFile;
+
 namespace {
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 }  // namespace
 
 TEST_CASE("fasp keys lists every key, --markdown prints the documented tables") {
@@ -39,7 +36,7 @@ TEST_CASE("fasp keys lists every key, --markdown prints the documented tables") 
 
 TEST_CASE("fasp keys --update-doc rewrites stale generated tables and leaves current ones") {
   TempDir dir;
-  const std::string doc = Slurp(std::string(FASP_SOURCE_DIR) + "/docs/scenarios.md");
+  const std::string doc = ReadFile(std::string(FASP_SOURCE_DIR) + "/docs/scenarios.md");
   auto f = dir.Write("scenarios.md", doc);
   auto r = RunFasp("keys --update-doc " + f.string());
   REQUIRE(r.status == 0);
@@ -52,7 +49,7 @@ TEST_CASE("fasp keys --update-doc rewrites stale generated tables and leaves cur
   r = RunFasp("keys --update-doc " + f.string());
   REQUIRE(r.status == 0);
   CHECK_THAT(r.out, Catch::Contains("updated"));
-  CHECK(Slurp(f) == doc);
+  CHECK(ReadFile(f) == doc);
 }
 
 TEST_CASE("a scenario outside the source tree finds the shipped vehicles by name") {

@@ -3,31 +3,17 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_harness.h"
+#include <fstream>
 
-using fasp::testing::ReadAll;
+#include "tests/support/cli_harness.h"
+
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
 namespace {
 
-const std::string kAeb = R"([scenario]
-name = "tiny aeb"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = 0.5
-
-[monte_carlo]
-runs = 3
-seed = 9
-)";
+const std::string kAeb = fasp::testing::TinyAebText("tiny aeb", "0.5", "\n[monte_carlo]\nruns = 3\nseed = 9\n");
 
 }  // namespace
 
@@ -41,7 +27,7 @@ TEST_CASE("fasp mc writes the batch and fasp run replays one of its rows") {
   auto summary = nlohmann::json::parse(r.out);
   CHECK(summary["runs"] == 3);
   CHECK(summary["hit_rate_ci95"].size() == 2);
-  const std::string runs = ReadAll(out / "runs.csv");
+  const std::string runs = ReadFile(out / "runs.csv");
   const std::string row2 = runs.substr(runs.find("\n2,") + 1, runs.find('\n', runs.find("\n2,") + 1) - runs.find("\n2,") - 1);
   auto replay = RunFasp("run --scenario " + f.string() + " --run-index 2");
   REQUIRE(replay.status == 0);

@@ -9,11 +9,11 @@
 #include <fstream>
 #include <vector>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 namespace {
 
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
@@ -27,12 +27,12 @@ TEST_CASE("fasp calibrate --random-roads writes its roads and runs them as a sui
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(a / "roads")) files += e.path().extension() == ".toml";
   CHECK(files == 2);
-  const std::string table = ReadAll(a / "calibration.csv");
+  const std::string table = ReadFile(a / "calibration.csv");
   CHECK(std::count(table.begin(), table.end(), '\n') == 1 + 2 * 4);  // header + 2 roads x 4 risks
   // The written files are the suite: rerun from them, the table is the same bytes.
   r = RunFasp("calibrate --suite " + (a / "roads").string() + " --runs 3 --jobs 1 --out " + b.string());
   REQUIRE(r.status == 0);
-  CHECK(ReadAll(b / "calibration.csv") == table);
+  CHECK(ReadFile(b / "calibration.csv") == table);
 }
 
 TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out of range", "[app][random_roads]") {
@@ -78,7 +78,7 @@ TEST_CASE("fasp calibrate --resume continues an interrupted suite to the bytes o
   std::sort(dirs.begin(), dirs.end());
   REQUIRE(dirs.size() == 2);
   const std::filesystem::path row = dirs[0] / "risk-1";
-  const std::string good = ReadAll(row / "summary.json"), timing = ReadAll(row / "timing.json");
+  const std::string good = ReadFile(row / "summary.json"), timing = ReadFile(row / "timing.json");
   { std::ofstream(row / "summary.json") << "{\"runs\": "; }
   r = RunFasp(roads + "--runs 6 --out " + b.string() + " --resume");
   CHECK(r.status == 2);
@@ -88,15 +88,15 @@ TEST_CASE("fasp calibrate --resume continues an interrupted suite to the bytes o
   r = RunFasp(roads + "--runs 6 --jobs 2 --out " + b.string() + " --resume");
   INFO(r.err);
   REQUIRE(r.status == 0);
-  CHECK(ReadAll(b / "calibration.csv") == ReadAll(a / "calibration.csv"));
+  CHECK(ReadFile(b / "calibration.csv") == ReadFile(a / "calibration.csv"));
   for (const auto& d : dirs) {
     for (const char* risk : {"risk-1", "risk-5", "risk-10", "risk-30"}) {
       INFO(d.filename().string() << "/" << risk);
-      CHECK(ReadAll(d / risk / "runs.csv") == ReadAll(a / d.filename() / risk / "runs.csv"));
-      CHECK(ReadAll(d / risk / "summary.json") == ReadAll(a / d.filename() / risk / "summary.json"));
+      CHECK(ReadFile(d / risk / "runs.csv") == ReadFile(a / d.filename() / risk / "runs.csv"));
+      CHECK(ReadFile(d / risk / "summary.json") == ReadFile(a / d.filename() / risk / "summary.json"));
     }
   }
-  CHECK(ReadAll(row / "timing.json") == timing);  // a finished row is taken, not rerun
+  CHECK(ReadFile(row / "timing.json") == timing);  // a finished row is taken, not rerun
   CHECK_FALSE(std::filesystem::exists(b / "calibration.resume.json"));
   // Nothing left to resume.
   r = RunFasp(roads + "--runs 6 --out " + b.string() + " --resume");

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::Asset;
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
@@ -22,7 +22,7 @@ TEST_CASE("fasp rare-event writes rare_event.json and runs.csv with the estimate
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(r.out.find("hit probability") != std::string::npos);
-  const auto j = nlohmann::json::parse(ReadAll(out + "/rare_event.json"));
+  const auto j = nlohmann::json::parse(ReadFile(out + "/rare_event.json"));
   for (const char* k : {"risk", "hit_probability", "ci95", "relative_error", "runs", "effective_sample_size", "method"}) {
     CHECK(j.contains(k));
   }
@@ -32,7 +32,7 @@ TEST_CASE("fasp rare-event writes rare_event.json and runs.csv with the estimate
   CHECK(j["ci95"][0].get<double>() <= p);
   CHECK(p <= j["ci95"][1].get<double>());
   // runs.csv: one line per run of every stage, the final stage's weights below 1/λ = 20.
-  const std::string csv = ReadAll(out + "/runs.csv");
+  const std::string csv = ReadFile(out + "/runs.csv");
   CHECK(csv.rfind("stage,run_index,seed,status,hit,friction_event,margin_J_per_kg,log_weight,weight\n", 0) == 0);
   long lines = 0, final_lines = 0;
   for (std::size_t at = csv.find('\n') + 1; at < csv.size(); at = csv.find('\n', at) + 1) {
@@ -56,10 +56,10 @@ TEST_CASE("fasp rare-event --risk LIST writes one folder per risk and a table, a
   REQUIRE(r.status == 0);
   CHECK(std::filesystem::exists(out + "/risk-1e-02/rare_event.json"));
   CHECK(std::filesystem::exists(out + "/risk-1e-04/runs.csv"));
-  const auto table = nlohmann::json::parse(ReadAll(out + "/table.json"));
+  const auto table = nlohmann::json::parse(ReadFile(out + "/table.json"));
   REQUIRE(table["rows"].size() == 2);
   CHECK(table["rows"][1]["risk"].get<double>() == 1e-4);
-  CHECK(ReadAll(out + "/table.csv").find("\"risk 1e-04\",0.0001,ce-is,") != std::string::npos);
+  CHECK(ReadFile(out + "/table.csv").find("\"risk 1e-04\",0.0001,ce-is,") != std::string::npos);
   // A falsify folder beside the estimates: its worst roads join the section.
   std::filesystem::create_directories(run + "/falsify/worst");
   std::ofstream(run + "/falsify/worst/w1.toml") << "# a worst road\n";
@@ -70,7 +70,7 @@ TEST_CASE("fasp rare-event --risk LIST writes one folder per risk and a table, a
   auto rep = RunFasp("report --in " + run + " --out " + (dir.path() / "report").string());
   INFO(rep.err);
   REQUIRE(rep.status == 0);
-  const std::string html = ReadAll(dir.path() / "report" / "index.html");
+  const std::string html = ReadFile(dir.path() / "report" / "index.html");
   CHECK(html.find("<section id=\"low-risk\"><h2>Risk at low levels</h2>") != std::string::npos);
   CHECK(html.find("estimates hold</span>") != std::string::npos);
   CHECK(std::filesystem::exists(dir.path() / "report" / "rare_event" / "road" / "table.json"));

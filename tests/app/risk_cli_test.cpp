@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "gp/normal.h"
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::Asset;
 using fasp::testing::RunFasp;
@@ -74,7 +74,7 @@ TEST_CASE("fasp gp writes the friction field as CSV") {
                    csv.string());
   INFO(r.err);
   REQUIRE(r.status == 0);
-  std::string text = fasp::testing::ReadAll(csv);
+  std::string text = fasp::testing::ReadFile(csv);
   REQUIRE(text.rfind("s_m,mean,std,lower,upper\n", 0) == 0);
   // 501 data rows, mean drops from snow (0.4) to ice (0.2) across the step at 175 m.
   CHECK(std::count(text.begin(), text.end(), '\n') == 502);

@@ -13,36 +13,17 @@
 #include <chrono>
 #include <thread>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::Asset;
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
 namespace {
 
-const std::string kAeb = R"([scenario]
-name = "tiny aeb"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = RISK
-
-[monte_carlo]
-runs = 2
-seed = 9
-)";
-
 std::string WithRisk(const std::string& risk) {
-  std::string s = kAeb;
-  return s.replace(s.find("RISK"), 4, risk);
+  return fasp::testing::TinyAebText("tiny aeb", risk, "\n[monte_carlo]\nruns = 2\nseed = 9\n");
 }
 
 int CountLines(const std::string& text) {
@@ -140,7 +121,7 @@ TEST_CASE("kill -9 of fasp mc keeps a whole checkpoint and --resume finishes byt
   int rows_at_kill = 0;
   for (int k = 0; k < 600 && rows_at_kill < 2; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (std::filesystem::exists(partial)) rows_at_kill = CountLines(ReadAll(partial)) - 1;
+    if (std::filesystem::exists(partial)) rows_at_kill = CountLines(ReadFile(partial)) - 1;
   }
   ::kill(pid, SIGKILL);
   int status = 0;
@@ -149,7 +130,7 @@ TEST_CASE("kill -9 of fasp mc keeps a whole checkpoint and --resume finishes byt
   REQUIRE(rows_at_kill >= 2);
   CHECK_FALSE(std::filesystem::exists(killed / "runs.csv"));
   // The checkpoint is whole: a header and complete lines only.
-  const std::string text = ReadAll(partial);
+  const std::string text = ReadFile(partial);
   REQUIRE(!text.empty());
   CHECK(text.back() == '\n');
   CHECK(text.rfind("checkpoint v4,", 0) == 0);
@@ -159,9 +140,9 @@ TEST_CASE("kill -9 of fasp mc keeps a whole checkpoint and --resume finishes byt
   r = RunFasp(common + " --jobs 2 --resume --out " + killed.string());
   INFO(r.err);
   REQUIRE(r.status == 0);
-  CHECK(ReadAll(killed / "runs.csv") == ReadAll(ref / "runs.csv"));
-  CHECK(ReadAll(killed / "summary.json") == ReadAll(ref / "summary.json"));
-  auto timing = nlohmann::json::parse(ReadAll(killed / "timing.json"));
+  CHECK(ReadFile(killed / "runs.csv") == ReadFile(ref / "runs.csv"));
+  CHECK(ReadFile(killed / "summary.json") == ReadFile(ref / "summary.json"));
+  auto timing = nlohmann::json::parse(ReadFile(killed / "timing.json"));
   CHECK(timing["runs_resumed"] == checkpointed);
   CHECK(Listing(killed) == std::vector<std::string>{"runs.csv", "summary.json", "timing.json"});
 }
@@ -186,10 +167,10 @@ TEST_CASE("a full disk names its cause (No space left on device) and leaves noth
       listing.string() + "; exit $rc";
   const int raw = std::system(("unshare --user --map-root-user --mount sh -c '" + script + "'").c_str());
   REQUIRE(WIFEXITED(raw));
-  const std::string message = ReadAll(err);
+  const std::string message = ReadFile(err);
   INFO(message);
   CHECK(WEXITSTATUS(raw) == 1);
   CHECK(message.find("No space left on device") != std::string::npos);
   CHECK(message.find("/out/") != std::string::npos);  // names the file
-  CHECK(ReadAll(listing).empty());                    // no partial outputs, no temporaries
+  CHECK(ReadFile(listing).empty());                    // no partial outputs, no temporaries
 }

@@ -8,9 +8,9 @@
 #include <random>
 
 #include "sim/scenario.h"
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::TempDir;
 
 namespace {
@@ -96,14 +96,14 @@ TEST_CASE("mutated scenario files exit 0 or 2 from fasp run, never a signal, nev
     const std::string cmd = "timeout -s KILL 60 " + std::string(FASP_BINARY) + " run --scenario " + file.string() +
                             " >/dev/null 2>" + err.string();
     const int raw = std::system(cmd.c_str());
-    INFO("mutant " << k << " (" << file.string() << "):\n" << text.substr(0, 3000) << "\nstderr: " << ReadAll(err));
+    INFO("mutant " << k << " (" << file.string() << "):\n" << text.substr(0, 3000) << "\nstderr: " << ReadFile(err));
     REQUIRE(WIFEXITED(raw));
     const int status = WEXITSTATUS(raw);
     CHECK(status != 137);  // killed by the time limit
     CHECK((status == 0 || status == 2));
     if (status == 2) {
       ++rejected;
-      CHECK(ReadAll(err).find("fasp: error: ") != std::string::npos);
+      CHECK(ReadFile(err).find("fasp: error: ") != std::string::npos);
     }
     accepted += status == 0;
   }

@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::kTinyRiskSweep;
 using fasp::testing::kTinyRiskSweepFiles;
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 using fasp::testing::TinyRiskBatch;
@@ -35,9 +35,9 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   REQUIRE(m.status == 0);
   for (const char* file : kTinyRiskSweepFiles) {
     INFO(file);
-    const std::string want = ReadAll(dir.path() / "ref" / file);
+    const std::string want = ReadFile(dir.path() / "ref" / file);
     REQUIRE_FALSE(want.empty());
-    CHECK(ReadAll(dir.path() / "merged" / file) == want);
+    CHECK(ReadFile(dir.path() / "merged" / file) == want);
   }
   CHECK(std::filesystem::exists(dir.path() / "merged" / "table_timing.json"));
   CHECK(std::filesystem::exists(dir.path() / "merged" / "risk-10" / "timing.json"));
@@ -91,7 +91,7 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   {
     INFO("a tampered record");
     const auto rec = dir.path() / "s1" / "risk-50" / "records.csv";
-    std::string text = ReadAll(rec);
+    std::string text = ReadFile(rec);
     const std::size_t line2 = text.find('\n') + 1;
     text.replace(line2, text.find(',', line2) - line2, "0");
     std::ofstream(rec, std::ios::binary) << text;
@@ -123,7 +123,7 @@ TEST_CASE("a single batch sharded in two and merged equals the unsharded batch, 
   INFO(m.err);
   REQUIRE(m.status == 0);
   for (const char* file : {"runs.csv", "summary.json"}) {
-    CHECK(ReadAll(dir.path() / "m" / file) == ReadAll(dir.path() / "ref" / file));
+    CHECK(ReadFile(dir.path() / "m" / file) == ReadFile(dir.path() / "ref" / file));
   }
   for (const char* bad : {"2/2", "1", "-1/2", "0/0", "a/b"}) {
     auto r = RunFasp("mc --scenario " + f.string() + " --runs 5 --shard " + bad + " --out " + p("c"));

@@ -11,13 +11,13 @@
 #include <filesystem>
 #include <utility>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
 using fasp::testing::CommandResult;
 using fasp::testing::Asset;
 using fasp::testing::kTinyRiskSweep;
 using fasp::testing::kTinyRiskSweepFiles;
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 using fasp::testing::TinyRiskBatch;
@@ -45,8 +45,8 @@ CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, con
   const int raw = std::system(cmd.c_str());
   CommandResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
   return r;
 }
 
@@ -66,14 +66,14 @@ TEST_CASE("mpirun -n 1/2/3 with --jobs 1/2: results byte-identical to one proces
     REQUIRE(r.status == 0);
     for (const char* file : kTinyRiskSweepFiles) {
       INFO(file);
-      const std::string want = ReadAll(dir.path() / "ref" / file);
+      const std::string want = ReadFile(dir.path() / "ref" / file);
       REQUIRE_FALSE(want.empty());
-      CHECK(ReadAll(dir.path() / name / file) == want);
+      CHECK(ReadFile(dir.path() / name / file) == want);
     }
     // Printed once (by rank 0), with the table; the timing says how it ran.
     CHECK(r.out.find("risk 50 %") != std::string::npos);
     CHECK(r.out.find("risk 50 %") == r.out.rfind("risk 50 %"));
-    const std::string timing = ReadAll(dir.path() / name / "risk-10" / "timing.json");
+    const std::string timing = ReadFile(dir.path() / name / "risk-10" / "timing.json");
     CHECK(timing.find("\"jobs\": " + std::to_string(jobs)) != std::string::npos);
     if (ranks > 1) CHECK(timing.find("\"ranks\": " + std::to_string(ranks)) != std::string::npos);
   }
@@ -95,15 +95,15 @@ TEST_CASE("under mpirun a rank that dies ends the job with a message, the checkp
   CHECK(r.err.find("ended by the MPI launcher") != std::string::npos);
   CHECK(r.err.find("rerun the same command with --resume") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir.path() / "killed" / "runs.csv"));
-  const std::string partial = ReadAll(dir.path() / "killed" / "runs.partial.csv");
+  const std::string partial = ReadFile(dir.path() / "killed" / "runs.partial.csv");
   REQUIRE(partial.rfind("checkpoint v4,", 0) == 0);
   CHECK(partial.find("\n0,") != std::string::npos);  // holds finished runs
   auto resumed = MpiRun(dir, 2, common + " --resume --out " + p("killed"));
   INFO(resumed.err);
   REQUIRE(resumed.status == 0);
-  CHECK(ReadAll(dir.path() / "killed" / "runs.csv") == ReadAll(dir.path() / "ref" / "runs.csv"));
-  CHECK(ReadAll(dir.path() / "killed" / "summary.json") == ReadAll(dir.path() / "ref" / "summary.json"));
-  CHECK(ReadAll(dir.path() / "killed" / "timing.json").find("\"runs_resumed\": 0") == std::string::npos);
+  CHECK(ReadFile(dir.path() / "killed" / "runs.csv") == ReadFile(dir.path() / "ref" / "runs.csv"));
+  CHECK(ReadFile(dir.path() / "killed" / "summary.json") == ReadFile(dir.path() / "ref" / "summary.json"));
+  CHECK(ReadFile(dir.path() / "killed" / "timing.json").find("\"runs_resumed\": 0") == std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir.path() / "killed" / "runs.partial.csv"));
 }
 
@@ -141,9 +141,9 @@ TEST_CASE("mpirun -n 2 fasp calibrate writes the same calibration table as one p
   REQUIRE(r.status == 0);
   for (const char* file : {"calibration.csv", "calibration.json", "road/table.json", "road/risk-10/runs.csv"}) {
     INFO(file);
-    const std::string want = ReadAll(dir.path() / "ref" / file);
+    const std::string want = ReadFile(dir.path() / "ref" / file);
     REQUIRE_FALSE(want.empty());
-    CHECK(ReadAll(dir.path() / "n2" / file) == want);
+    CHECK(ReadFile(dir.path() / "n2" / file) == want);
   }
 }
 
@@ -154,12 +154,12 @@ TEST_CASE("under mpirun a binary whose MPI_Comm_rank is sequential MUMPS's stand
   const std::string cmd = MPIEXEC " --oversubscribe --allow-run-as-root -n 2 " FASP_SHADOWED_RANK_BINARY " >" +
                           out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
-  const std::string e = ReadAll(err);
-  INFO(ReadAll(out) << e);
+  const std::string e = ReadFile(err);
+  INFO(ReadFile(out) << e);
   CHECK(!(WIFEXITED(raw) && WEXITSTATUS(raw) == 0));
   CHECK(e.find("rank 1 of 2: MPI_Comm_rank says rank 0 but the launcher started this process as rank 1") !=
         std::string::npos);
-  CHECK(ReadAll(out).find("rank 1 of 2") == std::string::npos);
+  CHECK(ReadFile(out).find("rank 1 of 2") == std::string::npos);
 }
 #endif
 
@@ -175,9 +175,9 @@ TEST_CASE("mpirun -n 2 fasp rare-event: rare_event.json and runs.csv byte-identi
   REQUIRE(r.status == 0);
   for (const char* file : {"rare_event.json", "runs.csv"}) {
     INFO(file);
-    const std::string want = ReadAll(dir.path() / "ref" / file);
+    const std::string want = ReadFile(dir.path() / "ref" / file);
     REQUIRE_FALSE(want.empty());
-    CHECK(ReadAll(dir.path() / "n2" / file) == want);
+    CHECK(ReadFile(dir.path() / "n2" / file) == want);
   }
   CHECK(r.out.find("hit probability") == r.out.rfind("hit probability"));  // printed once, by rank 0
 }

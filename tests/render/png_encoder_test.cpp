@@ -17,9 +17,12 @@
 #include <vector>
 
 #include "render/async_png_writer.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 using namespace fasp::render;
+
+using fasp::testing::TempDir;
 
 namespace {
 
@@ -64,12 +67,6 @@ std::uint32_t U32(const std::uint8_t* p) {
 std::vector<std::uint8_t> Bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("fasp_png_test_" + std::to_string(::getpid())) / name;
-  fs::create_directories(d);
-  return d;
 }
 
 }  // namespace
@@ -172,7 +169,7 @@ TEST_CASE("PNG options outside their ranges are refused with the field name") {
 }
 
 TEST_CASE("the pipelined writer writes exactly WritePng's bytes, in any order of completion") {
-  const fs::path dir = TempDir("async");
+  const TempDir dir("async");
   {
     AsyncPngWriter w;
     for (int k = 0; k < 6; ++k) w.Submit(dir / ("a" + std::to_string(k) + ".png"), TestImage(200, 50, k));
@@ -182,11 +179,10 @@ TEST_CASE("the pipelined writer writes exactly WritePng's bytes, in any order of
     WritePng(dir / ("b" + std::to_string(k) + ".png"), TestImage(200, 50, k));
     CHECK(Bytes(dir / ("a" + std::to_string(k) + ".png")) == Bytes(dir / ("b" + std::to_string(k) + ".png")));
   }
-  fs::remove_all(dir.parent_path());
 }
 
 TEST_CASE("the pipelined writer reports a failed write on the next call") {
-  const fs::path dir = TempDir("async_err");
+  const TempDir dir("async_err");
   AsyncPngWriter w;
   w.Submit(dir / "missing" / "x.png", TestImage(8, 8, 0));  // folder does not exist
   CHECK_THROWS_AS(w.Finish(), std::runtime_error);
@@ -195,5 +191,4 @@ TEST_CASE("the pipelined writer reports a failed write on the next call") {
   CHECK_NOTHROW(w.Finish());
   CHECK(DecodePng(Bytes(dir / "ok.png")).rgb == TestImage(8, 8, 0).rgb);
   CHECK_THROWS_AS(w.Submit(dir / "bad.png", Image{}), std::invalid_argument);
-  fs::remove_all(dir.parent_path());
 }

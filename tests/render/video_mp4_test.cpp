@@ -27,9 +27,12 @@
 #include "scene/builders.h"
 #include "sim/closed_loop.h"
 #include "sim/scenario.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 using namespace fasp::render;
+
+using fasp::testing::TempDir;
 
 namespace {
 
@@ -50,12 +53,6 @@ bool HaveFfmpegAndFfprobe() {
   if (FfmpegAvailable() && OnPath("ffprobe")) return true;
   std::printf("SKIPPED: ffmpeg or ffprobe is not on PATH (Debian package ffmpeg)\n");
   return false;
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("fasp_mp4_test_" + std::to_string(::getpid())) / name;
-  fs::create_directories(d);
-  return d;
 }
 
 // Frames with a moving bar (so the encoder has motion to code).
@@ -111,7 +108,7 @@ std::map<std::string, std::string> Probe(const fs::path& mp4) {
 
 TEST_CASE("an MP4 of a frame sequence decodes with the expected frame count, size and duration") {
   if (!HaveFfmpegAndFfprobe()) return;
-  const fs::path dir = TempDir("seq");
+  const TempDir dir("seq");
   WriteFrames(dir, 45, 1280, 720);
   const fs::path mp4 = dir / "video.mp4";
   EncodeMp4(dir, 45, mp4, Mp4Options{.fps = 15.0});
@@ -133,23 +130,21 @@ TEST_CASE("an MP4 of a frame sequence decodes with the expected frame count, siz
   const auto k2 = Probe(dir / "short.mp4");
   CHECK(k2.at("nb_read_frames") == "10");
   CHECK(std::stod(k2.at("duration")) == Approx(10.0 / 30.0).margin(0.5 / 30.0));
-  fs::remove_all(dir.parent_path());
 }
 
 TEST_CASE("an odd-sized frame sequence is padded to even dimensions for yuv420p") {
   if (!HaveFfmpegAndFfprobe()) return;
-  const fs::path dir = TempDir("odd");
+  const TempDir dir("odd");
   WriteFrames(dir, 4, 321, 181);
   EncodeMp4(dir, 4, dir / "odd.mp4", Mp4Options{.fps = 4.0});
   const auto kv = Probe(dir / "odd.mp4");
   CHECK(kv.at("width") == "322");
   CHECK(kv.at("height") == "182");
   CHECK(kv.at("nb_read_frames") == "4");
-  fs::remove_all(dir.parent_path());
 }
 
 TEST_CASE("bad video input is refused with the offending value and leaves no file") {
-  const fs::path dir = TempDir("bad");
+  const TempDir dir("bad");
   WriteFrames(dir, 3, 64, 36);
   CHECK_THROWS_WITH(EncodeMp4(dir, 5, dir / "v.mp4"), Catch::Contains("frame_00003.png"));
   CHECK_THROWS_WITH(EncodeMp4(dir, 3, dir / "v.mp4", Mp4Options{.fps = 0.0}), Catch::Contains("fps"));
@@ -158,12 +153,11 @@ TEST_CASE("bad video input is refused with the offending value and leaves no fil
   CHECK_THROWS_AS(EncodeMp4(dir, 0, dir / "v.mp4"), std::invalid_argument);
   CHECK_THROWS_AS(EncodeMp4(dir, 3, dir / "no_such_folder" / "v.mp4"), std::invalid_argument);
   CHECK_FALSE(fs::exists(dir / "v.mp4"));
-  fs::remove_all(dir.parent_path());
 }
 
 TEST_CASE("frames streamed from memory make the same kind of MP4, with the count written") {
   if (!HaveFfmpegAndFfprobe()) return;
-  const fs::path dir = TempDir("stream");
+  const TempDir dir("stream");
   {
     Mp4Writer w(dir / "s.mp4", 640, 360, Mp4Options{.fps = 20.0});
     for (int k = 0; k < 30; ++k) w.Write(Bar(640, 360, k));
@@ -188,7 +182,6 @@ TEST_CASE("frames streamed from memory make the same kind of MP4, with the count
   }
   for (const auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename() == "s.mp4");
   CHECK_THROWS_AS(Mp4Writer(dir / "x.mp4", 1, 36), std::invalid_argument);
-  fs::remove_all(dir.parent_path());
 }
 
 TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same bytes for any job count") {
@@ -200,7 +193,7 @@ TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same 
   gp::FrictionField field(sc.friction);
   sim::ClosedLoop loop(sc, field);
   const sim::RunLog log = loop.Run(7, 0, sim::RunOptions{});
-  const fs::path dir = TempDir("run");
+  const TempDir dir("run");
   FrameOptions fo;
   fo.fps = 4.0;
   fo.jobs = 1;
@@ -221,5 +214,4 @@ TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same 
   CHECK(kv.at("height") == "720");
   CHECK(std::stod(kv.at("duration")) == Approx(n1 / 4.0).margin(0.5 / 4.0));
   CHECK(Bytes(dir / "j1.mp4") == Bytes(dir / "j3.mp4"));
-  fs::remove_all(dir.parent_path());
 }

@@ -11,6 +11,7 @@
 
 #include "reports/calibration_section_internal.h"
 #include "results/run_record.h"
+#include "tests/support/files.h"
 
 namespace {
 
@@ -35,13 +36,6 @@ void WriteRows(const fs::path& dir, const std::vector<std::string>& rows) {
   f << "]}";
 }
 
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("fasp-calsec-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 std::string Render(const fs::path& dir) {
   fasp::reports::ReportInputs in;
   in.source_dir = dir;
@@ -53,7 +47,7 @@ std::string Render(const fs::path& dir) {
 }  // namespace
 
 TEST_CASE("calibration section counts rows that hold and shows the paper scheme beside ours") {
-  const fs::path d = Fresh("ok");
+  const fasp::testing::TempDir d("ok");
   fs::create_directories(d / "calibration");
   fs::create_directories(d / "calibration_paper");
   std::ofstream(d / "calibration" / "calibration.json")
@@ -78,11 +72,10 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   in.source_dir = d;
   const auto files = fasp::reports::internal::CalibrationFiles(in);
   CHECK(files.size() == 2);
-  fs::remove_all(d);
 }
 
 TEST_CASE("calibration section flags a pool above α + 3σ even when every row holds") {
-  const fs::path d = Fresh("pool");
+  const fasp::testing::TempDir d("pool");
   fs::create_directories(d / "calibration");
   // Five roads at 1 % with 15 hits in 1,000 runs each: 1.5 % is inside a row's tolerance
   // (1 % + 3·√(0.0099/1000) = 1.94 %), but the pool (75 / 5,000 = 1.5 %) is above its
@@ -94,7 +87,6 @@ TEST_CASE("calibration section flags a pool above α + 3σ even when every row h
   CHECK(html.find("<td>5000</td><td>75</td><td>– <span class=\"muted\">(runs.csv not found: independence "
                   "assumed)</span></td><td>1.50 % <span class=\"badge exceeded\">above risk") != std::string::npos);
   CHECK(html.find("1.42 %") != std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST_CASE("calibration section measures the design effect of the shared seeds from runs.csv") {
@@ -102,7 +94,7 @@ TEST_CASE("calibration section measures the design effect of the shared seeds fr
   // roads fully correlated): S_k = 5 for 10 indices, 0 for 90, so n·Var(S_k) / (N p(1−p))
   // = R·n/(n−1) = 5.05; the tolerance widens to 10 % + 3·√(5.05·0.09/500) = 19.05 %
   // (12.01 % for independent roads), and the pooled 10 % holds.
-  const fs::path d = Fresh("deff");
+  const fasp::testing::TempDir d("deff");
   fs::create_directories(d / "calibration");
   std::vector<std::string> rows;
   for (int i = 0; i < 5; ++i) {
@@ -123,14 +115,12 @@ TEST_CASE("calibration section measures the design effect of the shared seeds fr
   CHECK(html.find("<td>500</td><td>50</td><td>5.05</td><td>10.00 % <span class=\"badge met\">holds") !=
         std::string::npos);
   CHECK(html.find("19.05 %") != std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST_CASE("calibration section says so when the suite is missing or its file is corrupt") {
-  const fs::path d = Fresh("bad");
+  const fasp::testing::TempDir d("bad");
   CHECK(Render(d).find("No calibration suite in this run") != std::string::npos);
   fs::create_directories(d / "calibration");
   std::ofstream(d / "calibration" / "calibration.json") << "{\"rows\": [ {\"road\": 3}";
   CHECK(Render(d).find("is corrupt and was skipped") != std::string::npos);
-  fs::remove_all(d);
 }

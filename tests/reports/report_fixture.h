@@ -8,20 +8,13 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/files.h"
+
 namespace fasp::reports::testing {
 
-/// A fresh, unique temporary folder removed (recursively) on destruction.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag);
-  ~TempDir();
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
 
 struct FixtureOptions {
   /// Used as table1's title and its rows' scenario name.
@@ -37,8 +30,5 @@ void WriteFixture(const std::filesystem::path& dir, const FixtureOptions& option
 
 /// Writes a w×h RGB PNG (a small plot-like picture; `variant` changes it).
 void WritePng(const std::filesystem::path& file, int width, int height, int variant);
-
-std::string ReadFile(const std::filesystem::path& file);
-void WriteFile(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace fasp::reports::testing

@@ -21,33 +21,16 @@
 #include "results/run_record.h"
 #include "results/statistics.h"
 #include "results/sweep_table.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 using namespace fasp::results;
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("fasp-results-" + name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // Records with awkward values: NaN metrics, a failed run with commas, percent signs and a
 // newline in its error, extreme seeds, non-terminating binary fractions.
@@ -121,7 +104,7 @@ TEST_CASE("runs.csv written, read and written again is the same text, values wit
   TempDir tmp("runs-csv");
   const auto records = SampleRecords();
   const std::string text = RunsCsv(records);
-  const fs::path file = tmp.path / "runs.csv";
+  const fs::path file = tmp.path() / "runs.csv";
   WriteFileAtomic(file, text);
   const auto back = ReadRunsCsv(file);
   REQUIRE(back.size() == records.size());
@@ -160,7 +143,7 @@ TEST_CASE("summary.json round trip: write, read, equal, and the same bytes again
   TempDir tmp("summary");
   for (Mode mode : {Mode::kAeb, Mode::kAcc}) {
     const McSummary s = SampleSummary(mode);
-    const fs::path file = tmp.path / "summary.json";
+    const fs::path file = tmp.path() / "summary.json";
     const std::string text = ToJson(s).dump(2) + "\n";
     WriteFileAtomic(file, text);
     const McSummary back = ReadMcSummary(file);
@@ -232,15 +215,15 @@ TEST_CASE("timing.json round trip, with and without MPI ranks and reused runs") 
   t.cores = 2;
   for (int ranks : {1, 3}) {
     t.ranks = ranks;
-    WriteFileAtomic(tmp.path / "timing.json", ToJson(t).dump(2));
-    CHECK(ReadMcTiming(tmp.path / "timing.json") == t);
+    WriteFileAtomic(tmp.path() / "timing.json", ToJson(t).dump(2));
+    CHECK(ReadMcTiming(tmp.path() / "timing.json") == t);
   }
   CHECK(ToJson(t).contains("ranks"));
   // runs_reused (sim::RunCache) is written only when some runs were reused.
   CHECK_FALSE(ToJson(t).contains("runs_reused"));
   t.runs_reused = 40;
-  WriteFileAtomic(tmp.path / "timing.json", ToJson(t).dump(2));
-  CHECK(ReadMcTiming(tmp.path / "timing.json") == t);
+  WriteFileAtomic(tmp.path() / "timing.json", ToJson(t).dump(2));
+  CHECK(ReadMcTiming(tmp.path() / "timing.json") == t);
 }
 
 TEST_CASE("table.json, table.csv and table_timing.json round trip") {
@@ -259,8 +242,8 @@ TEST_CASE("table.json, table.csv and table_timing.json round trip") {
     t.rows.push_back(r);
   }
   const std::string text = ToJson(t).dump(2) + "\n";
-  WriteFileAtomic(tmp.path / "table.json", text);
-  const SweepTable back = ReadSweepTable(tmp.path / "table.json");
+  WriteFileAtomic(tmp.path() / "table.json", text);
+  const SweepTable back = ReadSweepTable(tmp.path() / "table.json");
   CHECK(back == t);
   CHECK(ToJson(back).dump(2) + "\n" == text);
   CHECK(TableCsv(back) == TableCsv(t));
@@ -275,8 +258,8 @@ TEST_CASE("table.json, table.csv and table_timing.json round trip") {
     m.jobs = 2;
     timing.rows.push_back({r.label, r.dir, m});
   }
-  WriteFileAtomic(tmp.path / "table_timing.json", ToJson(timing).dump(2));
-  CHECK(ReadSweepTiming(tmp.path / "table_timing.json") == timing);
+  WriteFileAtomic(tmp.path() / "table_timing.json", ToJson(timing).dump(2));
+  CHECK(ReadSweepTiming(tmp.path() / "table_timing.json") == timing);
 
   nlohmann::ordered_json escaping = ToJson(t);
   escaping["rows"][1]["dir"] = "../elsewhere";
@@ -329,7 +312,7 @@ TEST_CASE("quantile equals type 7 on a fully sorted copy, ties and every q") {
 
 TEST_CASE("an atomic write that fails half-way leaves the old file and no temporary") {
   TempDir tmp("atomic");
-  const fs::path file = tmp.path / "out.txt";
+  const fs::path file = tmp.path() / "out.txt";
   WriteFileAtomic(file, "old");
   CHECK_THROWS_WITH(WriteFileAtomic(file, std::string(1000, 'x'),
                                     [](const fs::path& temp) {
@@ -337,15 +320,15 @@ TEST_CASE("an atomic write that fails half-way leaves the old file and no tempor
                                       throw std::runtime_error("injected");
                                     }),
                     "injected");
-  CHECK(Slurp(file) == "old");
-  CHECK(std::distance(fs::directory_iterator(tmp.path), fs::directory_iterator()) == 1);
+  CHECK(ReadFile(file) == "old");
+  CHECK(std::distance(fs::directory_iterator(tmp.path()), fs::directory_iterator()) == 1);
   WriteFileAtomic(file, "new", [](const fs::path&) {});
-  CHECK(Slurp(file) == "new");
+  CHECK(ReadFile(file) == "new");
   // A folder that does not exist: the message names the file and the reason.
-  CHECK_THROWS_WITH(WriteFileAtomic(tmp.path / "no" / "x.txt", "a"),
+  CHECK_THROWS_WITH(WriteFileAtomic(tmp.path() / "no" / "x.txt", "a"),
                     Catch::Contains("no/x.txt: cannot open for writing: No such file or directory"));
   // Stale temporaries of a killed writer are cleared.
   std::ofstream(TemporaryPrefixFor(file).string() + "7") << "partial";
   RemoveStaleTemporaries(file);
-  CHECK(std::distance(fs::directory_iterator(tmp.path), fs::directory_iterator()) == 1);
+  CHECK(std::distance(fs::directory_iterator(tmp.path()), fs::directory_iterator()) == 1);
 }

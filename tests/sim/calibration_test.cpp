@@ -13,55 +13,21 @@
 
 #include "gp/friction_field.h"
 #include "gp/normal.h"
+#include "results/run_record.h"
 #include "sim/calibration.h"
 #include "sim/closed_loop.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
+#include "tests/support/files.h"
 
 #include <nlohmann/json.hpp>
+
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
 
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path TempDir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("fasp-cal-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream(p) << text;
-}
-
-std::vector<std::vector<std::string>> ReadCsv(const fs::path& p) {
-  std::ifstream in(p);
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::string cur;
-    for (char c : line) {
-      if (c == ',') {
-        f.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    f.push_back(cur);
-    rows.push_back(f);
-  }
-  return rows;
-}
-
-int Column(const std::vector<std::string>& header, const std::string& name) {
-  for (std::size_t i = 0; i < header.size(); ++i)
-    if (header[i] == name) return static_cast<int>(i);
-  FAIL("no column " << name);
-  return -1;
-}
 
 // A short, hard AEB road (Matérn ℓ = 8 m, wet, 25 m) and a uniform one, two risks each.
 const char* kMaternRoad = R"([scenario]
@@ -108,9 +74,9 @@ values = [0.1, 0.3]
 }  // namespace
 
 TEST_CASE("hit attribution columns are consistent with their definition and an independent computation") {
-  const fs::path dir = TempDir("attr");
-  Write(dir / "a_matern.toml", kMaternRoad);
-  Write(dir / "b_uniform.toml", kUniformRoad);
+  const TempDir dir("attr");
+  WriteFile(dir / "a_matern.toml", kMaternRoad);
+  WriteFile(dir / "b_uniform.toml", kUniformRoad);
   fasp::sim::CalibrationOptions o;
   o.mc.runs = 30;
   o.mc.seed = 3;
@@ -139,12 +105,9 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
         if (t["label"] == row.label) runs_csv = out / row.road / t["dir"].get<std::string>() / "runs.csv";
     }
     REQUIRE(!runs_csv.empty());
-    const auto csv = ReadCsv(runs_csv);
-    REQUIRE(csv.size() == 31);
-    const auto& h = csv[0];
-    const int c_hit = Column(h, "hit"), c_true = Column(h, "braking_work_true_J_per_kg"),
-              c_q = Column(h, "braking_work_quantile_J_per_kg"), c_ev = Column(h, "friction_event"),
-              c_cause = Column(h, "hit_cause"), c_seed = Column(h, "seed");
+    // The reader checks hit_cause against hit and friction_event.
+    const std::vector<fasp::results::RunRecord> runs = fasp::results::ReadRunsCsv(runs_csv);
+    REQUIRE(runs.size() == 30);
     long hits = 0, events = 0, fh = 0, ch = 0;
     fasp::gp::FrictionField field(sc->friction);
     fasp::sim::ClosedLoop loop(*sc, field);
@@ -152,17 +115,15 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
     // Matérn/uniform std from the field, z from the normal quantile.
     const fasp::gp::WorkStats w = field.Work(sc->aeb.braking_start_m, sc->aeb.stop_at_m, sc->aeb.braking_start_m);
     const double quantile = w.mean_J_per_kg - fasp::gp::NormalQuantile(1.0 - sc->controller.risk) * w.std_J_per_kg;
-    for (std::size_t k = 1; k < csv.size(); ++k) {
-      const auto& f = csv[k];
-      const bool hit = f[c_hit] == "1";
-      const bool event = f[c_ev] == "1";
-      const double wt = std::stod(f[c_true]), wq = std::stod(f[c_q]);
-      // Definition: an event is true work below the quantile; the cause follows hit and event.
+    for (const fasp::results::RunRecord& run : runs) {
+      const bool hit = run.metrics.hit;
+      const bool event = run.metrics.friction_event;
+      const double wt = run.metrics.braking_work_true_J_per_kg, wq = run.metrics.braking_work_quantile_J_per_kg;
+      // Definition: an event is true work below the quantile.
       CHECK(event == (wt < wq));
-      CHECK(f[c_cause] == (hit ? (event ? "friction" : "controller") : ""));
       CHECK(wq == Approx(quantile).epsilon(1e-5));
       // True work by an independent quadrature of the run's truth (fine midpoint rule).
-      const auto truth = loop.SampleTruth(std::stoull(f[c_seed]));
+      const auto truth = loop.SampleTruth(run.seed);
       const int n = 6000;
       const double a = sc->aeb.braking_start_m, b = sc->aeb.stop_at_m;
       double sum = 0.0;
@@ -184,7 +145,6 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
   CHECK(checked == 120);
   // The hard road under the paper's scheme has hits (the test exercises the hit columns).
   CHECK(friction_hits_seen + controller_hits_seen > 0);
-  fs::remove_all(dir);
 }
 
 TEST_CASE("calibration rows judge the promise against the Monte Carlo tolerance") {
@@ -234,7 +194,6 @@ TEST_CASE("braking models: paper is the struct default, names round-trip, the sc
 
 TEST_CASE("a missing or empty suite folder is bad input") {
   CHECK_THROWS_AS(fasp::sim::SuiteFiles("/nonexistent/fasp-suite"), fasp::sim::ScenarioError);
-  const fs::path dir = TempDir("empty");
+  const TempDir dir("empty");
   CHECK_THROWS_AS(fasp::sim::SuiteFiles(dir), fasp::sim::ScenarioError);
-  fs::remove_all(dir);
 }

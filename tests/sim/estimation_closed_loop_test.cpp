@@ -16,15 +16,11 @@
 #include "sim/run_log_io.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
+#include "tests/support/files.h"
+
+using fasp::testing::ReadFile;
 
 namespace {
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string Asset(const std::string& name) { return ReadFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + name); }
 

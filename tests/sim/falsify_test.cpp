@@ -16,8 +16,11 @@
 #include "sim/falsify_space.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
+#include "tests/support/files.h"
 
 namespace sim = fasp::sim;
+
+using fasp::testing::ReadFile;
 
 namespace {
 
@@ -27,13 +30,6 @@ sim::ReadOptions ShippedVehicles() {
   sim::ReadOptions r;
   r.vehicle_dirs.push_back(std::string(FASP_SOURCE_DIR) + "/assets/vehicles");
   return r;
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // u uniform in the box (choices: their index), from a SplitMix stream.

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "fuzz/scenario_fuzz_target.h"
+#include "tests/support/files.h"
 
 TEST_CASE("fuzzer regression inputs are rejected as bad input or run cleanly") {
   const std::filesystem::path dir = std::filesystem::path(FASP_SOURCE_DIR) / "fuzz" / "regressions";
@@ -19,22 +20,16 @@ TEST_CASE("fuzzer regression inputs are rejected as bad input or run cleanly") {
   std::sort(files.begin(), files.end());
   REQUIRE_FALSE(files.empty());
   for (const auto& f : files) {
-    std::ifstream in(f, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
     INFO(f.filename().string());
-    CHECK_NOTHROW(fasp::fuzz::RunScenarioInput(ss.str()));
+    CHECK_NOTHROW(fasp::fuzz::RunScenarioInput(fasp::testing::ReadFile(f)));
   }
 }
 
 TEST_CASE("the fuzzer body accepts the shipped scenarios and rejects garbage") {
   const std::filesystem::path dir = std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "scenarios";
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    std::ifstream in(e.path(), std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
     INFO(e.path().filename().string());
-    CHECK(fasp::fuzz::RunScenarioInput(ss.str()));
+    CHECK(fasp::fuzz::RunScenarioInput(fasp::testing::ReadFile(e.path())));
   }
   CHECK_FALSE(fasp::fuzz::RunScenarioInput("[scenario]\nname = 1\n"));
   CHECK_FALSE(fasp::fuzz::RunScenarioInput(std::string("\0\xff[[", 4)));

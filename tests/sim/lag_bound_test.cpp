@@ -12,6 +12,7 @@
 #include "controller/mpc_problem.h"
 #include "sim/lead_vehicle.h"
 #include "sim/scenario.h"
+#include "tests/support/files.h"
 
 namespace fc = fasp::controller;
 using fasp::sim::ParseScenario;
@@ -31,10 +32,7 @@ std::string ErrorOf(const std::string& text, const std::string& name = "x.toml")
 }
 
 std::string Shipped(const std::string& name) {
-  std::ifstream in(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + name);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return fasp::testing::ReadFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + name);
 }
 
 std::string Replace(std::string text, const std::string& from, const std::string& to) {

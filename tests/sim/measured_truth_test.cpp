@@ -13,33 +13,20 @@
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
+#include "results/run_record.h"
 #include "sim/closed_loop.h"
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
+
 namespace {
-
-fs::path TempDir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("fasp-truth-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // AEB on damp asphalt (§IX) with the own estimator on and a fleet report without a value
 // (simulated from the truth with its noise): the sensors' and the report's noise are the
@@ -73,7 +60,7 @@ std::string RunsCsv(const fasp::sim::Scenario& s, const fs::path& out, int runs)
   o.jobs = 2;
   o.progress = false;
   fasp::sim::RunMonteCarlo(s, o, out);
-  return Slurp(out / "runs.csv");
+  return ReadFile(out / "runs.csv");
 }
 
 std::string ErrorOf(const fs::path& scenario) {
@@ -88,13 +75,13 @@ std::string ErrorOf(const fs::path& scenario) {
 }  // namespace
 
 TEST_CASE("a constant measured profile gives the runs and hit rate of the constant road a degenerate envelope samples") {
-  const fs::path d = TempDir("const");
+  const TempDir d("const");
   // Two constants: one below the bound the plan brakes with (hits), one above (none).
   for (const std::string mu : {"0.62", "0.9"}) {
-    Write(d / "mu.csv", "# constant road\ns_m,mu\n-50," + mu + "\n400," + mu + "\n");
-    Write(d / "profile.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\n");
+    WriteFile(d / "mu.csv", "# constant road\ns_m,mu\n-50," + mu + "\n400," + mu + "\n");
+    WriteFile(d / "profile.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\n");
     // truth.lower = truth.upper: a0 = 0, every sampled road is the constant mu.
-    Write(d / "uniform.toml", kAeb + "\n[truth]\nlower = " + mu + "\nupper = " + mu + "\n");
+    WriteFile(d / "uniform.toml", kAeb + "\n[truth]\nlower = " + mu + "\nupper = " + mu + "\n");
     const auto measured = fasp::sim::LoadScenarioFile(d / "profile.toml").base;
     const auto uniform = fasp::sim::LoadScenarioFile(d / "uniform.toml").base;
     REQUIRE(measured.MeasuredTruth());
@@ -110,19 +97,18 @@ TEST_CASE("a constant measured profile gives the runs and hit rate of the consta
     while (std::getline(lines, line)) impact.insert(line.substr(line.find(',', line.find(',') + 1) + 1));  // less index, seed
     CHECK(impact.size() > 1);
   }
-  fs::remove_all(d);
 }
 
 TEST_CASE("run k drives profile k mod n of profiles_dir, in sorted name order") {
-  const fs::path d = TempDir("dir");
+  const TempDir d("dir");
   fs::create_directories(d / "roads" / "sub");
   // Written out of order; read as a.csv, b.csv, c.csv. Other files are not read.
-  Write(d / "roads" / "c.csv", "s_m,mu\n0,0.3\n300,0.3\n");
-  Write(d / "roads" / "a.csv", "s_m,mu\n0,0.9\n100,0.5\n300,0.5\n");
-  Write(d / "roads" / "b.csv", "s_m,mu\n-10,0.7\n300,0.7\n");
-  Write(d / "roads" / "notes.txt", "not a profile\n");
-  Write(d / "roads" / "sub" / "d.csv", "s_m,mu\n0,0.1\n300,0.1\n");
-  Write(d / "s.toml", kAeb + "\n[truth]\nprofiles_dir = \"roads\"\n");
+  WriteFile(d / "roads" / "c.csv", "s_m,mu\n0,0.3\n300,0.3\n");
+  WriteFile(d / "roads" / "a.csv", "s_m,mu\n0,0.9\n100,0.5\n300,0.5\n");
+  WriteFile(d / "roads" / "b.csv", "s_m,mu\n-10,0.7\n300,0.7\n");
+  WriteFile(d / "roads" / "notes.txt", "not a profile\n");
+  WriteFile(d / "roads" / "sub" / "d.csv", "s_m,mu\n0,0.1\n300,0.1\n");
+  WriteFile(d / "s.toml", kAeb + "\n[truth]\nprofiles_dir = \"roads\"\n");
   const auto s = fasp::sim::LoadScenarioFile(d / "s.toml").base;
   REQUIRE(s.measured_truth->size() == 3);
   CHECK(fs::path(s.measured_truth->at(0).file).filename() == "a.csv");
@@ -147,25 +133,19 @@ TEST_CASE("run k drives profile k mod n of profiles_dir, in sorted name order") 
   CHECK(a.At(150.0) == 0.5);
 
   // A batch: run k's true friction is that of profile k mod 3 (runs.csv true_mu_min).
-  const std::string csv = RunsCsv(s, d / "out", 6);
-  std::istringstream lines(csv);
-  std::string line;
-  std::getline(lines, line);
-  const std::string expected_min[] = {"0.500000", "0.700000", "0.300000"};
+  const std::vector<fasp::results::RunRecord> runs =
+      fasp::results::ParseRunsCsv(RunsCsv(s, d / "out", 6), d / "out" / "runs.csv");
+  REQUIRE(runs.size() == 6);
+  const double expected_min[] = {0.5, 0.7, 0.3};
   for (int k = 0; k < 6; ++k) {
-    REQUIRE(std::getline(lines, line));
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
-    CHECK(f[0] == std::to_string(k));
-    CHECK(f[2] == expected_min[k % 3]);
+    CHECK(runs[k].run_index == k);
+    CHECK(runs[k].metrics.true_mu_min == expected_min[k % 3]);
   }
 
   // Each file's content is part of the scenario's identity.
   const std::string hash = fasp::sim::ScenarioHash(s);
-  Write(d / "roads" / "b.csv", "s_m,mu\n-10,0.71\n300,0.71\n");
+  WriteFile(d / "roads" / "b.csv", "s_m,mu\n-10,0.71\n300,0.71\n");
   CHECK(fasp::sim::ScenarioHash(fasp::sim::LoadScenarioFile(d / "s.toml").base) != hash);
-  fs::remove_all(d);
 }
 
 TEST_CASE("a file without the measured-truth keys keeps its effective parameters") {
@@ -183,11 +163,11 @@ TEST_CASE("a file without the measured-truth keys keeps its effective parameters
 }
 
 TEST_CASE("bad measured profiles are errors naming the file, line, column and value") {
-  const fs::path d = TempDir("bad");
-  Write(d / "s.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\n");
+  const TempDir d("bad");
+  WriteFile(d / "s.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\n");
   const std::string f = (d / "mu.csv").string();
   auto error_for = [&](const std::string& csv) {
-    Write(d / "mu.csv", csv);
+    WriteFile(d / "mu.csv", csv);
     return ErrorOf(d / "s.toml");
   };
   CHECK(error_for("s_m,mu\n0,0.5\n10,-0.2\n300,0.5\n") ==
@@ -199,18 +179,17 @@ TEST_CASE("bad measured profiles are errors naming the file, line, column and va
   CHECK(error_for("s_m,mu\n0,0.5\n150,0.5\n") ==
         f + ": the profile covers s in [0, 150] m; the runs need [0, 200] m (scenario.initial_position_m to + "
             "sim.road_length_m): extend the profile or shorten sim.road_length_m");
-  Write(d / "mu.csv", "s_m,mu\n0,0.5\n300,0.5\n");
-  Write(d / "both.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nprofiles_dir = \".\"\n");
+  WriteFile(d / "mu.csv", "s_m,mu\n0,0.5\n300,0.5\n");
+  WriteFile(d / "both.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nprofiles_dir = \".\"\n");
   CHECK(ErrorOf(d / "both.toml").find("key 'truth.profiles_dir': give truth.profile_csv or truth.profiles_dir, not both") !=
         std::string::npos);
-  Write(d / "envelope.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nlower = 0.2\n");
+  WriteFile(d / "envelope.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nlower = 0.2\n");
   CHECK(ErrorOf(d / "envelope.toml").find("key 'truth.lower': an envelope of the truth has no use with a measured truth") !=
         std::string::npos);
   fs::create_directories(d / "empty");
-  Write(d / "empty.toml", kAeb + "\n[truth]\nprofiles_dir = \"empty\"\n");
+  WriteFile(d / "empty.toml", kAeb + "\n[truth]\nprofiles_dir = \"empty\"\n");
   CHECK(ErrorOf(d / "empty.toml").find("key 'truth.profiles_dir': " + (d / "empty").string() + " holds no *.csv file") !=
         std::string::npos);
-  Write(d / "nodir.toml", kAeb + "\n[truth]\nprofiles_dir = \"nowhere\"\n");
+  WriteFile(d / "nodir.toml", kAeb + "\n[truth]\nprofiles_dir = \"nowhere\"\n");
   CHECK(ErrorOf(d / "nodir.toml").find("key 'truth.profiles_dir': no such folder \"nowhere\"") != std::string::npos);
-  fs::remove_all(d);
 }

@@ -4,12 +4,14 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "gp/friction_field.h"
 #include "gp/normal.h"
+#include "results/run_record.h"
 #include "sim/closed_loop.h"
 #include "results/mc_summary.h"
 #include "sim/monte_carlo.h"
@@ -17,37 +19,17 @@
 #include "sim/seeding.h"
 #include "results/statistics.h"
 #include "results/sweep_table.h"
+#include "tests/support/files.h"
+#include "tests/support/scenario_texts.h"
+
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
 
 namespace {
 
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 fasp::sim::Scenario Aeb(double risk, const std::string& extra = "") {
-  std::string text = R"([scenario]
-name = "aeb test"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = )" + std::to_string(risk) + "\n" + extra;
+  const std::string text = fasp::testing::TinyAebText("aeb test", std::to_string(risk), extra);
   return fasp::sim::ParseScenario(text, "inline.toml").base;
-}
-
-std::filesystem::path TempDir(const std::string& name) {
-  auto p = std::filesystem::temp_directory_path() / ("fasp-mc-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p;
 }
 
 }  // namespace
@@ -88,8 +70,8 @@ TEST_CASE("one job and two jobs give byte-identical summary.json and runs.csv, a
   auto r1 = fasp::sim::RunMonteCarlo(s, o, d1);
   o.jobs = 2;
   auto r2 = fasp::sim::RunMonteCarlo(s, o, d2);
-  CHECK(Slurp(d1 / "runs.csv") == Slurp(d2 / "runs.csv"));
-  CHECK(Slurp(d1 / "summary.json") == Slurp(d2 / "summary.json"));
+  CHECK(ReadFile(d1 / "runs.csv") == ReadFile(d2 / "runs.csv"));
+  CHECK(ReadFile(d1 / "summary.json") == ReadFile(d2 / "summary.json"));
   CHECK_FALSE(std::filesystem::exists(d1 / "runs.partial.csv"));
 
   // Replay run 4 on its own.
@@ -101,8 +83,6 @@ TEST_CASE("one job and two jobs give byte-identical summary.json and runs.csv, a
   row.seed = fasp::sim::MixSeed(11, 4);
   row.metrics = log.metrics;
   CHECK(fasp::sim::RunsCsvLine(row) == fasp::sim::RunsCsvLine(r1.rows[4]));
-  std::filesystem::remove_all(d1);
-  std::filesystem::remove_all(d2);
 }
 
 TEST_CASE("a batch found in the run cache is not run again and writes the bytes a fresh batch writes") {
@@ -135,9 +115,9 @@ TEST_CASE("a batch found in the run cache is not run again and writes the bytes 
   plain.reuse = nullptr;
   const auto fresh = fasp::sim::RunMonteCarlo(renamed, plain, d_fresh);
   CHECK(ran == 4);
-  CHECK(Slurp(d_again / "runs.csv") == Slurp(d_fresh / "runs.csv"));
-  CHECK(Slurp(d_again / "summary.json") == Slurp(d_fresh / "summary.json"));
-  CHECK(Slurp(d_again / "timing.json").find("\"runs_reused\": 4") != std::string::npos);
+  CHECK(ReadFile(d_again / "runs.csv") == ReadFile(d_fresh / "runs.csv"));
+  CHECK(ReadFile(d_again / "summary.json") == ReadFile(d_fresh / "summary.json"));
+  CHECK(ReadFile(d_again / "timing.json").find("\"runs_reused\": 4") != std::string::npos);
   // reuse_whole_batch: the earlier batch is taken whole (its 6 runs), as the batch of 6
   // writes it.
   o.reuse_whole_batch = true;
@@ -170,28 +150,10 @@ TEST_CASE("a batch found in the run cache is not run again and writes the bytes 
   fasp::sim::RunMonteCarlo(heavier, o, {});
   CHECK(ran == 4);
   CHECK(cache.hits() == 2);  // `again` and `whole`
-  for (const auto& d : {d_first, d_again, d_fresh}) std::filesystem::remove_all(d);
 }
 
 TEST_CASE("a sweep's results files are byte-identical across two runs and --jobs 1 vs 2, timings apart") {
-  const std::string text = R"([scenario]
-name = "aeb sweep"
-mode = "aeb"
-initial_speed_kph = 60
-
-[friction]
-lower = 0.6
-upper = 1.0
-spatially_uniform = true
-
-[controller]
-risk = 0.2
-
-[[sweep]]
-key = "controller.risk"
-values = [0.1, 0.5]
-labels = ["risk 10 %", "risk 50 %"]
-)";
+  const std::string text = fasp::testing::TinyAebText("aeb sweep", "0.2", fasp::testing::kTwoRiskSweep);
   const fasp::sim::ScenarioSet set = fasp::sim::ParseScenario(text, "sweep.toml");
   fasp::sim::McOptions o;
   o.runs = 4;
@@ -208,18 +170,17 @@ labels = ["risk 10 %", "risk 50 %"]
   for (const char* f : {"table.json", "table.csv", "scenario.toml", "risk-10/runs.csv", "risk-10/summary.json",
                         "risk-50/runs.csv", "risk-50/summary.json"}) {
     INFO(f);
-    CHECK(Slurp(a / f) == Slurp(b / f));
-    CHECK(Slurp(a / f) == Slurp(c / f));
+    CHECK(ReadFile(a / f) == ReadFile(b / f));
+    CHECK(ReadFile(a / f) == ReadFile(c / f));
   }
   // table.json holds results only; the timings are in table_timing.json (and timing.json).
-  CHECK(Slurp(a / "table.json").find("wall_time_s") == std::string::npos);
+  CHECK(ReadFile(a / "table.json").find("wall_time_s") == std::string::npos);
   CHECK(fasp::results::ReadSweepTable(a / "table.json") == table);
   CHECK(fasp::results::ReadSweepTiming(a / "table_timing.json") == timing);
   REQUIRE(timing.rows.size() == 2);
   CHECK(timing.rows[1].dir == "risk-50");
   CHECK(timing.rows[1].timing == fasp::results::ReadMcTiming(a / "risk-50" / "timing.json"));
   CHECK(table.rows[0].summary == fasp::results::ReadMcSummary(a / "risk-10" / "summary.json"));
-  for (const auto& d : {a, b, c}) std::filesystem::remove_all(d);
 }
 
 TEST_CASE("closed loop: truth far above the planning bound never hits, far below always hits") {
@@ -287,43 +248,18 @@ TEST_CASE("a run that throws is recorded as failed, the batch goes on and the su
   CHECK(sm["hits"] == hits);
   CHECK(sm["hit_rate"].get<double>() == Approx(hits / 4.0));
   CHECK(clean.summary.runs_failed == 0);
-  // runs.csv: a status column (found by name: other columns may follow); the failed row
-  // has no metrics.
-  auto split = [](const std::string& line) {
-    std::vector<std::string> f(1);
-    for (char c : line) {
-      if (c == ',') {
-        f.emplace_back();
-      } else {
-        f.back() += c;
-      }
-    }
-    return f;
-  };
-  std::istringstream csv(Slurp(dir / "runs.csv"));
-  std::string header, line;
-  std::getline(csv, header);
-  const auto names = split(header);
-  const auto col = std::find(names.begin(), names.end(), "status") - names.begin();
-  REQUIRE(col < static_cast<long>(names.size()));
-  const auto impact_col = std::find(names.begin(), names.end(), "impact_speed_kph") - names.begin();
-  REQUIRE(impact_col < static_cast<long>(names.size()));
-  int n = 0, failed = 0;
-  while (std::getline(csv, line)) {
-    ++n;
-    const auto f = split(line);
-    REQUIRE(f.size() == names.size());
-    CHECK((f[col] == "ok" || f[col] == "failed"));
-    if (f[col] == "failed") {
+  // runs.csv: every run with its status; the failed row has no metrics.
+  const std::vector<fasp::results::RunRecord> runs = fasp::results::ReadRunsCsv(dir / "runs.csv");
+  REQUIRE(runs.size() == 5);
+  int failed = 0;
+  for (const fasp::results::RunRecord& run : runs) {
+    if (run.status == fasp::results::RunStatus::kFailed) {
       ++failed;
-      CHECK(f[0] == "2");
-      CHECK(f[impact_col].empty());
+      CHECK(run.run_index == 2);
+      CHECK(std::isnan(run.metrics.impact_speed_mps));
     }
   }
-  CHECK(n == 5);
   CHECK(failed == 1);
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(clean_dir);
 }
 
 TEST_CASE("an interrupted batch resumes from its checkpoint to byte-identical outputs") {
@@ -344,7 +280,7 @@ TEST_CASE("an interrupted batch resumes from its checkpoint to byte-identical ou
   CHECK(first.interrupted);
   REQUIRE(std::filesystem::exists(dir / "runs.partial.csv"));
   CHECK_FALSE(std::filesystem::exists(dir / "runs.csv"));
-  std::istringstream cp(Slurp(dir / "runs.partial.csv"));
+  std::istringstream cp(ReadFile(dir / "runs.partial.csv"));
   std::string line;
   std::getline(cp, line);
   CHECK(line.rfind("checkpoint v4,scenario_hash=", 0) == 0);
@@ -359,12 +295,10 @@ TEST_CASE("an interrupted batch resumes from its checkpoint to byte-identical ou
   auto second = fasp::sim::RunMonteCarlo(s, o, dir);
   CHECK_FALSE(second.interrupted);
   CHECK(second.timing.runs_resumed == 4);
-  CHECK(Slurp(dir / "runs.csv") == Slurp(ref / "runs.csv"));
-  CHECK(Slurp(dir / "summary.json") == Slurp(ref / "summary.json"));
+  CHECK(ReadFile(dir / "runs.csv") == ReadFile(ref / "runs.csv"));
+  CHECK(ReadFile(dir / "summary.json") == ReadFile(ref / "summary.json"));
   CHECK_FALSE(std::filesystem::exists(dir / "runs.partial.csv"));
   CHECK_FALSE(std::filesystem::exists(dir / ".runs.partial.csv.tmp-1-0"));
-  std::filesystem::remove_all(dir);
-  std::filesystem::remove_all(ref);
 }
 
 TEST_CASE("resume refuses a checkpoint of another batch or a corrupt one, naming the file and line") {
@@ -383,7 +317,7 @@ TEST_CASE("resume refuses a checkpoint of another batch or a corrupt one, naming
   REQUIRE(fasp::sim::RunMonteCarlo(s, o, dir).interrupted);
   o.before_run = nullptr;
   o.resume = true;
-  const std::string good = Slurp(dir / "runs.partial.csv");
+  const std::string good = ReadFile(dir / "runs.partial.csv");
   o.seed = 5;  // another batch
   CHECK_THROWS_WITH(fasp::sim::RunMonteCarlo(s, o, dir),
                     Catch::Contains("runs.partial.csv:1:") && Catch::Contains("another batch"));
@@ -392,7 +326,6 @@ TEST_CASE("resume refuses a checkpoint of another batch or a corrupt one, naming
   CHECK_THROWS_WITH(fasp::sim::RunMonteCarlo(s, o, dir),
                     Catch::Contains("runs.partial.csv:4:") && Catch::Contains("not a checkpoint row"));
   CHECK_THROWS_AS(fasp::sim::RunMonteCarlo(s, o, dir), std::invalid_argument);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("fallback reasons are counted per run, sum to the fallback steps, and reach the summary") {

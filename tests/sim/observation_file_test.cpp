@@ -13,29 +13,15 @@
 
 #include "sim/monte_carlo.h"
 #include "sim/scenario.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
+
 namespace {
-
-fs::path TempDir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("fasp-obsfile-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // ACC on snow with a Matérn field: observations move the posterior, the bounds and the plan.
 const std::string kAcc = R"([scenario]
@@ -62,7 +48,7 @@ Batch RunBatch(const fasp::sim::Scenario& s, const fs::path& out) {
   o.jobs = 2;
   o.progress = false;
   fasp::sim::RunMonteCarlo(s, o, out);
-  return {Slurp(out / "runs.csv"), nlohmann::json::parse(Slurp(out / "summary.json"))};
+  return {ReadFile(out / "runs.csv"), nlohmann::json::parse(ReadFile(out / "summary.json"))};
 }
 
 // The summary without what names the scenario's text (its hash, its parameter list).
@@ -84,8 +70,8 @@ std::string ErrorOf(const fs::path& scenario) {
 }  // namespace
 
 TEST_CASE("observations from a CSV file give byte-identical runs to the same observations in TOML") {
-  const fs::path d = TempDir("obs");
-  Write(d / "toml.toml", kAcc + R"(
+  const TempDir d("obs");
+  WriteFile(d / "toml.toml", kAcc + R"(
 [[friction.observations]]
 at_m = 120.5
 mu = 0.41
@@ -103,10 +89,10 @@ noise_std = 0.1
 )");
   // Comments, blank lines, blanks around values, CRLF line ends, the same numbers spelt as
   // the TOML file spells them.
-  Write(d / "fleet.csv", "# survey 2024\r\n\r\nat_m , mu,noise_std\r\n120.5,0.41,0.02  # first\r\n180,0.15,0.05\r\n"
+  WriteFile(d / "fleet.csv", "# survey 2024\r\n\r\nat_m , mu,noise_std\r\n120.5,0.41,0.02  # first\r\n180,0.15,0.05\r\n"
                          "2.5e2, 0.35 ,0.1\r\n");
-  Write(d / "csv.toml", kAcc + "observations_csv = \"fleet.csv\"\n");
-  Write(d / "none.toml", kAcc);
+  WriteFile(d / "csv.toml", kAcc + "observations_csv = \"fleet.csv\"\n");
+  WriteFile(d / "none.toml", kAcc);
 
   const auto from_toml = fasp::sim::LoadScenarioFile(d / "toml.toml").base;
   const auto from_csv = fasp::sim::LoadScenarioFile(d / "csv.toml").base;
@@ -133,16 +119,15 @@ noise_std = 0.1
   CHECK_FALSE(a.summary["parameters"].contains("friction.observations_csv"));
 
   // Another content under the same name is another scenario (hash, and the batch key).
-  Write(d / "fleet.csv", "at_m,mu,noise_std\n120.5,0.41,0.02\n180,0.15,0.05\n250,0.36,0.1\n");
+  WriteFile(d / "fleet.csv", "at_m,mu,noise_std\n120.5,0.41,0.02\n180,0.15,0.05\n250,0.36,0.1\n");
   const auto changed = fasp::sim::LoadScenarioFile(d / "csv.toml").base;
   CHECK(fasp::sim::ScenarioHash(changed) != fasp::sim::ScenarioHash(from_csv));
   CHECK(fasp::sim::EffectiveParameters(changed) != fasp::sim::EffectiveParameters(from_csv));
-  fs::remove_all(d);
 }
 
 TEST_CASE("a CSV file with an age_s column gives the runs of the same [[friction.reports]]") {
-  const fs::path d = TempDir("rep");
-  Write(d / "toml.toml", kAcc + R"(
+  const TempDir d("rep");
+  WriteFile(d / "toml.toml", kAcc + R"(
 [[friction.reports]]
 at_m = 150
 mu = 0.2
@@ -155,8 +140,8 @@ mu = 0.18
 noise_std = 0.05
 age_s = 0
 )");
-  Write(d / "reports.csv", "age_s,at_m,mu,noise_std\n600,150,0.2,0.03\n0,190,0.18,0.05\n");
-  Write(d / "csv.toml", kAcc + "observations_csv = \"reports.csv\"\n");
+  WriteFile(d / "reports.csv", "age_s,at_m,mu,noise_std\n600,150,0.2,0.03\n0,190,0.18,0.05\n");
+  WriteFile(d / "csv.toml", kAcc + "observations_csv = \"reports.csv\"\n");
   const auto from_toml = fasp::sim::LoadScenarioFile(d / "toml.toml").base;
   const auto from_csv = fasp::sim::LoadScenarioFile(d / "csv.toml").base;
   REQUIRE(from_csv.reports.size() == 2);
@@ -166,29 +151,27 @@ age_s = 0
   const Batch b = RunBatch(from_csv, d / "out-csv");
   CHECK(a.runs_csv == b.runs_csv);
   CHECK(Results(a.summary) == Results(b.summary));
-  fs::remove_all(d);
 }
 
 TEST_CASE("observations_csv is relative to the file that writes it, also through extends") {
-  const fs::path d = TempDir("rel");
+  const TempDir d("rel");
   fs::create_directories(d / "base" / "data");
-  Write(d / "base" / "data" / "o.csv", "at_m,mu,noise_std\n10,0.4,0.05\n");
-  Write(d / "base" / "b.toml", kAcc + "observations_csv = \"data/o.csv\"\n");
-  Write(d / "top.toml", "extends = \"base/b.toml\"\n[controller]\nrisk = 0.2\n");
+  WriteFile(d / "base" / "data" / "o.csv", "at_m,mu,noise_std\n10,0.4,0.05\n");
+  WriteFile(d / "base" / "b.toml", kAcc + "observations_csv = \"data/o.csv\"\n");
+  WriteFile(d / "top.toml", "extends = \"base/b.toml\"\n[controller]\nrisk = 0.2\n");
   const auto s = fasp::sim::LoadScenarioFile(d / "top.toml").base;
   REQUIRE(s.friction.observations.size() == 1);
   CHECK(s.friction.observations[0].at_m == 10.0);
   // The CSV file is one of the files read (its content hash heads the resolved text).
   CHECK(s.source_text.find("o.csv") != std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST_CASE("each bad line of an observation file is an error at file:line:column with the column and value") {
-  const fs::path d = TempDir("bad");
-  Write(d / "s.toml", kAcc + "observations_csv = \"o.csv\"\n");
+  const TempDir d("bad");
+  WriteFile(d / "s.toml", kAcc + "observations_csv = \"o.csv\"\n");
   const std::string f = (d / "o.csv").string();
   auto error_for = [&](const std::string& csv) {
-    Write(d / "o.csv", csv);
+    WriteFile(d / "o.csv", csv);
     return ErrorOf(d / "s.toml");
   };
   CHECK(error_for("at_m,mu,noise_std\n1,0.5,0.1\n2,abc,0.1\n") == f + ":3:3: column 'mu': value \"abc\" is not a number");
@@ -210,11 +193,10 @@ TEST_CASE("each bad line of an observation file is an error at file:line:column 
         f + ":2:7: column 'noise_std': value 11 is out of range; allowed (0, 10] (a file with an age_s column holds "
             "fleet reports, as [[friction.reports]])");
   // A header alone is a file of no observations.
-  Write(d / "o.csv", "at_m,mu,noise_std\n");
+  WriteFile(d / "o.csv", "at_m,mu,noise_std\n");
   CHECK(fasp::sim::LoadScenarioFile(d / "s.toml").base.friction.observations.empty());
   // A missing file: at the key that names it.
   fs::remove(d / "o.csv");
   const std::string missing = ErrorOf(d / "s.toml");
   CHECK(missing.find("s.toml:10:20: key 'friction.observations_csv': no such file \"o.csv\"") != std::string::npos);
-  fs::remove_all(d);
 }

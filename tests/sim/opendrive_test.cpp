@@ -11,31 +11,17 @@
 
 #include "sim/opendrive.h"
 #include "sim/scenario.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
+
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
 
 namespace {
 
 const std::string kSrc = FASP_SOURCE_DIR;
-
-fs::path TempDir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("fasp-xodr-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// The 1-based line of the n-th (0-based) occurrence of `what` in text.
 int LineOf(const std::string& text, const std::string& what, int n = 0) {
@@ -121,14 +107,14 @@ TEST_CASE("the test track's material changes become envelope steps at the hand-c
 }
 
 TEST_CASE("follow_successors = 0 drives one road, and a lane without materials keeps [friction]") {
-  const fs::path d = TempDir("keep");
+  const TempDir d("keep");
   fs::copy_file(kSrc + "/assets/roads/test_track.xodr", d / "track.xodr");
-  Write(d / "one.toml", Scenario("road_id = \"1\"\n"));
+  WriteFile(d / "one.toml", Scenario("road_id = \"1\"\n"));
   const auto one = fasp::sim::LoadScenarioFile(d / "one.toml", Options()).base;
   CHECK(one.sim.road_length_m == 120.0);
   CHECK(one.friction.envelope.steps.size() == 3);  // 40, 65, 80
   // Lane 1 of both roads has no <material>: the file's [friction], transitions and all.
-  Write(d / "lane1.toml", Scenario("road_id = \"1\"\nlane_id = 1\nfollow_successors = 1\n") +
+  WriteFile(d / "lane1.toml", Scenario("road_id = \"1\"\nlane_id = 1\nfollow_successors = 1\n") +
                               "\n[[friction.transitions]]\nat_m = 150\nwidth_m = 5\nlower = 0.1\nupper = 0.3\n");
   const auto keep = fasp::sim::LoadScenarioFile(d / "lane1.toml", Options()).base;
   CHECK(keep.sim.road_length_m == 320.0);
@@ -137,16 +123,15 @@ TEST_CASE("follow_successors = 0 drives one road, and a lane without materials k
   REQUIRE(keep.friction.envelope.steps.size() == 1);
   CHECK(keep.friction.envelope.steps[0].at_m == 150.0);
   // The road length counts from the ego's start.
-  Write(d / "start.toml", Scenario("road_id = \"1\"\nfollow_successors = 1\n") + "\n[aeb]\nbraking_start_m = 60\nstop_at_m = 90\n");
-  std::string text = Slurp(d / "start.toml");
+  WriteFile(d / "start.toml", Scenario("road_id = \"1\"\nfollow_successors = 1\n") + "\n[aeb]\nbraking_start_m = 60\nstop_at_m = 90\n");
+  std::string text = ReadFile(d / "start.toml");
   text.replace(text.find("initial_speed_kph = 60"), 22, "initial_speed_kph = 60\ninitial_position_m = 20");
-  Write(d / "start.toml", text);
+  WriteFile(d / "start.toml", text);
   CHECK(fasp::sim::LoadScenarioFile(d / "start.toml", Options()).base.sim.road_length_m == 300.0);
-  fs::remove_all(d);
 }
 
 TEST_CASE("a laneSection without records takes [friction]'s level between records") {
-  const fs::path d = TempDir("gap");
+  const TempDir d("gap");
   const std::string xodr = R"(<OpenDRIVE>
   <road length="90" id="a">
     <lanes>
@@ -157,8 +142,8 @@ TEST_CASE("a laneSection without records takes [friction]'s level between record
   </road>
 </OpenDRIVE>
 )";
-  Write(d / "track.xodr", xodr);
-  Write(d / "s.toml", Scenario("road_id = \"a\"\ntransition_width_m = 0\n"));
+  WriteFile(d / "track.xodr", xodr);
+  WriteFile(d / "s.toml", Scenario("road_id = \"a\"\ntransition_width_m = 0\n"));
   const auto s = fasp::sim::LoadScenarioFile(d / "s.toml", Options()).base;
   const auto& e = s.friction.envelope;
   // [friction] 0.6–1.0 before the first record (0–10 m) and on the section without one
@@ -174,15 +159,14 @@ TEST_CASE("a laneSection without records takes [friction]'s level between record
   CHECK(e.steps[2].width_m == 0.0);
   CHECK(e.Lower(29.999) == Approx(0.2));
   CHECK(e.Lower(30.0) == 0.6);
-  fs::remove_all(d);
 }
 
 TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
-  const fs::path d = TempDir("bad");
+  const TempDir d("bad");
   const std::string f = (d / "track.xodr").string();
   auto error_for = [&](const std::string& xodr, const std::string& road) {
-    Write(d / "track.xodr", xodr);
-    Write(d / "s.toml", Scenario(road));
+    WriteFile(d / "track.xodr", xodr);
+    WriteFile(d / "s.toml", Scenario(road));
     return ErrorOf(d / "s.toml");
   };
   const std::string good = OneRoad("<material sOffset=\"0\" friction=\"0.5\" surface=\"wet\"/>");
@@ -233,16 +217,15 @@ TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
   fs::remove(d / "track.xodr");
   CHECK(ErrorOf(d / "s.toml").find("s.toml:11:13: key 'road.opendrive': no such file \"track.xodr\"") != std::string::npos);
   // The road length is the file's; transitions would be overwritten by the materials.
-  Write(d / "track.xodr", good);
-  Write(d / "len.toml", Scenario("road_id = \"7\"\n") + "\n[sim]\nroad_length_m = 50\n");
+  WriteFile(d / "track.xodr", good);
+  WriteFile(d / "len.toml", Scenario("road_id = \"7\"\n") + "\n[sim]\nroad_length_m = 50\n");
   CHECK(ErrorOf(d / "len.toml").find("key 'sim.road_length_m': the road length comes from road.opendrive (100 m") !=
         std::string::npos);
-  Write(d / "tr.toml", Scenario("road_id = \"7\"\n") + "\n[[friction.transitions]]\nat_m = 50\nlower = 0.2\nupper = 0.4\n");
+  WriteFile(d / "tr.toml", Scenario("road_id = \"7\"\n") + "\n[[friction.transitions]]\nat_m = 50\nlower = 0.2\nupper = 0.4\n");
   CHECK(ErrorOf(d / "tr.toml").find("key 'friction.transitions': the envelopes come from the <material> records") !=
         std::string::npos);
-  Write(d / "noid.toml", Scenario(""));
+  WriteFile(d / "noid.toml", Scenario(""));
   CHECK(ErrorOf(d / "noid.toml").find("key 'road.road_id': missing key") != std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST_CASE("element lines are right in a file with CRLF line ends") {

@@ -12,19 +12,15 @@
 #include "sim/scenario.h"
 #include "sim/scenario_schema.h"
 #include "sim/vehicle_plant.h"
+#include "tests/support/files.h"
 
 namespace schema = fasp::sim::schema;
 using fasp::sim::ParseScenario;
 using fasp::sim::Scenario;
 
-namespace {
+using fasp::testing::ReadFile;
 
-std::string Slurp(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+namespace {
 
 // The default a field gives in stored units, for the owner `o` (derived defaults read o).
 template <class Owner>
@@ -125,7 +121,7 @@ upper = 0.5
 }
 
 TEST_CASE("docs/scenarios.md holds the generated key tables") {
-  const std::string doc = Slurp(std::string(FASP_SOURCE_DIR) + "/docs/scenarios.md");
+  const std::string doc = ReadFile(std::string(FASP_SOURCE_DIR) + "/docs/scenarios.md");
   REQUIRE_FALSE(doc.empty());
   // Regenerate with `fasp keys --update-doc docs/scenarios.md`.
   CHECK(schema::UpdateGeneratedBlocks(doc) == doc);

@@ -17,38 +17,18 @@
 #include "sim/scenario_schema.h"
 #include "sim/seeding.h"
 #include "sim/vehicle_plant.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 using fasp::sim::LoadScenarioFile;
 using fasp::sim::Scenario;
 using fasp::sim::ScenarioError;
+using fasp::testing::ReadFile;
+using fasp::testing::TempDir;
 
 namespace {
 
 const std::string kSrc = FASP_SOURCE_DIR;
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& name)
-      : path(fs::temp_directory_path() / ("fasp-compose-" + name + "-" + std::to_string(::getpid()))) {
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-  fs::path Write(const std::string& name, const std::string& text) const {
-    const fs::path p = path / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
-  }
-};
 
 std::string ErrorOf(const fs::path& p) {
   try {
@@ -108,17 +88,17 @@ TEST_CASE("a sweep file with extends gives byte-identical Monte Carlo results to
     o.jobs = 1;
     o.progress = false;
     for (size_t i = 0; i < now.combinations.size(); ++i) {
-      const fs::path a = dir.path / name / ("now" + std::to_string(i));
-      const fs::path b = dir.path / name / ("old" + std::to_string(i));
+      const fs::path a = dir.path() / name / ("now" + std::to_string(i));
+      const fs::path b = dir.path() / name / ("old" + std::to_string(i));
       fs::create_directories(a);
       fs::create_directories(b);
       fasp::sim::RunMonteCarlo(now.combinations[i], o, a);
       fasp::sim::RunMonteCarlo(old.combinations[i], o, b);
-      const std::string runs = Slurp(a / "runs.csv");
+      const std::string runs = ReadFile(a / "runs.csv");
       CHECK_FALSE(runs.empty());
-      CHECK(runs == Slurp(b / "runs.csv"));
+      CHECK(runs == ReadFile(b / "runs.csv"));
       // summary.json differs only in the scenario's content hash (the texts differ).
-      std::string sa = Slurp(a / "summary.json"), sb = Slurp(b / "summary.json");
+      std::string sa = ReadFile(a / "summary.json"), sb = ReadFile(b / "summary.json");
       const std::string h = "\"scenario_hash\"";
       auto strip = [&](std::string s) {
         const size_t p = s.find(h);
@@ -147,16 +127,16 @@ TEST_CASE("the resolved text of a composed file does not depend on where the fil
   fasp::sim::ScenarioSet sb;
   {
     Cwd keep;
-    fs::current_path(b.path);
+    fs::current_path(b.path());
     sb = LoadScenarioFile(fs::path("runs") / ".." / "runs" / "top.toml");
   }
   const auto sa = LoadScenarioFile(fa);
   CHECK(sa.base.source_text == sb.base.source_text);
   CHECK_THAT(sa.base.source_text, Catch::Contains("#   top.toml  ") && Catch::Contains("#   ../bases/road.toml  "));
-  CHECK(sa.base.source_text.find(a.path.string()) == std::string::npos);
+  CHECK(sa.base.source_text.find(a.path().string()) == std::string::npos);
   CHECK(fasp::sim::ScenarioHash(sa.base) == fasp::sim::ScenarioHash(sb.base));
   // The same files spelled through "..": the same hash.
-  const auto sc = LoadScenarioFile(a.path / "bases" / ".." / "runs" / "top.toml");
+  const auto sc = LoadScenarioFile(a.path() / "bases" / ".." / "runs" / "top.toml");
   CHECK(fasp::sim::ScenarioHash(sc.base) == fasp::sim::ScenarioHash(sa.base));
   // A change in a base changes it.
   b.Write("bases/road.toml", base + "[controller]\nrisk = 0.05\n");
@@ -175,7 +155,7 @@ TEST_CASE("the resolved text of a composed file reads back to the same scenarios
     CHECK(fasp::sim::EffectiveParameters(again.combinations[i]) == fasp::sim::EffectiveParameters(set.combinations[i]));
   }
   // A file that uses no other file keeps its own text (and content hash).
-  const std::string base = Slurp(kSrc + "/assets/scenarios/acc_snow_ice.toml");
+  const std::string base = ReadFile(kSrc + "/assets/scenarios/acc_snow_ice.toml");
   CHECK(LoadScenarioFile(kSrc + "/assets/scenarios/acc_snow_ice.toml").base.source_text == base);
 }
 
@@ -211,11 +191,11 @@ TEST_CASE("extends: a cycle is an error with the chain printed") {
   dir.Write("a.toml", "extends = \"b.toml\"\n" + kAeb);
   dir.Write("b.toml", "extends = \"c.toml\"\n");
   dir.Write("c.toml", "extends = \"a.toml\"\n");
-  const std::string e = ErrorOf(dir.path / "a.toml");
+  const std::string e = ErrorOf(dir.path() / "a.toml");
   CHECK_THAT(e, Catch::Contains("c.toml:1:11") && Catch::Contains("extends cycle") && Catch::Contains("a.toml → ") &&
                     Catch::Contains("b.toml → ") && Catch::Contains("c.toml → "));
   dir.Write("self.toml", "extends = \"self.toml\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path / "self.toml"), Catch::Contains("extends cycle"));
+  CHECK_THAT(ErrorOf(dir.path() / "self.toml"), Catch::Contains("extends cycle"));
 }
 
 TEST_CASE("extends: missing, non-file, non-string and invalid bases are errors at the extends key") {
@@ -223,14 +203,14 @@ TEST_CASE("extends: missing, non-file, non-string and invalid bases are errors a
   const fs::path f = dir.Write("f.toml", "# comment\nextends = \"nothere.toml\"\n" + kAeb);
   CHECK_THAT(ErrorOf(f), Catch::Contains("f.toml:2:11") && Catch::Contains("key 'extends'") &&
                              Catch::Contains("no such file \"nothere.toml\""));
-  fs::create_directories(dir.path / "adir");
+  fs::create_directories(dir.path() / "adir");
   dir.Write("g.toml", "extends = \"adir\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path / "g.toml"), Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
+  CHECK_THAT(ErrorOf(dir.path() / "g.toml"), Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
   dir.Write("h.toml", "extends = 3\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path / "h.toml"), Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
+  CHECK_THAT(ErrorOf(dir.path() / "h.toml"), Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
   dir.Write("bad.toml", "[controller\n");
   dir.Write("i.toml", "extends = \"bad.toml\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path / "i.toml"), Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
+  CHECK_THAT(ErrorOf(dir.path() / "i.toml"), Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
 }
 
 TEST_CASE("the shipped SUV file repeats the built-in vehicle exactly") {
@@ -239,7 +219,7 @@ TEST_CASE("the shipped SUV file repeats the built-in vehicle exactly") {
   const std::string with = text.substr(0, text.find("[friction]")) + "vehicle = \"suv\"\n" + text.substr(text.find("[friction]"));
   fasp::sim::ReadOptions ro;
   ro.vehicle_dirs = {kSrc + "/assets/vehicles"};
-  const Scenario s = fasp::sim::ParseScenario(with, (dir.path / "x.toml").string(), ro).base;
+  const Scenario s = fasp::sim::ParseScenario(with, (dir.path() / "x.toml").string(), ro).base;
   const Scenario d = fasp::sim::ParseScenario(kAeb, "x.toml").base;
   CHECK(s.vehicle_name == "suv");
   CHECK(fasp::sim::EffectiveParameters(s).size() == fasp::sim::EffectiveParameters(d).size());

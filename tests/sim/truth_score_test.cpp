@@ -18,22 +18,14 @@
 #include "sim/estimation_study.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
+#include "tests/support/files.h"
 
 namespace fs = std::filesystem;
 
+using fasp::testing::TempDir;
+using fasp::testing::WriteFile;
+
 namespace {
-
-fs::path TempDir(const std::string& name) {
-  auto p = fs::temp_directory_path() / ("fasp-score-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-void Write(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-}
 
 // Table I's AEB entered at 40 km/h on a Matérn prior 0.6–1.0 (constant envelope, no camera
 // degradation): own ABS and slip-slope observations arrive as the run goes.
@@ -60,10 +52,10 @@ profile_csv = "mu.csv"
 }  // namespace
 
 TEST_CASE("the truth score of a run equals a dense GP posterior's error against the measured road") {
-  const fs::path d = TempDir("dense");
+  const TempDir d("dense");
   // A measured road: 0.66, down to 0.62 over 60-70 m, 0.62 on (the prior's mean is 0.8).
-  Write(d / "mu.csv", "s_m,mu\n-20,0.66\n60,0.66\n70,0.62\n400,0.62\n");
-  Write(d / "s.toml", kAeb);
+  WriteFile(d / "mu.csv", "s_m,mu\n-20,0.66\n60,0.66\n70,0.62\n400,0.62\n");
+  WriteFile(d / "s.toml", kAeb);
   const auto s = fasp::sim::LoadScenarioFile(d / "s.toml").base;
   fasp::sim::TruthScoreOptions o;
   o.ahead_m = 30.0;
@@ -152,13 +144,12 @@ TEST_CASE("the truth score of a run equals a dense GP posterior's error against 
   REQUIRE(last_above + 1 < rmse.size());
   CHECK(sc.settled_runs == 1);
   CHECK(sc.settle_distance_median_m == travel[last_above + 1]);
-  fs::remove_all(d);
 }
 
 TEST_CASE("the truth score's closed forms: a constant road's prior error, and the settling threshold's ends") {
-  const fs::path d = TempDir("closed");
-  Write(d / "mu.csv", "s_m,mu\n-20,0.7\n400,0.7\n");
-  Write(d / "s.toml", kAeb);
+  const TempDir d("closed");
+  WriteFile(d / "mu.csv", "s_m,mu\n-20,0.7\n400,0.7\n");
+  WriteFile(d / "s.toml", kAeb);
   const auto s = fasp::sim::LoadScenarioFile(d / "s.toml").base;
   fasp::sim::TruthScoreOptions o;
   o.threshold = 10.0;  // every error is below it: every run settled from its start
@@ -177,5 +168,4 @@ TEST_CASE("the truth score's closed forms: a constant road's prior error, and th
   fasp::sim::TruthScoreOptions bad;
   bad.step_m = 0.0;
   CHECK_THROWS_AS(fasp::sim::RunEstimationStudy(s, 1, 1, 1, bad), std::invalid_argument);
-  fs::remove_all(d);
 }
