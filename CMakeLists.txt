@@ -30,9 +30,24 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 # OpenDRIVE road files ([road] opendrive, sim/opendrive.cpp).
 find_package(pugixml REQUIRED)
-# `make run` builds neither (so it needs neither Catch2 nor Google Benchmark); `make test` both.
-option(FASP_BUILD_TESTS "Build the test suite (needs Catch2)" ON)
-option(FASP_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark and zlib)" ON)
+# The tests and the benchmarks are built by default when their packages are found (Catch2;
+# Google Benchmark and zlib), and then required when asked for explicitly. `make run` builds
+# neither (so it needs neither Catch2 nor Google Benchmark); `make test` both.
+find_package(Catch2 2 QUIET)
+find_package(benchmark QUIET)
+find_package(ZLIB QUIET)
+if(Catch2_FOUND)
+  set(fasp_tests_default ON)
+else()
+  set(fasp_tests_default OFF)
+endif()
+if(benchmark_FOUND AND ZLIB_FOUND)
+  set(fasp_benchmarks_default ON)
+else()
+  set(fasp_benchmarks_default OFF)
+endif()
+option(FASP_BUILD_TESTS "Build the test suite (needs Catch2)" ${fasp_tests_default})
+option(FASP_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark and zlib)" ${fasp_benchmarks_default})
 if(FASP_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
 endif()
@@ -40,6 +55,7 @@ if(FASP_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   find_package(ZLIB REQUIRED)
 endif()
+message(STATUS "fasp: tests ${FASP_BUILD_TESTS}, benchmarks ${FASP_BUILD_BENCHMARKS}")
 find_package(Threads REQUIRED)
 
 # fasp_target_defaults(<target>): what every fasp target compiles with — C++20 without
