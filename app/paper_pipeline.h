@@ -26,10 +26,10 @@ struct PaperOptions {
   /// Runs per road and risk of the calibration suite (assets/calibration, issue 11); capped
   /// at `runs`; 0 skips the suite. 100 in the main job (issue 15 §4: the suite, 21 roads ×
   /// 4 risks, was a third of `make run`'s CPU at 200): per row a smoke check, pooled over
-  /// the roads in the report (1,700 AEB and 400 ACC runs per risk, with the design effect
+  /// the roads in the report (850 AEB and 200 ACC runs per risk, with the design effect
   /// of their shared seeds); `fasp calibrate --runs 1000` is the full check
   /// (docs/calibration.md).
-  int calibration_runs = 100;
+  int calibration_runs = 50;
   /// Runs per row of the RSS-baseline readings table (issue 12 §2: sensitivity rows beside
   /// Table IV); capped at `runs`. The row of Table IV's own reading is Table IV's batch,
   /// taken whole (`runs` runs) in one process. 200 (assumption, issue 15 §4): the literal

@@ -17,6 +17,11 @@ foreach(module results gp controller sim scene render reports app mpi)
       add_executable(fasp_${module}_tests ${test_srcs})
       target_link_libraries(fasp_${module}_tests PRIVATE fasp_catch_main)
       fasp_test_defaults(fasp_${module}_tests)
+      # Batched compiles where the files' local names are distinct (the gp, controller and
+      # sim tests still share some).
+      if(NOT module MATCHES "^(gp|controller|sim)$")
+        fasp_unity_build(fasp_${module}_tests)
+      endif()
       # Shared test helpers are included as "tests/<module>/x.h".
       fasp_include_root(fasp_${module}_tests PRIVATE tests ${CMAKE_CURRENT_SOURCE_DIR})
       if(TARGET fasp_${module})

@@ -7,6 +7,7 @@ target_compile_definitions(fasp_app_tests PRIVATE
   FASP_BUILT_WITH_MPI=$<BOOL:${FASP_MPI_FOUND}>)
 add_dependencies(fasp_app_tests fasp)
 fasp_test_defaults(fasp_app_tests)
+fasp_unity_build(fasp_app_tests)
 fasp_include_root(fasp_app_tests PRIVATE tests ${PROJECT_SOURCE_DIR}/tests)
 catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
 

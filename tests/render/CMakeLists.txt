@@ -8,5 +8,6 @@ add_executable(fasp_render_tests ${render_test_srcs})
 target_link_libraries(fasp_render_tests PRIVATE fasp_catch_main fasp_render fasp_scene PkgConfig::IMGUI)
 target_compile_definitions(fasp_render_tests PRIVATE FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 fasp_test_defaults(fasp_render_tests)
+fasp_unity_build(fasp_render_tests)
 catch_discover_tests(fasp_render_tests TEST_PREFIX "render: "
   PROPERTIES LABELS render SKIP_REGULAR_EXPRESSION "SKIPPED: ")

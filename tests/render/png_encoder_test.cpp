@@ -64,7 +64,7 @@ std::uint32_t U32(const std::uint8_t* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
 }
 
-std::vector<std::uint8_t> Bytes(const fs::path& p) {
+std::vector<std::uint8_t> PngBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
@@ -177,7 +177,7 @@ TEST_CASE("the pipelined writer writes exactly WritePng's bytes, in any order of
   }
   for (int k = 0; k < 6; ++k) {
     WritePng(dir / ("b" + std::to_string(k) + ".png"), TestImage(200, 50, k));
-    CHECK(Bytes(dir / ("a" + std::to_string(k) + ".png")) == Bytes(dir / ("b" + std::to_string(k) + ".png")));
+    CHECK(PngBytes(dir / ("a" + std::to_string(k) + ".png")) == PngBytes(dir / ("b" + std::to_string(k) + ".png")));
   }
 }
 
@@ -189,6 +189,6 @@ TEST_CASE("the pipelined writer reports a failed write on the next call") {
   // The writer stays usable after reporting the error.
   w.Submit(dir / "ok.png", TestImage(8, 8, 0));
   CHECK_NOTHROW(w.Finish());
-  CHECK(DecodePng(Bytes(dir / "ok.png")).rgb == TestImage(8, 8, 0).rgb);
+  CHECK(DecodePng(PngBytes(dir / "ok.png")).rgb == TestImage(8, 8, 0).rgb);
   CHECK_THROWS_AS(w.Submit(dir / "bad.png", Image{}), std::invalid_argument);
 }

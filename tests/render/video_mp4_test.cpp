@@ -74,7 +74,7 @@ void WriteFrames(const fs::path& dir, int count, int w, int h) {
 }
 
 // ffprobe's key=value lines for the first video stream (frames counted by decoding).
-std::vector<char> Bytes(const fs::path& p) {
+std::vector<char> FileBytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
@@ -213,5 +213,5 @@ TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same 
   CHECK(kv.at("width") == "1280");
   CHECK(kv.at("height") == "720");
   CHECK(std::stod(kv.at("duration")) == Approx(n1 / 4.0).margin(0.5 / 4.0));
-  CHECK(Bytes(dir / "j1.mp4") == Bytes(dir / "j3.mp4"));
+  CHECK(FileBytes(dir / "j1.mp4") == FileBytes(dir / "j3.mp4"));
 }

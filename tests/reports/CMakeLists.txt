@@ -4,7 +4,8 @@ file(GLOB report_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.
 add_executable(fasp_reports_tests ${report_test_srcs} ${CMAKE_CURRENT_SOURCE_DIR}/report_fixture.cpp)
 target_link_libraries(fasp_reports_tests PRIVATE fasp_catch_main fasp_reports)
 target_include_directories(fasp_reports_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-fasp_target_defaults(fasp_reports_tests)
+fasp_test_defaults(fasp_reports_tests)
+fasp_unity_build(fasp_reports_tests)
 target_compile_definitions(fasp_reports_tests PRIVATE FASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FASP_REPORTS_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 catch_discover_tests(fasp_reports_tests TEST_SPEC "~[browser]" TEST_PREFIX "reports: "

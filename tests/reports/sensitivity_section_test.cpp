@@ -19,7 +19,7 @@ using Json = nlohmann::ordered_json;
 
 namespace {
 
-std::size_t Count(const std::string& text, const std::string& needle) {
+std::size_t CountOf(const std::string& text, const std::string& needle) {
   std::size_t n = 0;
   for (auto p = text.find(needle); p != std::string::npos; p = text.find(needle, p + 1)) ++n;
   return n;
@@ -88,10 +88,10 @@ TEST_CASE("sensitivity section: paired differences, their marks, the ordering pe
   CHECK(sens.find("+6.9 [+4.4, +9.5] (4)") != std::string::npos);
   CHECK(sens.find("175 m (tables)") != std::string::npos);
   // "differs" where the interval excludes 0 (150 m), nowhere else in the table.
-  CHECK(Count(sens, ">differs</span>") == 1);
+  CHECK(CountOf(sens, ">differs</span>") == 1);
   // The ordering per value: below at 150 m, not resolved at 175 m; the verdict listed.
   CHECK(sens.find("-72.5 pp [-83.0, -54.0]") != std::string::npos);
-  CHECK(Count(sens, ">not resolved</span>") == 1);
+  CHECK(CountOf(sens, ">not resolved</span>") == 1);
   CHECK(sens.find("below at 150 m; not resolved at 175 m with 40 runs per point") != std::string::npos);
   CHECK(sens.find("snow → ice position · 40 runs per point") != std::string::npos);
   // The figures and the file are copied with the report.

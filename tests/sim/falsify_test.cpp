@@ -44,7 +44,7 @@ sim::SpacePoint RandomPoint(const sim::FalsifySpace& space, std::uint64_t seed) 
   return p;
 }
 
-std::string ErrorOf(const std::string& text) {
+std::string FalsifyErrorOf(const std::string& text) {
   try {
     sim::ParseFalsifySpace(text, "bad.toml", ShippedVehicles());
   } catch (const sim::ScenarioError& e) {
@@ -147,7 +147,7 @@ TEST_CASE("space files name the file, line, column and key of bad input", "[sim]
   };
   for (const Case& c : cases) {
     SECTION(c.what) {
-      const std::string message = ErrorOf(c.text);
+      const std::string message = FalsifyErrorOf(c.text);
       INFO(message);
       for (const std::string& e : c.expect) CHECK(message.find(e) != std::string::npos);
     }

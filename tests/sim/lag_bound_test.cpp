@@ -22,7 +22,7 @@ namespace {
 
 double Rk4Factor(double z) { return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0; }
 
-std::string ErrorOf(const std::string& text, const std::string& name = "x.toml") {
+std::string LagBoundErrorOf(const std::string& text, const std::string& name = "x.toml") {
   try {
     ParseScenario(text, name);
   } catch (const ScenarioError& e) {
@@ -71,11 +71,11 @@ TEST_CASE("the shipped scenarios respect the lag bound, lag_s = 0.00015 (issue 1
                         "table2_acc_factors.toml", "table4_acc_baseline.toml"}) {
     INFO(f);
     // (the sweep files extend a base next to them: parse them under their own path)
-    CHECK(ErrorOf(Shipped(f), std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + f).empty());
+    CHECK(LagBoundErrorOf(Shipped(f), std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + f).empty());
   }
   const std::string acc = Shipped("acc_snow_ice.toml");
   const std::string bad = Replace(acc, "lag_s = 0.15 ", "lag_s = 0.00015 ");
-  const std::string e = ErrorOf(bad);
+  const std::string e = LagBoundErrorOf(bad);
   INFO(e);
   CHECK_THAT(e, Catch::Contains("x.toml:"));
   CHECK_THAT(e, Catch::Contains("key 'controller.lag_s'"));
@@ -88,21 +88,21 @@ TEST_CASE("the shipped scenarios respect the lag bound, lag_s = 0.00015 (issue 1
   char above[64], below[64];
   std::snprintf(above, sizeof above, "lag_s = %.6f ", min_lag * 1.001);
   std::snprintf(below, sizeof below, "lag_s = %.6f ", min_lag * 0.999);
-  CHECK(ErrorOf(Replace(acc, "lag_s = 0.15 ", above)).empty());
-  CHECK_THAT(ErrorOf(Replace(acc, "lag_s = 0.15 ", below)), Catch::Contains("controller.lag_s"));
+  CHECK(LagBoundErrorOf(Replace(acc, "lag_s = 0.15 ", above)).empty());
+  CHECK_THAT(LagBoundErrorOf(Replace(acc, "lag_s = 0.15 ", below)), Catch::Contains("controller.lag_s"));
   // More intervals lower the MPC bound; then the lead's bound over plant_step_s decides.
   std::string fine = Replace(acc, "intervals = 20 ", "intervals = 400 ");
   fine = Replace(fine, "horizon_m = 10.0 ", "horizon_m = 0.5 ");  // MPC bound 0.32 ms
-  CHECK(ErrorOf(Replace(fine, "lag_s = 0.15 ", "lag_s = 0.001 ")).empty());
-  const std::string lead = ErrorOf(Replace(fine, "lag_s = 0.15 ", "lag_s = 0.00034 "));
+  CHECK(LagBoundErrorOf(Replace(fine, "lag_s = 0.15 ", "lag_s = 0.001 ")).empty());
+  const std::string lead = LagBoundErrorOf(Replace(fine, "lag_s = 0.15 ", "lag_s = 0.00034 "));
   CHECK_THAT(lead, Catch::Contains("lead vehicle"));
   CHECK_THAT(lead, Catch::Contains("plant_step_s"));
   // The RSS baseline has no MPC: only the lead's bound applies.
   std::string rss = Replace(acc, "kind = \"mpc\"", "kind = \"rss_baseline\"");
-  CHECK(ErrorOf(Replace(rss, "lag_s = 0.15 ", "lag_s = 0.001 ")).empty());
+  CHECK(LagBoundErrorOf(Replace(rss, "lag_s = 0.15 ", "lag_s = 0.001 ")).empty());
   // In AEB there is no lead: only the MPC's bound.
   const std::string aeb = Shipped("aeb_damp_asphalt.toml");
-  CHECK_THAT(ErrorOf(Replace(aeb, "lag_s = 0.15 ", "lag_s = 0.1 ")), Catch::Contains("V_f"));
+  CHECK_THAT(LagBoundErrorOf(Replace(aeb, "lag_s = 0.15 ", "lag_s = 0.1 ")), Catch::Contains("V_f"));
 }
 
 TEST_CASE("the lead's RK4 in time diverges below plant_step_s/2.785 and not above (why the bound exists)") {

@@ -20,7 +20,7 @@ using fasp::sim::LeadVehicleParams;
 
 constexpr double kDt = 1e-3;
 
-FrictionProfile Constant(double mu) {
+FrictionProfile LeadVehicleConstant(double mu) {
   FrictionProfile p;
   p.start_m = -1000.0;
   p.step_m = 5000.0;
@@ -69,7 +69,7 @@ TEST_CASE("default lead parameters are valid and bad ones are named") {
   p.final_speed_mps = -1.0;
   CHECK_THROWS_AS(LeadVehicle(p), std::invalid_argument);
   LeadVehicle lead{LeadVehicleParams{}};
-  CHECK_THROWS_AS(lead.Step(0.0, Constant(0.4)), std::invalid_argument);
+  CHECK_THROWS_AS(lead.Step(0.0, LeadVehicleConstant(0.4)), std::invalid_argument);
   CHECK_THROWS_AS(lead.Reset(0.0, -2.0), std::invalid_argument);
 }
 
@@ -81,7 +81,7 @@ TEST_CASE("lead braking distance without drag equals the closed form of the part
     LeadVehicle lead{p};
     const double v0 = 60.0 / 3.6;
     lead.Reset(100.0, v0);
-    REQUIRE(RunUntilFinalSpeed(lead, Constant(mu_value)));
+    REQUIRE(RunUntilFinalSpeed(lead, LeadVehicleConstant(mu_value)));
     REQUIRE(lead.braking_started());
     const double distance = lead.final_speed_position_m() - lead.braking_start_position_m();
     const double a_d = -p.gravity_mps2 * mu_value;
@@ -133,7 +133,7 @@ TEST_CASE("lead cruises at constant speed before the braking point") {
   LeadVehicle lead{LeadVehicleParams{}};
   const double v0 = 60.0 / 3.6;
   lead.Reset(0.0, v0);
-  const FrictionProfile mu = Constant(0.4);
+  const FrictionProfile mu = LeadVehicleConstant(0.4);
   for (int i = 0; i < 5000; ++i) lead.Step(kDt, mu);
   CHECK_FALSE(lead.braking_started());
   CHECK(std::isnan(lead.braking_start_time_s()));
@@ -153,7 +153,7 @@ TEST_CASE("lead steps equal the plain RK4 of (3) bit for bit, at and away from e
       p.brake_at_m = 80.0;
       LeadVehicle lead{p};
       lead.Reset(0.0, v0);
-      const FrictionProfile mu = Constant(mu_road);
+      const FrictionProfile mu = LeadVehicleConstant(mu_road);
       int mismatches = 0;
       for (int i = 0; i < 30000; ++i) {
         const LeadVehicle before = lead;
@@ -183,7 +183,7 @@ TEST_CASE("lead brakes at its true friction limit and then holds V_f") {
   LeadVehicleParams p;
   LeadVehicle lead{p};
   lead.Reset(150.0, 60.0 / 3.6);
-  const FrictionProfile mu = Constant(0.3);
+  const FrictionProfile mu = LeadVehicleConstant(0.3);
   double min_speed = 1e9, min_demand = 0.0;
   while (lead.time_s() < 20.0) {
     lead.Step(kDt, mu);

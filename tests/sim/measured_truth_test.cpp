@@ -63,7 +63,7 @@ std::string RunsCsv(const fasp::sim::Scenario& s, const fs::path& out, int runs)
   return ReadFile(out / "runs.csv");
 }
 
-std::string ErrorOf(const fs::path& scenario) {
+std::string MeasuredTruthErrorOf(const fs::path& scenario) {
   try {
     fasp::sim::LoadScenarioFile(scenario);
   } catch (const fasp::sim::ScenarioError& e) {
@@ -168,7 +168,7 @@ TEST_CASE("bad measured profiles are errors naming the file, line, column and va
   const std::string f = (d / "mu.csv").string();
   auto error_for = [&](const std::string& csv) {
     WriteFile(d / "mu.csv", csv);
-    return ErrorOf(d / "s.toml");
+    return MeasuredTruthErrorOf(d / "s.toml");
   };
   CHECK(error_for("s_m,mu\n0,0.5\n10,-0.2\n300,0.5\n") ==
         f + ":3:4: column 'mu': value -0.2 is out of range; allowed [0, 10)");
@@ -181,15 +181,15 @@ TEST_CASE("bad measured profiles are errors naming the file, line, column and va
             "sim.road_length_m): extend the profile or shorten sim.road_length_m");
   WriteFile(d / "mu.csv", "s_m,mu\n0,0.5\n300,0.5\n");
   WriteFile(d / "both.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nprofiles_dir = \".\"\n");
-  CHECK(ErrorOf(d / "both.toml").find("key 'truth.profiles_dir': give truth.profile_csv or truth.profiles_dir, not both") !=
+  CHECK(MeasuredTruthErrorOf(d / "both.toml").find("key 'truth.profiles_dir': give truth.profile_csv or truth.profiles_dir, not both") !=
         std::string::npos);
   WriteFile(d / "envelope.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nlower = 0.2\n");
-  CHECK(ErrorOf(d / "envelope.toml").find("key 'truth.lower': an envelope of the truth has no use with a measured truth") !=
+  CHECK(MeasuredTruthErrorOf(d / "envelope.toml").find("key 'truth.lower': an envelope of the truth has no use with a measured truth") !=
         std::string::npos);
   fs::create_directories(d / "empty");
   WriteFile(d / "empty.toml", kAeb + "\n[truth]\nprofiles_dir = \"empty\"\n");
-  CHECK(ErrorOf(d / "empty.toml").find("key 'truth.profiles_dir': " + (d / "empty").string() + " holds no *.csv file") !=
+  CHECK(MeasuredTruthErrorOf(d / "empty.toml").find("key 'truth.profiles_dir': " + (d / "empty").string() + " holds no *.csv file") !=
         std::string::npos);
   WriteFile(d / "nodir.toml", kAeb + "\n[truth]\nprofiles_dir = \"nowhere\"\n");
-  CHECK(ErrorOf(d / "nodir.toml").find("key 'truth.profiles_dir': no such folder \"nowhere\"") != std::string::npos);
+  CHECK(MeasuredTruthErrorOf(d / "nodir.toml").find("key 'truth.profiles_dir': no such folder \"nowhere\"") != std::string::npos);
 }

@@ -24,7 +24,7 @@ using fasp::testing::WriteFile;
 namespace {
 
 // ACC on snow with a Matérn field: observations move the posterior, the bounds and the plan.
-const std::string kAcc = R"([scenario]
+const std::string kAccObservations = R"([scenario]
 name = "acc observations"
 mode = "acc"
 initial_speed_kph = 70
@@ -58,7 +58,7 @@ nlohmann::json Results(nlohmann::json j) {
   return j;
 }
 
-std::string ErrorOf(const fs::path& scenario) {
+std::string ObservationFileErrorOf(const fs::path& scenario) {
   try {
     fasp::sim::LoadScenarioFile(scenario);
   } catch (const fasp::sim::ScenarioError& e) {
@@ -71,7 +71,7 @@ std::string ErrorOf(const fs::path& scenario) {
 
 TEST_CASE("observations from a CSV file give byte-identical runs to the same observations in TOML") {
   const TempDir d("obs");
-  WriteFile(d / "toml.toml", kAcc + R"(
+  WriteFile(d / "toml.toml", kAccObservations + R"(
 [[friction.observations]]
 at_m = 120.5
 mu = 0.41
@@ -91,8 +91,8 @@ noise_std = 0.1
   // the TOML file spells them.
   WriteFile(d / "fleet.csv", "# survey 2024\r\n\r\nat_m , mu,noise_std\r\n120.5,0.41,0.02  # first\r\n180,0.15,0.05\r\n"
                          "2.5e2, 0.35 ,0.1\r\n");
-  WriteFile(d / "csv.toml", kAcc + "observations_csv = \"fleet.csv\"\n");
-  WriteFile(d / "none.toml", kAcc);
+  WriteFile(d / "csv.toml", kAccObservations + "observations_csv = \"fleet.csv\"\n");
+  WriteFile(d / "none.toml", kAccObservations);
 
   const auto from_toml = fasp::sim::LoadScenarioFile(d / "toml.toml").base;
   const auto from_csv = fasp::sim::LoadScenarioFile(d / "csv.toml").base;
@@ -127,7 +127,7 @@ noise_std = 0.1
 
 TEST_CASE("a CSV file with an age_s column gives the runs of the same [[friction.reports]]") {
   const TempDir d("rep");
-  WriteFile(d / "toml.toml", kAcc + R"(
+  WriteFile(d / "toml.toml", kAccObservations + R"(
 [[friction.reports]]
 at_m = 150
 mu = 0.2
@@ -141,7 +141,7 @@ noise_std = 0.05
 age_s = 0
 )");
   WriteFile(d / "reports.csv", "age_s,at_m,mu,noise_std\n600,150,0.2,0.03\n0,190,0.18,0.05\n");
-  WriteFile(d / "csv.toml", kAcc + "observations_csv = \"reports.csv\"\n");
+  WriteFile(d / "csv.toml", kAccObservations + "observations_csv = \"reports.csv\"\n");
   const auto from_toml = fasp::sim::LoadScenarioFile(d / "toml.toml").base;
   const auto from_csv = fasp::sim::LoadScenarioFile(d / "csv.toml").base;
   REQUIRE(from_csv.reports.size() == 2);
@@ -157,7 +157,7 @@ TEST_CASE("observations_csv is relative to the file that writes it, also through
   const TempDir d("rel");
   fs::create_directories(d / "base" / "data");
   WriteFile(d / "base" / "data" / "o.csv", "at_m,mu,noise_std\n10,0.4,0.05\n");
-  WriteFile(d / "base" / "b.toml", kAcc + "observations_csv = \"data/o.csv\"\n");
+  WriteFile(d / "base" / "b.toml", kAccObservations + "observations_csv = \"data/o.csv\"\n");
   WriteFile(d / "top.toml", "extends = \"base/b.toml\"\n[controller]\nrisk = 0.2\n");
   const auto s = fasp::sim::LoadScenarioFile(d / "top.toml").base;
   REQUIRE(s.friction.observations.size() == 1);
@@ -168,11 +168,11 @@ TEST_CASE("observations_csv is relative to the file that writes it, also through
 
 TEST_CASE("each bad line of an observation file is an error at file:line:column with the column and value") {
   const TempDir d("bad");
-  WriteFile(d / "s.toml", kAcc + "observations_csv = \"o.csv\"\n");
+  WriteFile(d / "s.toml", kAccObservations + "observations_csv = \"o.csv\"\n");
   const std::string f = (d / "o.csv").string();
   auto error_for = [&](const std::string& csv) {
     WriteFile(d / "o.csv", csv);
-    return ErrorOf(d / "s.toml");
+    return ObservationFileErrorOf(d / "s.toml");
   };
   CHECK(error_for("at_m,mu,noise_std\n1,0.5,0.1\n2,abc,0.1\n") == f + ":3:3: column 'mu': value \"abc\" is not a number");
   CHECK(error_for("at_m,mu,noise_std\n1,-0.1,0.1\n") == f + ":2:3: column 'mu': value -0.1 is out of range; allowed (0, 10)");
@@ -197,6 +197,6 @@ TEST_CASE("each bad line of an observation file is an error at file:line:column 
   CHECK(fasp::sim::LoadScenarioFile(d / "s.toml").base.friction.observations.empty());
   // A missing file: at the key that names it.
   fs::remove(d / "o.csv");
-  const std::string missing = ErrorOf(d / "s.toml");
+  const std::string missing = ObservationFileErrorOf(d / "s.toml");
   CHECK(missing.find("s.toml:10:20: key 'friction.observations_csv': no such file \"o.csv\"") != std::string::npos);
 }

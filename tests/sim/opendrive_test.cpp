@@ -51,7 +51,7 @@ fasp::sim::ReadOptions Options() {
   return o;
 }
 
-std::string ErrorOf(const fs::path& scenario) {
+std::string OpendriveErrorOf(const fs::path& scenario) {
   try {
     fasp::sim::LoadScenarioFile(scenario, Options());
   } catch (const fasp::sim::ScenarioError& e) {
@@ -167,7 +167,7 @@ TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
   auto error_for = [&](const std::string& xodr, const std::string& road) {
     WriteFile(d / "track.xodr", xodr);
     WriteFile(d / "s.toml", Scenario(road));
-    return ErrorOf(d / "s.toml");
+    return OpendriveErrorOf(d / "s.toml");
   };
   const std::string good = OneRoad("<material sOffset=\"0\" friction=\"0.5\" surface=\"wet\"/>");
   // A road id the file does not have: at <OpenDRIVE>, with the ids it has.
@@ -215,17 +215,17 @@ TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
         f + ":2: not an OpenDRIVE file (its root element is <svg>, expected <OpenDRIVE>)");
   // An unreadable file: at the key that names it.
   fs::remove(d / "track.xodr");
-  CHECK(ErrorOf(d / "s.toml").find("s.toml:11:13: key 'road.opendrive': no such file \"track.xodr\"") != std::string::npos);
+  CHECK(OpendriveErrorOf(d / "s.toml").find("s.toml:11:13: key 'road.opendrive': no such file \"track.xodr\"") != std::string::npos);
   // The road length is the file's; transitions would be overwritten by the materials.
   WriteFile(d / "track.xodr", good);
   WriteFile(d / "len.toml", Scenario("road_id = \"7\"\n") + "\n[sim]\nroad_length_m = 50\n");
-  CHECK(ErrorOf(d / "len.toml").find("key 'sim.road_length_m': the road length comes from road.opendrive (100 m") !=
+  CHECK(OpendriveErrorOf(d / "len.toml").find("key 'sim.road_length_m': the road length comes from road.opendrive (100 m") !=
         std::string::npos);
   WriteFile(d / "tr.toml", Scenario("road_id = \"7\"\n") + "\n[[friction.transitions]]\nat_m = 50\nlower = 0.2\nupper = 0.4\n");
-  CHECK(ErrorOf(d / "tr.toml").find("key 'friction.transitions': the envelopes come from the <material> records") !=
+  CHECK(OpendriveErrorOf(d / "tr.toml").find("key 'friction.transitions': the envelopes come from the <material> records") !=
         std::string::npos);
   WriteFile(d / "noid.toml", Scenario(""));
-  CHECK(ErrorOf(d / "noid.toml").find("key 'road.road_id': missing key") != std::string::npos);
+  CHECK(OpendriveErrorOf(d / "noid.toml").find("key 'road.road_id': missing key") != std::string::npos);
 }
 
 TEST_CASE("element lines are right in a file with CRLF line ends") {

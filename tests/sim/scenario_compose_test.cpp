@@ -30,7 +30,7 @@ namespace {
 
 const std::string kSrc = FASP_SOURCE_DIR;
 
-std::string ErrorOf(const fs::path& p) {
+std::string ScenarioComposeErrorOf(const fs::path& p) {
   try {
     LoadScenarioFile(p);
   } catch (const ScenarioError& e) {
@@ -172,18 +172,18 @@ TEST_CASE("extends: chains merge tables key by key, arrays replace, errors point
 
   // A bad value in the base is reported at the base's file and line.
   dir.Write("base.toml", kAeb + "[controller]\nfull_braking_below_m = -1.0\n");
-  std::string e = ErrorOf(top);
+  std::string e = ScenarioComposeErrorOf(top);
   CHECK_THAT(e, Catch::Contains("base.toml:10:24") && Catch::Contains("controller.full_braking_below_m") &&
                     Catch::Contains("[0, inf)"));
   CHECK_THAT(e, !Catch::Contains("top.toml"));
   // Unknown key in the base: its file and line.
   dir.Write("base.toml", kAeb + "[controller]\nrisc = 0.1\n");
-  CHECK_THAT(ErrorOf(top), Catch::Contains("base.toml:10:1") && Catch::Contains("controller.risc") &&
+  CHECK_THAT(ScenarioComposeErrorOf(top), Catch::Contains("base.toml:10:1") && Catch::Contains("controller.risc") &&
                                Catch::Contains("unknown key"));
   // A rule between keys whose value came from the child points at the child.
   dir.Write("base.toml", kAeb);
   dir.Write("sub/top.toml", "extends = \"mid.toml\"\n[aeb]\nstop_at_m = 40.0\n");
-  CHECK_THAT(ErrorOf(top), Catch::Contains("top.toml:") && Catch::Contains("aeb.stop_at_m"));
+  CHECK_THAT(ScenarioComposeErrorOf(top), Catch::Contains("top.toml:") && Catch::Contains("aeb.stop_at_m"));
 }
 
 TEST_CASE("extends: a cycle is an error with the chain printed") {
@@ -191,26 +191,26 @@ TEST_CASE("extends: a cycle is an error with the chain printed") {
   dir.Write("a.toml", "extends = \"b.toml\"\n" + kAeb);
   dir.Write("b.toml", "extends = \"c.toml\"\n");
   dir.Write("c.toml", "extends = \"a.toml\"\n");
-  const std::string e = ErrorOf(dir.path() / "a.toml");
+  const std::string e = ScenarioComposeErrorOf(dir.path() / "a.toml");
   CHECK_THAT(e, Catch::Contains("c.toml:1:11") && Catch::Contains("extends cycle") && Catch::Contains("a.toml → ") &&
                     Catch::Contains("b.toml → ") && Catch::Contains("c.toml → "));
   dir.Write("self.toml", "extends = \"self.toml\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path() / "self.toml"), Catch::Contains("extends cycle"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "self.toml"), Catch::Contains("extends cycle"));
 }
 
 TEST_CASE("extends: missing, non-file, non-string and invalid bases are errors at the extends key") {
   TempDir dir("missing");
   const fs::path f = dir.Write("f.toml", "# comment\nextends = \"nothere.toml\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(f), Catch::Contains("f.toml:2:11") && Catch::Contains("key 'extends'") &&
+  CHECK_THAT(ScenarioComposeErrorOf(f), Catch::Contains("f.toml:2:11") && Catch::Contains("key 'extends'") &&
                              Catch::Contains("no such file \"nothere.toml\""));
   fs::create_directories(dir.path() / "adir");
   dir.Write("g.toml", "extends = \"adir\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path() / "g.toml"), Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "g.toml"), Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
   dir.Write("h.toml", "extends = 3\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path() / "h.toml"), Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "h.toml"), Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
   dir.Write("bad.toml", "[controller\n");
   dir.Write("i.toml", "extends = \"bad.toml\"\n" + kAeb);
-  CHECK_THAT(ErrorOf(dir.path() / "i.toml"), Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "i.toml"), Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
 }
 
 TEST_CASE("the shipped SUV file repeats the built-in vehicle exactly") {
@@ -255,15 +255,15 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
   CHECK(s.controller.lag_s == 0.2);
   // Errors: unknown name (with where it looked), unknown key in the vehicle file (its line),
   // a bad value in the scenario's [vehicle] (the scenario's line), a rule between keys.
-  CHECK_THAT(ErrorOf(dir.Write("c.toml", head + "vehicle = \"tank\"\n" + tail)),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("c.toml", head + "vehicle = \"tank\"\n" + tail)),
              Catch::Contains("c.toml:5:11") && Catch::Contains("no vehicle \"tank\"") &&
                  Catch::Contains("vehicles/tank.toml"));
   dir.Write("vehicles/typo.toml", "[vehicle]\nmass_kg = 2000.0\nmas_kg = 1.0\n");
-  CHECK_THAT(ErrorOf(dir.Write("d.toml", head + "vehicle = \"typo\"\n" + tail)),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("d.toml", head + "vehicle = \"typo\"\n" + tail)),
              Catch::Contains("typo.toml:3:1") && Catch::Contains("vehicle.mas_kg") && Catch::Contains("unknown key"));
-  CHECK_THAT(ErrorOf(dir.Write("e.toml", kAeb + "[vehicle]\nmass_kg = -5\n")),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("e.toml", kAeb + "[vehicle]\nmass_kg = -5\n")),
              Catch::Contains("e.toml:10:11") && Catch::Contains("vehicle.mass_kg") && Catch::Contains("[100, 60000]"));
-  CHECK_THAT(ErrorOf(dir.Write("f.toml", kAeb + "[vehicle]\ncog_to_front_axle_m = 3.0\n")),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("f.toml", kAeb + "[vehicle]\ncog_to_front_axle_m = 3.0\n")),
              Catch::Contains("vehicle.cog_to_front_axle_m") && Catch::Contains("(0, 2.702), and `< wheelbase_m`"));
   // A vehicle file may extend another one (relative to itself).
   dir.Write("vehicles/heavier.toml", "extends = \"heavy.toml\"\n[vehicle]\ncog_height_m = 1.1\n");
@@ -272,12 +272,12 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
   CHECK(s.vehicle.mass_kg == 4000.0);
   CHECK(s.source_files.size() == 3);
   dir.Write("vehicles/nov.toml", "mass_kg = 2000.0\n");
-  CHECK_THAT(ErrorOf(dir.Write("g.toml", head + "vehicle = \"nov\"\n" + tail)),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("g.toml", head + "vehicle = \"nov\"\n" + tail)),
              Catch::Contains("nov.toml:1:1") && Catch::Contains("unknown key"));
   // A slow brake actuator gives the MPC a lag default that passes the RK4 bound; a too fast
   // one is refused at controller.lag_s, naming where the default came from.
   dir.Write("vehicles/fast.toml", "[vehicle]\nactuator_time_constant_s = 0.05\n");
-  CHECK_THAT(ErrorOf(dir.Write("h.toml", head + "vehicle = \"fast\"\n" + tail)),
+  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("h.toml", head + "vehicle = \"fast\"\n" + tail)),
              Catch::Contains("controller.lag_s") && Catch::Contains("vehicle.actuator_time_constant_s"));
 }
 

@@ -20,7 +20,7 @@ using fasp::sim::VehiclePlant;
 
 constexpr double kDt = 1e-3;
 
-FrictionProfile Constant(double mu) {
+FrictionProfile VehiclePlantConstant(double mu) {
   FrictionProfile p;
   p.start_m = -1000.0;
   p.step_m = 5000.0;
@@ -69,7 +69,7 @@ TEST_CASE("default vehicle parameters are valid and bad ones are named") {
 
 TEST_CASE("plant rejects a step above 1 ms, a non-positive step and a negative reset speed") {
   VehiclePlant plant{VehicleParams{}};
-  const FrictionProfile mu = Constant(0.8);
+  const FrictionProfile mu = VehiclePlantConstant(0.8);
   plant.Reset(0.0, 10.0);
   CHECK_THROWS_AS(plant.Step(0.0, 2e-3, mu), std::invalid_argument);
   CHECK_THROWS_AS(plant.Step(0.0, 0.0, mu), std::invalid_argument);
@@ -107,7 +107,7 @@ TEST_CASE("reset gives free rolling, static loads and no pitch") {
 TEST_CASE("coasting deceleration matches the drag model") {
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.8);
+  const FrictionProfile mu = VehiclePlantConstant(0.8);
   const double v0 = 30.0;
   plant.Reset(0.0, v0);
   const double k_d = 0.5 * p.air_density_kg_per_m3 * p.drag_area_m2 / p.mass_kg;
@@ -131,7 +131,7 @@ TEST_CASE("full braking with ABS settles within 10 % of g mu on constant frictio
   const VehicleParams p;
   for (double mu_value : {0.8, 0.4, 0.2}) {
     CAPTURE(mu_value);
-    const FrictionProfile mu = Constant(mu_value);
+    const FrictionProfile mu = VehiclePlantConstant(mu_value);
     VehiclePlant plant{p};
     plant.Reset(0.0, 60.0 / 3.6);
     double sum_accel = 0.0, max_abs_slip = 0.0;
@@ -161,7 +161,7 @@ TEST_CASE("without ABS the same full braking locks the wheels") {
   VehicleParams p;
   p.abs_min_speed_mps = 1e9;  // limiter never on
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.4);
+  const FrictionProfile mu = VehiclePlantConstant(0.4);
   plant.Reset(0.0, 60.0 / 3.6);
   for (int i = 0; i < 1000; ++i) plant.Step(-15.0, kDt, mu);
   CHECK(plant.front_wheel_speed_radps() == 0.0);
@@ -172,7 +172,7 @@ TEST_CASE("without ABS the same full braking locks the wheels") {
 TEST_CASE("braking pitches the nose down and moves load to the front axle") {
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.8);
+  const FrictionProfile mu = VehiclePlantConstant(0.8);
   plant.Reset(0.0, 25.0);
   const double static_front = p.static_front_load_N();
   double max_pitch = 0.0;
@@ -196,7 +196,7 @@ TEST_CASE("braking pitches the nose down and moves load to the front axle") {
 TEST_CASE("standstill with a braking command is stable") {
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.8);
+  const FrictionProfile mu = VehiclePlantConstant(0.8);
   plant.Reset(0.0, 10.0);
   while (plant.speed_mps() > 1e-3 && plant.time_s() < 10.0) plant.Step(-5.0, kDt, mu);
   REQUIRE(plant.speed_mps() <= 1e-3);
@@ -226,7 +226,7 @@ TEST_CASE("standstill with a braking command is stable") {
 TEST_CASE("a moderate demand is tracked and the plant follows the particle model") {
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.8);
+  const FrictionProfile mu = VehiclePlantConstant(0.8);
   const double v0 = 25.0, demand = -3.0;
   plant.Reset(0.0, v0);
   // Independent reference: particle model (3) with τ_av = actuator lag, k_d of the plant,
@@ -278,7 +278,7 @@ TEST_CASE("each axle reads the true friction at its own road position") {
 
 TEST_CASE("braking distance converges with the step size") {
   const VehicleParams p;
-  const FrictionProfile mu = Constant(0.4);
+  const FrictionProfile mu = VehiclePlantConstant(0.4);
   auto distance = [&](double dt) {
     VehiclePlant plant{p};
     plant.Reset(0.0, 20.0);
@@ -300,7 +300,7 @@ TEST_CASE("braking distance converges with the step size") {
 TEST_CASE("rear-wheel drive with traction control accelerates at the rear friction limit") {
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.3);
+  const FrictionProfile mu = VehiclePlantConstant(0.3);
   plant.Reset(0.0, 10.0);
   for (int i = 0; i < 2000; ++i) plant.Step(3.0, kDt, mu);
   // Undriven front axle: only the force that spins its wheels up, 2 J_w ω̇ / r ≈ 30 N.
@@ -333,7 +333,7 @@ TEST_CASE("near the friction limit the unlimited axle makes up for the ABS-limit
   VehicleParams p;
   p.electronic_brake_distribution = false;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(1.0);
+  const FrictionProfile mu = VehiclePlantConstant(1.0);
   plant.Reset(0.0, 25.0);
   for (int i = 0; i < 2000; ++i) plant.Step(-9.0, kDt, mu);
   CHECK(plant.abs_rear_active());
@@ -347,7 +347,7 @@ TEST_CASE("with EBD a demand just below the friction limit is delivered without 
   // would be ABS-limited here and the plant would fall short).
   const VehicleParams p;
   VehiclePlant plant{p};
-  const FrictionProfile mu = Constant(0.84);
+  const FrictionProfile mu = VehiclePlantConstant(0.84);
   plant.Reset(0.0, 25.0);
   const double demand = -0.8 * p.gravity_mps2;
   for (int i = 0; i < 1500; ++i) plant.Step(demand, kDt, mu);
