@@ -209,6 +209,7 @@ void ObservationFilter::Add(const FrictionObservation& o) {
   last_m_ = o.at_m;
   const double a = prior_->PhysicalAmplitude(o.at_m);
   if (!(a > 0.0)) return;  // no covariance with anything (as in PlanningPosterior)
+  log_amplitude_sum_ += std::log(a);
   filter_.Add(o.at_m, (o.mu - prior_->PriorMean(o.at_m)) / a, internal::NormalisedNoiseVariance(o.noise_std, a));
 }
 

@@ -257,10 +257,17 @@ class ObservationFilter {
   int count() const { return count_; }
   double last_m() const { return last_m_; }
   internal::StatePrior state() const { return filter_.state(); }
+  /// log p(μ_1, …, μ_n) of the observations so far under the prior (the marginal likelihood
+  /// of the physical prior's GP with the observation noise): the filter's innovation form
+  /// in the normalised field, less Σ log a0(x_i) for the change of variables μ = m + a0 z.
+  /// Observations where a0 = 0 carry no information and count 0. The class probabilities of
+  /// a mixture prior are updated with it (gp/friction_mixture.h).
+  double log_likelihood() const { return filter_.log_likelihood() - log_amplitude_sum_; }
 
  private:
   const FrictionField* prior_;
   internal::MaternFilter filter_;
+  double log_amplitude_sum_ = 0.0;
   int count_ = 0;
   double last_m_ = 0.0;
 };

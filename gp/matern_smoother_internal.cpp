@@ -183,6 +183,11 @@ void MaternFilter::Add(double x, double data, double noise_variance) {
   // Gain P⁻hᵀ / s = (d0, l d0) / (d0 + r).
   const double k0 = p.d0 / (p.d0 + noise_variance);
   const double innovation = data - m.v0;
+  if (std::isfinite(noise_variance)) {
+    constexpr double kLog2Pi = 1.8378770664093453;
+    const double s = p.d0 + noise_variance;
+    log_likelihood_ -= 0.5 * (kLog2Pi + std::log(s) + innovation * innovation / s);
+  }
   mean_ = {m.v0 + k0 * innovation, m.v1 + p.l * k0 * innovation};
   cov_ = Measure(p, noise_variance);
   if (lambda_ == 0.0) {

@@ -111,9 +111,14 @@ class MaternFilter {
   int count() const { return count_; }
   /// The filtered state at the last observation (inactive before the first).
   StatePrior state() const;
+  /// log p(z̃_1, …, z̃_n) of the data so far under the prior of the normalised field: the sum of
+  /// the innovations' log densities, −½ Σ (log 2π s_i + e_i² / s_i), e_i the innovation and
+  /// s_i its variance (prediction error decomposition). 0 before the first.
+  double log_likelihood() const { return log_likelihood_; }
 
  private:
   double lambda_ = 0.0;
+  double log_likelihood_ = 0.0;
   int count_ = 0;
   double x_ = 0.0;
   Vec2 mean_;
