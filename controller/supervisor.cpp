@@ -14,6 +14,8 @@
 #include "controller/shared_road.h"
 #include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
+#include "gp/friction_mixture.h"
+#include "gp/normal.h"
 
 namespace fasp::controller {
 namespace {
@@ -101,6 +103,10 @@ double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, doubl
   return v * ((limit_mps2 - demand_mps2) * t_star + lag_s * (limit_mps2 - d0));
 }
 
+std::string_view ToString(PriorModel model) {
+  return model == PriorModel::kMixture ? "mixture" : "stated";
+}
+
 void ConfigureProblem(const SupervisorOptions& o, MpcProblem* p) {
   p->Resize(o.intervals);
   p->step_m = o.horizon_m / o.intervals;
@@ -168,28 +174,74 @@ bool Supervisor::StopConstraintTight(const EgoState& ego, double available_m, do
 
 double Supervisor::WorkQuantile(double ego_m, double from_m, double to_m, double hold) const {
   if (!(to_m > from_m)) return 0.0;
+  if (mixture_) return MixtureWorkQuantile(from_m, to_m, nullptr);
   return controller::WorkQuantile(field_->Work(from_m, to_m, ego_m, hold), options_.risk);
+}
+
+void Supervisor::SetClasses(std::vector<const gp::FrictionField*> fields, std::vector<double> weights) {
+  if (fields.size() != weights.size()) throw std::invalid_argument("Supervisor::SetClasses: sizes differ");
+  class_fields_ = std::move(fields);
+  SetClassWeights(std::move(weights));
+}
+
+void Supervisor::SetClassWeights(std::vector<double> weights) {
+  if (weights.size() != class_fields_.size()) throw std::invalid_argument("Supervisor::SetClassWeights: sizes differ");
+  int live = 0;
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    if (!(weights[k] >= 0.0) || !std::isfinite(weights[k])) {
+      throw std::invalid_argument("Supervisor::SetClassWeights: weight " + std::to_string(k) + " = " +
+                                  std::to_string(weights[k]) + " must be finite and >= 0");
+    }
+    live += weights[k] > 0.0;
+  }
+  class_weights_ = std::move(weights);
+  mixture_ = options_.prior_model == PriorModel::kMixture && live >= 2;
+}
+
+void Supervisor::PrepareClasses(double ego_m, double hold) {
+  class_posteriors_.clear();
+  if (!mixture_) return;
+  for (std::size_t k = 0; k < class_fields_.size(); ++k) {
+    // Class 0 is the stated class: the field SetField gives (conditioned under estimation).
+    const gp::FrictionField& f = k == 0 ? *field_ : *class_fields_[k];
+    class_posteriors_.emplace_back(f, ego_m, hold);
+  }
+}
+
+double Supervisor::MixtureWorkQuantile(double from_m, double to_m, std::vector<gp::WorkStats>* works) const {
+  mixture_scratch_.clear();
+  if (works) works->clear();
+  for (std::size_t k = 0; k < class_posteriors_.size(); ++k) {
+    const gp::WorkStats w = class_weights_[k] > 0.0 ? class_posteriors_[k].Work(from_m, to_m) : gp::WorkStats{};
+    if (works) works->push_back(w);
+    mixture_scratch_.push_back({class_weights_[k], w.mean_J_per_kg, w.std_J_per_kg});
+  }
+  return gp::MixtureQuantile(mixture_scratch_, options_.risk, kWorkTolerance_J_per_kg);
+}
+
+double Supervisor::MixtureLower(double s_m) const {
+  mixture_scratch_.clear();
+  for (std::size_t k = 0; k < class_posteriors_.size(); ++k) {
+    const bool live = class_weights_[k] > 0.0;
+    mixture_scratch_.push_back(
+        {class_weights_[k], live ? class_posteriors_[k].Mean(s_m) : 0.0, live ? class_posteriors_[k].Std(s_m) : 0.0});
+  }
+  return gp::MixtureQuantile(mixture_scratch_, options_.risk, kFrictionTolerance);
 }
 
 double Supervisor::FullStopSpeedLimit(double ego_m, double from_m, double to_m, double speed_cap_mps,
                                       double hold, gp::WorkStats* work) const {
   const SupervisorOptions& o = options_;
   if (!(to_m > from_m)) return 0.0;
+  if (mixture_) return MixtureFullStopSpeedLimit(from_m, to_m, speed_cap_mps, work);
   const gp::WorkStats whole = field_->Work(from_m, to_m, ego_m, hold);
   if (work) *work = whole;
   const double quantile = controller::WorkQuantile(whole, o.risk);
-  const double d0 = -o.comfort_accel_mps2;
-  // Where the losses happen: the first metres of the stop, driven before the stop is noticed
-  // (T) and while the deceleration rises to the limit (t*, at the stop's mean deceleration
-  // d_q of the α-quantile road), at most at the node's speed cap.
-  const double d_q = std::clamp(quantile / (to_m - from_m), 0.0, o.abs_demand_mps2);
-  const double rise_s =
-      d_q < o.abs_demand_mps2 ? o.lag_s * std::log((o.abs_demand_mps2 - d0) / (o.abs_demand_mps2 - d_q)) : 0.0;
-  const double ramp_m = std::min(to_m - from_m, speed_cap_mps * (o.control_period_s + rise_s));
+  const double ramp_m = StopRampLength(quantile, from_m, to_m, speed_cap_mps);
   // The deceleration there on the design point of (25), the road whose work is exactly W_q:
   // E[W_ramp | W = W_q] = m_ramp − z Cov(W_ramp, W) / σ_W, with the covariance from the
   // variances of the stop, its first ramp_m metres and the rest (the two add up to the stop).
-  double limit = d_q;
+  double limit = std::clamp(quantile / (to_m - from_m), 0.0, o.abs_demand_mps2);
   if (ramp_m > 0.0 && whole.std_J_per_kg > 0.0) {
     const gp::WorkStats ramp = field_->Work(from_m, from_m + ramp_m, ego_m, hold);
     const gp::WorkStats rest = field_->Work(from_m + ramp_m, to_m, ego_m, hold);
@@ -198,6 +250,23 @@ double Supervisor::FullStopSpeedLimit(double ego_m, double from_m, double to_m, 
     const double z = (whole.mean_J_per_kg - quantile) / whole.std_J_per_kg;
     limit = std::clamp((ramp.mean_J_per_kg - z * cov / whole.std_J_per_kg) / ramp_m, 0.0, o.abs_demand_mps2);
   }
+  return FullStopSpeedFor(quantile, limit);
+}
+
+double Supervisor::StopRampLength(double quantile, double from_m, double to_m, double speed_cap_mps) const {
+  const SupervisorOptions& o = options_;
+  const double d0 = -o.comfort_accel_mps2;
+  // Where the losses happen: the first metres of the stop, driven before the stop is noticed
+  // (T) and while the deceleration rises to the limit (t*, at the stop's mean deceleration
+  // d_q of the α-quantile road), at most at the node's speed cap.
+  const double d_q = std::clamp(quantile / (to_m - from_m), 0.0, o.abs_demand_mps2);
+  const double rise_s =
+      d_q < o.abs_demand_mps2 ? o.lag_s * std::log((o.abs_demand_mps2 - d0) / (o.abs_demand_mps2 - d_q)) : 0.0;
+  return std::min(to_m - from_m, speed_cap_mps * (o.control_period_s + rise_s));
+}
+
+double Supervisor::FullStopSpeedFor(double quantile, double limit) const {
+  const SupervisorOptions& o = options_;
   // Both losses are V times a coefficient: the lag's (StopLagLoss) and the road driven
   // during the control period before the stop is noticed, V T at that deceleration.
   const double c = StopLagLoss(1.0, o.comfort_accel_mps2, limit, o.abs_demand_mps2, o.lag_s) +
@@ -205,6 +274,40 @@ double Supervisor::FullStopSpeedLimit(double ego_m, double from_m, double to_m, 
   const double disc = c * c + 2.0 * quantile + o.target_speed_mps * o.target_speed_mps;
   if (!(disc >= 0.0)) return 0.0;
   return std::max(0.0, std::sqrt(disc) - c);
+}
+
+double Supervisor::MixtureFullStopSpeedLimit(double from_m, double to_m, double speed_cap_mps,
+                                             gp::WorkStats* work) const {
+  const SupervisorOptions& o = options_;
+  std::vector<gp::WorkStats> whole;
+  const double quantile = MixtureWorkQuantile(from_m, to_m, &whole);
+  if (work) *work = whole[0];
+  const double ramp_m = StopRampLength(quantile, from_m, to_m, speed_cap_mps);
+  // The design point under a mixture: the road whose stop work is exactly K = W_q lies in
+  // some class; within class k it is E[W_ramp | W = K] = m_ramp,k + (K − m_k) Cov_k / σ_k².
+  // The loss coefficient grows with the deceleration, so the largest design-point
+  // deceleration among the classes that carry the tail at K (at least kTailShare of
+  // P(W < K) = α: p_k Φ((K − m_k)/σ_k) >= kTailShare α) is taken: conservative for whichever
+  // class the road is in.
+  double limit = std::clamp(quantile / (to_m - from_m), 0.0, o.abs_demand_mps2);
+  if (ramp_m > 0.0) {
+    double best = -1.0;
+    for (std::size_t k = 0; k < whole.size(); ++k) {
+      const gp::WorkStats& w = whole[k];
+      if (!(class_weights_[k] > 0.0) || !(w.std_J_per_kg > 0.0)) continue;
+      const double tail = class_weights_[k] * gp::NormalCdf((quantile - w.mean_J_per_kg) / w.std_J_per_kg);
+      if (tail < kTailShare * o.risk) continue;
+      const gp::WorkStats ramp = class_posteriors_[k].Work(from_m, from_m + ramp_m);
+      const gp::WorkStats rest = class_posteriors_[k].Work(from_m + ramp_m, to_m);
+      const double var = w.std_J_per_kg * w.std_J_per_kg;
+      const double cov = 0.5 * (var + ramp.std_J_per_kg * ramp.std_J_per_kg - rest.std_J_per_kg * rest.std_J_per_kg);
+      const double d_k =
+          std::clamp((ramp.mean_J_per_kg + (quantile - w.mean_J_per_kg) * cov / var) / ramp_m, 0.0, o.abs_demand_mps2);
+      best = std::max(best, d_k);
+    }
+    if (best >= 0.0) limit = best;
+  }
+  return FullStopSpeedFor(quantile, limit);
 }
 
 double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m,
@@ -218,7 +321,8 @@ double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to
   double sum = 0.0;
   for (int k = 0; k <= panels; ++k) {
     const double w = (k == 0 || k == panels) ? 1.0 : (k % 2 ? 4.0 : 2.0);
-    sum += w * std::max(0.0, field_->Lower(from_m + k * h, ego_m, options_.risk, hold));
+    const double x = from_m + k * h;
+    sum += w * std::max(0.0, mixture_ ? MixtureLower(x) : field_->Lower(x, ego_m, options_.risk, hold));
   }
   return problem_.gravity_mps2 * sum * h / 3.0;
 }
@@ -277,6 +381,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   output_.required_distance_m = avail.required_m;
   output_.lead_stopping_m = avail.lead_stopping_m;
   const double hold = OcclusionHold(o, req);
+  PrepareClasses(s, hold);
 
   // 2. Per-node data.
   const bool whole_stop = o.braking_model == BrakingModel::kWholeStop;
@@ -287,7 +392,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   // One posterior for the N + 1 nodes, as FrictionField::Lower sets it up per call: the
   // same values without N + 1 set-ups.
   std::optional<gp::PosteriorRef> posterior;
-  if (!whole_stop) posterior.emplace(*field_, s, hold);
+  if (!whole_stop && !mixture_) posterior.emplace(*field_, s, hold);
   for (int i = 0; i <= n; ++i) {
     problem_.ref_speed_mps[i] = o.ref_speed_mps;
     problem_.max_speed_mps[i] = o.ref_speed_mps + o.max_speed_offset_mps;
@@ -297,6 +402,8 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       const double quantile_next = WorkQuantile(s, s, s + (i + 1) * ds, hold);
       lower = (quantile_next - quantile_prev) / (problem_.gravity_mps2 * ds);
       quantile_prev = quantile_next;
+    } else if (mixture_) {
+      lower = MixtureLower(s + i * ds);  // the mixture's pointwise α-quantile (37)
     } else {
       lower = (*posterior)->Lower(s + i * ds, o.risk);
     }
@@ -359,6 +466,12 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
     } else {
       output_.tail = ComputeTail(*field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps,
                                  o.risk, hold);
+      if (mixture_ && output_.tail.active) {
+        // (32) with the mixture's work quantile; the logged work stays the stated class's.
+        output_.tail.terminal_speed_sq_bound =
+            o.target_speed_mps * o.target_speed_mps +
+            2.0 * MixtureWorkQuantile(output_.tail.from_m, output_.tail.to_m, nullptr);
+      }
     }
     const double vf2 = o.target_speed_mps * o.target_speed_mps;
     if (!shared_road && (o.braking_model == BrakingModel::kPointwiseTail ||

@@ -9,10 +9,12 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "controller/mpc_problem.h"
 #include "controller/mpc_solver.h"
 #include "gp/friction_field.h"
+#include "gp/friction_mixture.h"
 
 namespace fasp::controller {
 
@@ -101,6 +103,16 @@ bool BrakesAtFrictionLimit(BrakingModel model);
 /// Inverse of ToString; false when the name is unknown.
 bool ParseBrakingModel(std::string_view name, BrakingModel* model);
 
+/// Which friction the planner takes its quantiles from (paper §XI-f, docs/misclassification.md):
+///  - kStated: the stated class's GP alone (the paper: the classifier is right).
+///  - kMixture: the mixture Σ_k p_k GP_k of the stated class and the alternatives the scenario
+///    gives (Supervisor::SetClasses); every quantile of a friction work or a friction is the
+///    mixture's (gp/friction_mixture.h).
+enum class PriorModel { kStated, kMixture };
+inline constexpr PriorModel kPriorModels[] = {PriorModel::kStated, PriorModel::kMixture};
+/// "stated", "mixture".
+std::string_view ToString(PriorModel model);
+
 struct SupervisorOptions {
   /// α_T (eqs. 32, 37-38) in (0, 1).
   double risk = 0.10;
@@ -149,6 +161,8 @@ struct SupervisorOptions {
   /// infeasibility detection (~40 Ipopt iterations, restoration phase); the command is the
   /// same full-braking fallback. Assumption (implementation choice, not in the paper).
   bool skip_certainly_infeasible = true;
+  /// See PriorModel. Without classes given (Supervisor::SetClasses) both are the stated class.
+  PriorModel prior_model = PriorModel::kStated;
   /// See BrakingModel. The struct default is the paper's scheme; scenario files default to
   /// the calibrated design (sim/scenario.cpp).
   BrakingModel braking_model = BrakingModel::kPaper;
@@ -290,6 +304,17 @@ class Supervisor {
   /// the posterior (16) conditioned on the observations so far). Must outlive its use.
   void SetField(const gp::FrictionField& field) { field_ = &field; }
   const gp::FrictionField& field() const { return *field_; }
+  /// The classes of a mixture prior (PriorModel::kMixture, docs/misclassification.md): one
+  /// field per class, fields[0] the stated class's (SetField's field is used in its place, so
+  /// that estimation conditions it), and their probabilities. Under kStated, or with fewer
+  /// than two classes of nonzero weight, the planner is the stated class's, bit for bit. The
+  /// fields must outlive their use.
+  void SetClasses(std::vector<const gp::FrictionField*> fields, std::vector<double> weights);
+  /// New probabilities for the classes of SetClasses (the class posterior under estimation).
+  void SetClassWeights(std::vector<double> weights);
+  const std::vector<double>& class_weights() const { return class_weights_; }
+  /// Whether the quantiles are the mixture's.
+  bool mixture() const { return mixture_; }
   int solver_failures() const { return solver_failures_; }
   /// Updates that fell back because the problem was certainly infeasible (no solve).
   int infeasible_skips() const { return infeasible_skips_; }
@@ -319,6 +344,27 @@ class Supervisor {
   // no speed meets it [m/s]. `work`, when given, receives the stop's work statistics.
   double FullStopSpeedLimit(double ego_m, double from_m, double to_m, double speed_cap_mps, double hold,
                             gp::WorkStats* work = nullptr) const;
+  // Mixture prior: the classes' posteriors at this update's (ego, hold), their mixture work
+  // quantile over [from, to] (each class's work in `works` when given) and pointwise lower
+  // quantile (37). Tolerances: far below what a plan resolves.
+  static constexpr double kWorkTolerance_J_per_kg = 1e-9;
+  static constexpr double kFrictionTolerance = 1e-12;
+  // The classes whose share of the tail at the mixture quantile K is at least this fraction of
+  // α give the design-point deceleration of kFullStop under a mixture.
+  static constexpr double kTailShare = 0.01;
+  void PrepareClasses(double ego_m, double hold);
+  double MixtureWorkQuantile(double from_m, double to_m, std::vector<gp::WorkStats>* works) const;
+  double MixtureLower(double s_m) const;
+  double MixtureFullStopSpeedLimit(double from_m, double to_m, double speed_cap_mps, gp::WorkStats* work) const;
+  // kFullStop's parts: the stop's first metres where the losses happen, and the largest V with
+  // ½(V² − V_f²) + (c_lag + T d) V <= W_q at the design-point deceleration d.
+  double StopRampLength(double quantile, double from_m, double to_m, double speed_cap_mps) const;
+  double FullStopSpeedFor(double quantile, double limit) const;
+  std::vector<const gp::FrictionField*> class_fields_;
+  std::vector<double> class_weights_;
+  bool mixture_ = false;
+  std::vector<gp::PlanningPosterior> class_posteriors_;
+  mutable std::vector<gp::MixtureComponent> mixture_scratch_;
   // g ∫_a^b max(0, m_lower) [J/kg].
   double PointwiseLowerIntegral(double ego_m, double from_m, double to_m, double hold) const;
   ControlOutput output_;

@@ -13,6 +13,7 @@
 #include "controller/shared_road.h"
 #include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
+#include "gp/friction_mixture.h"
 #include "gp/friction_sampler.h"
 #include "gp/normal_rng.h"
 #include "sim/friction_estimator.h"
@@ -226,6 +227,8 @@ class PlanningFieldUpdater {
 
   bool on() const { return planning_ != nullptr; }
   const gp::FrictionField& field() const { return on() ? *planning_ : prior_; }
+  // log p(observations folded so far | this prior) (gp::ObservationFilter::log_likelihood).
+  double log_likelihood() const { return filter_ ? filter_->log_likelihood() : 0.0; }
 
   // The planner's field at time t with the ego at ego_m, given the estimator's observations
   // so far.
@@ -627,6 +630,23 @@ double SafeMargin(const RunContext& c, const RunMetrics& m, double v_start, doub
   return std::isnan(reserve) ? std::numeric_limits<double>::infinity() : reserve;
 }
 
+// Mixture prior: every class's planning field at time t, and under estimation the class
+// probabilities from each class's marginal likelihood of the observations folded so far (those
+// at least estimation.freeze_margin_m behind the ego; the newest ones count once they are
+// folded). Logged per update with keep_log.
+void UpdateClasses(double t, double ego_m, const std::vector<EstimatedObservation>& own,
+                   const PlanningFieldUpdater& stated, std::vector<std::unique_ptr<PlanningFieldUpdater>>& classes,
+                   const std::vector<double>& prior_weights, controller::Supervisor* supervisor, bool keep_log,
+                   RunLog* log) {
+  for (auto& u : classes) u->Update(t, ego_m, own);
+  if (stated.on()) {
+    std::vector<double> log_likelihood = {stated.log_likelihood()};
+    for (const auto& u : classes) log_likelihood.push_back(u->log_likelihood());
+    supervisor->SetClassWeights(gp::ClassPosterior(prior_weights, log_likelihood));
+  }
+  if (keep_log) log->class_probabilities.emplace_back(ego_m, supervisor->class_weights());
+}
+
 }  // namespace
 
 ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
@@ -643,12 +663,25 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
   if (scenario.estimation.enabled || !scenario.reports.empty()) {
     planning_field_ = std::make_unique<gp::FrictionField>(field);
   }
+  if (supervisor_ && scenario.controller.prior_model == controller::PriorModel::kMixture &&
+      scenario.HasLiveAlternatives()) {
+    class_prior_weights_.push_back(scenario.StatedProbability());
+    for (const FrictionAlternative& a : scenario.alternatives) {
+      gp::FrictionModelOptions o = field.options();
+      o.envelope = gp::FrictionEnvelope{};
+      o.envelope.lower = a.lower;
+      o.envelope.upper = a.upper;
+      class_priors_.push_back(std::make_unique<gp::FrictionField>(o));
+      if (planning_field_) class_planning_fields_.push_back(std::make_unique<gp::FrictionField>(*class_priors_.back()));
+      class_prior_weights_.push_back(a.probability);
+    }
+  }
 }
 
 ClosedLoop::~ClosedLoop() = default;
 
 gp::FrictionProfile ClosedLoop::SampleTruth(std::uint64_t run_seed, const InnovationProposal* proposal) const {
-  const TruthGrid truth = TruthGridOf(scenario_);
+  const TruthGrid truth = TruthGridOf(scenario_, TrueClassOf(scenario_, run_seed));
   if (proposal != nullptr) return truth.Realise(proposal->Draw(truth.innovations(), run_seed));
   return gp::SampleTrueFriction(truth.options, truth.start_m, truth.end_m, truth.step_m, run_seed);
 }
@@ -688,6 +721,21 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
   OwnEstimation own;
   if (planning.on() && scenario_.estimation.enabled) own.Start(scenario_, run_seed, plant, field_);
   if (planning.on() && supervisor_) supervisor_->SetField(planning.field());
+  log.true_class = scenario_.MeasuredTruth() ? 0 : TrueClassOf(scenario_, run_seed);
+  // Mixture prior: each alternative class's planning field, conditioned on the same
+  // observations (the fleet reports drawn again from their own stream give the same values;
+  // logged once, by the stated class's updater).
+  std::vector<std::unique_ptr<PlanningFieldUpdater>> classes;
+  if (!class_priors_.empty()) {
+    RunLog unused;
+    std::vector<const gp::FrictionField*> fields = {&planning.field()};
+    for (std::size_t k = 0; k < class_priors_.size(); ++k) {
+      gp::FrictionField* plan = class_planning_fields_.empty() ? nullptr : class_planning_fields_[k].get();
+      classes.push_back(std::make_unique<PlanningFieldUpdater>(scenario_, *class_priors_[k], plan, truth, run_seed, &unused));
+      fields.push_back(&classes.back()->field());
+    }
+    supervisor_->SetClasses(std::move(fields), class_prior_weights_);
+  }
   ControlStep control(c, supervisor_.get(), planning, options);
 
   std::vector<double> accel_series;
@@ -698,6 +746,10 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
     const double v = plant.speed_mps();
     if (k % c.control_every == 0) {
       planning.Update(t, s, own.observations);
+      if (!classes.empty()) {
+        UpdateClasses(t, s, own.observations, planning, classes, class_prior_weights_, supervisor_.get(),
+                      options.keep_log, &log);
+      }
       control.Update(t, plant, lead, &m, &log);
     }
     if (k % c.log_every == 0) {

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
@@ -59,6 +60,11 @@ class ClosedLoop {
   // observations so far (own estimator, fleet reports); null when neither is on, so the
   // paper's runs are untouched.
   std::unique_ptr<gp::FrictionField> planning_field_;
+  // Mixture prior (controller.prior_model = "mixture" with alternatives of nonzero
+  // probability): each alternative's prior field, its planning field under estimation, and
+  // the classes' prior probabilities (stated first). Empty otherwise.
+  std::vector<std::unique_ptr<gp::FrictionField>> class_priors_, class_planning_fields_;
+  std::vector<double> class_prior_weights_;
 };
 
 }  // namespace fasp::sim

@@ -94,6 +94,37 @@ TruthGrid TruthGridOf(const Scenario& scenario) {
   return t;
 }
 
+TruthGrid TruthGridOf(const Scenario& scenario, int true_class) {
+  TruthGrid t = TruthGridOf(scenario);
+  if (true_class == 0) return t;
+  if (true_class < 0 || true_class > static_cast<int>(scenario.alternatives.size())) {
+    throw std::invalid_argument("TruthGridOf: no class " + std::to_string(true_class));
+  }
+  const FrictionAlternative& a = scenario.alternatives[static_cast<std::size_t>(true_class - 1)];
+  t.options.envelope = gp::FrictionEnvelope{};
+  t.options.envelope.lower = a.lower;
+  t.options.envelope.upper = a.upper;
+  t.options.observations.clear();
+  return t;
+}
+
+int TrueClassOf(const Scenario& scenario, std::uint64_t run_seed) {
+  if (!scenario.HasLiveAlternatives()) return 0;
+  const std::uint64_t bits = SplitMix64(MixSeed(run_seed, 0x434C415353ull));  // "CLASS"
+  const double u = static_cast<double>(bits >> 11) * 0x1.0p-53;
+  double cumulative = scenario.StatedProbability();
+  if (u < cumulative) return 0;
+  for (std::size_t i = 0; i < scenario.alternatives.size(); ++i) {
+    cumulative += scenario.alternatives[i].probability;
+    if (u < cumulative && scenario.alternatives[i].probability > 0.0) return static_cast<int>(i) + 1;
+  }
+  // Rounding left u at or above the last sum: the last alternative of nonzero probability.
+  for (std::size_t i = scenario.alternatives.size(); i-- > 0;) {
+    if (scenario.alternatives[i].probability > 0.0) return static_cast<int>(i) + 1;
+  }
+  return 0;
+}
+
 std::vector<std::vector<double>> WorkWindowBasis(const TruthGrid& truth, double from_m, double to_m,
                                                  int windows) {
   if (windows < 1) throw std::invalid_argument("WorkWindowBasis: windows must be >= 1");

@@ -67,6 +67,18 @@ struct TruthGrid {
   gp::FrictionProfile Realise(std::span<const double> z) const;
 };
 TruthGrid TruthGridOf(const Scenario& scenario);
+/// The same for a run whose true class is `true_class` (TrueClassOf): 0 is the stated class
+/// (the envelope above), 1 + i the alternative i, whose envelope replaces the stated one over
+/// the whole road (confidence level, length scale and uniformity kept; observations dropped).
+TruthGrid TruthGridOf(const Scenario& scenario, int true_class);
+
+/// The true class of run seed `run_seed` (misclassification, docs/misclassification.md): 0
+/// (the stated class) when the scenario has no alternative of nonzero probability; else drawn
+/// with the stated class's probability 1 − Σ p_i and the alternatives' p_i from a uniform of
+/// its own stream, u = top 53 bits of SplitMix64(MixSeed(run_seed, "CLASS")) · 2^-53, so the
+/// road's own draws are those of a scenario without alternatives: class 0 if u < p_0, else
+/// the first alternative i with u < p_0 + p_1 + … + p_{i+1}.
+int TrueClassOf(const Scenario& scenario, std::uint64_t run_seed);
 
 /// Orthonormalised gradients of g∫μ over `windows` equal windows of [from_m, to_m] with
 /// respect to the innovations (Gram–Schmidt; a column that is numerically dependent on the

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gp/friction_sampler.h"
@@ -93,6 +94,12 @@ struct RunLog {
   /// AEB: time at which the run ended (V_f reached before the stop point, or the stop
   /// point reached) [s]; ACC: NaN.
   double stop_time_s = 0.0;
+  /// Mixture prior (docs/misclassification.md): the run's true class (0 the stated one, 1 + i
+  /// alternative i; sim::TrueClassOf) and, with keep_log, the class probabilities the planner
+  /// used at each control update (position, probabilities in class order). Not written to
+  /// the run's files.
+  int true_class = 0;
+  std::vector<std::pair<double, std::vector<double>>> class_probabilities;
 };
 
 }  // namespace fasp::sim

@@ -524,6 +524,15 @@ void ReadTable(const Context& ctx, const TableSchema& t, const SourceTable* tree
       er.Finish();
       s.reports.push_back(rep);
     }
+    i = 0;
+    for (const toml::table* e : r.TableArray("alternatives")) {
+      auto et = Build(*e);
+      TableReader er(ctx, et.get(), "friction.alternatives[" + std::to_string(i++) + "]");
+      FrictionAlternative alt;
+      for (const auto& f : schema::AlternativeFields()) er.Read(f, alt);
+      er.Finish();
+      s.alternatives.push_back(alt);
+    }
   }
   r.Finish();
 }
@@ -1188,6 +1197,12 @@ std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scena
           if (f.key == "mu" && std::isnan(s.reports[i].mu)) continue;
           out.emplace_back("friction.reports[" + std::to_string(i) + "]." + f.key,
                            schema::FileValueText(f, s.reports[i]));
+        }
+      }
+      for (size_t i = 0; i < s.alternatives.size(); ++i) {
+        for (const auto& f : schema::AlternativeFields()) {
+          out.emplace_back("friction.alternatives[" + std::to_string(i) + "]." + f.key,
+                           schema::FileValueText(f, s.alternatives[i]));
         }
       }
     }

@@ -126,6 +126,20 @@ struct MeasuredRoad {
   gp::FrictionProfile profile;
 };
 
+/// `[[friction.alternatives]]`: a class the road may be instead of the stated one (a row of
+/// the road-surface classifier's confusion matrix, paper §XI-f). An alternative is one
+/// envelope for the whole road (no transitions of its own): the classifier's label as a
+/// whole may be wrong. The stated class keeps probability 1 − Σ probability.
+struct FrictionAlternative {
+  /// μ_envL of the class [-]. 0 < lower <= upper.
+  double lower = 0.1;
+  /// μ_envU of the class [-].
+  double upper = 0.3;
+  /// P(true class = this one | the stated label) [-]. In [0, 1]; the sum over the
+  /// alternatives <= 1.
+  double probability = 0.0;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -145,6 +159,22 @@ struct Scenario {
   /// (the effective parameters name the file instead of listing them).
   std::size_t observations_from_csv = 0;
   std::size_t reports_from_csv = 0;
+  /// `[[friction.alternatives]]`: the classes the road may be instead (docs/misclassification.md).
+  std::vector<FrictionAlternative> alternatives;
+  /// The stated class's probability, 1 − Σ alternatives' probabilities.
+  double StatedProbability() const {
+    double p = 1.0;
+    for (const FrictionAlternative& a : alternatives) p -= a.probability;
+    return p;
+  }
+  /// Whether some alternative has a nonzero probability (the Monte Carlo draws a true class
+  /// per run, and a mixture planner has more than one class).
+  bool HasLiveAlternatives() const {
+    for (const FrictionAlternative& a : alternatives) {
+      if (a.probability > 0.0) return true;
+    }
+    return false;
+  }
   /// `[estimation]`: the vehicle's own friction observations (issue 17); off by default.
   EstimationOptions estimation;
   /// `[truth]`: lower/upper of the envelope the Monte Carlo truth is sampled from (the

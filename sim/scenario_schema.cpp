@@ -120,7 +120,11 @@ TableSchema FrictionTable() {
                "posterior (16) | – | none | any number of entries | (16), §V-B-a |"},
               {"reports",
                "| `reports` | Written as `[[friction.reports]]`: fleet/cloud observations of the road ahead whose noise "
-               "grows with age (issue 17 §3, below) | – | none | any number of entries | (16), §V-B-a (\"cloud data\") |"}};
+               "grows with age (issue 17 §3, below) | – | none | any number of entries | (16), §V-B-a (\"cloud data\") |"},
+              {"alternatives",
+               "| `alternatives` | Written as `[[friction.alternatives]]`: classes the road may be instead of the stated "
+               "one, with their probabilities (below; [misclassification.md](misclassification.md)) | – | none | any "
+               "number of entries, probabilities summing to at most 1 | §XI-f (misclassification) |"}};
   t.rules = [](const S& s, const RuleContext& ctx) {
     const auto& e = s.friction.envelope;
     if (e.lower > e.upper) {
@@ -139,6 +143,20 @@ TableSchema FrictionTable() {
                                         " is not greater than the previous " + FormatNumber(prev));
       }
       prev = st.at_m;
+    }
+    double total = 0.0;
+    for (size_t i = 0; i < s.alternatives.size(); ++i) {
+      const std::string prefix = "friction.alternatives[" + std::to_string(i) + "]";
+      const FrictionAlternative& a = s.alternatives[i];
+      if (a.lower > a.upper) {
+        ctx.AtKey(prefix + ".lower", "lower " + FormatNumber(a.lower) + " must be <= upper " + FormatNumber(a.upper));
+      }
+      total += a.probability;
+      if (total > 1.0 + 1e-12) {
+        ctx.AtKey(prefix + ".probability",
+                  "the alternatives' probabilities sum to " + FormatNumber(total) +
+                      " by this entry; allowed: at most 1 (the stated class keeps 1 − the sum)");
+      }
     }
   };
   return t;
@@ -298,6 +316,19 @@ TableSchema ControllerTable() {
                        "meets the chance constraint (25) over S*_eff from the node",
                        "§VII-C, §VII-D-2; `\"paper\"` reproduces Tables I, II and IV; the others are not in the paper "
                        "(the paper mentions the ABS option in §VII-D-2 and does not pursue it)"));
+  f.push_back(Choices<S>("prior_model", NamesOf(controller::kPriorModels), &S::controller,
+                         &SupervisorOptions::prior_model)
+                  .DefaultOf(
+                      [](const S& s) { return Value(std::string(s.alternatives.empty() ? "stated" : "mixture")); },
+                      "`\"mixture\"` when the file has `[[friction.alternatives]]`, else `\"stated\"`")
+                  .ListedWhen([](const S& s) { return !s.alternatives.empty(); })
+                  .Doc("Which friction the planner takes its quantiles from. `\"stated\"`: the stated class's GP "
+                       "(the paper, which assumes the classifier right). `\"mixture\"`: the mixture of the stated "
+                       "class and the `[[friction.alternatives]]` with their probabilities: the chance constraints "
+                       "take the mixture's work quantile, the stagewise bound (37) its pointwise quantile, m_lead its "
+                       "upper quantile or mean; with `[estimation] enabled` the class probabilities are updated by "
+                       "each class's marginal likelihood of the observations ([misclassification.md](misclassification.md))",
+                       "§XI-f; not in the paper"));
   f.push_back(Number<S>("abs_demand_mps2", "m/s²", Positive(), &S::controller, &SupervisorOptions::abs_demand_mps2)
                   .Default(12.0)
                   .Doc("Deceleration demanded by full braking under the ABS models; above the road's friction limit "
@@ -434,6 +465,13 @@ TableSchema AccTable() {
                   .Doc("Δd_min, the standstill gap in (27), (29) and (41). In ACC it is also the hit threshold",
                        "(27), (29), (41); assumption: the paper gives no value, and 2 m is a common standstill gap"));
   t.rules = [](const S& s, const RuleContext& ctx) {
+    if (s.mode == Mode::kAcc && s.controller.prior_model == controller::PriorModel::kMixture &&
+        s.HasLiveAlternatives()) {
+      ctx.AtKey("controller.prior_model",
+                "prior_model \"mixture\" is implemented for mode = \"aeb\" only (the lead's m_lead and the "
+                "shared-road gap under a mixture are not); set prior_model = \"stated\" for ACC "
+                "(docs/misclassification.md)");
+    }
     // (S1) assumes the ego brakes at the friction limit when it must; full braking at
     // −g m_lower (the paper's scheme) breaks the premise and hits in nearly every run.
     if (s.mode == Mode::kAcc && s.controller.lead_friction == controller::LeadFriction::kSharedRoad &&
@@ -843,6 +881,25 @@ std::vector<Field<FrictionReport>> MakeReports() {
   return f;
 }
 
+std::vector<Field<FrictionAlternative>> MakeAlternatives() {
+  using A = FrictionAlternative;
+  std::vector<Field<A>> f;
+  f.push_back(Number<A>("lower", "–", Open(0.0, 10.0), &A::lower)
+                  .RangeNote(", and `lower <= upper`")
+                  .Doc("μ_envL of the class, over the whole road (an alternative has no transitions)",
+                       "§XI-f; ice 0.1 (the §X files' 0.2 ± 0.1)"));
+  f.push_back(Number<A>("upper", "–", Open(0.0, 10.0), &A::upper)
+                  .Doc("μ_envU of the class", "§XI-f; ice 0.3"));
+  f.push_back(Number<A>("probability", "–", Closed(0.0, 1.0), &A::probability)
+                  .RangeNote("; the alternatives' probabilities sum to at most 1")
+                  .Doc("P(true class = this one | the stated label): a row of the classifier's confusion matrix. "
+                       "The Monte Carlo draws each run's true class with these probabilities (the stated class "
+                       "with 1 − their sum) on a random stream of its own; 0 changes nothing",
+                       "§XI-f; assumption of each file (about 1 in 5 for slip-based classifiers, Müller et al. "
+                       "2003)"));
+  return f;
+}
+
 std::vector<Field<gp::EnvelopeStep>> MakeTransitions() {
   using E = gp::EnvelopeStep;
   std::vector<Field<E>> f;
@@ -926,6 +983,11 @@ const std::vector<Field<FrictionReport>>& ReportFields() {
   return f;
 }
 
+const std::vector<Field<FrictionAlternative>>& AlternativeFields() {
+  static const auto f = MakeAlternatives();
+  return f;
+}
+
 std::vector<std::string> KeysTableNames() {
   std::vector<std::string> names;
   for (const TableSchema& t : ScenarioTables()) {
@@ -939,6 +1001,7 @@ std::string KeysMarkdown(const std::string& table) {
   if (table == "friction.transitions") return MarkdownTable(TransitionFields());
   if (table == "friction.observations") return MarkdownTable(ObservationFields());
   if (table == "friction.reports") return MarkdownTable(ReportFields());
+  if (table == "friction.alternatives") return MarkdownTable(AlternativeFields());
   const TableSchema* t = FindTable(table);
   if (!t) throw std::invalid_argument("no scenario table '" + table + "'");
   std::string o = MarkdownTable(t->fields);
@@ -955,6 +1018,7 @@ std::string KeysText() {
       o += "[[friction.transitions]]\n" + TextLines("friction.transitions[].", TransitionFields());
       o += "[[friction.observations]]\n" + TextLines("friction.observations[].", ObservationFields());
       o += "[[friction.reports]]\n" + TextLines("friction.reports[].", ReportFields());
+      o += "[[friction.alternatives]]\n" + TextLines("friction.alternatives[].", AlternativeFields());
     }
   }
   return o;

@@ -56,6 +56,8 @@ const std::vector<Field<gp::EnvelopeStep>>& TransitionFields();
 const std::vector<Field<gp::FrictionObservation>>& ObservationFields();
 /// [[friction.reports]] elements (issue 17 §3); `mu` is read only when given.
 const std::vector<Field<FrictionReport>>& ReportFields();
+/// [[friction.alternatives]] elements (misclassification, paper §XI-f).
+const std::vector<Field<FrictionAlternative>>& AlternativeFields();
 
 /// The km/h keys' scale: stored m/s = kph * kKph (exactly as the reader always multiplied).
 inline constexpr double kKph = 1.0 / 3.6;
