@@ -58,5 +58,6 @@ Action RegisterEstimation(CLI::App& app);
 Action RegisterRareEvent(CLI::App& app);
 Action RegisterFalsify(CLI::App& app);
 Action RegisterAccStudy(CLI::App& app);
+Action RegisterMisclass(CLI::App& app);
 
 }  // namespace fasp::app

@@ -118,6 +118,7 @@ int RunMain(int argc, char** argv) {
   add(&fasp::app::RegisterRareEvent);
   add(&fasp::app::RegisterFalsify);
   add(&fasp::app::RegisterAccStudy);
+  add(&fasp::app::RegisterMisclass);
 
   try {
     app.parse(argc, argv);

@@ -129,3 +129,31 @@ TEST_CASE("alternatives of probability 0 run exactly as a file without them") {
   }
   (void)plain;
 }
+
+TEST_CASE("class posterior in the closed loop: with estimation the true class is learnt from the car's observations") {
+  // 5 % ice behind the damp label, entering at 40 km/h: the mixture planner accelerates on
+  // damp (slip-slope observations), and any braking on ice gives ABS observations.
+  const sim::Scenario s = sim::ParseScenario(kBase + "\n[estimation]\nenabled = true\n"
+                                                     "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.05\n",
+                                             "t.toml")
+                              .base;
+  const fasp::gp::FrictionField field(s.friction);
+  sim::ClosedLoop loop(s, field);
+  bool saw[2] = {false, false};
+  for (int k = 0; k < 200 && !(saw[0] && saw[1]); ++k) {
+    const std::uint64_t seed = sim::MixSeed(1, static_cast<std::uint64_t>(k));
+    const int c = sim::TrueClassOf(s, seed);
+    if (saw[c]) continue;
+    saw[c] = true;
+    sim::RunOptions ro;
+    ro.keep_plans = false;
+    const sim::RunLog log = loop.Run(seed, k, ro);
+    REQUIRE(log.true_class == c);
+    REQUIRE(log.class_probabilities.size() > 10);
+    INFO("true class " << c);
+    CHECK(log.class_probabilities.front().second[static_cast<std::size_t>(c)] == Approx(c == 0 ? 0.95 : 0.05));
+    CHECK(log.class_probabilities.back().second[static_cast<std::size_t>(c)] > 0.99);
+  }
+  CHECK(saw[0]);
+  CHECK(saw[1]);
+}
