@@ -40,7 +40,8 @@ struct Variant {
   bool estimation = false;
 };
 
-sim::Scenario Apply(sim::Scenario s, const Variant& v, double estimation_speed_mps) {
+sim::Scenario Apply(sim::Scenario s, const Variant& v, double estimation_speed_mps, double initial_speed_mps) {
+  if (initial_speed_mps > 0.0) s.initial_speed_mps = initial_speed_mps;
   s.friction.spatially_uniform = v.uniform;
   s.controller.risk = v.risk;
   s.controller.prior_model = v.model;
@@ -61,6 +62,8 @@ Action RegisterMisclass(CLI::App& app) {
     std::string out;
     std::vector<double> risks = {0.01, 0.05, 0.10};
     double estimation_speed_kph = 40.0;
+    double initial_speed_kph = 0.0;
+    std::string estimation = "both";
     int figure_runs = 6;
   };
   auto args = std::make_shared<Args>();
@@ -77,6 +80,12 @@ Action RegisterMisclass(CLI::App& app) {
   cmd->add_option("--estimation-speed-kph", args->estimation_speed_kph,
                   "Initial speed of the rows with estimation [km/h]")
       ->check(CLI::Range(1.0, 200.0))
+      ->capture_default_str();
+  cmd->add_option("--initial-speed-kph", args->initial_speed_kph,
+                  "Initial speed of the rows without estimation [km/h] (default: the file's)")
+      ->check(CLI::Range(1.0, 200.0));
+  cmd->add_option("--estimation", args->estimation, "Rows with estimation off, on or both")
+      ->check(CLI::IsMember({"off", "on", "both"}))
       ->capture_default_str();
   cmd->add_option("--figure-runs", args->figure_runs, "Runs per true class in the figure")
       ->check(CLI::Range(1, 100))
@@ -105,9 +114,10 @@ Action RegisterMisclass(CLI::App& app) {
       for (bool uniform : {true, false}) {
         for (double risk : args->risks) {
           for (bool estimation : {false, true}) {
+            if (args->estimation != "both" && estimation != (args->estimation == "on")) continue;
             for (controller::PriorModel model : controller::kPriorModels) {
               const Variant v{uniform, risk, model, estimation};
-              const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6);
+              const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
               const int runs = model == controller::PriorModel::kStated && args->stated_runs > 0 ? args->stated_runs : args->runs;
               const sim::MisclassArm a = sim::RunMisclassArm(s, runs, args->seed, args->jobs);
               const double sigma = std::sqrt(risk * (1.0 - risk) / a.runs);
@@ -159,7 +169,7 @@ Action RegisterMisclass(CLI::App& app) {
       panels.clear();
       for (bool uniform : {true, false}) {
         const Variant v{uniform, args->risks.back(), controller::PriorModel::kMixture, true};
-        const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6);
+        const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
         render::ClassTracePanel panel;
         panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + Fmt("%.3g", s.friction.length_scale_m) + " m") +
                       ", α = " + Fmt("%.3g", 100 * v.risk) + " %";
