@@ -4,7 +4,7 @@
 // speed, on entering at --estimation-speed-kph): the hit rate with its 95 % interval against
 // α + 3σ, the pre-braking speed over the correctly and the wrongly classified runs;
 // misclass.md and misclass.json in --out, and class_posterior.png (P(true class) against
-// distance with estimation, mixture planner, the last file at the largest risk).
+// distance with estimation, mixture planner, the last file at the smallest and largest risk).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -165,19 +165,24 @@ Action RegisterMisclass(CLI::App& app) {
           }
         }
       }
-      // The figure: the last file, the largest risk, mixture planner with estimation.
+      // The figure: the last file, the smallest and the largest risk, mixture planner with
+      // estimation.
       panels.clear();
-      for (bool uniform : {true, false}) {
-        const Variant v{uniform, args->risks.back(), controller::PriorModel::kMixture, true};
-        const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
-        render::ClassTracePanel panel;
-        panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + Fmt("%.3g", s.friction.length_scale_m) + " m") +
-                      ", α = " + Fmt("%.3g", 100 * v.risk) + " %";
-        panel.marker_m = s.aeb.braking_start_m;
-        for (const sim::ClassTrace& t : sim::ClassTraces(s, args->seed, args->figure_runs, 2000)) {
-          panel.lines.push_back({t.true_class == 0, t.position_m, t.probability_true_class});
+      std::vector<double> figure_risks = {args->risks.front()};
+      if (args->risks.back() != args->risks.front()) figure_risks.push_back(args->risks.back());
+      for (double risk : figure_risks) {
+        for (bool uniform : {true, false}) {
+          const Variant v{uniform, risk, controller::PriorModel::kMixture, true};
+          const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
+          render::ClassTracePanel panel;
+          panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + Fmt("%.3g", s.friction.length_scale_m) + " m") +
+                        ", α = " + Fmt("%.3g", 100 * v.risk) + " %";
+          panel.marker_m = s.aeb.braking_start_m;
+          for (const sim::ClassTrace& t : sim::ClassTraces(s, args->seed, args->figure_runs, 2000)) {
+            panel.lines.push_back({t.true_class == 0, t.position_m, t.probability_true_class});
+          }
+          panels.push_back(std::move(panel));
         }
-        panels.push_back(std::move(panel));
       }
       figure_title = "P(true class) with estimation, mixture planner, " + alt + " behind the label, entering at " +
                      Fmt("%.0f", args->estimation_speed_kph) + " km/h";

@@ -1,4 +1,4 @@
-// Misclassification figure: panels side by side, P(true class) in [0, 1] against position.
+// Misclassification figure: panels two to a row, P(true class) in [0, 1] against position.
 #include "render/misclass_figure.h"
 
 #include <algorithm>
@@ -16,13 +16,15 @@ void DrawClassTraceFigure(const std::vector<ClassTracePanel>& panels, const std:
   FigureOptions fo;
   fo.supersample = 2;
   fo.theme = Theme::Paper();
+  // Two panels per row.
   const int n = static_cast<int>(panels.size());
-  const int width = 760 * n;
-  Figure f(width, 700, fo);
+  const int cols = std::min(n, 2), rows = (n + 1) / 2;
+  Figure f(760 * cols, 40 + 660 * rows, fo);
   f.SetTitle(title);
   for (int i = 0; i < n; ++i) {
     const ClassTracePanel& p = panels[static_cast<std::size_t>(i)];
-    Axes& a = f.AddAxes(PixelRect{8.0f + 760.0f * i, 40.0f, 760.0f * (i + 1) - 8.0f, 692.0f});
+    const float left = 8.0f + 760.0f * (i % 2), top = 40.0f + 660.0f * (i / 2);
+    Axes& a = f.AddAxes(PixelRect{left, top, left + 744.0f, top + 652.0f});
     double x0 = 1e300, x1 = -1e300;
     bool said_correct = false, said_wrong = false;
     for (const ClassTraceLine& l : p.lines) {
