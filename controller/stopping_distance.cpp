@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <vector>
+
+#include "gp/friction_mixture.h"
 
 namespace fasp::controller {
 
@@ -70,13 +73,59 @@ class LeadFrictionQuery {
 };
 }  // namespace
 
+namespace {
+// The same integration with a mixture's m_lead: its upper (1 − α)-quantile or its mean.
+class MixtureLeadFriction {
+ public:
+  MixtureLeadFriction(const SupervisorOptions& options, const ClassMixtureView& mixture)
+      : upper_(options.lead_friction == LeadFriction::kUpper), risk_(options.risk), mixture_(mixture) {}
+  double operator()(double s_m) {
+    components_.clear();
+    for (std::size_t k = 0; k < mixture_.posteriors.size(); ++k) {
+      const bool live = mixture_.weights[k] > 0.0;
+      components_.push_back({mixture_.weights[k], live ? mixture_.posteriors[k].Mean(s_m) : 0.0,
+                             live && upper_ ? mixture_.posteriors[k].Std(s_m) : 0.0});
+    }
+    return upper_ ? gp::MixtureQuantile(components_, 1.0 - risk_, 1e-12) : gp::MixtureMean(components_);
+  }
+
+ private:
+  bool upper_;
+  double risk_;
+  const ClassMixtureView& mixture_;
+  std::vector<gp::MixtureComponent> components_;
+};
+
+template <class LeadMu>
+double IntegrateLeadStop(LeadMu& lead_mu, double lead_m, double required, double h, double max_distance_m) {
+  const double g = gp::kGravity_mps2;
+  double work = 0.0;
+  double mu_prev = lead_mu(lead_m);
+  for (int k = 1;; ++k) {
+    const double x = k * h;
+    if (x > max_distance_m) return max_distance_m;
+    const double mu = lead_mu(lead_m + x);
+    const double dw = 0.5 * g * (mu_prev + mu) * h;
+    if (work + dw >= required && dw > 0.0) {
+      return (x - h) + h * (required - work) / dw;  // linear interpolation of W
+    }
+    work += dw;
+    mu_prev = mu;
+  }
+}
+}  // namespace
+
 double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field,
                             double ego_m, double lead_m, double lead_speed_mps,
-                            double hold_beyond_m, double max_distance_m) {
+                            double hold_beyond_m, double max_distance_m, const ClassMixtureView* mixture) {
   const double vf = options.target_speed_mps;
   if (lead_speed_mps <= vf) return 0.0;
   const double required = 0.5 * (lead_speed_mps * lead_speed_mps - vf * vf);  // [J/kg]
   const double h = options.lead_grid_step_m;
+  if (mixture) {
+    MixtureLeadFriction lead_mu(options, *mixture);
+    return IntegrateLeadStop(lead_mu, lead_m, required, h, max_distance_m);
+  }
   const double g = gp::kGravity_mps2;
   LeadFrictionQuery lead_mu(options, field, ego_m, hold_beyond_m);
   double work = 0.0;
@@ -105,7 +154,8 @@ double ActuatorBuffer(const SupervisorOptions& options, double speed_mps) {
 
 AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
                                            const gp::FrictionField& field, const EgoState& ego,
-                                           const StoppingRequirement& requirement) {
+                                           const StoppingRequirement& requirement,
+                                           const ClassMixtureView* mixture) {
   AvailableDistance d;
   switch (requirement.kind) {
     case StoppingRequirement::Kind::kConstantDistance:
@@ -119,7 +169,7 @@ AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
       const double hold = OcclusionHold(options, requirement);
       d.lead_stopping_m =
           LeadStoppingDistance(options, field, ego.position_m, requirement.lead_position_m,
-                               requirement.lead_speed_mps, hold);
+                               requirement.lead_speed_mps, hold, 5000.0, mixture);
       d.required_m = AccAvailableDistance(ego.position_m, requirement.lead_position_m,
                                           d.lead_stopping_m, options.standstill_gap_m);
       break;

@@ -3,10 +3,20 @@
 // actuator-lag buffer (30).
 #pragma once
 
+#include <span>
+
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 
 namespace fasp::controller {
+
+/// The classes of a mixture prior at one (ego, hold) (PriorModel::kMixture,
+/// docs/misclassification.md): each class's posterior and its probability. Under it m_lead of
+/// (28) is the mixture's upper (1 − α)-quantile (kUpper) or its mean (kMean, kSharedRoad).
+struct ClassMixtureView {
+  std::span<const gp::PlanningPosterior> posteriors;
+  std::span<const double> weights;
+};
 
 /// (27): S*_AEB = (s_obs − s) − Δd_min [m].
 double AebAvailableDistance(double ego_m, double obstacle_m, double standstill_gap_m);
@@ -25,9 +35,11 @@ double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField&
 /// rule on a grid of options.lead_grid_step_m and the crossing W = (V_L² − V_f²)/2 is
 /// linearly interpolated between grid points. 0 when V_L <= V_f. If the crossing is not
 /// reached within `max_distance_m` (m_lead ≈ 0), returns max_distance_m.
+/// With `mixture` (posteriors at ego_m and hold_beyond_m), m_lead is the mixture's.
 double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field,
                             double ego_m, double lead_m, double lead_speed_mps,
-                            double hold_beyond_m, double max_distance_m = 5000.0);
+                            double hold_beyond_m, double max_distance_m = 5000.0,
+                            const ClassMixtureView* mixture = nullptr);
 
 /// (29): S*_ACC = ((s_lead + S_lead) − s) − Δd_min [m].
 double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m,
@@ -44,8 +56,10 @@ struct AvailableDistance {
 };
 
 /// S* and S*_eff for one control update.
+/// With `mixture`, S_lead (28) from the mixture's m_lead.
 AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
                                            const gp::FrictionField& field, const EgoState& ego,
-                                           const StoppingRequirement& requirement);
+                                           const StoppingRequirement& requirement,
+                                           const ClassMixtureView* mixture = nullptr);
 
 }  // namespace fasp::controller

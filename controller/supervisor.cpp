@@ -376,12 +376,13 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   output_.stop_node = 0;
 
   // 1. Available distance (27)-(30).
-  const AvailableDistance avail = ComputeAvailableDistance(o, *field_, ego, req);
+  const double hold = OcclusionHold(o, req);
+  PrepareClasses(s, hold);
+  const ClassMixtureView view{class_posteriors_, class_weights_};
+  const AvailableDistance avail = ComputeAvailableDistance(o, *field_, ego, req, mixture_ ? &view : nullptr);
   output_.available_distance_m = avail.effective_m;
   output_.required_distance_m = avail.required_m;
   output_.lead_stopping_m = avail.lead_stopping_m;
-  const double hold = OcclusionHold(o, req);
-  PrepareClasses(s, hold);
 
   // 2. Per-node data.
   const bool whole_stop = o.braking_model == BrakingModel::kWholeStop;
@@ -460,6 +461,24 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       // (controller/shared_road.h).
       output_.tail = ComputeSharedRoadTail(o, *field_, s, req.lead_position_m, req.lead_speed_mps,
                                            req.lead_position_m + avail.lead_stopping_m, avail.buffer_m, hold);
+      if (mixture_) {
+        // (S2) with the mixture's quantile of the gap functional F; the logged F is the
+        // stated class's.
+        mixture_scratch_.clear();
+        for (std::size_t k = 0; k < class_fields_.size(); ++k) {
+          const gp::FrictionField& f = k == 0 ? *field_ : *class_fields_[k];
+          const gp::WorkStats w =
+              class_weights_[k] > 0.0
+                  ? SharedRoadGapWork(f, s, output_.tail.from_m, output_.tail.to_m,
+                                      req.lead_position_m + avail.lead_stopping_m, o.standstill_gap_m, hold)
+                        .total
+                  : gp::WorkStats{};
+          mixture_scratch_.push_back({class_weights_[k], w.mean_J_per_kg, w.std_J_per_kg});
+        }
+        output_.tail.terminal_speed_sq_bound =
+            req.lead_speed_mps * req.lead_speed_mps +
+            2.0 * gp::MixtureQuantile(mixture_scratch_, o.risk, kWorkTolerance_J_per_kg);
+      }
     } else if (full_stop) {
       output_.tail = TailStats{};  // filled below from the nodes' stops
       output_.tail.active = true;

@@ -465,13 +465,6 @@ TableSchema AccTable() {
                   .Doc("Δd_min, the standstill gap in (27), (29) and (41). In ACC it is also the hit threshold",
                        "(27), (29), (41); assumption: the paper gives no value, and 2 m is a common standstill gap"));
   t.rules = [](const S& s, const RuleContext& ctx) {
-    if (s.mode == Mode::kAcc && s.controller.prior_model == controller::PriorModel::kMixture &&
-        s.HasLiveAlternatives()) {
-      ctx.AtKey("controller.prior_model",
-                "prior_model \"mixture\" is implemented for mode = \"aeb\" only (the lead's m_lead and the "
-                "shared-road gap under a mixture are not); set prior_model = \"stated\" for ACC "
-                "(docs/misclassification.md)");
-    }
     // (S1) assumes the ego brakes at the friction limit when it must; full braking at
     // −g m_lower (the paper's scheme) breaks the premise and hits in nearly every run.
     if (s.mode == Mode::kAcc && s.controller.lead_friction == controller::LeadFriction::kSharedRoad &&

@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "controller/shared_road.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 #include "gp/normal.h"
@@ -156,5 +157,76 @@ TEST_CASE("mixture planner: full_stop caps meet the stop condition at the mixtur
     }
     CHECK(p.max_speed_mps[i] == Approx(std::min(cap, lo)).epsilon(1e-8));
     CHECK(p.max_speed_mps[i] < stated_sup.problem().max_speed_mps[i] - 0.2);  // 5 % ice costs speed
+  }
+}
+
+namespace {
+
+// S_lead of (28) with m_lead from a mixture, integrated here on the same grid by the
+// trapezoid rule, with the mixture's upper quantile by bisection or its mean.
+double LeadStopByHand(const std::vector<const fg::FrictionField*>& f, const std::vector<double>& w, bool upper,
+                      double risk, double ego, double lead_m, double v_lead, double step) {
+  auto mu = [&](double s) {
+    std::vector<double> m, sd;
+    double mean = 0.0;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+      m.push_back(f[k]->PosteriorMean(s, ego));
+      sd.push_back(f[k]->PosteriorStd(s, ego));
+      mean += w[k] * m.back();
+    }
+    return upper ? QuantileByBisection(w, m, sd, 1.0 - risk, -1.0, 3.0) : mean;
+  };
+  const double need = 0.5 * (v_lead * v_lead - kVf * kVf);
+  double work = 0.0, prev = mu(lead_m);
+  for (int k = 1; k < 100000; ++k) {
+    const double cur = mu(lead_m + k * step);
+    const double dw = 0.5 * 9.81 * (prev + cur) * step;
+    if (work + dw >= need) return (k - 1) * step + step * (need - work) / dw;
+    work += dw;
+    prev = cur;
+  }
+  return -1.0;
+}
+
+}  // namespace
+
+TEST_CASE("mixture planner in ACC: m_lead and the shared-road gap constraint are the mixture's") {
+  const fg::FrictionField damp(Class(0.6, 1.0)), ice(Class(0.1, 0.3));
+  const std::vector<double> w = {0.8, 0.2};
+  fc::StoppingRequirement lead;
+  lead.kind = fc::StoppingRequirement::Kind::kLead;
+  lead.lead_position_m = 60.0;
+  lead.lead_speed_mps = 15.0;
+  for (fc::LeadFriction model : {fc::LeadFriction::kUpper, fc::LeadFriction::kMean, fc::LeadFriction::kSharedRoad}) {
+    INFO("lead model " << static_cast<int>(model));
+    fc::SupervisorOptions o;
+    o.braking_model = fc::BrakingModel::kAbs;
+    o.lead_friction = model;
+    o.standstill_gap_m = 2.0;
+    o.prior_model = fc::PriorModel::kMixture;
+    fc::Supervisor sup(o, damp, fc::MakeSolver("fast"));
+    sup.SetClasses({&damp, &ice}, w);
+    const auto& out = sup.Update({10.0, 15.0, 0.0, false}, lead);
+    const double expect = LeadStopByHand({&damp, &ice}, w, model == fc::LeadFriction::kUpper, o.risk, 10.0, 60.0, 15.0,
+                                         o.lead_grid_step_m);
+    CHECK(out.lead_stopping_m == Approx(expect).epsilon(1e-9));
+    fc::SupervisorOptions os = o;
+    os.prior_model = fc::PriorModel::kStated;
+    fc::Supervisor stated(os, damp, fc::MakeSolver("fast"));
+    const auto& st = stated.Update({10.0, 15.0, 0.0, false}, lead);
+    if (model == fc::LeadFriction::kUpper) {
+      CHECK(out.lead_stopping_m > st.lead_stopping_m);  // the upper quantile is the damp one's at most
+    } else {
+      CHECK(out.lead_stopping_m > st.lead_stopping_m * 1.15);  // mean friction 0.68 against 0.8
+    }
+    if (model == fc::LeadFriction::kSharedRoad) {
+      REQUIRE(out.tail.active);
+      const double stop = 60.0 + out.lead_stopping_m;
+      const fg::WorkStats a = fc::SharedRoadGapWork(damp, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
+      const fg::WorkStats b = fc::SharedRoadGapWork(ice, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
+      const double k = QuantileByBisection(w, {a.mean_J_per_kg, b.mean_J_per_kg}, {a.std_J_per_kg, b.std_J_per_kg},
+                                           o.risk, -2000.0, 2000.0);
+      CHECK(out.tail.terminal_speed_sq_bound == Approx(15.0 * 15.0 + 2.0 * k).epsilon(1e-9));
+    }
   }
 }
