@@ -22,6 +22,7 @@
 #include "reports/calibration_section_internal.h"
 #include "reports/ci_summary_internal.h"
 #include "reports/low_risk_section_internal.h"
+#include "reports/misclass_section_internal.h"
 #include "reports/reduced_run_internal.h"
 #include "reports/wilson.h"
 
@@ -787,6 +788,7 @@ std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options,
   internal::RenderSensitivitySection(o, inputs);
   internal::RenderCalibrationSection(o, inputs);  // issue 11
   internal::RenderLowRiskSection(o, inputs);
+  internal::RenderMisclassSection(o, inputs);
   RenderFigures(o, cx);
   RenderFrames(o, cx);
   RenderProvenance(o, cx);
@@ -812,6 +814,7 @@ std::vector<std::string> LinkedFiles(const ReportInputs& in) {
   for (const std::string& f : internal::SensitivityFiles(in)) files.push_back(f);
   for (const std::string& f : internal::CalibrationFiles(in)) files.push_back(f);
   for (const std::string& f : internal::LowRiskFiles(in)) files.push_back(f);
+  for (const std::string& f : internal::MisclassFiles(in)) files.push_back(f);
   if (!in.figures.empty()) files.push_back("figures/figures.json");
   for (const auto& f : in.figures) files.push_back("figures/" + f.file);
   for (const auto& s : in.frames) {
