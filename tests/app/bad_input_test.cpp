@@ -28,6 +28,13 @@ struct Case {
   std::vector<std::string> expect;  // substrings of stderr
 };
 
+// Lines of kGood (the appended text starts on the next one).
+int GoodLines() {
+  int n = 0;
+  for (const char* c = kGood; *c; ++c) n += *c == '\n';
+  return n;
+}
+
 std::string Replace(std::string s, const std::string& from, const std::string& to) {
   auto pos = s.find(from);
   REQUIRE(pos != std::string::npos);
@@ -70,6 +77,19 @@ TEST_CASE("bad scenario files exit 2 with key and line") {
        {"scenario.initial_position_m", ":5:22", "must be less than aeb.braking_start_m 50"}},
       {"missing required key", Replace(kGood, "initial_speed_kph = 60\n", ""),
        {"scenario.initial_speed_kph", "missing required key"}},
+      // Misclassification alternatives: the line of the offending value, counted from the end
+      // of the good file.
+      {"alternatives' probabilities sum above 1",
+       std::string(kGood) + "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.7\n"
+                            "\n[[friction.alternatives]]\nlower = 0.3\nupper = 0.5\nprobability = 0.4\n",
+       {"friction.alternatives[1].probability", ":" + std::to_string(GoodLines() + 10) + ":15:", "sum to 1.1",
+        "at most 1"}},
+      {"negative alternative probability",
+       std::string(kGood) + "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = -0.1\n",
+       {"friction.alternatives[0].probability", ":" + std::to_string(GoodLines() + 5) + ":15:", "[0, 1]"}},
+      {"alternative envelope out of range",
+       std::string(kGood) + "\n[[friction.alternatives]]\nlower = 0.1\nupper = 12\nprobability = 0.1\n",
+       {"friction.alternatives[0].upper", ":" + std::to_string(GoodLines() + 4) + ":9:", "(0, 10)"}},
   };
   for (const Case& c : cases) {
     SECTION(c.what) {
