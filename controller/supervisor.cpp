@@ -194,8 +194,11 @@ void Supervisor::SetClassWeights(std::vector<double> weights) {
     }
     live += weights[k] > 0.0;
   }
+  // The stated class alone is the stated planner; any other class with weight (one alone
+  // too, when the observations have ruled the stated class out) needs the classes' quantiles.
+  const bool stated_only = live == 1 && !weights.empty() && weights[0] > 0.0;
   class_weights_ = std::move(weights);
-  mixture_ = options_.prior_model == PriorModel::kMixture && live >= 2;
+  mixture_ = options_.prior_model == PriorModel::kMixture && live >= 1 && !stated_only;
 }
 
 void Supervisor::PrepareClasses(double ego_m, double hold) {

@@ -306,8 +306,9 @@ class Supervisor {
   const gp::FrictionField& field() const { return *field_; }
   /// The classes of a mixture prior (PriorModel::kMixture, docs/misclassification.md): one
   /// field per class, fields[0] the stated class's (SetField's field is used in its place, so
-  /// that estimation conditions it), and their probabilities. Under kStated, or with fewer
-  /// than two classes of nonzero weight, the planner is the stated class's, bit for bit. The
+  /// that estimation conditions it), and their probabilities. Under kStated, or when the
+  /// stated class is the only one of nonzero weight, the planner is the stated class's, bit
+  /// for bit; when another class is the only one left, it is that class's. The
   /// fields must outlive their use.
   void SetClasses(std::vector<const gp::FrictionField*> fields, std::vector<double> weights);
   /// New probabilities for the classes of SetClasses (the class posterior under estimation).

@@ -109,6 +109,21 @@ TEST_CASE("mixture planner: one live class or the stated model is the stated pla
   }
 }
 
+TEST_CASE("mixture planner: a class that alone keeps weight is planned with, the stated one ruled out") {
+  const fg::FrictionField damp(Class(0.6, 1.0)), ice(Class(0.1, 0.3));
+  fc::SupervisorOptions o;
+  o.prior_model = fc::PriorModel::kMixture;
+  fc::Supervisor sup(o, damp, fc::MakeSolver("fast"));
+  sup.SetClasses({&damp, &ice}, {0.0, 1.0});  // e.g. the class posterior after observations of ice
+  REQUIRE(sup.mixture());
+  const double s0 = 5.0;
+  sup.Update({s0, 8.0, 0.0, false}, Cruise());
+  for (int i = 0; i <= sup.problem().intervals; i += 4) {
+    const double x = s0 + i * sup.problem().step_m;
+    CHECK(sup.problem().mu_lower[i] == Approx(std::max(0.0, ice.Lower(x, s0, o.risk))).margin(1e-12));
+  }
+}
+
 TEST_CASE("mixture planner: full_stop caps meet the stop condition at the mixture quantile (bisection)") {
   const fg::FrictionField damp(Class(0.6, 1.0)), ice(Class(0.1, 0.3));
   fc::SupervisorOptions o;
