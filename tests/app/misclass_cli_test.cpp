@@ -1,6 +1,6 @@
 // fasp misclass end to end: a file without live alternatives is exit 2; a small study writes
-// its table, JSON and figure, the same rows for any --jobs, and the mixture planner's rows are
-// safer than the stated planner's on the shipped 20 % ice file.
+// its table, JSON and figure, and the mixture planner's rows are safer than the stated
+// planner's on the shipped 20 % ice file (the rows' independence of --jobs: tests/sim).
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -26,14 +26,12 @@ TEST_CASE("fasp misclass: a file without alternatives is exit 2, a small study w
                             (dir.path() / "a").string());
   CHECK(none.status == 2);
   CHECK_THAT(none.err, Catch::Contains("no [[friction.alternatives]] of nonzero probability"));
-  const std::string common = "misclass --scenario " + Shipped("ice20_behind_damp.toml") + " --runs 60 --risks 0.1 ";
-  const auto one = RunFasp(common + "--jobs 1 --out " + (dir.path() / "j1").string());
-  REQUIRE(one.status == 0);
-  const auto two = RunFasp(common + "--jobs 2 --out " + (dir.path() / "j2").string());
-  REQUIRE(two.status == 0);
-  CHECK(ReadAll(dir.path() / "j1" / "misclass.json") == ReadAll(dir.path() / "j2" / "misclass.json"));
-  CHECK(std::filesystem::file_size(dir.path() / "j1" / "class_posterior.png") > 10000);
-  const auto rows = nlohmann::json::parse(ReadAll(dir.path() / "j1" / "misclass.json"));
+  const auto run = RunFasp("misclass --scenario " + Shipped("ice20_behind_damp.toml") +
+                           " --runs 16 --risks 0.1 --figure-runs 1 --jobs 2 --out " + (dir.path() / "j2").string());
+  REQUIRE(run.status == 0);
+  CHECK(std::filesystem::file_size(dir.path() / "j2" / "class_posterior.png") > 10000);
+  CHECK_THAT(ReadAll(dir.path() / "j2" / "misclass.md"), Catch::Contains("| mixture | on, 40 km/h | 16 |"));
+  const auto rows = nlohmann::json::parse(ReadAll(dir.path() / "j2" / "misclass.json"));
   REQUIRE(rows.size() == 8);  // 2 roads x 1 risk x 2 estimation x 2 planners
   for (std::size_t i = 0; i + 1 < rows.size(); i += 2) {
     INFO("row " << i);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "sim/closed_loop.h"
+#include "sim/misclass_study.h"
 #include "sim/rare_event.h"
 #include "sim/scenario.h"
 #include "sim/seeding.h"
@@ -156,4 +157,24 @@ TEST_CASE("class posterior in the closed loop: with estimation the true class is
   }
   CHECK(saw[0]);
   CHECK(saw[1]);
+}
+
+TEST_CASE("misclassification study: the same arm for any number of threads, split by true class") {
+  const sim::Scenario s =
+      sim::ParseScenario(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.3\n"),
+                         "t.toml")
+          .base;
+  const sim::MisclassArm a = sim::RunMisclassArm(s, 16, 5, 1), b = sim::RunMisclassArm(s, 16, 5, 2);
+  CHECK(a.hits == b.hits);
+  CHECK(a.misclassified_runs == b.misclassified_runs);
+  CHECK(a.pre_braking_speed_correct_mps == b.pre_braking_speed_correct_mps);
+  CHECK(a.pre_braking_speed_misclassified_mps == b.pre_braking_speed_misclassified_mps);
+  int ice = 0;
+  for (int k = 0; k < 16; ++k) ice += sim::TrueClassOf(s, sim::MixSeed(5, static_cast<std::uint64_t>(k))) != 0;
+  CHECK(a.misclassified_runs == ice);
+  REQUIRE(ice > 0);
+  REQUIRE(ice < 16);
+  CHECK(a.hit_rate == Approx(a.hits / 16.0));
+  CHECK(a.ci95_low <= a.hit_rate);
+  CHECK(a.ci95_high >= a.hit_rate);
 }
