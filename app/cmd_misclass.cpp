@@ -24,7 +24,7 @@
 namespace fasp::app {
 namespace {
 
-std::string Fmt(const char* f, double v) {
+std::string MisclassFmt(const char* f, double v) {
   if (!std::isfinite(v)) return "–";
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -108,8 +108,8 @@ Action RegisterMisclass(CLI::App& app) {
       if (!base.HasLiveAlternatives()) throw UsageError("fasp misclass: " + file + " has no [[friction.alternatives]] of nonzero probability");
       std::string alt;
       for (const sim::FrictionAlternative& a : base.alternatives) {
-        alt += (alt.empty() ? "" : ", ") + Fmt("%.3g", 100 * a.probability) + " % " + Fmt("%.2g", a.lower) + "–" +
-               Fmt("%.2g", a.upper);
+        alt += (alt.empty() ? "" : ", ") + MisclassFmt("%.3g", 100 * a.probability) + " % " + MisclassFmt("%.2g", a.lower) + "–" +
+               MisclassFmt("%.2g", a.upper);
       }
       for (bool uniform : {true, false}) {
         for (double risk : args->risks) {
@@ -122,17 +122,17 @@ Action RegisterMisclass(CLI::App& app) {
               const sim::MisclassArm a = sim::RunMisclassArm(s, runs, args->seed, args->jobs);
               const double sigma = std::sqrt(risk * (1.0 - risk) / a.runs);
               const bool holds = a.hit_rate <= risk + 3.0 * sigma;
-              const std::string road = uniform ? "uniform" : "Matérn ℓ = " + Fmt("%.3g", s.friction.length_scale_m) + " m";
+              const std::string road = uniform ? "uniform" : "Matérn ℓ = " + MisclassFmt("%.3g", s.friction.length_scale_m) + " m";
               const std::string est =
-                  estimation ? "on, " + Fmt("%.0f", args->estimation_speed_kph) + " km/h" : "off, " + Fmt("%.0f", s.initial_speed_mps * 3.6) + " km/h";
+                  estimation ? "on, " + MisclassFmt("%.0f", args->estimation_speed_kph) + " km/h" : "off, " + MisclassFmt("%.0f", s.initial_speed_mps * 3.6) + " km/h";
               md << "| " << std::filesystem::path(file).filename().string() << " (" << alt << ") | " << road << " | "
-                 << Fmt("%.3g", 100 * risk) << " % | " << controller::ToString(model) << " | " << est << " | " << a.runs
-                 << " | " << a.hits << " | " << Fmt("%.2f", 100 * a.hit_rate) << " % (" << Fmt("%.2f", 100 * a.ci95_low)
-                 << "–" << Fmt("%.2f", 100 * a.ci95_high) << ") | " << (holds ? "yes" : "**no**") << " | "
+                 << MisclassFmt("%.3g", 100 * risk) << " % | " << controller::ToString(model) << " | " << est << " | " << a.runs
+                 << " | " << a.hits << " | " << MisclassFmt("%.2f", 100 * a.hit_rate) << " % (" << MisclassFmt("%.2f", 100 * a.ci95_low)
+                 << "–" << MisclassFmt("%.2f", 100 * a.ci95_high) << ") | " << (holds ? "yes" : "**no**") << " | "
                  << a.misclassified_runs << " (" << a.misclassified_hits << ") | "
-                 << Fmt("%.1f km/h", 3.6 * a.pre_braking_speed_mps) << " | "
-                 << Fmt("%.1f km/h", 3.6 * a.pre_braking_speed_correct_mps) << " | "
-                 << Fmt("%.1f km/h", 3.6 * a.pre_braking_speed_misclassified_mps) << " |\n";
+                 << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_mps) << " | "
+                 << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_correct_mps) << " | "
+                 << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_misclassified_mps) << " |\n";
               rows.push_back({{"file", file},
                               {"alternatives", alt},
                               {"spatially_uniform", uniform},
@@ -159,7 +159,7 @@ Action RegisterMisclass(CLI::App& app) {
                           100 * a.hit_rate, 100 * a.ci95_low, 100 * a.ci95_high, holds ? "holds" : "ABOVE",
                           a.misclassified_runs, a.misclassified_hits, 3.6 * a.pre_braking_speed_mps,
                           3.6 * a.pre_braking_speed_correct_mps,
-                          Fmt("%.1f", 3.6 * a.pre_braking_speed_misclassified_mps).c_str());
+                          MisclassFmt("%.1f", 3.6 * a.pre_braking_speed_misclassified_mps).c_str());
               std::fflush(stdout);
             }
           }
@@ -175,8 +175,8 @@ Action RegisterMisclass(CLI::App& app) {
           const Variant v{uniform, risk, controller::PriorModel::kMixture, true};
           const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
           render::ClassTracePanel panel;
-          panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + Fmt("%.3g", s.friction.length_scale_m) + " m") +
-                        ", α = " + Fmt("%.3g", 100 * v.risk) + " %";
+          panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + MisclassFmt("%.3g", s.friction.length_scale_m) + " m") +
+                        ", α = " + MisclassFmt("%.3g", 100 * v.risk) + " %";
           panel.marker_m = s.aeb.braking_start_m;
           for (const sim::ClassTrace& t : sim::ClassTraces(s, args->seed, args->figure_runs, 2000)) {
             panel.lines.push_back({t.true_class == 0, t.position_m, t.probability_true_class});
@@ -185,7 +185,7 @@ Action RegisterMisclass(CLI::App& app) {
         }
       }
       figure_title = "P(true class) with estimation, mixture planner, " + alt + " behind the label, entering at " +
-                     Fmt("%.0f", args->estimation_speed_kph) + " km/h";
+                     MisclassFmt("%.0f", args->estimation_speed_kph) + " km/h";
     }
     results::WriteFileAtomic(out / "misclass.md", md.str());
     results::WriteFileAtomic(out / "misclass.json", rows.dump(2) + "\n");

@@ -19,7 +19,7 @@ struct Case {
 // Lines of kGood (the appended text starts on the next one).
 int GoodLines() {
   int n = 0;
-  for (const char* c = kGood; *c; ++c) n += *c == '\n';
+  for (char c : kGood) n += c == '\n';
   return n;
 }
 

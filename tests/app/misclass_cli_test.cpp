@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tests/app/cli_harness.h"
+#include "tests/support/cli_harness.h"
 
-using fasp::testing::ReadAll;
+using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
@@ -30,8 +30,8 @@ TEST_CASE("fasp misclass: a file without alternatives is exit 2, a small study w
                            " --runs 16 --risks 0.1 --figure-runs 1 --jobs 2 --out " + (dir.path() / "j2").string());
   REQUIRE(run.status == 0);
   CHECK(std::filesystem::file_size(dir.path() / "j2" / "class_posterior.png") > 10000);
-  CHECK_THAT(ReadAll(dir.path() / "j2" / "misclass.md"), Catch::Contains("| mixture | on, 40 km/h | 16 |"));
-  const auto rows = nlohmann::json::parse(ReadAll(dir.path() / "j2" / "misclass.json"));
+  CHECK_THAT(ReadFile(dir.path() / "j2" / "misclass.md"), Catch::Contains("| mixture | on, 40 km/h | 16 |"));
+  const auto rows = nlohmann::json::parse(ReadFile(dir.path() / "j2" / "misclass.json"));
   REQUIRE(rows.size() == 8);  // 2 roads x 1 risk x 2 estimation x 2 planners
   for (std::size_t i = 0; i + 1 < rows.size(); i += 2) {
     INFO("row " << i);

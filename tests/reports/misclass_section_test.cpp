@@ -21,9 +21,14 @@ fs::path Fresh(const std::string& name) {
   return d;
 }
 
-std::string Render(const fs::path& dir) {
+fasp::reports::ReportInputs InputsAt(const fs::path& dir) {
   fasp::reports::ReportInputs in;
   in.source_dir = dir;
+  return in;
+}
+
+std::string RenderMisclass(const fs::path& dir) {
+  const fasp::reports::ReportInputs in = InputsAt(dir);
   std::ostringstream o;
   fasp::reports::internal::RenderMisclassSection(o, in);
   return o.str();
@@ -44,20 +49,20 @@ std::string Row(const char* model, bool holds, int hits) {
 
 TEST_CASE("misclassification section: nothing without the study, rows and counts with it") {
   const fs::path d = Fresh("ok");
-  CHECK(Render(d).empty());
-  CHECK(fasp::reports::internal::MisclassFiles({.source_dir = d}).empty());
+  CHECK(RenderMisclass(d).empty());
+  CHECK(fasp::reports::internal::MisclassFiles(InputsAt(d)).empty());
   fs::create_directories(d / "misclass");
   std::ofstream(d / "misclass" / "misclass.json") << "[" << Row("stated", false, 266) << "," << Row("mixture", true, 93)
                                                   << "]";
-  const std::string html = Render(d);
+  const std::string html = RenderMisclass(d);
   CHECK_THAT(html, Catch::Contains("<section id=\"misclassification\">"));
   CHECK_THAT(html, Catch::Contains("26.60 %"));
   CHECK_THAT(html, Catch::Contains("9.30 %"));
   CHECK_THAT(html, Catch::Contains("38.7 / –"));
   CHECK_THAT(html, Catch::Contains("1 of 1 mixture rows hold"));
   CHECK_THAT(html, Catch::Contains("0 of 1 stated rows hold"));
-  CHECK(fasp::reports::internal::MisclassFiles({.source_dir = d}).size() == 1);
+  CHECK(fasp::reports::internal::MisclassFiles(InputsAt(d)).size() == 1);
   std::ofstream(d / "misclass" / "misclass.json") << "{not json";
-  CHECK_THAT(Render(d), Catch::Contains("cannot be read"));
+  CHECK_THAT(RenderMisclass(d), Catch::Contains("cannot be read"));
   fs::remove_all(d);
 }
