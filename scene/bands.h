@@ -1,5 +1,5 @@
-// The bands and curves every figure and frame shows, built in one place (issue 14 §5; the
-// envelope band was computed separately by Fig. 3, Fig. 4 and the frames before): the
+// The bands and curves every figure and frame shows, built in one place (so that
+// Fig. 3, Fig. 4 and the frames cannot disagree on a band): the
 // friction envelopes (8)-(10), the GP posterior mean ± z σ (16), the posterior bounds
 // (37)-(38), and the true friction, each sampled on a given grid of positions.
 #pragma once

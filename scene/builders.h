@@ -1,4 +1,4 @@
-// Scene builders (issue 14 §5, MuJoCo's mjv_updateScene): turn sim's run logs, the
+// Scene builders (MuJoCo's mjv_updateScene): turn sim's run logs, the
 // scenario and gp's field into the plain data of scene/scene.h that render/ draws. Every
 // GP evaluation and every band the figures and frames show is computed here, once.
 #pragma once
@@ -31,7 +31,7 @@ AccRunScene BuildAccRunScene(const sim::RunLog& log, const sim::Scenario& scenar
 /// it). The log must have samples.
 FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& scenario, double t_s);
 
-/// Closed-loop estimation (issue 17): `count` moments evenly spread over a run recorded with
+/// Closed-loop estimation: `count` moments evenly spread over a run recorded with
 /// estimation on, each with the prior and posterior bands (37)-(38) on [from_m, to_m]
 /// (sim::PosteriorSnapshots). Throws std::invalid_argument without samples.
 EstimationScene BuildEstimationScene(const sim::RunLog& log, const sim::Scenario& scenario, int count,

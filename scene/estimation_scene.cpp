@@ -1,4 +1,4 @@
-// The closed-loop estimation figure's scene (issue 17 §4; see builders.h).
+// The closed-loop estimation figure's scene (see builders.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

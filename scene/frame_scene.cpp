@@ -109,7 +109,7 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   const std::vector<double> s = Linspace(x0, x1, kFrictionSamples);
   f.friction_bands.push_back(EnvelopeBand(sc.friction.envelope, s));
   if (c && !c->posterior_s_m.empty()) {
-    // Closed-loop estimation (issue 17): the planning posterior's bounds at this update
+    // Closed-loop estimation: the planning posterior's bounds at this update
     // (computed by the closed loop from the field it planned with) and the observations.
     Band post;
     post.kind = BandKind::kPosteriorBounds;

@@ -1,5 +1,5 @@
-// The abstract scene between sim and render (MuJoCo's mjv_updateScene → mjr_render split,
-// issue 14 §5): plain data — polylines, bands, markers, vehicle poses, labels and axis
+// The abstract scene between sim and render (MuJoCo's mjv_updateScene → mjr_render split):
+// plain data — polylines, bands, markers, vehicle poses, labels and axis
 // ranges — that scene/builders.h computes from run logs, the scenario and gp's field, and
 // that render/ only draws. Nothing in this header knows about sim, gp or OpenGL, so render
 // depends on these types alone. All quantities are SI (positions [m], speeds [m/s],
@@ -135,7 +135,7 @@ struct FrameScene {
   std::vector<Band> friction_bands;
   Polyline truth;
   Polyline plan_mu_lower;
-  /// Closed-loop estimation (issue 17): the friction observations available at this time
+  /// Closed-loop estimation: the friction observations available at this time
   /// on the road window, with ±2 noise_std bars (empty without estimation).
   Markers observations;
   AxisRange friction_y;
@@ -169,7 +169,7 @@ class FrameSource {
   virtual FrameScene At(double t_s) const = 0;
 };
 
-// ---- Closed-loop friction estimation (issue 17) ---------------------------------------------
+// ---- Closed-loop friction estimation --------------------------------------------------------
 
 /// One moment of a run: prior and posterior bands (37)-(38) along the road, the posterior
 /// mean, the truth, the observations available then by source (±2 noise_std bars).
@@ -189,7 +189,7 @@ struct EstimationScene {
   AxisRange x, y;
 };
 
-// ---- Calibration suite (issue 11) ----------------------------------------------------------
+// ---- Calibration suite ---------------------------------------------------------------------
 
 struct CalibrationSuitePoint {
   std::string road;
