@@ -1,4 +1,4 @@
-// Pipelined PNG output for frame sequences (issue 15 §4): encodes and writes one PNG on its
+// Pipelined PNG output for frame sequences: encodes and writes one PNG on its
 // own thread while the caller renders the next frame. The bytes of each file are those of
 // WritePng(path, image, options) — the pipeline changes when a frame is encoded, never
 // what is written. No paper equations.

@@ -1,4 +1,4 @@
-// Calibration-suite figure (issue 11): log–log axes so that 1 % and 30 % are equally legible.
+// Calibration-suite figure: log–log axes so that 1 % and 30 % are equally legible.
 #include "render/calibration_suite_figure.h"
 
 #include <algorithm>

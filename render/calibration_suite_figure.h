@@ -1,4 +1,4 @@
-// The calibration-suite figure (issue 11): hit rate against prescribed risk for every road
+// The calibration-suite figure: hit rate against prescribed risk for every road
 // of the suite (one marker per road and risk, 95 % Wilson intervals), the identity line and
 // the Monte Carlo tolerance α + 3 sqrt(α(1−α)/N) the promise is judged against.
 #pragma once

@@ -1,4 +1,4 @@
-// Closed-loop friction estimation figure (issue 17 §4): one panel per moment of a run with
+// Closed-loop friction estimation figure: one panel per moment of a run with
 // the prior and posterior bands (37)-(38) along the road, the posterior mean, the truth,
 // the observations available then (ABS, slip slope, fleet reports) with ±2 noise_std bars,
 // and the ego position. Draws only the scene (scene::BuildEstimationScene); writes one PNG

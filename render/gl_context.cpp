@@ -14,9 +14,9 @@ namespace fasp::render {
 GlContext::GlContext() {
   // llvmpipe rasterises on LP_NUM_THREADS helper threads per context (default: one per
   // core). Our frames are rendered by one thread per core already (video_frames.h), so the
-  // helpers only add hand-offs: with 0 (rasterise in the calling thread) a 1280×720 frame's
-  // raster costs ~0.6× the process CPU and the PNGs are byte-identical (DEVELOPERS.md,
-  // "Frame speed"). Set once, before the first context, unless the user set it.
+  // helpers only add hand-offs: with 0 (rasterise in the calling thread) a frame's raster
+  // costs less process CPU and the PNGs are byte-identical (DEVELOPERS.md, "Frame speed";
+  // docs/build_and_speed_notes.md). Set once, before the first context, unless the user set it.
   static std::once_flag lp_threads;
   std::call_once(lp_threads, [] { ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
   context_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);

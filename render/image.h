@@ -2,10 +2,11 @@
 // (IHDR, one IDAT, IEND; a fixed row filter) whose zlib stream and CRCs come from libdeflate,
 // stb_image to decode; atomic file writes (`<name>.tmp-<pid>` then rename). On our frames
 // libdeflate is not faster than zlib's compress2 at level 1 (bench/render_bench.cpp,
-// BM_PngEncode: level 2 about as fast, level 1 slower) but gives ~15 % smaller files and,
+// BM_PngEncode: level 2 about as fast, level 1 slower) but gives smaller files and,
 // unlike stb_image_write, needs no process-global options, so frames encode concurrently.
-// Video frames use PngOptions::run_length instead (our run-length deflate, ~6×
-// less CPU than libdeflate level 2 for ~1.7× the bytes; issue 15 §4). No paper equations.
+// Video frames use PngOptions::run_length instead (our run-length deflate, much
+// less CPU than libdeflate level 2 for more bytes; docs/build_and_speed_notes.md). No paper
+// equations.
 #pragma once
 
 #include <cstdint>

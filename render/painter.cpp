@@ -47,8 +47,8 @@ std::vector<float> Pattern(Dash d) {
 // emitted point, points within `tol` are skipped until one fixes a direction; following
 // points that stay within tol/4 of that ray and keep moving forward are merged; a point
 // is emitted when any curve needs it. Every dropped point is within ~tol/2 of the drawn
-// polyline, so for tol = 0.5 px the result is visually identical, and llvmpipe no longer
-// rasterises several slivers per pixel column. First and last points are kept.
+// polyline, so for tol = 0.5 px the result is visually identical, and llvmpipe does not
+// rasterise several slivers per pixel column. First and last points are kept.
 // Deterministic. Returns the kept indices.
 std::vector<std::size_t> SimplifyIndices(const std::vector<const std::vector<ImVec2>*>& curves, float tol) {
   const std::size_t n = curves.front()->size();

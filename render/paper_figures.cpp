@@ -2,7 +2,7 @@
 // (posterior (16) on binned ABS data, prior (8)-(10)), Fig. 3 an AEB run, Fig. 4 an ACC run
 // (posterior bounds (37)-(38), camera confidence (11)-(12)), and the Monte Carlo
 // calibration / distribution plots of Table I. Draws scene data only: every curve and band
-// was computed by scene/ (issue 14 §5).
+// was computed by scene/.
 #include "render/paper_figures.h"
 
 #include <algorithm>

@@ -1,6 +1,6 @@
-// The paper's figure set, regenerated from our own runs (issue: off-screen rendering §2).
+// The paper's figure set, regenerated from our own runs.
 // Every function draws plain scene data (scene/scene.h, built by scene/builders.h from
-// sim's logs and gp's field; issue 14 §5) with the plotting layer (render/figure.h) and
+// sim's logs and gp's field) with the plotting layer (render/figure.h) and
 // writes one PNG atomically. Throws on I/O errors.
 #pragma once
 

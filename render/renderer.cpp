@@ -113,7 +113,7 @@ Renderer::Renderer() : impl_((internal::KeepLargeAllocationsInHeap(), std::make_
   impl_->font_texture = internal::kFontTextureName;
   glBindTexture(GL_TEXTURE_2D, impl_->font_texture);
   // Nearest sampling: glyphs are drawn at their baked size on whole pixels, so it equals
-  // bilinear there, and llvmpipe fills ~4× faster (lines use geometric anti-aliasing, see
+  // bilinear there, and llvmpipe fills it several times faster (lines use geometric anti-aliasing, see
   // DrawTarget, since ImGui's baked-line texture needs bilinear sampling).
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -189,7 +189,7 @@ Image Renderer::Render(Figure& figure) {
   img.height = figure.height_px();
   img.rgb.resize(static_cast<std::size_t>(img.width) * img.height * 3);
   // After glFinish the OSMesa colour buffer holds the image (top row first): convert
-  // RGBA → RGB directly, box-filtering 2×2 blocks when supersampling. (This replaces
+  // RGBA → RGB directly, box-filtering 2×2 blocks when supersampling. (Not
   // glReadPixels, whose RGBA→RGB conversion in Mesa is several times slower; the bytes are
   // identical, see tests/render.)
   const std::uint8_t* src = impl_->gl.rgba();

@@ -1,4 +1,4 @@
-// A fast zlib stream (RFC 1950/1951) for PNG frames (issue 15 §4): one deflate block with
+// A fast zlib stream (RFC 1950/1951) for PNG frames: one deflate block with
 // dynamic Huffman codes (RFC 1951 §3.2.7) built from the block's own symbol counts, whose
 // only matches repeat the byte three back — one RGB pixel, so a flat run of colour, and
 // after PNG's "up" filter the zero runs of rows equal to the row above. Plots are mostly flat, so this finds most of what a

@@ -1,4 +1,4 @@
-// Sensitivity of the ACC hit rate to a parameter the paper does not give (issue 12 §3), in
+// Sensitivity of the ACC hit rate to a parameter the paper does not give, in
 // two panels over the parameter value: (a) the hit rate of each series with Wilson 95 %
 // error bars, the chosen value marked by a vertical line and the prescribed risk by a
 // horizontal one; (b) the paired difference of each series from its own point at the

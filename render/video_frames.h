@@ -1,7 +1,7 @@
-// Per-run video frames (issue: off-screen rendering §3): one PNG per frame of simulated
+// Per-run video frames one PNG per frame of simulated
 // time, rendered in parallel (one OSMesa context per worker thread), byte-identical for
 // any job count. Frames are drawn from scene data (scene::FrameSource, e.g.
-// scene::RunFrameSource over a run log; issue 14 §5).
+// scene::RunFrameSource over a run log).
 #pragma once
 
 #include <filesystem>
@@ -22,8 +22,9 @@ struct FrameOptions {
   /// Write the PNG frames into the folder (false: only the video).
   bool png = true;
   /// How the PNG frames are encoded. Assumption: the run-length deflate with the "up"
-  /// filter — ~5.6× less encoding CPU than libdeflate level 2 on our frames for ~1.3× the
-  /// bytes (bench/render_bench.cpp, BM_PngEncode), to keep a frame within issue 15's 8 ms.
+  /// filter — much less encoding CPU than libdeflate level 2 on our frames for somewhat more
+  /// bytes (bench/render_bench.cpp, BM_PngEncode; docs/build_and_speed_notes.md), to keep a
+  /// frame within its time budget.
   PngOptions png_options{.filter = 2, .run_length = true};
   /// Also stream the frames, in order, into this H.264 MP4 (render/video_mp4.h, x264
   /// preset and CRF of Mp4Options); "" = no video. The bytes of the PNGs do not change.

@@ -1,4 +1,4 @@
-// H.264 MP4 videos of frame sequences (issue 15 §3): frames streamed from memory while they
+// H.264 MP4 videos of frame sequences: frames streamed from memory while they
 // render (Mp4Writer, what WriteRunFrames uses) or the PNGs frame_00000.png ... on disk
 // (EncodeMp4), assembled by the ffmpeg program (Debian package `ffmpeg`,
 // libx264) into yuv420p H.264 in an MP4 container with the index at the front (plays in a
@@ -19,14 +19,12 @@ struct Mp4Options {
   /// Frames per second of the video (the frames' simulated-time rate). (0, 240].
   double fps = 30.0;
   /// x264 constant rate factor (0 lossless .. 51 worst). Assumption: 20 — with the
-  /// ultrafast preset below, the report's videos are at 43.4 dB (ACC, 569 frames) and
-  /// 42.7 dB (AEB, 174 frames) RGB PSNR against their PNGs, averaged over every frame;
-  /// "veryfast" at x264's default 23 gave 38.8 and 39.3 dB. 0..51.
+  /// ultrafast preset below, the report's videos are closer to their PNGs (RGB PSNR) than
+  /// "veryfast" at x264's default 23 (docs/build_and_speed_notes.md). 0..51.
   int crf = 20;
-  /// x264 preset. Assumption: "ultrafast" — 2.9× less encoder CPU than "veryfast" on our
-  /// plot frames (569 frames of 1280×720: 0.93 against 2.68 s), at ~4× the file size
-  /// (4.7 against 1.15 MB for 19 s of video); x264 was 30 % of the CPU of `fasp paper`'s
-  /// frames stage (issue 15 §4). One of x264's preset names.
+  /// x264 preset. Assumption: "ultrafast" — much less encoder CPU than "veryfast" on our
+  /// plot frames for larger files, since x264 is a large part of the CPU of `fasp paper`'s
+  /// frames stage (docs/build_and_speed_notes.md). One of x264's preset names.
   std::string preset = "ultrafast";
 };
 

@@ -36,7 +36,7 @@ void RgbToYuv420Bt709(const std::uint8_t* rgb, int w, int h, std::vector<std::ui
   auto Cb = [](int R, int G, int B) { return Clamp8(((kCbr * R + kCbg * G + kCbb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
   auto Cr = [](int R, int G, int B) { return Clamp8(((kCrr * R + kCrg * G + kCrb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
   // One pass over each pair of rows: both luma rows and their chroma row (the frame is read
-  // once; a frame of 1280×720 no longer fits the caches between two passes). Padding black.
+  // once; a frame of 1280×720 does not fit the caches between two passes). Padding black.
   const int full_pairs = w / 2;  // 2×2 blocks with every pixel inside the frame, per row pair
   for (int r2 = 0; r2 < H / 2; ++r2) {
     const int r0 = 2 * r2, r1 = r0 + 1;

@@ -1,12 +1,12 @@
 // RGB → Y'CbCr 4:2:0 (BT.709 matrix, limited "TV" range, 8 bit) for the video writer
 // (video_mp4.h): Mp4Writer hands ffmpeg planar yuv420p instead of rgb24, so ffmpeg's swscale
-// conversion (~8 ms of a 1280×720 frame's ~21 ms encoding CPU, x264 veryfast) and half of the
-// pipe traffic go. Fixed-point, deterministic. No paper equations.
+// conversion (a large share of a frame's encoding CPU; docs/build_and_speed_notes.md) and half
+// of the pipe traffic go. Fixed-point, deterministic. No paper equations.
 //   Y  = 16  + 219 (0.2126 R + 0.7152 G + 0.0722 B) / 255
 //   Cb = 128 + 224 (B − Y₁) / (1.8556 · 255),  Cr = 128 + 224 (R − Y₁) / (1.5748 · 255)
 // with Y₁ the unscaled luma, chroma from the mean of each 2×2 block (ITU-R BT.709-6 Table
-// 3). An odd width or height is padded to even with black (Y 16, Cb = Cr = 128), as the
-// "pad" filter did before.
+// 3). An odd width or height is padded to even with black (Y 16, Cb = Cr = 128), as ffmpeg's
+// "pad" filter would.
 #pragma once
 
 #include <cstdint>
