@@ -1,4 +1,4 @@
-// A report that compares (issue 15 §2): every row of our run beside the same row of a
+// A report that compares: every row of our run beside the same row of a
 // baseline run (an older commit's `fasp paper` / `fasp mc` output), with a change flagged
 // only when it is beyond Monte Carlo error:
 //  - hit rates: the two-proportion z-test, z = (p̂₁ − p̂₂) / sqrt(p̄(1 − p̄)(1/n₁ + 1/n₂)),

@@ -1,4 +1,4 @@
-// "Calibration across roads" (issue 11). See calibration_section_internal.h.
+// "Calibration across roads". See calibration_section_internal.h.
 #include "reports/calibration_section_internal.h"
 
 #include <cmath>

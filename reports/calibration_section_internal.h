@@ -1,4 +1,4 @@
-// Report section of issue 11, "Calibration across roads": the calibration suite written by
+// Report section "Calibration across roads": the calibration suite written by
 // `fasp calibrate` / `fasp paper` into calibration/ (calibration.json, calibration_timing.json,
 // calibration.png), and, when present, the same suite under the paper's literal braking
 // scheme in calibration_paper/ beside it. Internal to reports/.

@@ -1,4 +1,4 @@
-// The reduced-run notice (issue 15 §1): a report of fewer runs per row than the paper's
+// The reduced-run notice: a report of fewer runs per row than the paper's
 // (CI runs `fasp paper --runs 50`) says so on its first screen, with what it means for
 // the Monte Carlo intervals, computed from the Wilson interval (reports/wilson.h) at our
 // run count and at the paper's. Internal to reports/.

@@ -1,4 +1,4 @@
-// Assembles index.html (issue 7 §2) from ReportInputs with plain string building: what was
+// Assembles index.html from ReportInputs with plain string building: what was
 // run, the verdict per row (Wilson 95 % interval of the hit rate vs. the prescribed risk
 // α_T of eq. 32), Tables I, II and IV next to the paper's published values (§IX, §X),
 // figures, frame viewers, every scenario parameter, solver timing, provenance and links to
@@ -410,7 +410,7 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
        "iteration limit / non-finite / other\">Fallback reasons (proven inf. / solver inf. / iter. limit / "
        "non-finite / other)</th><th>Failed runs</th></tr></thead>\n<tbody>\n";
   auto opt = [](const std::optional<double>& v, int d) { return v ? Fixed(*v, d) : std::string("—"); };
-  // Issue 13 §4: why the supervisor fell back, and runs that threw (absent in older summaries).
+  // Why the supervisor fell back, and runs that threw (absent in older summaries).
   auto reasons = [](const nlohmann::json& raw) {
     const auto it = raw.find("fallback_reasons");
     if (it == raw.end() || !it->is_object()) return std::string("—");
@@ -766,7 +766,7 @@ std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options,
   RenderChecks(o, cx);
   if (comparison) internal::RenderBaselineSection(o, *comparison);
   for (std::size_t i = 0; i < inputs.tables.size(); ++i) RenderTableSection(o, cx, inputs.tables[i], pairings[i]);
-  // Issue 12: Table III from the rows, and the sensitivity to unstated parameters.
+  // Table III from the rows, and the sensitivity to unstated parameters.
   internal::RenderTable3Section(o, inputs,
                                 options.paper_tables_file.empty()
                                     ? std::string(internal::EmbeddedPaperTablesJson())
@@ -775,7 +775,7 @@ std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options,
                                                                   : options.paper_tables_file.string());
   internal::RenderRssReadingSection(o, inputs);
   internal::RenderSensitivitySection(o, inputs);
-  internal::RenderCalibrationSection(o, inputs);  // issue 11
+  internal::RenderCalibrationSection(o, inputs);
   internal::RenderLowRiskSection(o, inputs);
   RenderFigures(o, cx);
   RenderFrames(o, cx);

@@ -1,4 +1,4 @@
-// The HTML report (issue 7 §2): reads the Monte Carlo outputs that `fasp paper` / `fasp mc`
+// The HTML report: reads the Monte Carlo outputs that `fasp paper` / `fasp mc`
 // left on disk (provenance, table/summary/timing JSON, figures, frame sequences), compares
 // Tables I, II and IV with the paper's published numbers (assets/paper/tables.json) and
 // writes one self-contained `index.html` atomically (temporary name, then rename).

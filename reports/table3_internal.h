@@ -1,4 +1,4 @@
-// Report sections of issue 12: Table III (the direction of each scenario factor's effect on
+// Two report sections: Table III (the direction of each scenario factor's effect on
 // the hit rate, computed from our Table II/IV rows beside the paper's stated direction, with
 // a verdict per factor) and the sensitivity of the ACC hit rate to the parameters the paper
 // does not give (out_dir/sensitivity/, written by `fasp paper`). Internal to reports/.
