@@ -1,6 +1,6 @@
 # fasp_render: OSMesa context, plotting layer on Dear ImGui draw lists, PNG output (libdeflate),
 # H.264 videos (the ffmpeg program), and the paper figures / video frames, drawn from the plain
-# scene data of scene/scene.h (issue 14 §5): render evaluates no GP and reads no run log, so it
+# scene data of scene/scene.h: render evaluates no GP and reads no run log, so it
 # neither includes nor links gp. fasp_results is linked privately for one function only,
 # results::WriteFileAtomic (image.cpp), the project's one atomic write.
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)

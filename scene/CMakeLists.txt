@@ -1,4 +1,4 @@
-# The scene layer between sim and render (issue 14 §5, MuJoCo's mjv_ between mj_ and mjr_).
+# The scene layer between sim and render (MuJoCo's mjv_ between mj_ and mjr_).
 # fasp_scene_data: scene/scene.h alone — the plain data render draws (header only, no
 # dependencies), so render neither compiles against nor links gp.
 # fasp_scene: the builders, from sim's logs, the scenario and gp's field to that data.
