@@ -61,7 +61,7 @@ struct McSummary {
   Interval hit_rate_ci95{0.0, 1.0};
   double risk = 0.0;  // α_T
   std::string braking_model;
-  // Hit attribution (issue 11): friction events are runs whose true friction work over the
+  // Hit attribution: friction events are runs whose true friction work over the
   // braking segment fell below the planner's quantile (expected <= risk).
   std::int64_t friction_events = 0;
   double friction_event_rate = 0.0;

@@ -13,7 +13,7 @@
 
 namespace fasp::results {
 
-/// Why the supervisor fell back to full braking, per control update (issue 13 §4).
+/// Why the supervisor fell back to full braking, per control update.
 /// The counts sum to RunMetrics::fallback_steps.
 struct FallbackReasons {
   int proven_infeasible = 0;  // the supervisor proved the problem infeasible (no solve)
@@ -40,7 +40,7 @@ struct RunMetrics {
   int fallback_steps = 0;
   FallbackReasons fallback_reasons;
   double solve_time_s_total = 0.0;
-  // Hit attribution (issue 11). The braking segment is where the stop had to happen:
+  // Hit attribution. The braking segment is where the stop had to happen:
   // AEB [braking_start_m, stop_at_m]; ACC from the ego's position when the lead starts
   // braking to where the lead actually reaches V_f minus Δd_min. The quantile is the
   // planner's W_q = m_W − z_{1−α} σ_W (25) of the friction work over that segment as
@@ -130,7 +130,7 @@ std::string RecordLine(const RunRecord& record);
 /// Inverse of RecordLine; nullopt when the line is malformed.
 std::optional<RunRecord> ParseRecordLine(const std::string& line);
 
-/// What a rank sends rank 0 (issue 16): "solves N\n", then one RecordLine per record.
+/// What a rank sends rank 0 under MPI: "solves N\n", then one RecordLine per record.
 std::string EncodeRecordMessage(long long solves, const std::vector<RunRecord>& records);
 /// Inverse of EncodeRecordMessage (appends to *records); false when malformed.
 bool DecodeRecordMessage(const std::string& text, long long* solves, std::vector<RunRecord>* records);

@@ -1,4 +1,4 @@
-// Shards (issue 16 §2): `fasp mc --shard i/n` runs the i-th of n deterministic slices of
+// Shards: `fasp mc --shard i/n` runs the i-th of n deterministic slices of
 // every batch into its own folder, for schedulers without MPI (Slurm arrays, CI matrices,
 // Kubernetes jobs); `fasp merge` checks that a set of shard folders belong together and
 // writes exactly the files one run would have written. A shard folder holds shard.json

@@ -27,7 +27,7 @@ Interval WilsonInterval(std::int64_t hits, std::int64_t runs, double z) {
 double Quantile(std::vector<double> values, double q) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
   // The lo-th and (lo+1)-th order statistics without a full sort (a run's jerk series and
-  // a batch's solve times, ~1 % of an ACC run): nth_element puts the lo-th in place and
+  // a batch's solve times, a visible share of an ACC run's CPU): nth_element puts the lo-th in place and
   // everything after it is no smaller, so the next one is their minimum. The same two
   // values as sorted[lo], sorted[hi], hence the same result.
   const double h = (values.size() - 1) * q;
