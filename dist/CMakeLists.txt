@@ -1,4 +1,4 @@
-# Process-level parallelism (issue 16): MPI when it is found, otherwise one process. The
+# Process-level parallelism: MPI when it is found, otherwise one process. The
 # same fasp binary runs alone or under mpirun; only this library includes <mpi.h>.
 # The C API is called from C++ (MPI_CXX_SKIP_MPICXX: not the deprecated C++ bindings).
 # -DFASP_WITH_MPI=OFF builds without MPI even where it is installed.

@@ -1,4 +1,4 @@
-// The MPI world of this process (issue 16), or a world of one when fasp was built without
+// The MPI world of this process, or a world of one when fasp was built without
 // MPI or was not started by mpirun/srun (then the binary behaves exactly as one process).
 // Only rank 0 writes files and prints; every rank runs the same command, so each Monte
 // Carlo batch is a collective step (sim/monte_carlo.cpp holds the scheduling). Messages are
