@@ -19,8 +19,9 @@ fasp_target_defaults(fasp)
 fasp_include_root(fasp PRIVATE app ${CMAKE_CURRENT_SOURCE_DIR})
 fasp_include_root(fasp_build_info PRIVATE app ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fasp PRIVATE fasp_all_modules fasp_build_info CLI11::CLI11)
-# CLI11 2.1 (Debian 12) is header-only and costs ~9 s of compiler time per subcommand file at
-# -O3; one precompiled header shortens the fresh build of `make run` (issue 15 §4).
+# CLI11 2.1 (Debian 12) is header-only and costs seconds of compiler time per subcommand file
+# at -O3; one precompiled header shortens the fresh build of `make run`
+# (docs/build_and_speed_notes.md).
 target_precompile_headers(fasp PRIVATE <CLI/CLI.hpp>)
 fasp_unity_build(fasp)
 

@@ -1,4 +1,4 @@
-// Where the shipped scenario files and calibration suite are found at run time (issue 14 §7):
+// Where the shipped scenario files and calibration suite are found at run time:
 // no source path is compiled into fasp, so an installed fasp works without the source tree.
 #pragma once
 

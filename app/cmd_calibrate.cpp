@@ -1,4 +1,4 @@
-// `fasp calibrate`: the calibration suite (issue 11) — every road of a suite folder at every
+// `fasp calibrate`: the calibration suite — every road of a suite folder at every
 // risk it sweeps, hit rate against the prescribed risk, with the verdict per row, a table
 // (calibration.csv/json) and a figure (calibration.png).
 #include <unistd.h>
@@ -40,7 +40,7 @@ Action RegisterCalibrate(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "calibrate", "Calibration suite: hit rate against prescribed risk on many roads (issue 11)");
+      "calibrate", "Calibration suite: hit rate against prescribed risk on many roads");
   CLI::Option* suite =
       cmd->add_option("--suite", args->suite, "Folder of road files (*.toml, each sweeping controller.risk)")
           ->capture_default_str();

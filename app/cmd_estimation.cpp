@@ -1,5 +1,5 @@
-// `fasp estimation`: the closed-loop friction estimation study (issue 17 §4,
-// docs/estimation.md). For every scenario (a file's [[sweep]] rows, or every file of a
+// `fasp estimation`: the closed-loop friction estimation study
+// (docs/estimation.md). For every scenario (a file's [[sweep]] rows, or every file of a
 // calibration suite) the same Monte Carlo runs with estimation off (the paper's planner)
 // and on, paired on the same true road: hit rate, pre-braking speed or gap, time to the
 // stop point, observations per run, and the posterior scored against each run's true road

@@ -1,4 +1,4 @@
-// `fasp merge DIR... --out DIR` (issue 16 §2): the shards of `fasp mc --shard i/n` into
+// `fasp merge DIR... --out DIR`: the shards of `fasp mc --shard i/n` into
 // exactly the files one `fasp mc` would have written (runs.csv, summary.json, timing.json;
 // for a sweep also table.csv, table.json, table_timing.json, scenario.toml). Refuses
 // (exit 2, naming the folder) a missing, duplicated or foreign shard: all must have the

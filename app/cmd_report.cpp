@@ -1,5 +1,5 @@
 // `fasp report`: the HTML report from outputs already on disk, optionally compared with a
-// baseline run (issue 15 §2), and the verdicts as Markdown and JUnit XML for CI.
+// baseline run, and the verdicts as Markdown and JUnit XML for CI.
 #include <filesystem>
 #include <iostream>
 

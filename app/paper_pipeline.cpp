@@ -258,7 +258,7 @@ void MakeFigures(const PaperOptions& o) {
           src);
     }
   }
-  // Closed-loop friction estimation (issue 17 §4, docs/estimation.md): prior and posterior
+  // Closed-loop friction estimation (docs/estimation.md): prior and posterior
   // bands along the road with the observations at four moments of one run, computed here.
   // Two roads: Table I entered at 40 km/h (slip slope of the acceleration informs the
   // uniform road before braking) and the calibration road with the ice patch at 70–76 m
@@ -330,7 +330,7 @@ void MakeFrames(const PaperOptions& o) {
     render::FrameOptions fo;
     fo.fps = o.fps;
     fo.jobs = o.jobs;
-    // The H.264 video of the sequence (issue 15 §3), streamed while the frames render;
+    // The H.264 video of the sequence, streamed while the frames render;
     // without ffmpeg the frames remain.
     std::string video;
     if (render::FfmpegAvailable()) {
@@ -383,7 +383,7 @@ int RunPaper(const PaperOptions& options) {
   if (!stage("table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); }, o.runs)) return 130;
   if (!stage("table2", [&] { return RunTable(o, "table2", "table2_acc_factors.toml"); }, o.runs)) return 130;
   if (!stage("table4", [&] { return RunTable(o, "table4", "table4_acc_baseline.toml"); }, o.runs)) return 130;
-  // Issue 12: the readings of the RSS baseline (41)-(44) as labelled rows (fewer runs per
+  // The readings of the RSS baseline (41)-(44) as labelled rows (fewer runs per
   // row: sensitivity rows), and the sensitivity to the parameters the paper does not give
   // (few runs per point).
   PaperOptions readings = o;
@@ -393,7 +393,7 @@ int RunPaper(const PaperOptions& options) {
              [&] { return RunTable(readings, "table4_rss_readings", "table4_rss_readings.toml"); }, readings.runs))
     return 130;
   if (!stage("sensitivity", [&] { return RunSensitivity(o); }, SensitivityRunsPerPoint(o.runs))) return 130;
-  // Issue 11: the calibration suite (hit rate against risk on many roads), timed apart.
+  // The calibration suite (hit rate against risk on many roads), timed apart.
   const int calibration_runs = std::min(o.calibration_runs, o.runs);
   if (calibration_runs > 0) {
     auto suite = [&](const char* folder, std::optional<controller::BrakingModel> model) {

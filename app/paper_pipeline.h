@@ -23,25 +23,25 @@ struct PaperOptions {
   bool frames = true;
   double fps = 30.0;
   std::string command_line;
-  /// Runs per road and risk of the calibration suite (assets/calibration, issue 11); capped
-  /// at `runs`; 0 skips the suite. 100 in the main job (issue 15 §4: the suite, 21 roads ×
-  /// 4 risks, was a third of `make run`'s CPU at 200): per row a smoke check, pooled over
-  /// the roads in the report (850 AEB and 200 ACC runs per risk, with the design effect
-  /// of their shared seeds); `fasp calibrate --runs 1000` is the full check
+  /// Runs per road and risk of the calibration suite (assets/calibration); capped
+  /// at `runs`; 0 skips the suite. 50 in the main job (the suite, 21 roads × 4 risks, is a
+  /// large share of `make run`'s CPU; docs/build_and_speed_notes.md): per row a smoke check,
+  /// pooled over the roads in the report (850 AEB and 200 ACC runs per risk, with the design
+  /// effect of their shared seeds); `fasp calibrate --runs 1000` is the full check
   /// (docs/calibration.md).
   int calibration_runs = 50;
-  /// Runs per row of the RSS-baseline readings table (issue 12 §2: sensitivity rows beside
+  /// Runs per row of the RSS-baseline readings table (sensitivity rows beside
   /// Table IV); capped at `runs`. The row of Table IV's own reading is Table IV's batch,
-  /// taken whole (`runs` runs) in one process. 200 (assumption, issue 15 §4): the literal
-  /// readings hit in 94–100 % of runs and the unclipped ones in 0.3–1 % (docs/rss_baseline.md,
-  /// 1,000 runs); at 200 runs their Wilson intervals (above 90 % against below 3.6 %) are far
+  /// taken whole (`runs` runs) in one process. 200 (assumption, to keep the paper job
+  /// short): the literal readings hit in nearly every run and the unclipped ones in about one
+  /// run in a hundred (docs/rss_baseline.md); at 200 runs their Wilson intervals are far
   /// apart, but the two unclipped readings are not told from each other or from the paper's
-  /// 0.6 %.
+  /// 0.6 % (docs/build_and_speed_notes.md).
   int readings_runs = 200;
   /// Final-stage runs of each low-risk estimate (paper_rare_event.h; half as many per
   /// cross-entropy level), capped at max(100, runs); 0 skips the stage. 150 (assumption:
-  /// the stage's 2 estimates then cost ~900 runs, ~1 s of a 2-core job, at a relative
-  /// error of ~30–60 %, a smoke check; `fasp rare-event` gives 7–17 % at ~8,000 runs).
+  /// the stage's 2 estimates then cost little of the job at a large relative error, a smoke
+  /// check; `fasp rare-event` is the measurement; docs/build_and_speed_notes.md).
   int rare_event_runs = 150;
   /// Runs per row of Table II under the shared-road lead model (table2_shared_road/); capped
   /// at `runs`; 0 skips it and the figure below. 50 (assumption: a smoke check; the full

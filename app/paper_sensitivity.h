@@ -1,4 +1,4 @@
-// `fasp paper` sensitivity stage (issue 12 §3): the paper does not give the snow → ice
+// `fasp paper` sensitivity stage: the paper does not give the snow → ice
 // position, S_view, τ_av, Δd_min, the control rate or where full braking takes over in
 // practice, and the ACC hit rates depend on them. For each, a few values around the one
 // the scenario files use, with few runs per point, for the rows that carry the paper's
