@@ -5,7 +5,7 @@
 // stopping-stretch window, and an ACC and an AEB road of the calibration suite. Each
 // benchmark iteration is one run; every benchmark runs exactly 64 iterations, runs 0..63 of
 // seed 1, so that two builds time the same runs (compare with --benchmark_repetitions). `fasp paper` at 1,000 runs per row does ~37,000 such
-// runs (issue 15 §4), so CPU per run times the counts in DEVELOPERS.md is the job's CPU.
+// runs, so CPU per run times the counts in DEVELOPERS.md is the job's CPU.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Rank 0's gather path (issue 16 §3). Under MPI every finished run passes through rank 0:
+// Rank 0's gather path. Under MPI every finished run passes through rank 0:
 // it receives each worker's message, decodes it (sim::internal::DecodeWorkerMessage, the
 // function a batch uses), stores the records by run index and answers with the next chunk
 // (EncodeWork); at the end of a batch it summarises and writes runs.csv / summary.json, and

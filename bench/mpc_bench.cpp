@@ -1,4 +1,4 @@
-// MPC solve-time benchmark (issue 3 §3): records the sequence of MPC problems (40) of a
+// MPC solve-time benchmark: records the sequence of MPC problems (40) of a
 // closed-loop AEB run of §IX — V0 = 60 km/h, V_ref = 70 km/h, spatially uniform friction
 // with envelopes 0.6 / 1.0, risk 10 %, S* = 30 m until s = 50 m, then S* = 80 − s — made
 // by applying the MPC's first step to its own prediction model (3) at 20 Hz until

@@ -1,4 +1,4 @@
-// Cost of one 1280×720 video frame (issue 6 §4, issue 15 §4): layout + ImGui draw lists +
+// Cost of one 1280×720 video frame: layout + ImGui draw lists +
 // llvmpipe rasterisation + readback, and PNG encoding. The frame has a realistic amount of
 // content on synthetic data: two time-series panels with 2,000 points each, a band, a
 // friction panel, a road strip of 200 coloured quads, a vehicle outline, arrows and ~60
@@ -6,7 +6,7 @@
 // encoder:E renders and encodes one frame at a time on one thread (E = 0: libdeflate level 2,
 // what figures use; E = 1: the run-length deflate the video frames are written with).
 //
-// Old and new code side by side (issue 15 §4: target <= 8 ms wall median per frame), in one
+// Old and new code side by side (target <= 8 ms wall median per frame), in one
 // benchmark that interleaves them in blocks of 10 frames so that load from other processes
 // on a shared machine hits all of them alike:
 //  - old:       render, then encode with the previous encoder (stb_image_write with zlib's
@@ -59,7 +59,7 @@
 #include "sim/closed_loop.h"
 #include "sim/scenario.h"
 
-// ---- The previous PNG encoder (render/image.cpp before issue 15), for comparison only ----
+// ---- The previous PNG encoder (stb_image_write + zlib), for comparison only --------------
 namespace old_png {
 // zlib's strategy for the next compression (Z_DEFAULT_STRATEGY, or Z_RLE: distance-1 matches
 // only, zlib's fast mode for images); set under StbOptionsMutex().

@@ -1,4 +1,4 @@
-// Backend comparison for the MPC problem (40) (issue 8 §2-3): generates >= 10,000 MPC
+// Backend comparison for the MPC problem (40): generates >= 10,000 MPC
 // problems met by closed loops on the MPC's own prediction model at 20 Hz
 // (tests/support/problem_sequences.h: AEB runs of §IX at risks 1, 5, 10, 50, 99 % and
 // friction means 0.8 / 0.5 / 0.3, some with terminal bounds pushed towards
@@ -11,7 +11,7 @@
 // (controller::ShiftSolution) instead. Prints per backend median / p95 / max solve time (wall, steady_clock,
 // and thread CPU time), iterations and statuses; against the first backend ("ipopt"):
 // status agreement, max |ΔV|, |Δu|, relative ΔJ on problems both solved, the count beyond
-// the issue-8 tolerances (1e-5 m/s, 1e-4 m/s², 1e-6), and the speed ratio.
+// the agreement tolerances (1e-5 m/s, 1e-4 m/s², 1e-6), and the speed ratio.
 //
 //   fasp_solver_compare_bench [--repeats=6] [--seed=7] [--shift=distance|node]
 //                             [--benchmark_filter=...]

@@ -1,5 +1,5 @@
-// Diagnostic replay of MPC solver failures in closed-loop AEB runs (issue 11 §1, last
-// bullet): runs the AEB closed loop of sim/closed_loop.cpp (supervisor + plant at the
+// Diagnostic replay of MPC solver failures in closed-loop AEB runs:
+// runs the AEB closed loop of sim/closed_loop.cpp (supervisor + plant at the
 // scenario's rates, the truth of each run seed) with a recording decorator around the
 // chosen backend, and for every update whose solve did not succeed re-solves the same
 // problem with every backend, cold and warm (the supervisor's shifted warm start), and
@@ -10,7 +10,7 @@
 //   fasp_solver_failures_bench --scenario F [--runs 50] [--seed S] [--solver fast] [--dump]
 //                              [--verbose]
 //
-// Roads with steep friction steps: bench/solver_failures_roads/*.toml. Finding (issue 11):
+// Roads with steep friction steps: bench/solver_failures_roads/*.toml. Finding:
 // every failing problem there is infeasible for both backends, cold and warm, with the same
 // least feasible terminal bound (--verbose bisects it); see the conformance test "a steep
 // friction step entering the horizon is infeasible for every backend".
