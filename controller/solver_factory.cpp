@@ -99,12 +99,9 @@ void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double d
   //   f_j = offset + j (last − offset)/N:
   // node 0 where the vehicle now is, node N at the plan's last node, where the terminal
   // constraint (40f) still sits, linearly in between. (A plain shift f_j = j + offset,
-  // holding the last node beyond the plan, leaves the terminal structure 1-2 nodes early:
-  // with the fast backend on 3,767 problems of the closed-loop sequences of
-  // tests/support/problem_sequences.h (2 repeats, seed 7) it took 7.07 Newton steps per
-  // solve on average against 6.88, and 2.8 % against 6.1 % of the solves took two, the
-  // same median 3; continuing the plan beyond its end by the model with its last command
-  // held took 7.74.)
+  // holding the last node beyond the plan, leaves the terminal structure 1-2 nodes early
+  // and costs the fast backend more Newton steps per solve, as does continuing the plan
+  // beyond its end by the model with its last command held; docs/build_and_speed_notes.md.)
   const double last_f = static_cast<double>(last);
   const double scale = (last_f - offset) / n;
   auto map = [offset, scale](std::size_t j) { return offset + static_cast<double>(j) * scale; };
