@@ -12,7 +12,7 @@ fasp_include_root(fasp_app_tests PRIVATE tests ${PROJECT_SOURCE_DIR}/tests)
 catch_discover_tests(fasp_app_tests TEST_PREFIX "app: " PROPERTIES LABELS app)
 
 # The installed fasp (cmake --install into a temporary prefix) runs the reduced paper without
-# the source tree (issue 14 §7).
+# the source tree.
 # A sanitizer build names its source files in the binary (for its reports): the install test
 # then checks only that no asset path is baked in.
 string(FIND "${CMAKE_CXX_FLAGS}" "-fsanitize" fasp_sanitized_at)

@@ -1,6 +1,6 @@
 # `cmake --install` into a fresh prefix, then the installed fasp runs
-# `fasp paper --runs 3 --no-frames` from a folder outside the source and build trees (issue 14
-# §7): it must find its assets (scenarios, calibration roads, vehicles, the paper's reference
+# `fasp paper --runs 3 --no-frames` from a folder outside the source and build trees:
+# it must find its assets (scenarios, calibration roads, vehicles, the paper's reference
 # tables, the report's style) without the source tree, and no source-tree path may be
 # compiled into it. The video frames read no assets, so they are skipped here (they are most of
 # the run's time; their own tests cover them).

@@ -1,4 +1,4 @@
-// Robustness of `fasp` end to end (issue 13): a risk too small for double precision is
+// Robustness of `fasp` end to end: a risk too small for double precision is
 // bad input (exit 2, naming the key), `kill -9` of a batch loses at most the last
 // checkpoint interval and --resume completes it byte-identically, a full disk names
 // its cause and leaves nothing half-written.

@@ -1,4 +1,4 @@
-// Mutation test of the scenario reader end to end (issue 13 §3): a few hundred mutated
+// Mutation test of the scenario reader end to end: a few hundred mutated
 // copies of the shipped scenario files through `fasp run`; each must exit 0 or 2 (never
 // a signal, never exit 1, never past the time limit). Deterministic: a fixed seed.
 #include <catch2/catch.hpp>

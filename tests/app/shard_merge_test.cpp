@@ -1,4 +1,4 @@
-// Shards and merge (issue 16 §2): `fasp mc --shard i/n` for i = 0, 1, 2 merged by `fasp
+// Shards and merge: `fasp mc --shard i/n` for i = 0, 1, 2 merged by `fasp
 // merge` give exactly the files of one run; a missing, duplicated or foreign shard, or a
 // shard with a tampered record, is refused with exit 2 and a message naming it.
 #include <catch2/catch.hpp>

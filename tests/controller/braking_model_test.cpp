@@ -1,4 +1,4 @@
-// Braking models of the supervisor (issue 11, controller::BrakingModel): what each one
+// Braking models of the supervisor (controller::BrakingModel): what each one
 // changes against the paper's scheme, checked against independent computations.
 #include <algorithm>
 #include <cmath>

@@ -265,10 +265,10 @@ TEST_CASE("conformance: every solve ends within its iteration and time budgets")
 }
 
 TEST_CASE("conformance: a problem whose RK4 step amplifies (tiny τ_av) ends with a status") {
-  // Issue 13: controller.lag_s = 0.00015 s. δs/(τ_av V) ≈ 200 ≫ 2.785, RK4's real
-  // stability limit: the discrete lag mode grows by ~1e8 per node. Whatever the backend
-  // makes of it, it returns within its default budget with a status (no hang, no throw),
-  // and a plan it calls solved satisfies (40).
+  // controller.lag_s = 0.00015 s, inside the documented range (0, inf): δs/(τ_av V) ≈ 200
+  // ≫ 2.785, RK4's real stability limit: the discrete lag mode grows by ~1e8 per node.
+  // Whatever the backend makes of it, it returns within its default budget with a status
+  // (no hang, no throw), and a plan it calls solved satisfies (40).
   const auto name = Backend();
   INFO("backend " << name);
   auto solver = fc::MakeSolver(name);
@@ -285,7 +285,7 @@ TEST_CASE("conformance: a problem whose RK4 step amplifies (tiny τ_av) ends wit
 
 namespace {
 
-// Two problems met by the closed loop (issue 11, steep friction steps), written inline:
+// Two problems met by the closed loop (steep friction steps), written inline:
 // the §IX road with a Matérn field and an ice patch (0.1–0.3) from 72 m with a hard step,
 // ego at 62.5 m braking at −5.6 m/s² (m_lower 0.669 → 0.135 at nodes 19–20); and the §X
 // ACC road with its snow→ice step made hard (0.335 → 0.135 from node 18), lead braking.

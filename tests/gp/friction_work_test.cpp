@@ -148,7 +148,7 @@ TEST_CASE("beyond a step the held tail has the Matérn std with the held amplitu
   const double double_integral = 2.0 * sum * (length / cells) / 3.0;
   CHECK(w.mean_J_per_kg == Approx(kG * mean_h * length).epsilon(1e-12));
   CHECK(w.std_J_per_kg == Approx(kG * amp_h * std::sqrt(double_integral)).epsilon(1e-9));
-  // The old reading (one fully correlated value over the held part) is ~1.5× larger here.
+  // The fully correlated reading (one value over the held part) is ~1.5× larger here.
   const double fully_correlated = kG * amp_h * length;
   CHECK(fully_correlated / w.std_J_per_kg > 1.3);
 }

@@ -1,4 +1,4 @@
-// Tests of the sequential (Kalman-filter) conditioning of closed-loop estimation (issue 17):
+// Tests of the sequential (Kalman-filter) conditioning of closed-loop estimation:
 // observations behind the ego folded one by one into gp::ObservationFilter, the rest (fleet
 // reports ahead, the newest own observations) given explicitly, answer every query at or
 // ahead of the filtered state exactly as the dense posterior (16) on all observations.

@@ -1,4 +1,4 @@
-# End-to-end tests of `fasp` under mpirun (issue 16), CTest label `mpi`. Registered only
+# End-to-end tests of `fasp` under mpirun, CTest label `mpi`. Registered only
 # when fasp is built with MPI (dist/CMakeLists.txt); without it `ctest -L mpi` runs nothing.
 if(NOT FASP_MPI_FOUND OR NOT MPIEXEC_EXECUTABLE)
   message(STATUS "fasp: MPI tests not registered (no MPI)")

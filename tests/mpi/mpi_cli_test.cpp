@@ -1,4 +1,4 @@
-// `fasp mc` and `fasp calibrate` under mpirun (issue 16 §1): 1, 2 and 3 ranks with --jobs 1
+// `fasp mc` and `fasp calibrate` under mpirun: 1, 2 and 3 ranks with --jobs 1
 // and 2 give byte-identical results files to one process with --jobs 1; a rank that dies
 // ends the job with a message naming the checkpoint, which --resume completes
 // byte-identically; refusals end every rank with exit 2; a binary whose MPI_Comm_rank is

@@ -1,4 +1,4 @@
-// A report that compares (issue 15 §2) and the reduced-run notice (§1): the z statistics
+// A report that compares and the reduced-run notice: the z statistics
 // against hand-computed values, an unchanged run shows no change at all, a shifted hit
 // rate or mean beyond MC error is flagged (and one within it is not), rows on one side
 // only are listed, and the first screen of a reduced run says so with its intervals.

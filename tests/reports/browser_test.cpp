@@ -1,4 +1,4 @@
-// Browser test of the HTML report (issue 7 §3, CTest label `browser`): a report built from
+// Browser test of the HTML report (CTest label `browser`): a report built from
 // the small fixture is opened in headless Chromium at a wide-screen and a phone size; the
 // DOM after load (the report's script records how many <img> decoded, the page and
 // viewport widths, and which table boxes are narrower than their tables) must show every

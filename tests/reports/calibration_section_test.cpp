@@ -1,4 +1,4 @@
-// "Calibration across roads" report section (issue 11): counts, verdict badges, the paper
+// "Calibration across roads" report section: counts, verdict badges, the paper
 // scheme beside ours, and honest notes for a missing or corrupt calibration.json.
 #include <catch2/catch.hpp>
 

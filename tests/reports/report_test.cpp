@@ -1,4 +1,4 @@
-// Tests of the HTML report (issue 7 §5): content of a report built from a small fixture,
+// Tests of the HTML report: content of a report built from a small fixture,
 // links that resolve, escaping of text from files, atomic replacement of index.html under
 // an injected failure and under SIGKILL half-way, and ReportError naming the bad file.
 #include <signal.h>

@@ -1,4 +1,4 @@
-// The report embeds a frame sequence's H.264 video (issue 15 §3): a <video> beside the
+// The report embeds a frame sequence's H.264 video: a <video> beside the
 // frame viewer when frames.json names one, copied with the report, and a named error when
 // the file it names is missing.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Calibration suite and hit attribution (issue 11): the attribution columns of runs.csv are
+// Calibration suite and hit attribution: the attribution columns of runs.csv are
 // consistent with their definition and with an independent computation of the true and the
 // planned friction work; the suite's table agrees with the per-road summaries; the braking
 // models are selectable and the paper's literal scheme is the struct default.

@@ -1,4 +1,4 @@
-// Closed-loop friction estimation (issue 17): off reproduces the paper's runs byte for byte
+// Closed-loop friction estimation: off reproduces the paper's runs byte for byte
 // (with or without an [estimation] table that leaves it off), on conditions the planning
 // posterior on the observations as they arrive, fleet reports with noise growing with age,
 // and the risk guarantee where the prior is right (small Monte Carlo, honest tolerance).

@@ -1,4 +1,4 @@
-// Tests of the closed-loop friction estimator (issue 17): on the plant over a range of
+// Tests of the closed-loop friction estimator: on the plant over a range of
 // constant and varying true friction, ABS and slip-slope observations separately are
 // unbiased within their stated noise (z = (μ̂ − μ(x)) / noise_std has mean ≈ 0 within
 // 3 standard errors and a spread not above 1 + tolerance: never overconfident); with

@@ -1,4 +1,4 @@
-// controller.lag_s against the RK4 steps of the lag mode of (3) (issue 13, first row): the
+// controller.lag_s against the RK4 steps of the lag mode of (3): the
 // stability limit itself, checked independently, and the scenario reader refusing a τ_av
 // below it with the reason at controller.lag_s (exit 2 in the CLI), for the MPC's step
 // over δs at V_f and for the lead vehicle's step over plant_step_s in ACC.

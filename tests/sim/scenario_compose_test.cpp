@@ -1,4 +1,4 @@
-// Scenario files compose (issue 14 §3, §4): `extends` chains give the same scenarios and the
+// Scenario files compose: `extends` chains give the same scenarios and the
 // same Monte Carlo results as the copied files they replaced (kept in tests/sim/fixtures/),
 // errors point at the file and line a value came from, and vehicle files change the plant.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Issue 11: the paper's literal braking scheme (controller.braking_model = "paper", set in the
+// The paper's literal braking scheme (controller.braking_model = "paper", set in the
 // shipped paper files) still reproduces Table I as it did before the calibrated default was
 // introduced. Reference: 400 runs per row, seed 1, measured on the paper scheme at the commit
 // that introduced braking_model (the scheme's code path is unchanged since): hits 6, 24, 42,

@@ -3,7 +3,7 @@
 // bench/solver_compare_bench.cpp.
 //
 // A sequence is the list of MPC problems (40) met by a closed loop at 20 Hz on the MPC's
-// own prediction model (issue 3 §3: apply the plan's first command to the particle model
+// own prediction model (apply the plan's first command to the particle model
 // (3), RK4 in time from controller/particle_model.h), in AEB mode (§IX: braking target
 // 30 m ahead, S* = 30 m while cruising, then shrinking) or in an ACC-like mode (a lead
 // braking ahead: shrinking available distance, spatially varying m_lower). Every problem
