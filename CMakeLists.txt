@@ -28,7 +28,7 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-# OpenDRIVE road files ([road] opendrive, sim/opendrive.cpp).
+# OpenDRIVE road files ([road] opendrive, sim/scenario/opendrive.cpp).
 find_package(pugixml REQUIRED)
 # The tests and the benchmarks are built by default when their packages are found (Catch2;
 # Google Benchmark and zlib), and then required when asked for explicitly. `make run` builds
@@ -135,6 +135,22 @@ function(fasp_module name)
   fasp_target_defaults(fasp_${name})
 endfunction()
 
+# fasp_submodule(<module> <part> [DEPS ...] [PRIVATE_DEPS ...]): a static library
+# fasp_<module>_<part> from the .cpp files of <module>/<part>/, its headers included as
+# "<module>/<part>/x.h" by it and by what links it, and nothing else.
+function(fasp_submodule module part)
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  set(tgt fasp_${module}_${part})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/*.cpp)
+  add_library(${tgt} STATIC ${srcs})
+  set(root ${PROJECT_BINARY_DIR}/include/${module}_${part})
+  fasp_build_tree_link(${CMAKE_CURRENT_SOURCE_DIR}/${part} ${root}/${module}/${part})
+  target_include_directories(${tgt} PUBLIC $<BUILD_INTERFACE:${root}>)
+  target_link_libraries(${tgt} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  fasp_target_defaults(${tgt})
+  fasp_unity_build(${tgt})
+endfunction()
+
 if(FASP_BUILD_TESTS)
   enable_testing()
   include(Catch)
@@ -167,7 +183,7 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(results/atomic_file.cpp DIRECTORY results PROPERTIES COMPILE_OPTIONS -Wno-restrict)
-  set_source_files_properties(sim/options_schema.cpp DIRECTORY sim PROPERTIES COMPILE_OPTIONS -Wno-restrict)
+  set_source_files_properties(sim/scenario/options_schema.cpp DIRECTORY sim PROPERTIES COMPILE_OPTIONS -Wno-restrict)
   set_source_files_properties(reports/reduced_run.cpp DIRECTORY reports PROPERTIES COMPILE_OPTIONS -Wno-restrict)
   if(FASP_BUILD_TESTS)
     set_source_files_properties(tests/mpi/mpi_cli_test.cpp DIRECTORY tests/mpi PROPERTIES COMPILE_OPTIONS -Wno-restrict)

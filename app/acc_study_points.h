@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "render/acc_study_figure.h"
-#include "sim/acc_study.h"
+#include "sim/studies/acc_study.h"
 
 namespace fasp::app {
 

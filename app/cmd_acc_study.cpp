@@ -15,8 +15,8 @@
 #include "dist/mpi_context.h"
 #include "render/acc_study_figure.h"
 #include "results/atomic_file.h"
-#include "sim/acc_study.h"
-#include "sim/calibration.h"
+#include "sim/studies/acc_study.h"
+#include "sim/studies/calibration.h"
 
 namespace fasp::app {
 

@@ -19,8 +19,8 @@
 #include "render/calibration_suite_figure.h"
 #include "results/atomic_file.h"
 #include "scene/builders.h"
-#include "sim/calibration.h"
-#include "sim/random_roads.h"
+#include "sim/studies/calibration.h"
+#include "sim/studies/random_roads.h"
 
 namespace fasp::app {
 

@@ -20,11 +20,11 @@
 #include "render/estimation_figure.h"
 #include "scene/builders.h"
 #include "results/atomic_file.h"
-#include "sim/calibration.h"
-#include "sim/closed_loop.h"
-#include "sim/estimation_study.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/studies/calibration.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/estimation_study.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace fasp::app {
 namespace {

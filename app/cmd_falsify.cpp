@@ -1,6 +1,6 @@
 // `fasp falsify`: over a space of roads (a space file, docs/falsify.md), the roads on which
 // the closed loop's hit rate exceeds the prescribed risk the most, by the cross-entropy
-// method or random search (sim/falsify.h); the worst ones verified by a fresh, independent
+// method or random search (sim/studies/falsify.h); the worst ones verified by a fresh, independent
 // estimate and written as scenario files, with search.csv, falsify.json and search.png.
 #include <algorithm>
 #include <cstdio>
@@ -10,8 +10,8 @@
 #include "render/falsify_figure.h"
 #include "results/atomic_file.h"
 #include "results/falsify_file.h"
-#include "sim/falsify.h"
-#include "sim/falsify_space.h"
+#include "sim/studies/falsify.h"
+#include "sim/studies/falsify_space.h"
 
 namespace fasp::app {
 namespace {
@@ -138,7 +138,7 @@ std::string WorstHeader(const FalsifyArgs& args, const sim::FalsifyOptions& o, c
   h += mc ? "# `fasp mc --scenario <this file>` repeats it ([monte_carlo] below).\n"
           : "# `fasp rare-event --scenario <this file> --runs " + std::to_string(v.runs) + " --level-runs " +
                 std::to_string(std::max(10, v.runs / 2)) + " --seed " + std::to_string(v.seed) + "` repeats it.\n";
-  h += "# Every value below is written by sim/falsify_space.cpp from the space's parameters.\n";
+  h += "# Every value below is written by sim/studies/falsify_space.cpp from the space's parameters.\n";
   return h;
 }
 

@@ -8,7 +8,7 @@
 #include "app/commands.h"
 #include "gp/friction_field.h"
 #include "results/atomic_file.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

@@ -1,5 +1,5 @@
 // `fasp keys`: every key a scenario file knows, with unit, default and allowed range, from the
-// field lists (sim/scenario_schema.h). `--markdown` prints the key tables of
+// field lists (sim/scenario/scenario_schema.h). `--markdown` prints the key tables of
 // docs/scenarios.md; `--update-doc FILE` rewrites that file's generated tables in place.
 #include <algorithm>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include "app/commands.h"
 #include "results/atomic_file.h"
-#include "sim/scenario_schema.h"
+#include "sim/scenario/scenario_schema.h"
 
 namespace fasp::app {
 

@@ -15,9 +15,9 @@
 #include "results/shard.h"
 #include "results/atomic_file.h"
 #include "results/sweep_table.h"
-#include "sim/monte_carlo.h"
-#include "sim/estimation_study.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/studies/estimation_study.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 namespace {

@@ -8,7 +8,7 @@
 #include "app/commands.h"
 #include "results/error.h"
 #include "results/shard_merge.h"
-#include "sim/seeding.h"
+#include "sim/run/seeding.h"
 
 namespace fasp::app {
 namespace {

@@ -18,8 +18,8 @@
 #include "app/commands.h"
 #include "render/misclass_figure.h"
 #include "results/atomic_file.h"
-#include "sim/misclass_study.h"
-#include "sim/scenario.h"
+#include "sim/studies/misclass_study.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 namespace {

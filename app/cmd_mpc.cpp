@@ -10,7 +10,7 @@
 #include "controller/mpc_problem.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

@@ -1,6 +1,6 @@
 // `fasp rare-event`: the hit probability of a scenario's controller on its road at
 // probabilities far below 1/N, by cross-entropy importance sampling of the road's standard
-// normal inputs (sim/rare_event.h), or by plain Monte Carlo through the same machinery.
+// normal inputs (sim/studies/rare_event.h), or by plain Monte Carlo through the same machinery.
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -9,9 +9,9 @@
 #include "dist/mpi_context.h"
 #include "results/atomic_file.h"
 #include "results/rare_event_file.h"
-#include "sim/monte_carlo.h"
-#include "sim/rare_event.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/studies/rare_event.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 namespace {

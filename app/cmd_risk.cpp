@@ -10,7 +10,7 @@
 #include "app/commands.h"
 #include "gp/friction_field.h"
 #include "gp/stopping_risk.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

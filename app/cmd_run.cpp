@@ -12,12 +12,12 @@
 #include "render/video_mp4.h"
 #include "results/atomic_file.h"
 #include "scene/builders.h"
-#include "sim/closed_loop.h"
-#include "sim/estimation_study.h"
-#include "sim/monte_carlo.h"
-#include "sim/run_log_io.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/estimation_study.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/run/run_log_io.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace fasp::app {
 

@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

@@ -13,7 +13,7 @@
 #include "controller/supervisor.h"
 #include "dist/mpi_context.h"
 #include "render/render_error.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

@@ -9,9 +9,9 @@
 #include "app/acc_study_points.h"
 #include "render/acc_study_figure.h"
 #include "render/calibration_suite_figure.h"
-#include "sim/acc_study.h"
+#include "sim/studies/acc_study.h"
 #include "render/estimation_figure.h"
-#include "sim/calibration.h"
+#include "sim/studies/calibration.h"
 #include "app/paper_sensitivity.h"
 #include "dist/mpi_context.h"
 
@@ -36,12 +36,12 @@
 #include "results/json_file.h"
 #include "results/mc_summary.h"
 #include "results/run_record.h"
-#include "sim/closed_loop.h"
-#include "sim/friction_survey.h"
-#include "sim/monte_carlo.h"
-#include "sim/run_log_io.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/friction_survey.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/run/run_log_io.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace fasp::app {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/monte_carlo.h"
+#include "sim/batch/monte_carlo.h"
 
 namespace fasp::app {
 

@@ -10,9 +10,9 @@
 #include "dist/mpi_context.h"
 #include "render/low_risk_figure.h"
 #include "results/rare_event_file.h"
-#include "sim/monte_carlo.h"
-#include "sim/rare_event.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/studies/rare_event.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 

@@ -18,8 +18,8 @@
 #include "render/sensitivity_figure.h"
 #include "results/atomic_file.h"
 #include "results/paired_difference.h"
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::app {
 namespace {
@@ -210,7 +210,7 @@ std::string Message(const Parameter& p, const std::vector<std::vector<Point>>& p
 }
 
 /// Rejects values the scenario reader would refuse for τ_av (a lag the RK4 steps of the
-/// MPC's model or of the lead cannot integrate stably; sim/scenario_schema.cpp).
+/// MPC's model or of the lead cannot integrate stably; sim/scenario/scenario_schema.cpp).
 void CheckLagValues(const Parameter& p, const sim::Scenario& base) {
   const controller::SupervisorOptions& c = base.controller;
   const double least = std::max(controller::MinStableLagS(c.horizon_m / c.intervals, c.target_speed_mps),

@@ -29,7 +29,7 @@
 #include "dist/mpi_context.h"
 #include "results/mc_summary.h"
 #include "results/run_record.h"
-#include "sim/mc_messages.h"
+#include "sim/batch/mc_messages.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 
 #include <vector>
 
-#include "sim/lead_vehicle.h"
-#include "sim/vehicle_plant.h"
+#include "sim/plant/lead_vehicle.h"
+#include "sim/plant/vehicle_plant.h"
 
 namespace {
 

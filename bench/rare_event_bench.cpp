@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "sim/monte_carlo.h"
-#include "sim/rare_event.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/studies/rare_event.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

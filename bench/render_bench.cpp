@@ -56,8 +56,8 @@
 #include "render/video_mp4.h"
 #include "scene/builders.h"
 #include "gp/friction_field.h"
-#include "sim/closed_loop.h"
-#include "sim/scenario.h"
+#include "sim/run/closed_loop.h"
+#include "sim/scenario/scenario.h"
 
 // ---- The previous PNG encoder (stb_image_write + zlib), for comparison only --------------
 namespace old_png {

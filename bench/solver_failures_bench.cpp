@@ -1,5 +1,5 @@
 // Diagnostic replay of MPC solver failures in closed-loop AEB runs:
-// runs the AEB closed loop of sim/closed_loop.cpp (supervisor + plant at the
+// runs the AEB closed loop of sim/run/closed_loop.cpp (supervisor + plant at the
 // scenario's rates, the truth of each run seed) with a recording decorator around the
 // chosen backend, and for every update whose solve did not succeed re-solves the same
 // problem with every backend, cold and warm (the supervisor's shifted warm start), and
@@ -16,7 +16,7 @@
 // friction step entering the horizon is infeasible for every backend".
 //
 // Not a timing benchmark (no Google Benchmark registration): a tool that shares the
-// bench/ build rule. AEB (obstacle) and ACC (lead) as in sim/closed_loop.cpp.
+// bench/ build rule. AEB (obstacle) and ACC (lead) as in sim/run/closed_loop.cpp.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,10 +31,10 @@
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
-#include "sim/scenario.h"
-#include "sim/lead_vehicle.h"
-#include "sim/seeding.h"
-#include "sim/vehicle_plant.h"
+#include "sim/scenario/scenario.h"
+#include "sim/plant/lead_vehicle.h"
+#include "sim/run/seeding.h"
+#include "sim/plant/vehicle_plant.h"
 
 namespace fc = fasp::controller;
 

@@ -1,7 +1,7 @@
 // The particle model (3) of the paper (§II-B), written once:
 //     ṡ = V,   V̇ = a_v − k_d V|V|,   ȧ_v = (a_vd − a_v)/τ_av,
 // its spatial form (6) dx/ds = f(x, u)/V for V > 0, and one classic RK4 step of each:
-//  * in time (ParticleRk4Step): the lead vehicle of §X (sim/lead_vehicle.cpp) and the
+//  * in time (ParticleRk4Step): the lead vehicle of §X (sim/plant/lead_vehicle.cpp) and the
 //    closed loops on the MPC's own prediction model in tests and benches;
 //  * in space (internal::SpatialRhs, the right side of (6), used by the RK4 of the
 //    MPC's dynamics (40b) in rk4_internal.h and by the fast backend's derivatives in

@@ -164,7 +164,7 @@ struct SupervisorOptions {
   /// See PriorModel. Without classes given (Supervisor::SetClasses) both are the stated class.
   PriorModel prior_model = PriorModel::kStated;
   /// See BrakingModel. The struct default is the paper's scheme; scenario files default to
-  /// the calibrated design (sim/scenario.cpp).
+  /// the calibrated design (sim/scenario/scenario.cpp).
   BrakingModel braking_model = BrakingModel::kPaper;
   /// Deceleration demanded by full braking under the ABS models [m/s²]. > 0. Assumption:
   /// 12 m/s² (≈ 1.2 g), above the friction limit of any road in the envelopes used, so the

@@ -1,7 +1,7 @@
 // The MPI world of this process, or a world of one when fasp was built without
 // MPI or was not started by mpirun/srun (then the binary behaves exactly as one process).
 // Only rank 0 writes files and prints; every rank runs the same command, so each Monte
-// Carlo batch is a collective step (sim/monte_carlo.cpp holds the scheduling). Messages are
+// Carlo batch is a collective step (sim/batch/monte_carlo.cpp holds the scheduling). Messages are
 // text: the results module's record lines, which carry every field at full precision.
 //
 // Waiting is done by polling (MPI_Test/MPI_Iprobe with 0.2 ms sleeps; a send polls without

@@ -11,9 +11,9 @@
 #include <string_view>
 
 #include "gp/friction_field.h"
-#include "sim/closed_loop.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace fasp::fuzz {
 

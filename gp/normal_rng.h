@@ -3,7 +3,7 @@
 // differ between standard libraries; std::mt19937_64's output sequence is specified
 // by the C++ standard. NormalRng draws uniforms from mt19937_64 (53-bit mantissa) and
 // turns them into normals with Marsaglia's polar method (the second value of each pair
-// is kept for the next call). Per-run seeds come from sim::MixSeed (sim/seeding.h).
+// is kept for the next call). Per-run seeds come from sim::MixSeed (sim/run/seeding.h).
 #pragma once
 
 #include <cstdint>

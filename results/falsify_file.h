@@ -26,7 +26,7 @@ struct FalsifyCandidateRow {
   std::vector<std::string> parameters;
   int runs = 0, failed = 0, hits = 0;
   double risk = 0.0;
-  /// (h + α)/((n + 1) α) and q_α(margin) / (½ V_0²) (sim/falsify.h; non-finite: written empty).
+  /// (h + α)/((n + 1) α) and q_α(margin) / (½ V_0²) (sim/studies/falsify.h; non-finite: written empty).
   double objective = 0.0, robustness = 0.0;
 };
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "scene/builders.h"
-#include "sim/estimation_study.h"
+#include "sim/studies/estimation_study.h"
 
 namespace fasp::scene {
 

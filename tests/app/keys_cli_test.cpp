@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/scenario_schema.h"
+#include "sim/scenario/scenario_schema.h"
 #include "tests/support/cli_harness.h"
 #include "tests/support/files.h"
 

@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/cli_harness.h"
 
 using fasp::testing::ReadFile;

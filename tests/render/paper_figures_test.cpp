@@ -18,9 +18,9 @@
 #include "render/image.h"
 #include "render/video_frames.h"
 #include "scene/builders.h"
-#include "sim/closed_loop.h"
-#include "sim/friction_survey.h"
-#include "sim/scenario.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/friction_survey.h"
+#include "sim/scenario/scenario.h"
 
 namespace fs = std::filesystem;
 using namespace fasp;

@@ -25,8 +25,8 @@
 #include "render/image.h"
 #include "render/video_frames.h"
 #include "scene/builders.h"
-#include "sim/closed_loop.h"
-#include "sim/scenario.h"
+#include "sim/run/closed_loop.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;

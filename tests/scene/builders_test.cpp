@@ -14,10 +14,10 @@
 
 #include "gp/friction_field.h"
 #include "scene/bands.h"
-#include "sim/closed_loop.h"
-#include "sim/friction_survey.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/friction_survey.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 #include "tests/gp/reference_field.h"
 
 namespace fs = std::filesystem;

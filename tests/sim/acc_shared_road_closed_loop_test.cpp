@@ -9,8 +9,8 @@
 #include <cmath>
 #include <string>
 
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

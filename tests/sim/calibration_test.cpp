@@ -14,10 +14,10 @@
 #include "gp/friction_field.h"
 #include "gp/normal.h"
 #include "results/run_record.h"
-#include "sim/calibration.h"
-#include "sim/closed_loop.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/studies/calibration.h"
+#include "sim/run/closed_loop.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 #include "tests/support/files.h"
 
 #include <nlohmann/json.hpp>

@@ -10,12 +10,12 @@
 #include <string>
 
 #include "gp/friction_field.h"
-#include "sim/closed_loop.h"
-#include "sim/estimation_study.h"
-#include "sim/friction_estimator.h"
-#include "sim/run_log_io.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/estimation_study.h"
+#include "sim/plant/friction_estimator.h"
+#include "sim/run/run_log_io.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 #include "tests/support/files.h"
 
 using fasp::testing::ReadFile;

@@ -1,4 +1,4 @@
-// Tests of the worst-road search (sim/falsify.h, sim/falsify_space.h): space files and their
+// Tests of the worst-road search (sim/studies/falsify.h, sim/studies/falsify_space.h): space files and their
 // errors, the map from the box to feasible roads, the objective against a sorted reference,
 // determinism, and the cross-entropy search against random search on a planted bad road of
 // the closed loop.
@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/falsify.h"
-#include "sim/falsify_space.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/studies/falsify.h"
+#include "sim/studies/falsify_space.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 #include "tests/support/files.h"
 
 namespace sim = fasp::sim;

@@ -3,7 +3,7 @@
 // unbiased within their stated noise (z = (μ̂ − μ(x)) / noise_std has mean ≈ 0 within
 // 3 standard errors and a spread not above 1 + tolerance: never overconfident); with
 // many observations of a constant road the posterior converges to the truth.
-#include "sim/friction_estimator.h"
+#include "sim/plant/friction_estimator.h"
 
 #include <catch2/catch.hpp>
 
@@ -12,7 +12,7 @@
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
-#include "sim/vehicle_plant.h"
+#include "sim/plant/vehicle_plant.h"
 
 namespace {
 

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <string>
 
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

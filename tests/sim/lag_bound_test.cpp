@@ -10,8 +10,8 @@
 #include <string>
 
 #include "controller/mpc_problem.h"
-#include "sim/lead_vehicle.h"
-#include "sim/scenario.h"
+#include "sim/plant/lead_vehicle.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
 namespace fc = fasp::controller;

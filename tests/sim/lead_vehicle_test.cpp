@@ -1,7 +1,7 @@
 // Tests of the lead vehicle (paper §X, particle model (3)): braking distance against the
 // closed form of (3) with k_d = 0, against an independent fine-step integration with drag
 // and spatially varying friction, cruise, braking trigger and the hold at V_f.
-#include "sim/lead_vehicle.h"
+#include "sim/plant/lead_vehicle.h"
 
 #include "controller/particle_model.h"
 

@@ -14,10 +14,10 @@
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
 #include "results/run_record.h"
-#include "sim/closed_loop.h"
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;

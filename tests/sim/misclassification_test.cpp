@@ -6,11 +6,11 @@
 #include <cmath>
 #include <string>
 
-#include "sim/closed_loop.h"
-#include "sim/misclass_study.h"
-#include "sim/rare_event.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/run/closed_loop.h"
+#include "sim/studies/misclass_study.h"
+#include "sim/studies/rare_event.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace sim = fasp::sim;
 

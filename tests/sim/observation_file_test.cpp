@@ -11,8 +11,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;

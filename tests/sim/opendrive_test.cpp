@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "sim/opendrive.h"
-#include "sim/scenario.h"
+#include "sim/scenario/opendrive.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-// The field lists (sim/scenario_schema.h): struct defaults equal the lists' defaults, the
+// The field lists (sim/scenario/scenario_schema.h): struct defaults equal the lists' defaults, the
 // committed docs/scenarios.md holds the generated key tables, and the effective parameters
 // are read from the struct (a scenario changed in code reports what it runs).
 #include <catch2/catch.hpp>
@@ -9,9 +9,9 @@
 #include <variant>
 
 #include "controller/supervisor.h"
-#include "sim/scenario.h"
-#include "sim/scenario_schema.h"
-#include "sim/vehicle_plant.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/scenario_schema.h"
+#include "sim/plant/vehicle_plant.h"
 #include "tests/support/files.h"
 
 namespace schema = fasp::sim::schema;

@@ -7,8 +7,8 @@
 #include <set>
 #include <string>
 
-#include "sim/random_roads.h"
-#include "sim/scenario.h"
+#include "sim/studies/random_roads.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

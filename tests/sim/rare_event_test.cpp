@@ -1,4 +1,4 @@
-// Tests of the rare-event estimator (sim/rare_event.h) on the idealised stopping event of
+// Tests of the rare-event estimator (sim/studies/rare_event.h) on the idealised stopping event of
 // (18)-(26), W_f < K over a stretch of a sampled road, whose probability the GP gives in
 // closed form: the estimate at 1e-6 against the exact value, the coverage of its interval
 // by repetition, the likelihood ratio against the densities, and plain Monte Carlo.
@@ -10,10 +10,10 @@
 #include "gp/friction_sampler.h"
 #include "gp/matern_kernel.h"
 #include "gp/normal.h"
-#include "sim/monte_carlo.h"
-#include "sim/rare_event.h"
-#include "sim/scenario.h"
-#include "sim/seeding.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/studies/rare_event.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/seeding.h"
 
 namespace gp = fasp::gp;
 namespace sim = fasp::sim;

@@ -11,12 +11,12 @@
 #include <sstream>
 
 #include "gp/friction_field.h"
-#include "sim/closed_loop.h"
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
-#include "sim/scenario_schema.h"
-#include "sim/seeding.h"
-#include "sim/vehicle_plant.h"
+#include "sim/run/closed_loop.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
+#include "sim/scenario/scenario_schema.h"
+#include "sim/run/seeding.h"
+#include "sim/plant/vehicle_plant.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;

@@ -3,7 +3,7 @@
 
 #include <set>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 using fasp::sim::ParseScenario;
 using fasp::sim::ScenarioError;

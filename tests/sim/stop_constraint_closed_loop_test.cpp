@@ -11,8 +11,8 @@
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
-#include "sim/closed_loop.h"
-#include "sim/scenario.h"
+#include "sim/run/closed_loop.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

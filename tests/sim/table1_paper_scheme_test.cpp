@@ -10,8 +10,8 @@
 #include <cmath>
 #include <string>
 
-#include "sim/monte_carlo.h"
-#include "sim/scenario.h"
+#include "sim/batch/monte_carlo.h"
+#include "sim/scenario/scenario.h"
 
 TEST_CASE("the paper scheme reproduces Table I within Monte Carlo error of its reference") {
   const auto set =

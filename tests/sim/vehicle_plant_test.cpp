@@ -2,7 +2,7 @@
 // pitch and load transfer, standstill, demand tracking, axle friction positions and
 // step-size convergence. Expected values are computed independently (drag law, static
 // load transfer m a h / L, the particle model (3) integrated separately).
-#include "sim/vehicle_plant.h"
+#include "sim/plant/vehicle_plant.h"
 
 #include <catch2/catch.hpp>
 
