@@ -41,7 +41,8 @@ std::vector<render::AccStudyPoint> AccStudyPoints(const std::vector<sim::AccStud
 
 Action RegisterAccStudy(CLI::App& app) {
   struct Args {
-    std::vector<std::string> suites = {DefaultAssetsDir() + "/calibration", DefaultAssetsDir() + "/acc_roads"};
+    std::vector<std::string> suites = {DefaultAssetsDir() + "/calibration",
+                                       DefaultAssetsDir() + "/acc_roads"};
     std::string models = "upper,shared_road";
     int runs = 1000;
     std::uint64_t seed = 1;
@@ -51,12 +52,15 @@ Action RegisterAccStudy(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "acc-study", "ACC lead models on the ACC roads of suite folders: hit rate against risk and following distance");
+      "acc-study",
+      "ACC lead models on the ACC roads of suite folders: hit rate against risk and following distance");
   cmd->add_option("--suite", args->suites, "Folders of road files (*.toml; the ACC ones are run)")
       ->capture_default_str();
   cmd->add_option("--models", args->models, "Lead models, comma-separated (upper, mean, shared_road)")
       ->capture_default_str();
-  cmd->add_option("--runs", args->runs, "Runs per road, risk and model")->check(CLI::Range(1, 100000000))->capture_default_str();
+  cmd->add_option("--runs", args->runs, "Runs per road, risk and model")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Base seed")->capture_default_str();
   cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
@@ -91,15 +95,16 @@ Action RegisterAccStudy(CLI::App& app) {
     bool interrupted = false;
     const std::vector<sim::AccStudyRow> rows = sim::RunAccStudy(files, o, args->out, &interrupted);
     if (interrupted) {
-      if (dist::IsRoot()) std::cerr << "fasp: interrupted; the batches finished so far are in " << args->out << "\n";
+      if (dist::IsRoot())
+        std::cerr << "fasp: interrupted; the batches finished so far are in " << args->out << "\n";
       return 130;
     }
     if (!dist::IsRoot()) return 0;
     if (rows.empty()) throw UsageError("no ACC road (scenario.mode = \"acc\") in the suite folders");
     render::DrawAccStudyFigure(AccStudyPoints(rows), "ACC lead models: hit rate against risk",
                                std::filesystem::path(args->out) / "acc_study.png");
-    std::printf("%-32s %-12s %-10s %6s %9s %17s %8s %9s %9s  %s\n", "road", "lead", "risk", "runs", "hit rate",
-                "95 % CI", "tol.", "gap [m]", "tgap [s]", "verdict");
+    std::printf("%-32s %-12s %-10s %6s %9s %17s %8s %9s %9s  %s\n", "road", "lead", "risk", "runs",
+                "hit rate", "95 % CI", "tol.", "gap [m]", "tgap [s]", "verdict");
     int holding = 0;
     for (const sim::AccStudyRow& r : rows) {
       holding += r.holds ? 1 : 0;
@@ -108,8 +113,8 @@ Action RegisterAccStudy(CLI::App& app) {
                   100 * r.ci95_high, 100 * r.upper_tolerance, r.pre_braking_gap_m, r.cruise_time_gap_s,
                   !r.holds ? "ABOVE RISK" : (r.at_least_0_3_alpha ? "holds" : "holds, < 0.3 α"));
     }
-    std::printf("%d of %zu rows keep hit rate <= risk + 3 sigma; table: %s/acc_study.csv\n", holding, rows.size(),
-                args->out.c_str());
+    std::printf("%d of %zu rows keep hit rate <= risk + 3 sigma; table: %s/acc_study.csv\n", holding,
+                rows.size(), args->out.c_str());
     return 0;
   };
 }

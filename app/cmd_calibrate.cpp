@@ -1,16 +1,16 @@
 // `fasp calibrate`: the calibration suite — every road of a suite folder at every
 // risk it sweeps, hit rate against the prescribed risk, with the verdict per row, a table
 // (calibration.csv/json) and a figure (calibration.png).
-#include <unistd.h>
-
-#include <cstdio>
-#include <memory>
-#include <filesystem>
-#include <cstdlib>
-#include <csignal>
 #include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
+
+#include <unistd.h>
 
 #include "app/assets_dir.h"
 #include "app/build_info.h"
@@ -39,28 +39,32 @@ Action RegisterCalibrate(CLI::App& app) {
     std::uint64_t road_seed = 1;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "calibrate", "Calibration suite: hit rate against prescribed risk on many roads");
+  CLI::App* cmd =
+      app.add_subcommand("calibrate", "Calibration suite: hit rate against prescribed risk on many roads");
   CLI::Option* suite =
       cmd->add_option("--suite", args->suite, "Folder of road files (*.toml, each sweeping controller.risk)")
           ->capture_default_str();
-  cmd->add_option("--random-roads", args->random_roads,
-                  "Instead of a suite folder: K random roads (AEB/ACC, uniform/Matern, steps, patches, camera), "
-                  "written to OUT/roads/ and run")
+  cmd->add_option(
+         "--random-roads", args->random_roads,
+         "Instead of a suite folder: K random roads (AEB/ACC, uniform/Matern, steps, patches, camera), "
+         "written to OUT/roads/ and run")
       ->check(CLI::Range(1, 100000))
       ->excludes(suite);
   cmd->add_option("--road-seed", args->road_seed, "Seed of the random roads (with --random-roads)")
       ->capture_default_str();
-  cmd->add_option("--runs", args->runs, "Runs per road and risk")->check(CLI::Range(1, 100000000))->capture_default_str();
+  cmd->add_option("--runs", args->runs, "Runs per road and risk")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
   cmd->add_option("--seed", args->seed, "Base seed")->capture_default_str();
   cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   AddSolverOption(cmd, &args->solver, "Override controller.solver");
   AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_flag("--json", args->json, "Print calibration.json");
-  cmd->add_flag("--resume", args->resume,
-                "Continue an interrupted suite: finished rows are read from OUT, the interrupted one continues "
-                "from its checkpoint (the same command and options as before)");
+  cmd->add_flag(
+      "--resume", args->resume,
+      "Continue an interrupted suite: finished rows are read from OUT, the interrupted one continues "
+      "from its checkpoint (the same command and options as before)");
   AddMpiFooter(cmd);
 
   return [args]() {
@@ -80,8 +84,9 @@ Action RegisterCalibrate(CLI::App& app) {
       if (dist::IsRoot()) {
         suite_dir = (std::filesystem::path(args->out) / "roads").string();
       } else {
-        private_roads.dir = std::filesystem::temp_directory_path() /
-                            ("fasp-roads-" + std::to_string(::getpid()) + "-rank" + std::to_string(dist::Rank()));
+        private_roads.dir =
+            std::filesystem::temp_directory_path() /
+            ("fasp-roads-" + std::to_string(::getpid()) + "-rank" + std::to_string(dist::Rank()));
         suite_dir = private_roads.dir.string();
       }
       std::filesystem::create_directories(suite_dir);
@@ -109,11 +114,12 @@ Action RegisterCalibrate(CLI::App& app) {
     }
     // What a --resume must match: the build and every option that changes a result.
     o.resume_identity = std::string("fasp ") + BuildGitCommit() + "; " +
-                        (args->random_roads > 0 ? "random roads " + std::to_string(args->random_roads) + " seed " +
-                                                      std::to_string(args->road_seed)
-                                                : "suite " + std::filesystem::absolute(suite_dir).lexically_normal().string()) +
-                        "; runs " + std::to_string(args->runs) + "; seed " + std::to_string(args->seed) + "; solver " +
-                        (args->solver.empty() ? "(files)" : args->solver) + "; braking model " +
+                        (args->random_roads > 0
+                             ? "random roads " + std::to_string(args->random_roads) + " seed " +
+                                   std::to_string(args->road_seed)
+                             : "suite " + std::filesystem::absolute(suite_dir).lexically_normal().string()) +
+                        "; runs " + std::to_string(args->runs) + "; seed " + std::to_string(args->seed) +
+                        "; solver " + (args->solver.empty() ? "(files)" : args->solver) + "; braking model " +
                         (args->braking_model.empty() ? "(files)" : args->braking_model);
     o.solver = args->solver;
     if (!args->braking_model.empty()) {
@@ -124,8 +130,9 @@ Action RegisterCalibrate(CLI::App& app) {
     const sim::CalibrationResult r = sim::RunCalibration(files, o, args->out);
     if (r.interrupted) {
       if (dist::IsRoot()) {
-        std::cerr << "fasp: interrupted; the rows finished so far and a checkpoint of the interrupted one are in "
-                  << args->out << " (continue with the same command and --resume)\n";
+        std::cerr
+            << "fasp: interrupted; the rows finished so far and a checkpoint of the interrupted one are in "
+            << args->out << " (continue with the same command and --resume)\n";
       }
       return 130;
     }
@@ -146,8 +153,9 @@ Action RegisterCalibrate(CLI::App& app) {
                   row.hits_friction, row.hits_controller, row.pre_braking,
                   !row.holds ? "ABOVE RISK" : (row.too_conservative ? "holds, conservative" : "holds"));
     }
-    std::printf("%d of %zu rows keep hit rate <= risk + 3 sigma; wall time %.1f s; table: %s/calibration.csv\n",
-                holding, r.rows.size(), r.wall_time_s, args->out.c_str());
+    std::printf(
+        "%d of %zu rows keep hit rate <= risk + 3 sigma; wall time %.1f s; table: %s/calibration.csv\n",
+        holding, r.rows.size(), r.wall_time_s, args->out.c_str());
     return 0;
   };
 }

@@ -18,13 +18,13 @@
 
 #include "app/commands.h"
 #include "render/estimation_figure.h"
-#include "scene/builders.h"
 #include "results/atomic_file.h"
-#include "sim/studies/calibration.h"
+#include "scene/builders.h"
 #include "sim/run/closed_loop.h"
-#include "sim/studies/estimation_study.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/calibration.h"
+#include "sim/studies/estimation_study.h"
 
 namespace fasp::app {
 namespace {
@@ -37,7 +37,9 @@ std::string Fmt(const char* f, double v) {
 }
 
 nlohmann::ordered_json ArmJson(const sim::StudyArm& a) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
   return {{"runs", a.runs},
           {"hits", a.hits},
           {"hit_rate", a.hit_rate},
@@ -58,7 +60,9 @@ nlohmann::ordered_json ArmJson(const sim::StudyArm& a) {
 }
 
 nlohmann::ordered_json ScoreJson(const sim::TruthScore& t, const sim::TruthScoreOptions& o) {
-  auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); };
+  auto num = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
   return {{"ahead_m", o.ahead_m},
           {"step_m", o.step_m},
           {"threshold", o.threshold},
@@ -91,22 +95,30 @@ Action RegisterEstimation(CLI::App& app) {
       "estimation", "Closed-loop friction estimation study: the same runs with and without estimation");
   cmd->add_option("--scenario", args->scenarios, "Scenario file(s) (TOML; [[sweep]] rows each become a row)");
   cmd->add_option("--suite", args->suite, "A folder of scenario files (e.g. assets/calibration)");
-  cmd->add_option("--runs", args->runs, "Runs per row and arm")->check(CLI::Range(1, 100000000))->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Base seed (run k: MixSeed(seed, k), as fasp mc)")->capture_default_str();
+  cmd->add_option("--runs", args->runs, "Runs per row and arm")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Base seed (run k: MixSeed(seed, k), as fasp mc)")
+      ->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
   AddBrakingModelOption(cmd, &args->braking_model);
   cmd->add_option("--figure-run", args->figure_run, "Run index of the posterior-band figure (first row)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
 
   cmd->add_option("--score-ahead", args->score.ahead_m,
                   "Truth score: the road ahead of the ego scored at each moment [m] (1 m spacing)")
-      ->check(CLI::Range(1.0, 1e4))->capture_default_str();
-  cmd->add_option("--score-step", args->score.step_m, "Truth score: a moment every this much of the ego's travel [m]")
-      ->check(CLI::Range(0.01, 1e4))->capture_default_str();
+      ->check(CLI::Range(1.0, 1e4))
+      ->capture_default_str();
+  cmd->add_option("--score-step", args->score.step_m,
+                  "Truth score: a moment every this much of the ego's travel [m]")
+      ->check(CLI::Range(0.01, 1e4))
+      ->capture_default_str();
   cmd->add_option("--score-threshold", args->score.threshold,
                   "Truth score: the RMS error of the posterior mean ahead below which it counts as settled")
-      ->check(CLI::Range(1e-6, 10.0))->capture_default_str();
+      ->check(CLI::Range(1e-6, 10.0))
+      ->capture_default_str();
 
   return [args]() {
     std::vector<std::filesystem::path> files;
@@ -121,20 +133,26 @@ Action RegisterEstimation(CLI::App& app) {
     for (const auto& f : files) {
       sim::ScenarioSet set = sim::LoadScenarioFile(f, ScenarioReadOptions());
       for (sim::Scenario s : set.combinations) {
-        if (!args->braking_model.empty()) controller::ParseBrakingModel(args->braking_model, &s.controller.braking_model);
+        if (!args->braking_model.empty())
+          controller::ParseBrakingModel(args->braking_model, &s.controller.braking_model);
         sim::Scenario on = s;
         on.estimation.enabled = true;
         if (const std::string caveat = sim::EstimationBrakingCaveat(on); !caveat.empty() && !warned) {
           std::fprintf(stderr, "fasp: warning: %s: %s\n", f.string().c_str(), caveat.c_str());
           warned = true;
         }
-        if (s.label.empty()) s.label = s.name;
-        else s.label = s.name + " · " + s.label;
+        if (s.label.empty())
+          s.label = s.name;
+        else
+          s.label = s.name + " · " + s.label;
         rows.push_back(std::move(s));
       }
     }
     std::ostringstream md;
-    md << "| row | α | runs | hit off | hit on | on ≤ α + 3σ | pre-braking off | on | Δ (paired) | stop time off [s] | on | Δt (paired) | obs/run (ABS, slip) | z ABS mean/rms | z slip mean/rms | friction hits off/on | truth | RMSE ahead prior → posterior | z ahead mean/sd | settled (median travel) |\n";
+    md << "| row | α | runs | hit off | hit on | on ≤ α + 3σ | pre-braking off | on | Δ (paired) | stop time "
+          "off [s] | on | Δt (paired) | obs/run (ABS, slip) | z ABS mean/rms | z slip mean/rms | friction "
+          "hits off/on | truth | RMSE ahead prior → posterior | z ahead mean/sd | settled (median travel) "
+          "|\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     nlohmann::ordered_json j = nlohmann::ordered_json::array();
     int holds = 0;
@@ -161,31 +179,40 @@ Action RegisterEstimation(CLI::App& app) {
          << Fmt("%.2f", r.on.abs_z_rms) << " | " << Fmt("%+.2f", r.on.slip_z_mean) << " / "
          << Fmt("%.2f", r.on.slip_z_rms) << " | " << r.off.friction_hits << "/" << r.on.friction_hits << " | "
          << r.truth << " | " << Fmt("%.4f", sc.prior_rmse) << " → " << Fmt("%.4f", sc.posterior_rmse) << " | "
-         << Fmt("%+.2f", sc.z_mean) << " / " << Fmt("%.2f", sc.z_std) << " | " << sc.settled_runs << "/" << r.on.runs
-         << " (" << Fmt("%.0f m", sc.settle_distance_median_m) << ") |\n";
-      j.push_back({{"row", r.label},
-                   {"risk", r.risk},
-                   {"off", ArmJson(r.off)},
-                   {"on", ArmJson(r.on)},
-                   {"on_holds_risk_3sigma", hold},
-                   {"paired_pre_braking_diff", std::isfinite(r.paired_diff) ? nlohmann::ordered_json(r.paired_diff) : nullptr},
-                   {"paired_pre_braking_diff_se", std::isfinite(r.paired_diff_se) ? nlohmann::ordered_json(r.paired_diff_se) : nullptr},
-                   {"paired_stop_time_diff_s", std::isfinite(r.paired_time_diff) ? nlohmann::ordered_json(r.paired_time_diff) : nullptr},
-                   {"paired_stop_time_diff_se_s", std::isfinite(r.paired_time_diff_se) ? nlohmann::ordered_json(r.paired_time_diff_se) : nullptr},
-                   {"truth", r.truth},
-                   {"truth_score", ScoreJson(sc, args->score)}});
-      std::printf("%-60s α=%-6.3g hit off %5.1f%%  on %5.1f%% (±%.1f) %s  pre-braking %s -> %s  stop %.2f -> %.2f s  obs %.1f (ABS %.1f z %s/%s, slip %.1f z %s/%s)  truth %s: RMSE ahead %s -> %s, z %s/%s, settled %d/%d (%s)\n",
-                  r.label.c_str(), r.risk, 100 * r.off.hit_rate, 100 * r.on.hit_rate, 100 * r.on.hit_rate_se,
-                  hold ? "holds" : "ABOVE", Fmt(f, unit * pb_off).c_str(), Fmt(f, unit * pb_on).c_str(),
-                  r.off.stop_time_s, r.on.stop_time_s, r.on.observations, r.on.abs_observations,
-                  Fmt("%+.2f", r.on.abs_z_mean).c_str(), Fmt("%.2f", r.on.abs_z_rms).c_str(), r.on.slip_observations,
-                  Fmt("%+.2f", r.on.slip_z_mean).c_str(), Fmt("%.2f", r.on.slip_z_rms).c_str(), r.truth.c_str(),
-                  Fmt("%.4f", sc.prior_rmse).c_str(), Fmt("%.4f", sc.posterior_rmse).c_str(),
-                  Fmt("%+.2f", sc.z_mean).c_str(), Fmt("%.2f", sc.z_std).c_str(), sc.settled_runs, r.on.runs,
-                  Fmt("%.0f m", sc.settle_distance_median_m).c_str());
+         << Fmt("%+.2f", sc.z_mean) << " / " << Fmt("%.2f", sc.z_std) << " | " << sc.settled_runs << "/"
+         << r.on.runs << " (" << Fmt("%.0f m", sc.settle_distance_median_m) << ") |\n";
+      j.push_back(
+          {{"row", r.label},
+           {"risk", r.risk},
+           {"off", ArmJson(r.off)},
+           {"on", ArmJson(r.on)},
+           {"on_holds_risk_3sigma", hold},
+           {"paired_pre_braking_diff",
+            std::isfinite(r.paired_diff) ? nlohmann::ordered_json(r.paired_diff) : nullptr},
+           {"paired_pre_braking_diff_se",
+            std::isfinite(r.paired_diff_se) ? nlohmann::ordered_json(r.paired_diff_se) : nullptr},
+           {"paired_stop_time_diff_s",
+            std::isfinite(r.paired_time_diff) ? nlohmann::ordered_json(r.paired_time_diff) : nullptr},
+           {"paired_stop_time_diff_se_s",
+            std::isfinite(r.paired_time_diff_se) ? nlohmann::ordered_json(r.paired_time_diff_se) : nullptr},
+           {"truth", r.truth},
+           {"truth_score", ScoreJson(sc, args->score)}});
+      std::printf(
+          "%-60s α=%-6.3g hit off %5.1f%%  on %5.1f%% (±%.1f) %s  pre-braking %s -> %s  stop %.2f -> %.2f s  "
+          "obs %.1f (ABS %.1f z %s/%s, slip %.1f z %s/%s)  truth %s: RMSE ahead %s -> %s, z %s/%s, settled "
+          "%d/%d (%s)\n",
+          r.label.c_str(), r.risk, 100 * r.off.hit_rate, 100 * r.on.hit_rate, 100 * r.on.hit_rate_se,
+          hold ? "holds" : "ABOVE", Fmt(f, unit * pb_off).c_str(), Fmt(f, unit * pb_on).c_str(),
+          r.off.stop_time_s, r.on.stop_time_s, r.on.observations, r.on.abs_observations,
+          Fmt("%+.2f", r.on.abs_z_mean).c_str(), Fmt("%.2f", r.on.abs_z_rms).c_str(), r.on.slip_observations,
+          Fmt("%+.2f", r.on.slip_z_mean).c_str(), Fmt("%.2f", r.on.slip_z_rms).c_str(), r.truth.c_str(),
+          Fmt("%.4f", sc.prior_rmse).c_str(), Fmt("%.4f", sc.posterior_rmse).c_str(),
+          Fmt("%+.2f", sc.z_mean).c_str(), Fmt("%.2f", sc.z_std).c_str(), sc.settled_runs, r.on.runs,
+          Fmt("%.0f m", sc.settle_distance_median_m).c_str());
       std::fflush(stdout);
     }
-    md << "\n" << holds << " of " << rows.size() << " rows keep the hit rate with estimation <= α + 3 σ_MC.\n";
+    md << "\n"
+       << holds << " of " << rows.size() << " rows keep the hit rate with estimation <= α + 3 σ_MC.\n";
     const std::filesystem::path out(args->out);
     results::WriteFileAtomic(out / "estimation.md", md.str());
     results::WriteFileAtomic(out / "estimation.json", j.dump(2) + "\n");
@@ -204,8 +231,8 @@ Action RegisterEstimation(CLI::App& app) {
                   s.label.c_str(), args->figure_run, s.controller.risk);
     const scene::EstimationScene plot = scene::BuildEstimationScene(log, s, 4, from, to, title);
     render::DrawEstimationFigure(plot, out / "posterior_bands.png");
-    std::printf("%d of %zu rows hold; %s/estimation.md, estimation.json, posterior_bands.png\n", holds, rows.size(),
-                args->out.c_str());
+    std::printf("%d of %zu rows hold; %s/estimation.md, estimation.json, posterior_bands.png\n", holds,
+                rows.size(), args->out.c_str());
     return 0;
   };
 }

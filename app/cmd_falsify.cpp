@@ -85,7 +85,8 @@ struct FalsifyArgs {
   bool json = false;
 };
 
-results::FalsifySummary SummaryOf(const FalsifyArgs& args, const sim::FalsifySpace& space, const sim::FalsifyOptions& o,
+results::FalsifySummary SummaryOf(const FalsifyArgs& args, const sim::FalsifySpace& space,
+                                  const sim::FalsifyOptions& o,
                                   const std::vector<sim::FalsifySearch>& searches) {
   results::FalsifySummary s;
   s.space_file = args.space;
@@ -104,8 +105,8 @@ results::FalsifySummary SummaryOf(const FalsifyArgs& args, const sim::FalsifySpa
 }
 
 // Everything about a worst road but its verification.
-void DescribeWorstRoad(const sim::FalsifySpace& space, const sim::FalsifyPick& p, int rank, const std::string& stem,
-                       results::FalsifyWorstRoad* w) {
+void DescribeWorstRoad(const sim::FalsifySpace& space, const sim::FalsifyPick& p, int rank,
+                       const std::string& stem, results::FalsifyWorstRoad* w) {
   w->rank = rank;
   w->file = "worst/" + stem + ".toml";
   w->method = sim::ToString(p.search->method);
@@ -122,22 +123,25 @@ void DescribeWorstRoad(const sim::FalsifySpace& space, const sim::FalsifyPick& p
 
 // The comment lines heading a worst road's file: what it is, its search score, its verification
 // and the command that repeats the verification.
-std::string WorstHeader(const FalsifyArgs& args, const sim::FalsifyOptions& o, const results::FalsifyWorstRoad& w) {
+std::string WorstHeader(const FalsifyArgs& args, const sim::FalsifyOptions& o,
+                        const results::FalsifyWorstRoad& w) {
   const results::FalsifyVerification& v = w.verified;
   const bool mc = v.method == "mc";
-  std::string h = "# Worst road " + std::to_string(w.rank) + " of `fasp falsify --space " + args.space + " --seed " +
-                  std::to_string(o.seed) + " --budget " + std::to_string(o.budget_runs) + " --runs-per-candidate " +
-                  std::to_string(o.runs_per_candidate) + "` (" + MethodLabel(*sim::ParseFalsifyMethod(w.method)) +
-                  ", candidate " + std::to_string(w.candidate) + "):\n# " + w.description + ".\n";
+  std::string h = "# Worst road " + std::to_string(w.rank) + " of `fasp falsify --space " + args.space +
+                  " --seed " + std::to_string(o.seed) + " --budget " + std::to_string(o.budget_runs) +
+                  " --runs-per-candidate " + std::to_string(o.runs_per_candidate) + "` (" +
+                  MethodLabel(*sim::ParseFalsifyMethod(w.method)) + ", candidate " +
+                  std::to_string(w.candidate) + "):\n# " + w.description + ".\n";
   h += "# Search: " + std::to_string(w.runs) + " runs, " + std::to_string(w.hits) +
        " hits, objective (hits + risk)/((runs + 1) risk) = " + G(w.objective, "%.4g") + ".\n";
-  h += "# Verified: hit rate " + PercentEstimateText(v.hit) + " at risk " + G(100.0 * v.risk, "%.3g") + " % (" +
-       G(v.hit.p / v.risk, "%.3g") + " x risk): " + v.verdict + ", by " +
+  h += "# Verified: hit rate " + PercentEstimateText(v.hit) + " at risk " + G(100.0 * v.risk, "%.3g") +
+       " % (" + G(v.hit.p / v.risk, "%.3g") + " x risk): " + v.verdict + ", by " +
        (mc ? "plain Monte Carlo" : "cross-entropy importance sampling") + ", " + std::to_string(v.runs) +
        " runs, seed " + std::to_string(v.seed) + ".\n";
   h += mc ? "# `fasp mc --scenario <this file>` repeats it ([monte_carlo] below).\n"
           : "# `fasp rare-event --scenario <this file> --runs " + std::to_string(v.runs) + " --level-runs " +
-                std::to_string(std::max(10, v.runs / 2)) + " --seed " + std::to_string(v.seed) + "` repeats it.\n";
+                std::to_string(std::max(10, v.runs / 2)) + " --seed " + std::to_string(v.seed) +
+                "` repeats it.\n";
   h += "# Every value below is written by sim/studies/falsify_space.cpp from the space's parameters.\n";
   return h;
 }
@@ -159,18 +163,20 @@ std::vector<render::SearchTraceSeries> SeriesOf(const std::vector<sim::FalsifySe
 void PrintSummary(const results::FalsifySummary& summary) {
   for (const results::FalsifySearchSummary& s : summary.searches) {
     const std::string first =
-        s.runs_to_first_exceedance ? ", the first after " + std::to_string(*s.runs_to_first_exceedance) + " runs" : "";
+        s.runs_to_first_exceedance
+            ? ", the first after " + std::to_string(*s.runs_to_first_exceedance) + " runs"
+            : "";
     std::printf(
         "%s: %d candidates, %lld runs; best objective %s x risk (candidate %d, after %lld runs); %d "
         "candidates hit more often than their risk%s\n",
-        s.method.c_str(), s.candidates, s.runs, G(s.best_objective, "%.4g").c_str(), s.best_candidate, s.runs_to_best,
-        s.exceedances, first.c_str());
+        s.method.c_str(), s.candidates, s.runs, G(s.best_objective, "%.4g").c_str(), s.best_candidate,
+        s.runs_to_best, s.exceedances, first.c_str());
   }
   for (const results::FalsifyWorstRoad& w : summary.worst) {
     std::printf("%s: %s\n  verified hit rate %s at risk %s %% (%s x risk, %s; %s, %d runs)\n", w.file.c_str(),
-                w.description.c_str(), PercentEstimateText(w.verified.hit).c_str(), G(100.0 * w.verified.risk).c_str(),
-                G(w.verified.hit.p / w.verified.risk).c_str(), w.verified.verdict.c_str(), w.verified.method.c_str(),
-                w.verified.runs);
+                w.description.c_str(), PercentEstimateText(w.verified.hit).c_str(),
+                G(100.0 * w.verified.risk).c_str(), G(w.verified.hit.p / w.verified.risk).c_str(),
+                w.verified.verdict.c_str(), w.verified.method.c_str(), w.verified.runs);
   }
 }
 
@@ -185,24 +191,31 @@ Action RegisterFalsify(CLI::App& app) {
                   "docs/falsify.md, assets/falsify/)")
       ->required();
   cmd->add_option("--out", args->out,
-                  "Output directory: search.csv, falsify.json, search.png, worst/*.toml (created if its parent exists)")
+                  "Output directory: search.csv, falsify.json, search.png, worst/*.toml (created if its "
+                  "parent exists)")
       ->required();
-  cmd->add_option("--budget", args->budget, "Closed-loop runs the search may spend, per method (default 20000)")
+  cmd->add_option("--budget", args->budget,
+                  "Closed-loop runs the search may spend, per method (default 20000)")
       ->check(CLI::Range(1LL, 1'000'000'000LL));
   cmd->add_option("--seed", args->seed, "Base seed (candidates, their batches and the verifications)");
   cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
-  cmd->add_option("--method", args->method, "ce (cross-entropy over the box) or random (uniform random search)")
+  cmd->add_option("--method", args->method,
+                  "ce (cross-entropy over the box) or random (uniform random search)")
       ->check(CLI::IsMember(sim::FalsifyMethodNames()));
-  cmd->add_flag("--compare", args->compare,
-                "Also run the other method with the same budget and seed: falsify.json and search.png compare them, "
-                "and the worst roads are taken from both");
-  cmd->add_option("--runs-per-candidate", args->runs_per_candidate, "Runs of each candidate road (default 100)")
+  cmd->add_flag(
+      "--compare", args->compare,
+      "Also run the other method with the same budget and seed: falsify.json and search.png compare them, "
+      "and the worst roads are taken from both");
+  cmd->add_option("--runs-per-candidate", args->runs_per_candidate,
+                  "Runs of each candidate road (default 100)")
       ->check(CLI::Range(10, 100000));
   cmd->add_option("--population", args->population, "Candidates per cross-entropy iteration (default 20)")
       ->check(CLI::Range(4, 10000));
-  cmd->add_option("--elite-fraction", args->elite_fraction, "Elite share of an iteration, in (0, 0.5] (default 0.3)")
+  cmd->add_option("--elite-fraction", args->elite_fraction,
+                  "Elite share of an iteration, in (0, 0.5] (default 0.3)")
       ->check(CLI::Range(1e-6, 0.5));
-  cmd->add_option("--top", args->top, "Worst roads to verify and write (default 3)")->check(CLI::Range(1, 100));
+  cmd->add_option("--top", args->top, "Worst roads to verify and write (default 3)")
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--verify-runs", args->verify_runs,
                   "Runs of each worst road's fresh estimate (plain Monte Carlo when risk x runs >= 10, else "
                   "cross-entropy importance sampling as fasp rare-event; default 2000)")
@@ -220,7 +233,8 @@ Action RegisterFalsify(CLI::App& app) {
     o.seed = args->seed;
     if (o.budget_runs < o.runs_per_candidate) {
       throw UsageError("--budget " + std::to_string(o.budget_runs) + " is less than --runs-per-candidate " +
-                       std::to_string(o.runs_per_candidate) + ": the search could not run a single candidate");
+                       std::to_string(o.runs_per_candidate) +
+                       ": the search could not run a single candidate");
     }
     o.Validate();
     const std::filesystem::path dir(args->out);
@@ -255,8 +269,8 @@ Action RegisterFalsify(CLI::App& app) {
                                (road.spatially_uniform ? "_uniform" : "_matern");
       results::FalsifyWorstRoad w;
       try {
-        w.verified =
-            sim::VerifyHitRate(p.candidate->road, stem, args->verify_runs, sim::VerificationSeed(o.seed, rank), run);
+        w.verified = sim::VerifyHitRate(p.candidate->road, stem, args->verify_runs,
+                                        sim::VerificationSeed(o.seed, rank), run);
       } catch (const sim::FalsifyInterrupted&) {
         std::cerr << "fasp: interrupted; nothing written to " << args->out << "\n";
         return 130;
@@ -278,10 +292,10 @@ Action RegisterFalsify(CLI::App& app) {
                              results::FalsifySearchCsv(sim::FalsifyParameterNames(space.mode), rows));
     const nlohmann::ordered_json j = results::ToJson(summary);
     results::WriteFileAtomic(dir / "falsify.json", j.dump(2) + "\n");
-    render::DrawFalsifySearchFigure(
-        SeriesOf(searches),
-        "Worst-road search on " + space.name + " (" + std::to_string(o.runs_per_candidate) + " runs per candidate)",
-        dir / "search.png");
+    render::DrawFalsifySearchFigure(SeriesOf(searches),
+                                    "Worst-road search on " + space.name + " (" +
+                                        std::to_string(o.runs_per_candidate) + " runs per candidate)",
+                                    dir / "search.png");
     if (args->json) {
       std::cout << j.dump(2) << '\n';
       return 0;

@@ -22,7 +22,8 @@ Action RegisterGp(CLI::App& app) {
     std::string csv;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("gp", "Friction field ahead of the ego on a grid, as CSV (eqs. 8-16, 37-38)");
+  CLI::App* cmd =
+      app.add_subcommand("gp", "Friction field ahead of the ego on a grid, as CSV (eqs. 8-16, 37-38)");
   cmd->add_option("--scenario", args->scenario, "Scenario file (TOML)")->required();
   cmd->add_option("--ego-m", args->ego_m, "Ego position S [m] (camera confidence counts from here)");
   cmd->add_option("--to-m", args->to_m, "Distance ahead of the ego to cover [m] (default 100)")

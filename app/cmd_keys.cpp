@@ -49,7 +49,8 @@ Action RegisterKeys(CLI::App& app) {
     }
     if (args->markdown) {
       for (size_t i = 0; i < names.size(); ++i) {
-        std::printf("%s### `[%s]`\n\n%s", i ? "\n" : "", names[i].c_str(), schema::KeysMarkdown(names[i]).c_str());
+        std::printf("%s### `[%s]`\n\n%s", i ? "\n" : "", names[i].c_str(),
+                    schema::KeysMarkdown(names[i]).c_str());
       }
       return 0;
     }

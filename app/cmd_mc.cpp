@@ -2,22 +2,22 @@
 // (then DIR/<label>/ per combination and DIR/table.csv, DIR/table.json, DIR/table_timing.json).
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <thread>
 
 #include "app/commands.h"
 #include "dist/mpi_context.h"
-#include "results/shard.h"
 #include "results/atomic_file.h"
+#include "results/shard.h"
 #include "results/sweep_table.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/studies/estimation_study.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/estimation_study.h"
 
 namespace fasp::app {
 namespace {
@@ -26,10 +26,11 @@ namespace {
 // Returns false when every run of the summary failed.
 bool ReportFailedRuns(const results::McSummary& sm, const std::string& where) {
   if (sm.runs_failed == 0) return true;
-  std::fprintf(stderr, "fasp: warning: %s: %lld run(s) failed and are left out of the statistics", where.c_str(),
-               static_cast<long long>(sm.runs_failed));
+  std::fprintf(stderr, "fasp: warning: %s: %lld run(s) failed and are left out of the statistics",
+               where.c_str(), static_cast<long long>(sm.runs_failed));
   if (!sm.failed_runs.empty()) {
-    std::fprintf(stderr, " (first: run %d: %s)", sm.failed_runs[0].run_index, sm.failed_runs[0].error.c_str());
+    std::fprintf(stderr, " (first: run %d: %s)", sm.failed_runs[0].run_index,
+                 sm.failed_runs[0].error.c_str());
   }
   std::fprintf(stderr, "; see failed_runs in summary.json and status in runs.csv\n");
   return sm.runs > 0;
@@ -42,7 +43,8 @@ std::pair<int, int> ParseShard(const std::string& text) {
   if (slash == std::string::npos) throw bad();
   const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
   auto digits = [](const std::string& s) {
-    return !s.empty() && s.size() <= 7 && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+    return !s.empty() && s.size() <= 7 &&
+           std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
   };
   if (!digits(a) || !digits(b)) throw bad();
   const int i = std::stoi(a), n = std::stoi(b);
@@ -85,9 +87,12 @@ Action RegisterMc(CLI::App& app) {
     std::string shard;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("mc", "Monte Carlo batch (and sweeps): hit rate against the prescribed risk");
-  cmd->add_option("--scenario", args->scenario, "Scenario file (TOML; [[sweep]] expands into a table)")->required();
-  cmd->add_option("--runs", args->runs, "Runs per scenario (default: monte_carlo.runs)")->check(CLI::Range(1, 100000000));
+  CLI::App* cmd =
+      app.add_subcommand("mc", "Monte Carlo batch (and sweeps): hit rate against the prescribed risk");
+  cmd->add_option("--scenario", args->scenario, "Scenario file (TOML; [[sweep]] expands into a table)")
+      ->required();
+  cmd->add_option("--runs", args->runs, "Runs per scenario (default: monte_carlo.runs)")
+      ->check(CLI::Range(1, 100000000));
   cmd->add_option("--seed", args->seed, "Base seed (default: monte_carlo.seed)");
   cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
@@ -117,7 +122,8 @@ Action RegisterMc(CLI::App& app) {
       for (const sim::Scenario& c : set.combinations) {
         if (caveat.empty()) caveat = sim::EstimationBrakingCaveat(c);
       }
-      if (!caveat.empty()) std::fprintf(stderr, "fasp: warning: %s: %s\n", args->scenario.c_str(), caveat.c_str());
+      if (!caveat.empty())
+        std::fprintf(stderr, "fasp: warning: %s: %s\n", args->scenario.c_str(), caveat.c_str());
     }
     // Only rank 0 writes (under MPI the other ranks may not even see its file system).
     if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
@@ -146,7 +152,8 @@ Action RegisterMc(CLI::App& app) {
         return 0;
       }
       if (r.interrupted) {
-        std::cerr << "fasp: interrupted; checkpoint in " << args->out << "/runs.partial.csv (continue with --resume)\n";
+        std::cerr << "fasp: interrupted; checkpoint in " << args->out
+                  << "/runs.partial.csv (continue with --resume)\n";
         return 130;
       }
       if (!ReportFailedRuns(r.summary, set.base.name)) {
@@ -156,8 +163,8 @@ Action RegisterMc(CLI::App& app) {
       if (args->json) {
         std::cout << results::ToJson(r.summary).dump(2) << '\n';
       } else {
-        std::printf("%s\n%s; results in %s\n", r.summary.BriefReport().c_str(), r.timing.BriefReport().c_str(),
-                    args->out.c_str());
+        std::printf("%s\n%s; results in %s\n", r.summary.BriefReport().c_str(),
+                    r.timing.BriefReport().c_str(), args->out.c_str());
       }
       return 0;
     }

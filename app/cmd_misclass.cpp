@@ -18,8 +18,8 @@
 #include "app/commands.h"
 #include "render/misclass_figure.h"
 #include "results/atomic_file.h"
-#include "sim/studies/misclass_study.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/misclass_study.h"
 
 namespace fasp::app {
 namespace {
@@ -31,7 +31,9 @@ std::string MisclassFmt(const char* f, double v) {
   return b;
 }
 
-nlohmann::ordered_json Num(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+nlohmann::ordered_json Num(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
 
 struct Variant {
   bool uniform = true;
@@ -40,7 +42,8 @@ struct Variant {
   bool estimation = false;
 };
 
-sim::Scenario Apply(sim::Scenario s, const Variant& v, double estimation_speed_mps, double initial_speed_mps) {
+sim::Scenario Apply(sim::Scenario s, const Variant& v, double estimation_speed_mps,
+                    double initial_speed_mps) {
   if (initial_speed_mps > 0.0) s.initial_speed_mps = initial_speed_mps;
   s.friction.spatially_uniform = v.uniform;
   s.controller.risk = v.risk;
@@ -69,14 +72,20 @@ Action RegisterMisclass(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "misclass", "Misclassification study: stated vs mixture planner when the road may be another class");
-  cmd->add_option("--scenario", args->scenarios, "Scenario file(s) with [[friction.alternatives]] (AEB)")->required();
-  cmd->add_option("--runs", args->runs, "Runs per row")->check(CLI::Range(1, 100000000))->capture_default_str();
+  cmd->add_option("--scenario", args->scenarios, "Scenario file(s) with [[friction.alternatives]] (AEB)")
+      ->required();
+  cmd->add_option("--runs", args->runs, "Runs per row")
+      ->check(CLI::Range(1, 100000000))
+      ->capture_default_str();
   cmd->add_option("--stated-runs", args->stated_runs, "Runs per prior_model = stated row (default: --runs)")
       ->check(CLI::Range(0, 100000000));
-  cmd->add_option("--seed", args->seed, "Base seed (run k: MixSeed(seed, k), as fasp mc)")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Base seed (run k: MixSeed(seed, k), as fasp mc)")
+      ->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Worker threads (default: all cores)")->check(CLI::Range(0, 1024));
   cmd->add_option("--out", args->out, "Output directory (created if its parent exists)")->required();
-  cmd->add_option("--risks", args->risks, "Risks α of the rows")->check(CLI::Range(sim::kMinRisk, 0.5))->capture_default_str();
+  cmd->add_option("--risks", args->risks, "Risks α of the rows")
+      ->check(CLI::Range(sim::kMinRisk, 0.5))
+      ->capture_default_str();
   cmd->add_option("--estimation-speed-kph", args->estimation_speed_kph,
                   "Initial speed of the rows with estimation [km/h]")
       ->check(CLI::Range(1.0, 200.0))
@@ -95,7 +104,8 @@ Action RegisterMisclass(CLI::App& app) {
     results::RequireOutputDir(args->out, true);
     const std::filesystem::path out(args->out);
     std::ostringstream md;
-    md << "| file | road | α | planner | estimation | runs | hits | hit rate (95 % CI) | ≤ α + 3σ | misclassified runs "
+    md << "| file | road | α | planner | estimation | runs | hits | hit rate (95 % CI) | ≤ α + 3σ | "
+          "misclassified runs "
           "(hits) | pre-braking, all | correctly classified | misclassified |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -104,12 +114,15 @@ Action RegisterMisclass(CLI::App& app) {
     for (const std::string& file : args->scenarios) {
       const sim::ScenarioSet set = sim::LoadScenarioFile(file, ScenarioReadOptions());
       const sim::Scenario& base = set.base;
-      if (base.mode != sim::Mode::kAeb) throw UsageError("fasp misclass: " + file + " is not an AEB scenario");
-      if (!base.HasLiveAlternatives()) throw UsageError("fasp misclass: " + file + " has no [[friction.alternatives]] of nonzero probability");
+      if (base.mode != sim::Mode::kAeb)
+        throw UsageError("fasp misclass: " + file + " is not an AEB scenario");
+      if (!base.HasLiveAlternatives())
+        throw UsageError("fasp misclass: " + file +
+                         " has no [[friction.alternatives]] of nonzero probability");
       std::string alt;
       for (const sim::FrictionAlternative& a : base.alternatives) {
-        alt += (alt.empty() ? "" : ", ") + MisclassFmt("%.3g", 100 * a.probability) + " % " + MisclassFmt("%.2g", a.lower) + "–" +
-               MisclassFmt("%.2g", a.upper);
+        alt += (alt.empty() ? "" : ", ") + MisclassFmt("%.3g", 100 * a.probability) + " % " +
+               MisclassFmt("%.2g", a.lower) + "–" + MisclassFmt("%.2g", a.upper);
       }
       for (bool uniform : {true, false}) {
         for (double risk : args->risks) {
@@ -117,49 +130,58 @@ Action RegisterMisclass(CLI::App& app) {
             if (args->estimation != "both" && estimation != (args->estimation == "on")) continue;
             for (controller::PriorModel model : controller::kPriorModels) {
               const Variant v{uniform, risk, model, estimation};
-              const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
-              const int runs = model == controller::PriorModel::kStated && args->stated_runs > 0 ? args->stated_runs : args->runs;
+              const sim::Scenario s =
+                  Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
+              const int runs = model == controller::PriorModel::kStated && args->stated_runs > 0
+                                   ? args->stated_runs
+                                   : args->runs;
               const sim::MisclassArm a = sim::RunMisclassArm(s, runs, args->seed, args->jobs);
               const double sigma = std::sqrt(risk * (1.0 - risk) / a.runs);
               const bool holds = a.hit_rate <= risk + 3.0 * sigma;
-              const std::string road = uniform ? "uniform" : "Matérn ℓ = " + MisclassFmt("%.3g", s.friction.length_scale_m) + " m";
+              const std::string road =
+                  uniform ? "uniform" : "Matérn ℓ = " + MisclassFmt("%.3g", s.friction.length_scale_m) + " m";
               const std::string est =
-                  estimation ? "on, " + MisclassFmt("%.0f", args->estimation_speed_kph) + " km/h" : "off, " + MisclassFmt("%.0f", s.initial_speed_mps * 3.6) + " km/h";
-              md << "| " << std::filesystem::path(file).filename().string() << " (" << alt << ") | " << road << " | "
-                 << MisclassFmt("%.3g", 100 * risk) << " % | " << controller::ToString(model) << " | " << est << " | " << a.runs
-                 << " | " << a.hits << " | " << MisclassFmt("%.2f", 100 * a.hit_rate) << " % (" << MisclassFmt("%.2f", 100 * a.ci95_low)
-                 << "–" << MisclassFmt("%.2f", 100 * a.ci95_high) << ") | " << (holds ? "yes" : "**no**") << " | "
-                 << a.misclassified_runs << " (" << a.misclassified_hits << ") | "
+                  estimation ? "on, " + MisclassFmt("%.0f", args->estimation_speed_kph) + " km/h"
+                             : "off, " + MisclassFmt("%.0f", s.initial_speed_mps * 3.6) + " km/h";
+              md << "| " << std::filesystem::path(file).filename().string() << " (" << alt << ") | " << road
+                 << " | " << MisclassFmt("%.3g", 100 * risk) << " % | " << controller::ToString(model)
+                 << " | " << est << " | " << a.runs << " | " << a.hits << " | "
+                 << MisclassFmt("%.2f", 100 * a.hit_rate) << " % (" << MisclassFmt("%.2f", 100 * a.ci95_low)
+                 << "–" << MisclassFmt("%.2f", 100 * a.ci95_high) << ") | " << (holds ? "yes" : "**no**")
+                 << " | " << a.misclassified_runs << " (" << a.misclassified_hits << ") | "
                  << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_mps) << " | "
                  << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_correct_mps) << " | "
                  << MisclassFmt("%.1f km/h", 3.6 * a.pre_braking_speed_misclassified_mps) << " |\n";
-              rows.push_back({{"file", file},
-                              {"alternatives", alt},
-                              {"spatially_uniform", uniform},
-                              {"risk", risk},
-                              {"prior_model", std::string(controller::ToString(model))},
-                              {"estimation", estimation},
-                              {"initial_speed_mps", s.initial_speed_mps},
-                              {"runs", a.runs},
-                              {"hits", a.hits},
-                              {"hit_rate", a.hit_rate},
-                              {"ci95_low", a.ci95_low},
-                              {"ci95_high", a.ci95_high},
-                              {"holds_risk_3sigma", holds},
-                              {"misclassified_runs", a.misclassified_runs},
-                              {"misclassified_hits", a.misclassified_hits},
-                              {"pre_braking_speed_mps", Num(a.pre_braking_speed_mps)},
-                              {"pre_braking_speed_correct_mps", Num(a.pre_braking_speed_correct_mps)},
-                              {"pre_braking_speed_misclassified_mps", Num(a.pre_braking_speed_misclassified_mps)},
-                              {"fallback_steps", a.fallback_steps}});
-              std::printf("%s %s α=%-5.3g %-7s est %-3s: %d runs, hit %.2f %% (%.2f–%.2f) %s, misclassified %d (%d hits), "
-                          "pre-braking %.1f km/h (correct %.1f, misclassified %s)\n",
-                          std::filesystem::path(file).filename().string().c_str(), road.c_str(), risk,
-                          std::string(controller::ToString(model)).c_str(), estimation ? "on" : "off", a.runs,
-                          100 * a.hit_rate, 100 * a.ci95_low, 100 * a.ci95_high, holds ? "holds" : "ABOVE",
-                          a.misclassified_runs, a.misclassified_hits, 3.6 * a.pre_braking_speed_mps,
-                          3.6 * a.pre_braking_speed_correct_mps,
-                          MisclassFmt("%.1f", 3.6 * a.pre_braking_speed_misclassified_mps).c_str());
+              rows.push_back(
+                  {{"file", file},
+                   {"alternatives", alt},
+                   {"spatially_uniform", uniform},
+                   {"risk", risk},
+                   {"prior_model", std::string(controller::ToString(model))},
+                   {"estimation", estimation},
+                   {"initial_speed_mps", s.initial_speed_mps},
+                   {"runs", a.runs},
+                   {"hits", a.hits},
+                   {"hit_rate", a.hit_rate},
+                   {"ci95_low", a.ci95_low},
+                   {"ci95_high", a.ci95_high},
+                   {"holds_risk_3sigma", holds},
+                   {"misclassified_runs", a.misclassified_runs},
+                   {"misclassified_hits", a.misclassified_hits},
+                   {"pre_braking_speed_mps", Num(a.pre_braking_speed_mps)},
+                   {"pre_braking_speed_correct_mps", Num(a.pre_braking_speed_correct_mps)},
+                   {"pre_braking_speed_misclassified_mps", Num(a.pre_braking_speed_misclassified_mps)},
+                   {"fallback_steps", a.fallback_steps}});
+              std::printf(
+                  "%s %s α=%-5.3g %-7s est %-3s: %d runs, hit %.2f %% (%.2f–%.2f) %s, misclassified %d (%d "
+                  "hits), "
+                  "pre-braking %.1f km/h (correct %.1f, misclassified %s)\n",
+                  std::filesystem::path(file).filename().string().c_str(), road.c_str(), risk,
+                  std::string(controller::ToString(model)).c_str(), estimation ? "on" : "off", a.runs,
+                  100 * a.hit_rate, 100 * a.ci95_low, 100 * a.ci95_high, holds ? "holds" : "ABOVE",
+                  a.misclassified_runs, a.misclassified_hits, 3.6 * a.pre_braking_speed_mps,
+                  3.6 * a.pre_braking_speed_correct_mps,
+                  MisclassFmt("%.1f", 3.6 * a.pre_braking_speed_misclassified_mps).c_str());
               std::fflush(stdout);
             }
           }
@@ -173,9 +195,12 @@ Action RegisterMisclass(CLI::App& app) {
       for (double risk : figure_risks) {
         for (bool uniform : {true, false}) {
           const Variant v{uniform, risk, controller::PriorModel::kMixture, true};
-          const sim::Scenario s = Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
+          const sim::Scenario s =
+              Apply(base, v, args->estimation_speed_kph / 3.6, args->initial_speed_kph / 3.6);
           render::ClassTracePanel panel;
-          panel.title = (uniform ? std::string("uniform road") : "Matérn road, length scale " + MisclassFmt("%.3g", s.friction.length_scale_m) + " m") +
+          panel.title = (uniform ? std::string("uniform road")
+                                 : "Matérn road, length scale " +
+                                       MisclassFmt("%.3g", s.friction.length_scale_m) + " m") +
                         ", α = " + MisclassFmt("%.3g", 100 * v.risk) + " %";
           panel.marker_m = s.aeb.braking_start_m;
           for (const sim::ClassTrace& t : sim::ClassTraces(s, args->seed, args->figure_runs, 2000)) {
@@ -184,8 +209,9 @@ Action RegisterMisclass(CLI::App& app) {
           panels.push_back(std::move(panel));
         }
       }
-      figure_title = "P(true class) with estimation, mixture planner, " + alt + " behind the label, entering at " +
-                     MisclassFmt("%.0f", args->estimation_speed_kph) + " km/h";
+      figure_title = "P(true class) with estimation, mixture planner, " + alt +
+                     " behind the label, entering at " + MisclassFmt("%.0f", args->estimation_speed_kph) +
+                     " km/h";
     }
     results::WriteFileAtomic(out / "misclass.md", md.str());
     results::WriteFileAtomic(out / "misclass.json", rows.dump(2) + "\n");

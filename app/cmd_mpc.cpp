@@ -31,11 +31,15 @@ Action RegisterMpc(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("mpc", "One chance-constrained MPC solve (eq. 40) at a given state");
   cmd->add_option("--scenario", args->scenario, "Scenario file (TOML)")->required();
   cmd->add_option("--ego-m", args->ego_m, "Ego position S [m]")->required();
-  cmd->add_option("--speed-kph", args->speed_kph, "Ego speed [km/h]")->required()->check(CLI::Range(0.0, 400.0));
+  cmd->add_option("--speed-kph", args->speed_kph, "Ego speed [km/h]")
+      ->required()
+      ->check(CLI::Range(0.0, 400.0));
   cmd->add_option("--accel-mps2", args->accel_mps2, "Acceleration state a_v [m/s^2] (default 0)")
       ->check(CLI::Range(-20.0, 20.0));
-  cmd->add_option("--risk", args->risk, "Risk α_T in (0, 1) (default: controller.risk)")->check(CLI::Range(0.0, 1.0));
-  auto* obs = cmd->add_option("--obstacle-m", args->obstacle_m, "Stationary obstacle position [m] (AEB, eq. 27)");
+  cmd->add_option("--risk", args->risk, "Risk α_T in (0, 1) (default: controller.risk)")
+      ->check(CLI::Range(0.0, 1.0));
+  auto* obs =
+      cmd->add_option("--obstacle-m", args->obstacle_m, "Stationary obstacle position [m] (AEB, eq. 27)");
   auto* lead = cmd->add_option("--lead-m", args->lead_m, "Lead vehicle position [m] (ACC, eqs. 28-29)");
   auto* lead_v = cmd->add_option("--lead-speed-kph", args->lead_speed_kph, "Lead vehicle speed [km/h]")
                      ->check(CLI::Range(0.0, 400.0));
@@ -49,7 +53,8 @@ Action RegisterMpc(CLI::App& app) {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     sim::Scenario s = set.base;
     if (args->risk) {
-      if (!(*args->risk >= sim::kMinRisk && *args->risk < 1.0)) throw UsageError(RiskRangeMessage(*args->risk));
+      if (!(*args->risk >= sim::kMinRisk && *args->risk < 1.0))
+        throw UsageError(RiskRangeMessage(*args->risk));
       s.controller.risk = *args->risk;
     }
     if (!args->solver.empty()) s.solver = args->solver;
@@ -90,8 +95,9 @@ Action RegisterMpc(CLI::App& app) {
         controller::Rk4Step(p, std::max(v[i], p.min_speed_mps), a[i], u[i], &v[i + 1], &a[i + 1]);
       }
     }
-    std::string status = (out.solved || out.skipped_infeasible) ? std::string(controller::ToString(out.status))
-                                                                 : "not_solved_full_braking";
+    std::string status = (out.solved || out.skipped_infeasible)
+                             ? std::string(controller::ToString(out.status))
+                             : "not_solved_full_braking";
     const double solve_ms = out.solved ? sol.solve_time_s * 1e3 : 0.0;
     const int iterations = out.solved ? sol.iterations : 0;
 
@@ -137,16 +143,17 @@ Action RegisterMpc(CLI::App& app) {
                   out.tail.from_m, out.tail.to_m, out.tail.work.mean_J_per_kg, out.tail.work.std_J_per_kg,
                   out.tail.terminal_speed_bound_mps);
     }
-    std::printf("command     %.4f m/s^2%s\n", out.command_mps2, out.fallback ? "  (fallback: full braking)" : "");
+    std::printf("command     %.4f m/s^2%s\n", out.command_mps2,
+                out.fallback ? "  (fallback: full braking)" : "");
     std::printf("\n%8s %10s %10s %12s %12s %8s %9s\n", "s [m]", "V [km/h]", "V [m/s]", "a_v [m/s2]",
                 "a_vd [m/s2]", "slack", "m_lower");
     for (int i = 0; i <= n; ++i) {
       if (i < n) {
-        std::printf("%8.2f %10.3f %10.4f %12.4f %12.4f %8.4f %9.4f\n", args->ego_m + i * p.step_m, v[i] * 3.6, v[i],
-                    a[i], u[i], e[i], p.mu_lower[i]);
+        std::printf("%8.2f %10.3f %10.4f %12.4f %12.4f %8.4f %9.4f\n", args->ego_m + i * p.step_m, v[i] * 3.6,
+                    v[i], a[i], u[i], e[i], p.mu_lower[i]);
       } else {
-        std::printf("%8.2f %10.3f %10.4f %12.4f %12s %8s %9.4f\n", args->ego_m + i * p.step_m, v[i] * 3.6, v[i],
-                    a[i], "-", "-", p.mu_lower[i]);
+        std::printf("%8.2f %10.3f %10.4f %12.4f %12s %8s %9.4f\n", args->ego_m + i * p.step_m, v[i] * 3.6,
+                    v[i], a[i], "-", "-", p.mu_lower[i]);
       }
     }
     return 0;

@@ -10,8 +10,8 @@
 #include "results/atomic_file.h"
 #include "results/rare_event_file.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/studies/rare_event.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/rare_event.h"
 
 namespace fasp::app {
 namespace {
@@ -31,8 +31,9 @@ std::string EstimateText(const results::ProbabilityEstimate& e) {
 void PrintBrief(const results::RareEventSummary& s, const std::string& dir) {
   std::printf("%s at risk %s (%s): hit probability %s\n", s.batch.name.c_str(), Sci(s.batch.risk).c_str(),
               s.method.c_str(), EstimateText(s.hit).c_str());
-  std::printf("  friction hits %s, controller hits %s; friction events %s\n", EstimateText(s.friction_hit).c_str(),
-              EstimateText(s.controller_hit).c_str(), EstimateText(s.friction_event).c_str());
+  std::printf("  friction hits %s, controller hits %s; friction events %s\n",
+              EstimateText(s.friction_hit).c_str(), EstimateText(s.controller_hit).c_str(),
+              EstimateText(s.friction_event).c_str());
   std::printf("  %d runs (%zu levels, final %d), effective sample size %.1f%s; results in %s\n", s.runs,
               s.levels.size(), s.runs_final, s.hit.effective_sample_size,
               s.converged ? "" : "; the levels never reached a hit: not resolved", dir.c_str());
@@ -54,25 +55,34 @@ Action RegisterRareEvent(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "rare-event", "Hit probability far below 1/runs: cross-entropy importance sampling of the road's inputs");
-  cmd->add_option("--scenario", args->scenario, "Scenario file (TOML; a [[sweep]] estimates each combination into DIR/<label>/)")->required();
-  cmd->add_option("--out", args->out, "Output directory: rare_event.json, runs.csv (created if its parent exists)")
+      "rare-event",
+      "Hit probability far below 1/runs: cross-entropy importance sampling of the road's inputs");
+  cmd->add_option("--scenario", args->scenario,
+                  "Scenario file (TOML; a [[sweep]] estimates each combination into DIR/<label>/)")
+      ->required();
+  cmd->add_option("--out", args->out,
+                  "Output directory: rare_event.json, runs.csv (created if its parent exists)")
       ->required();
   cmd->add_option("--runs", args->runs, "Runs of the final, estimating stage (default 4000; mc: every run)")
       ->check(CLI::Range(1, 100000000));
-  cmd->add_option("--seed", args->seed, "Base seed (default: monte_carlo.seed); the final stage uses it as fasp mc does");
+  cmd->add_option("--seed", args->seed,
+                  "Base seed (default: monte_carlo.seed); the final stage uses it as fasp mc does");
   cmd->add_option("--jobs", args->jobs, JobsHelp())->check(CLI::Range(0, 1024));
-  cmd->add_option("--method", args->method, "ce-is (cross-entropy importance sampling) or mc (plain Monte Carlo)")
+  cmd->add_option("--method", args->method,
+                  "ce-is (cross-entropy importance sampling) or mc (plain Monte Carlo)")
       ->check(CLI::IsMember(sim::RareEventMethodNames()));
   cmd->add_option("--level-runs", args->level_runs, "Runs per cross-entropy level (default 1000)")
       ->check(CLI::Range(10, 10000000));
-  cmd->add_option("--windows", args->windows, "Windows of the braking stretch whose friction work the proposal shifts (1-16)")
+  cmd->add_option("--windows", args->windows,
+                  "Windows of the braking stretch whose friction work the proposal shifts (1-16)")
       ->check(CLI::Range(1, 16));
-  cmd->add_option("--defensive", args->defensive, "Share of nominal draws in the final stage, in [0, 1) (default 0.05)")
+  cmd->add_option("--defensive", args->defensive,
+                  "Share of nominal draws in the final stage, in [0, 1) (default 0.05)")
       ->check(CLI::Range(0.0, 0.999));
-  cmd->add_option("--risk", args->risks,
-                  "Prescribed risk α (controller.risk); a list (1e-2,1e-3,...) estimates each into DIR/<risk>/ and "
-                  "writes DIR/table.csv|json (a [[sweep]] is then not expanded)")
+  cmd->add_option(
+         "--risk", args->risks,
+         "Prescribed risk α (controller.risk); a list (1e-2,1e-3,...) estimates each into DIR/<risk>/ and "
+         "writes DIR/table.csv|json (a [[sweep]] is then not expanded)")
       ->delimiter(',');
   AddSolverOption(cmd, &args->solver, "MPC solver backend (default: controller.solver)");
   AddBrakingModelOption(cmd, &args->braking_model);
@@ -92,11 +102,13 @@ Action RegisterRareEvent(CLI::App& app) {
       jobs.emplace_back(label, sc);
     }
     if (jobs.empty()) {
-      for (const sim::Scenario& c : set.combinations) jobs.emplace_back(c.label.empty() ? c.name : c.label, c);
+      for (const sim::Scenario& c : set.combinations)
+        jobs.emplace_back(c.label.empty() ? c.name : c.label, c);
     }
     for (auto& [label, sc] : jobs) {
       if (!args->solver.empty()) sc.solver = args->solver;
-      if (!args->braking_model.empty()) controller::ParseBrakingModel(args->braking_model, &sc.controller.braking_model);
+      if (!args->braking_model.empty())
+        controller::ParseBrakingModel(args->braking_model, &sc.controller.braking_model);
     }
     if (dist::IsRoot()) results::RequireOutputDir(args->out, true);
     const std::filesystem::path out(args->out);
@@ -117,7 +129,8 @@ Action RegisterRareEvent(CLI::App& app) {
       try {
         run = sim::RunRareEvent(sc, o, batch);
       } catch (const sim::RareEventInterrupted&) {
-        if (dist::IsRoot()) std::cerr << "fasp: interrupted; the finished estimates are in " << args->out << "\n";
+        if (dist::IsRoot())
+          std::cerr << "fasp: interrupted; the finished estimates are in " << args->out << "\n";
         return 130;
       }
       if (!dist::IsRoot()) continue;

@@ -18,20 +18,24 @@ Action RegisterReport(CLI::App& app) {
   auto assets = std::make_shared<std::string>(DefaultAssetsDir());
   auto markdown = std::make_shared<std::string>();
   auto junit = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("report", "Assemble index.html from Monte Carlo outputs and figures on disk");
+  CLI::App* cmd =
+      app.add_subcommand("report", "Assemble index.html from Monte Carlo outputs and figures on disk");
   cmd->add_option("--in", *in, "Folder written by `fasp paper` or `fasp mc`")->required();
   cmd->add_option("--out", *out, "Report folder (may equal --in)")->required();
-  cmd->add_option("--baseline", *baseline,
-                  "An older run's folder (same layout): show its values beside ours, flag changes beyond MC error");
+  cmd->add_option(
+      "--baseline", *baseline,
+      "An older run's folder (same layout): show its values beside ours, flag changes beyond MC error");
   cmd->add_option("--baseline-z", *z, "|z| above which a change is flagged (default 3)")
       ->check(CLI::Range(0.1, 100.0));
   cmd->add_option("--assets", *assets, "Assets folder with paper/tables.json");
-  cmd->add_option("--markdown", *markdown,
-                  "Also write the verdicts as Markdown to FILE (verdict table, calibration pool, rows changed against "
-                  "--baseline): for a CI job summary or a merge-request comment");
-  cmd->add_option("--junit", *junit,
-                  "Also write the verdicts as JUnit XML to FILE: one test case per verdict row, calibration row and "
-                  "pool, failed when the risk is exceeded");
+  cmd->add_option(
+      "--markdown", *markdown,
+      "Also write the verdicts as Markdown to FILE (verdict table, calibration pool, rows changed against "
+      "--baseline): for a CI job summary or a merge-request comment");
+  cmd->add_option(
+      "--junit", *junit,
+      "Also write the verdicts as JUnit XML to FILE: one test case per verdict row, calibration row and "
+      "pool, failed when the risk is exceeded");
   return [in, out, baseline, z, assets, markdown, junit]() {
     if (!std::filesystem::is_directory(*in)) throw UsageError(*in + ": input folder does not exist");
     if (!baseline->empty() && !std::filesystem::is_directory(*baseline)) {

@@ -29,9 +29,11 @@ Action RegisterRisk(CLI::App& app) {
       "risk", "Stopping risk at a speed over a distance, and the largest speed meeting a risk (eqs. 19-26)");
   cmd->add_option("--scenario", args->scenario, "Scenario file (TOML)")->required();
   cmd->add_option("--speed-kph", args->speed_kph, "Speed V0 [km/h]")
-      ->required()->check(CLI::Range(0.0, 400.0));
+      ->required()
+      ->check(CLI::Range(0.0, 400.0));
   cmd->add_option("--distance-m", args->distance_m, "Available stopping distance L [m]")
-      ->required()->check(CLI::PositiveNumber);
+      ->required()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--target-speed-kph", args->target_speed_kph, "Target speed V_f [km/h] (default 5, §IX)")
       ->check(CLI::Range(0.0, 400.0));
   cmd->add_option("--risk", args->risk, "Risk ε in (0, 1) for the safe speed (default: controller.risk)")

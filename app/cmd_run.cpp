@@ -12,12 +12,12 @@
 #include "render/video_mp4.h"
 #include "results/atomic_file.h"
 #include "scene/builders.h"
-#include "sim/run/closed_loop.h"
-#include "sim/studies/estimation_study.h"
 #include "sim/batch/monte_carlo.h"
+#include "sim/run/closed_loop.h"
 #include "sim/run/run_log_io.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/estimation_study.h"
 
 namespace fasp::app {
 
@@ -42,16 +42,20 @@ Action RegisterRun(CLI::App& app) {
   cmd->add_option("--out", args->out, "Write log.csv, control.csv and summary.json into this directory");
   AddSolverOption(cmd, &args->solver, "MPC solver backend (default: controller.solver)");
   cmd->add_flag("--json", args->json, "Print the run summary as JSON");
-  cmd->add_option("--frames", args->frames, "Write video frames frame_00000.png ... (1280x720) into this directory");
-  cmd->add_option("--fps", args->fps, "Frames per second of simulated time (default 30)")->check(CLI::Range(1.0, 240.0));
-  cmd->add_option("--jobs", args->jobs, "Frame rendering threads (default: all cores)")->check(CLI::Range(0, 1024));
+  cmd->add_option("--frames", args->frames,
+                  "Write video frames frame_00000.png ... (1280x720) into this directory");
+  cmd->add_option("--fps", args->fps, "Frames per second of simulated time (default 30)")
+      ->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--jobs", args->jobs, "Frame rendering threads (default: all cores)")
+      ->check(CLI::Range(0, 1024));
   cmd->add_option("--video", args->video,
                   "Write an H.264 MP4 of the frames (ffmpeg), with or without --frames");
 
   return [args]() {
     sim::ScenarioSet set = sim::LoadScenarioFile(args->scenario, ScenarioReadOptions());
     if (!set.axes.empty()) {
-      throw UsageError(args->scenario + ": declares [[sweep]]; `fasp run` takes a single scenario (use `fasp mc`)");
+      throw UsageError(args->scenario +
+                       ": declares [[sweep]]; `fasp run` takes a single scenario (use `fasp mc`)");
     }
     sim::Scenario s = set.base;
     if (!args->solver.empty()) s.solver = args->solver;
@@ -85,7 +89,8 @@ Action RegisterRun(CLI::App& app) {
       fo.video = args->video;  // streamed while the frames render; "" = none
       const int count = render::WriteRunFrames(scene::RunFrameSource(log, s), args->frames, fo);
       if (fo.png) std::fprintf(stderr, "fasp: %d frames in %s\n", count, args->frames.c_str());
-      if (!args->video.empty()) std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
+      if (!args->video.empty())
+        std::fprintf(stderr, "fasp: %d-frame H.264 video %s\n", count, args->video.c_str());
     }
     if (args->json) {
       std::cout << sim::RunSummaryJson(log).dump(2) << '\n';
@@ -99,8 +104,9 @@ Action RegisterRun(CLI::App& app) {
     if (s.mode == sim::Mode::kAeb) {
       std::printf("pre-braking      %.2f km/h at %.0f m\n", log.metrics.pre_braking_speed_mps * 3.6,
                   s.aeb.braking_start_m);
-      if (log.metrics.hit) std::printf("impact speed     %.2f km/h at %.0f m\n", log.metrics.impact_speed_mps * 3.6,
-                                       s.aeb.stop_at_m);
+      if (log.metrics.hit)
+        std::printf("impact speed     %.2f km/h at %.0f m\n", log.metrics.impact_speed_mps * 3.6,
+                    s.aeb.stop_at_m);
     } else {
       std::printf("pre-braking gap  %.2f m\n", log.metrics.pre_braking_gap_m);
       if (log.metrics.hit) std::printf("relative impact  %.2f km/h\n", log.metrics.impact_speed_mps * 3.6);
@@ -109,8 +115,8 @@ Action RegisterRun(CLI::App& app) {
     std::printf("true friction    min %.4f, mean %.4f\n", log.metrics.true_mu_min, log.metrics.true_mu_mean);
     std::printf("jerk             rms %.3f m/s^3, p95 %.3f m/s^3\n", log.metrics.rms_jerk_mps3,
                 log.metrics.p95_abs_jerk_mps3);
-    std::printf("solver failures  %d (fallback steps %d) over %zu control updates\n", log.metrics.solver_failures,
-                log.metrics.fallback_steps, log.controls.size());
+    std::printf("solver failures  %d (fallback steps %d) over %zu control updates\n",
+                log.metrics.solver_failures, log.metrics.fallback_steps, log.controls.size());
     std::printf("runs.csv row     %s\n", sim::RunsCsvLine(row).c_str());
     return 0;
   };

@@ -94,7 +94,8 @@ int RunMain(int argc, char** argv) {
   CLI::App app{
       "fasp — friction-aware speed planning with Gaussian-process friction and a "
       "chance-constrained MPC (Karyotakis et al.)."};
-  app.set_version_flag("--version", std::string("fasp ") + fasp::app::BuildVersion() + " (git " + fasp::app::BuildGitCommit() + ")");
+  app.set_version_flag("--version", std::string("fasp ") + fasp::app::BuildVersion() + " (git " +
+                                        fasp::app::BuildGitCommit() + ")");
   app.require_subcommand(1);
 
   std::map<CLI::App*, fasp::app::Action> actions;
@@ -136,8 +137,10 @@ int RunMain(int argc, char** argv) {
     for (auto& [sub, action] : actions) {
       if (!sub->parsed()) continue;
       const std::string name = sub->get_name();
-      if (fasp::dist::Size() > 1 && name != "mc" && name != "calibrate" && name != "paper" && name != "rare-event") {
-        throw fasp::app::UsageError("fasp " + name + " does not distribute over MPI ranks (only mc, calibrate, "
+      if (fasp::dist::Size() > 1 && name != "mc" && name != "calibrate" && name != "paper" &&
+          name != "rare-event") {
+        throw fasp::app::UsageError("fasp " + name +
+                                    " does not distribute over MPI ranks (only mc, calibrate, "
                                     "paper and rare-event do): run it without mpirun, or with -n 1");
       }
       return action();

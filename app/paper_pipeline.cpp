@@ -1,21 +1,5 @@
 // `fasp paper` / `fasp figures` wiring (see paper_pipeline.h).
 #include "app/paper_pipeline.h"
-#include "app/paper_rare_event.h"
-
-#include "app/build_info.h"
-
-#include <optional>
-
-#include "app/acc_study_points.h"
-#include "render/acc_study_figure.h"
-#include "render/calibration_suite_figure.h"
-#include "sim/studies/acc_study.h"
-#include "render/estimation_figure.h"
-#include "sim/studies/calibration.h"
-#include "app/paper_sensitivity.h"
-#include "dist/mpi_context.h"
-
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -23,25 +7,38 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
+#include "app/acc_study_points.h"
+#include "app/build_info.h"
+#include "app/paper_rare_event.h"
+#include "app/paper_sensitivity.h"
+#include "dist/mpi_context.h"
 #include "gp/friction_field.h"
+#include "render/acc_study_figure.h"
+#include "render/calibration_suite_figure.h"
+#include "render/estimation_figure.h"
 #include "render/paper_figures.h"
 #include "render/video_frames.h"
 #include "render/video_mp4.h"
-#include "scene/builders.h"
 #include "reports/report.h"
 #include "results/atomic_file.h"
 #include "results/json_file.h"
 #include "results/mc_summary.h"
 #include "results/run_record.h"
-#include "sim/run/closed_loop.h"
-#include "sim/studies/friction_survey.h"
+#include "scene/builders.h"
 #include "sim/batch/monte_carlo.h"
+#include "sim/run/closed_loop.h"
 #include "sim/run/run_log_io.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/acc_study.h"
+#include "sim/studies/calibration.h"
+#include "sim/studies/friction_survey.h"
 
 namespace fasp::app {
 namespace {
@@ -65,7 +62,8 @@ struct RowRef {
   std::vector<results::RunRecord> runs;
 };
 
-RowRef FindRow(const PaperOptions& o, const std::string& table, const std::string& file, const std::string& label) {
+RowRef FindRow(const PaperOptions& o, const std::string& table, const std::string& file,
+               const std::string& label) {
   sim::ScenarioSet set = LoadTableScenarios(o, file);
   for (const auto& c : set.combinations) {
     if (c.label == label) {
@@ -172,7 +170,8 @@ void MakeFigures(const PaperOptions& o) {
     add("fig3_aeb_run.png", "Fig. 3 — AEB run at 10 % risk",
         std::string(have_hit ? "A failed (hit) AEB run" : "An AEB run (no hit occurred in this batch)") +
             " at risk 10 %: (a) velocity with the safe speed envelope, the terminal target and the MPC "
-            "predictions every 10 m; (b) friction (true, bound used, envelopes); (c) acceleration command and "
+            "predictions every 10 m; (b) friction (true, bound used, envelopes); (c) acceleration command "
+            "and "
             "actual. True friction of this run " +
             std::to_string(log.metrics.true_mu_mean).substr(0, 5) + ", pre-braking speed " +
             Kph(log.metrics.pre_braking_speed_mps) + ".",
@@ -187,7 +186,8 @@ void MakeFigures(const PaperOptions& o) {
     render::DrawAccRunFigure(scene::BuildAccRunScene(log, row.scenario), dir / "fig4_acc_run.png");
     add("fig4_acc_run.png", "Fig. 4 — ACC run across the snow → ice transition",
         "ACC behind a braking lead (camera 100 %, not occluded, m_lead = upper bound): (a) true friction, GP "
-        "posterior envelopes and camera confidence at five positions; (b) ego (blue) and lead (red) at the same "
+        "posterior envelopes and camera confidence at five positions; (b) ego (blue) and lead (red) at the "
+        "same "
         "positions, force and velocity arrows.",
         Source(row, o.seed, k));
   }
@@ -197,7 +197,8 @@ void MakeFigures(const PaperOptions& o) {
     sim::ScenarioSet set = LoadTableScenarios(o, "table1_aeb_risk.toml");
     std::vector<render::CalibrationPoint> pts;
     for (const auto& c : set.combinations) {
-      const results::McSummary s = results::ReadMcSummary(o.out_dir / "table1" / sim::Slug(c.label) / "summary.json");
+      const results::McSummary s =
+          results::ReadMcSummary(o.out_dir / "table1" / sim::Slug(c.label) / "summary.json");
       render::CalibrationPoint p;
       p.risk = s.risk;
       p.hits = s.hits;
@@ -213,7 +214,8 @@ void MakeFigures(const PaperOptions& o) {
     src["seed"] = o.seed;
     src["runs_per_row"] = o.runs;
     add("mc_calibration.png", "Hit rate against prescribed risk (Table I)",
-        "Empirical hit rate of the CC-MPC against the prescribed risk α_T, with Wilson 95 % intervals, and the "
+        "Empirical hit rate of the CC-MPC against the prescribed risk α_T, with Wilson 95 % intervals, and "
+        "the "
         "identity line. Points below the line are conservative.",
         src);
 
@@ -221,8 +223,10 @@ void MakeFigures(const PaperOptions& o) {
     std::vector<double> pre, impact;
     for (const auto& r : row.runs) {
       if (r.status != results::RunStatus::kOk) continue;
-      if (std::isfinite(r.metrics.pre_braking_speed_mps)) pre.push_back(r.metrics.pre_braking_speed_mps * 3.6);
-      if (r.metrics.hit && std::isfinite(r.metrics.impact_speed_mps)) impact.push_back(r.metrics.impact_speed_mps * 3.6);
+      if (std::isfinite(r.metrics.pre_braking_speed_mps))
+        pre.push_back(r.metrics.pre_braking_speed_mps * 3.6);
+      if (r.metrics.hit && std::isfinite(r.metrics.impact_speed_mps))
+        impact.push_back(r.metrics.impact_speed_mps * 3.6);
     }
     render::DrawDistributionsFigure(pre, impact, "Table I, risk 10 %", dir / "mc_distributions.png");
     Json src2;
@@ -230,7 +234,8 @@ void MakeFigures(const PaperOptions& o) {
     src2["row"] = "risk 10 %";
     src2["seed"] = o.seed;
     add("mc_distributions.png", "Pre-braking and impact speed distributions (risk 10 %)",
-        "Histograms over the batch at risk 10 %: pre-braking speed at 50 m (all runs) and impact speed at 80 m "
+        "Histograms over the batch at risk 10 %: pre-braking speed at 50 m (all runs) and impact speed at 80 "
+        "m "
         "(hits only).",
         src2);
   }
@@ -249,11 +254,15 @@ void MakeFigures(const PaperOptions& o) {
       src["runs_per_row_upper"] = upper_runs;
       src["runs_per_row_shared_road"] = shared_runs;
       add("acc_shared_road.png", "ACC lead models: upper bound (38) against the shared-road constraint",
-          "The ACC roads of the calibration suite at each prescribed risk, m_lead = upper bound (squares, dashed; " +
-              std::to_string(upper_runs) + " runs per point, the calibration batches) against the shared-road "
-              "chance constraint over the gap (circles, solid; " + std::to_string(shared_runs) +
+          "The ACC roads of the calibration suite at each prescribed risk, m_lead = upper bound (squares, "
+          "dashed; " +
+              std::to_string(upper_runs) +
+              " runs per point, the calibration batches) against the shared-road "
+              "chance constraint over the gap (circles, solid; " +
+              std::to_string(shared_runs) +
               " runs per point, a smoke check): (a) hit rate with Wilson 95 % intervals, identity, tolerance "
-              "α + 3σ and 0.3 α; (b) mean gap and (c) mean time gap gap / V_ego when the lead starts braking. "
+              "α + 3σ and 0.3 α; (b) mean gap and (c) mean time gap gap / V_ego when the lead starts "
+              "braking. "
               "Full size: `fasp acc-study --runs 1000` (docs/acc_shared_road.md).",
           src);
     }
@@ -271,20 +280,27 @@ void MakeFigures(const PaperOptions& o) {
     const std::vector<Case> cases = {
         {o.assets_dir / "estimation" / "table1_from_40kph.toml", "risk 10 %", "estimation_table1_40kph.png",
          "Closed-loop estimation — Table I entered at 40 km/h (risk 10 %)",
-         "Run 0 with estimation on: the prior bounds (37)-(38) at risk 10 % (grey), the posterior bounds (blue) "
-         "and mean, the true friction and the ego position at four moments; the slip-slope observations of the "
-         "acceleration (±2 noise_std) inform the whole spatially uniform road before braking starts at 50 m."},
+         "Run 0 with estimation on: the prior bounds (37)-(38) at risk 10 % (grey), the posterior bounds "
+         "(blue) "
+         "and mean, the true friction and the ego position at four moments; the slip-slope observations of "
+         "the "
+         "acceleration (±2 noise_std) inform the whole spatially uniform road before braking starts at 50 "
+         "m."},
         {o.assets_dir / "calibration" / "aeb_07_matern15_ice_patch_before_stop.toml", "risk 10 %",
          "estimation_ice_patch.png", "Closed-loop estimation — ice patch at 70–76 m (risk 10 %)",
-         "Run 0 of the calibration road with an ice patch before the stop point, estimation on: ABS observations "
-         "(±2 noise_std; bins that straddle a step state the envelope step as noise) narrow the posterior around "
+         "Run 0 of the calibration road with an ice patch before the stop point, estimation on: ABS "
+         "observations "
+         "(±2 noise_std; bins that straddle a step state the envelope step as noise) narrow the posterior "
+         "around "
          "the car as it brakes; ahead of the observations the posterior returns to the prior (ℓ = 15 m)."},
     };
     for (const Case& c : cases) {
       sim::ScenarioSet set = sim::LoadScenarioFile(c.file);
       std::optional<sim::Scenario> row;
       for (const auto& s : set.combinations) {
-        if (s.label.size() >= c.label.size() && s.label.compare(s.label.size() - c.label.size(), c.label.size(), c.label) == 0) row = s;
+        if (s.label.size() >= c.label.size() &&
+            s.label.compare(s.label.size() - c.label.size(), c.label.size(), c.label) == 0)
+          row = s;
       }
       if (!row) throw std::runtime_error(c.file.string() + ": no sweep row labelled \"" + c.label + "\"");
       if (!o.solver.empty()) row->solver = o.solver;
@@ -337,7 +353,8 @@ void MakeFrames(const PaperOptions& o) {
       video = "video.mp4";
       fo.video = dir / video;
     } else {
-      std::fprintf(stderr, "fasp paper: ffmpeg is not installed: no video for frames/%s (apt-get install ffmpeg)\n",
+      std::fprintf(stderr,
+                   "fasp paper: ffmpeg is not installed: no video for frames/%s (apt-get install ffmpeg)\n",
                    p.name.c_str());
     }
     int count = render::WriteRunFrames(scene::RunFrameSource(log, row.scenario), dir, fo);
@@ -380,19 +397,29 @@ int RunPaper(const PaperOptions& options) {
     if (dist::IsRoot()) std::fprintf(stderr, "fasp paper: %s done in %.1f s\n", name.c_str(), wall);
     return ok;
   };
-  if (!stage("table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); }, o.runs)) return 130;
-  if (!stage("table2", [&] { return RunTable(o, "table2", "table2_acc_factors.toml"); }, o.runs)) return 130;
-  if (!stage("table4", [&] { return RunTable(o, "table4", "table4_acc_baseline.toml"); }, o.runs)) return 130;
+  if (!stage(
+          "table1", [&] { return RunTable(o, "table1", "table1_aeb_risk.toml"); }, o.runs))
+    return 130;
+  if (!stage(
+          "table2", [&] { return RunTable(o, "table2", "table2_acc_factors.toml"); }, o.runs))
+    return 130;
+  if (!stage(
+          "table4", [&] { return RunTable(o, "table4", "table4_acc_baseline.toml"); }, o.runs))
+    return 130;
   // The readings of the RSS baseline (41)-(44) as labelled rows (fewer runs per
   // row: sensitivity rows), and the sensitivity to the parameters the paper does not give
   // (few runs per point).
   PaperOptions readings = o;
   readings.runs = std::max(1, std::min(o.readings_runs, o.runs));
   readings.reuse_whole_batches = true;  // Table IV's own reading: Table IV's batch, whole
-  if (!stage("table4_rss_readings",
-             [&] { return RunTable(readings, "table4_rss_readings", "table4_rss_readings.toml"); }, readings.runs))
+  if (!stage(
+          "table4_rss_readings",
+          [&] { return RunTable(readings, "table4_rss_readings", "table4_rss_readings.toml"); },
+          readings.runs))
     return 130;
-  if (!stage("sensitivity", [&] { return RunSensitivity(o); }, SensitivityRunsPerPoint(o.runs))) return 130;
+  if (!stage(
+          "sensitivity", [&] { return RunSensitivity(o); }, SensitivityRunsPerPoint(o.runs)))
+    return 130;
   // The calibration suite (hit rate against risk on many roads), timed apart.
   const int calibration_runs = std::min(o.calibration_runs, o.runs);
   if (calibration_runs > 0) {
@@ -410,14 +437,17 @@ int RunPaper(const PaperOptions& options) {
           sim::RunCalibration(sim::SuiteFiles(o.assets_dir / "calibration", false), co, o.out_dir / folder);
       if (r.interrupted) return false;
       if (!dist::IsRoot()) return true;
-      render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows), "Calibration across roads",
-                                         o.out_dir / folder / "calibration.png");
+      render::DrawCalibrationSuiteFigure(scene::BuildCalibrationSuitePoints(r.rows),
+                                         "Calibration across roads", o.out_dir / folder / "calibration.png");
       return true;
     };
-    if (!stage("calibration", [&] { return suite("calibration", std::nullopt); }, calibration_runs)) return 130;
+    if (!stage(
+            "calibration", [&] { return suite("calibration", std::nullopt); }, calibration_runs))
+      return 130;
     if (o.calibration_paper &&
-        !stage("calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); },
-               calibration_runs))
+        !stage(
+            "calibration_paper", [&] { return suite("calibration_paper", controller::BrakingModel::kPaper); },
+            calibration_runs))
       return 130;
   }
   // ACC under the shared-road lead model (docs/acc_shared_road.md): Table II's factors, and
@@ -428,30 +458,35 @@ int RunPaper(const PaperOptions& options) {
   if (shared_road_runs > 0) {
     PaperOptions shared = o;
     shared.runs = shared_road_runs;
-    if (!stage("table2_shared_road",
-               [&] { return RunTable(shared, "table2_shared_road", "table2_acc_shared_road.toml"); }, shared_road_runs))
+    if (!stage(
+            "table2_shared_road",
+            [&] { return RunTable(shared, "table2_shared_road", "table2_acc_shared_road.toml"); },
+            shared_road_runs))
       return 130;
   }
   if (shared_road_runs > 0 && shared_road_figure_runs > 0) {
-    if (!stage("acc_shared_road",
-               [&] {
-                 sim::AccStudyOptions so;
-                 so.mc.runs = shared_road_figure_runs;
-                 so.mc.seed = o.seed;
-                 so.mc.jobs = o.jobs;
-                 so.mc.reuse = o.reuse;
-                 so.mc.reuse_whole_batch = true;
-                 so.solver = o.solver;
-                 if (dist::IsRoot()) fs::create_directories(o.out_dir / "acc_shared_road");
-                 bool interrupted = false;
-                 sim::RunAccStudy(sim::SuiteFiles(o.assets_dir / "calibration", false), so, o.out_dir / "acc_shared_road",
-                                  &interrupted);
-                 return !interrupted;
-               },
-               shared_road_figure_runs))
+    if (!stage(
+            "acc_shared_road",
+            [&] {
+              sim::AccStudyOptions so;
+              so.mc.runs = shared_road_figure_runs;
+              so.mc.seed = o.seed;
+              so.mc.jobs = o.jobs;
+              so.mc.reuse = o.reuse;
+              so.mc.reuse_whole_batch = true;
+              so.solver = o.solver;
+              if (dist::IsRoot()) fs::create_directories(o.out_dir / "acc_shared_road");
+              bool interrupted = false;
+              sim::RunAccStudy(sim::SuiteFiles(o.assets_dir / "calibration", false), so,
+                               o.out_dir / "acc_shared_road", &interrupted);
+              return !interrupted;
+            },
+            shared_road_figure_runs))
       return 130;
   }
-  if (o.rare_event_runs > 0 && !stage("rare_event", [&] { return RunLowRisk(o); }, o.rare_event_runs)) return 130;
+  if (o.rare_event_runs > 0 && !stage(
+                                   "rare_event", [&] { return RunLowRisk(o); }, o.rare_event_runs))
+    return 130;
   // Under MPI the other ranks' part ends with the last Monte Carlo stage: figures, frames
   // and the report are rank 0's (they replay single runs).
   if (!dist::IsRoot()) return 0;

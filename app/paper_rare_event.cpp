@@ -11,8 +11,8 @@
 #include "render/low_risk_figure.h"
 #include "results/rare_event_file.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/studies/rare_event.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/rare_event.h"
 
 namespace fasp::app {
 
@@ -23,7 +23,8 @@ bool RunLowRisk(const PaperOptions& o) {
     std::string label;
   };
   const std::vector<Road> roads = {
-      {o.assets_dir / "calibration" / "aeb_02_matern15_damp_60kph_30m.toml", "Matérn 15 m damp road, default model"},
+      {o.assets_dir / "calibration" / "aeb_02_matern15_damp_60kph_30m.toml",
+       "Matérn 15 m damp road, default model"},
   };
   const double risks[] = {1e-3, 1e-6};
   const fs::path root = o.out_dir / "rare_event";

@@ -38,11 +38,11 @@ struct Series {
 };
 
 struct Parameter {
-  std::string id;     // file stem
-  std::string name;   // "snow → ice position"
-  std::string unit;   // "m"
-  std::string key;    // where it lives
-  std::string why;    // why the value used was chosen
+  std::string id;    // file stem
+  std::string name;  // "snow → ice position"
+  std::string unit;  // "m"
+  std::string key;   // where it lives
+  std::string why;   // why the value used was chosen
   double chosen;
   std::vector<double> values;
   std::function<void(sim::Scenario&, double)> apply;
@@ -53,8 +53,12 @@ struct Parameter {
   int runs_factor = 1;
 };
 
-void Upper(sim::Scenario& s) { s.controller.lead_friction = controller::LeadFriction::kUpper; }
-void Mean(sim::Scenario& s) { s.controller.lead_friction = controller::LeadFriction::kMean; }
+void Upper(sim::Scenario& s) {
+  s.controller.lead_friction = controller::LeadFriction::kUpper;
+}
+void Mean(sim::Scenario& s) {
+  s.controller.lead_friction = controller::LeadFriction::kMean;
+}
 
 /// `table4_mpc`: Table IV's CC-MPC row, whose RSS reading (unused by the MPC) the buffer
 /// series takes so that its point at the chosen τ_av is that very batch.
@@ -62,13 +66,24 @@ std::vector<Parameter> Parameters(const sim::Scenario& table4_mpc) {
   const Series upper{"lead upper (Table II row 1)", Upper};
   const Series mean{"lead mean (Table II row 2)", Mean};
   std::vector<Parameter> p;
-  p.push_back({"step_position", "snow → ice position", "m", "friction.transitions[0].at_m",
-               "centred at the lead's braking point (175 m), so the lead brakes on ice and the ego crosses the "
-               "step while braking",
-               175.0, {150.0, 175.0, 200.0, 230.0},
-               [](sim::Scenario& s, double v) { s.friction.envelope.steps.at(0).at_m = v; }, {upper, mean}});
-  p.push_back({"view_distance", "S_view (camera range)", "m", "camera.view_distance_m",
-               "a typical camera range; only matters when c_view < 1", 100.0, {50.0, 100.0, 150.0, 200.0},
+  p.push_back(
+      {"step_position",
+       "snow → ice position",
+       "m",
+       "friction.transitions[0].at_m",
+       "centred at the lead's braking point (175 m), so the lead brakes on ice and the ego crosses the "
+       "step while braking",
+       175.0,
+       {150.0, 175.0, 200.0, 230.0},
+       [](sim::Scenario& s, double v) { s.friction.envelope.steps.at(0).at_m = v; },
+       {upper, mean}});
+  p.push_back({"view_distance",
+               "S_view (camera range)",
+               "m",
+               "camera.view_distance_m",
+               "a typical camera range; only matters when c_view < 1",
+               100.0,
+               {50.0, 100.0, 150.0, 200.0},
                [](sim::Scenario& s, double v) { s.friction.camera.view_distance_m = v; },
                {{"camera 60 % · lead upper (Table II row 5)",
                  [](sim::Scenario& s) {
@@ -79,26 +94,49 @@ std::vector<Parameter> Parameters(const sim::Scenario& table4_mpc) {
                2});
   // The smallest τ_av is about the least the model's RK4 steps integrate stably at V_f
   // (the scenario reader refuses less; checked in RunSensitivity).
-  p.push_back({"lag", "τ_av (actuator lag of the model, buffer V τ_av)", "s", "controller.lag_s",
-               "the plant's brake-actuator time constant", 0.15, {0.13, 0.15, 0.3},
+  p.push_back({"lag",
+               "τ_av (actuator lag of the model, buffer V τ_av)",
+               "s",
+               "controller.lag_s",
+               "the plant's brake-actuator time constant",
+               0.15,
+               {0.13, 0.15, 0.3},
                [](sim::Scenario& s, double v) { s.controller.lag_s = v; },
                {upper,
-                {"with buffer V τ_av, occluded (Table IV CC-MPC)", [rss = table4_mpc.rss](sim::Scenario& s) {
+                {"with buffer V τ_av, occluded (Table IV CC-MPC)",
+                 [rss = table4_mpc.rss](sim::Scenario& s) {
                    Upper(s);
                    s.controller.actuator_buffer = true;
                    s.controller.occlusion = true;
                    s.rss = rss;
                  }}},
                3});
-  p.push_back({"standstill_gap", "Δd_min (standstill gap, also the hit threshold)", "m",
-               "acc.standstill_gap_m", "a common standstill gap", 2.0, {1.0, 2.0, 4.0},
-               [](sim::Scenario& s, double v) { s.controller.standstill_gap_m = v; }, {upper, mean}});
-  p.push_back({"control_rate", "control rate", "Hz", "controller.control_rate_hz",
-               "a usual ACC update rate", 20.0, {10.0, 20.0, 50.0},
-               [](sim::Scenario& s, double v) { s.sim.control_rate_hz = v; }, {upper, mean}});
-  p.push_back({"full_braking", "full braking below S*_eff", "m", "controller.full_braking_below_m",
-               "the paper's 10 m (§VII-D-2); with S = 10 m the in-horizon stop can then never run", 10.0,
-               {2.0, 5.0, 10.0}, [](sim::Scenario& s, double v) { s.controller.full_braking_below_m = v; },
+  p.push_back({"standstill_gap",
+               "Δd_min (standstill gap, also the hit threshold)",
+               "m",
+               "acc.standstill_gap_m",
+               "a common standstill gap",
+               2.0,
+               {1.0, 2.0, 4.0},
+               [](sim::Scenario& s, double v) { s.controller.standstill_gap_m = v; },
+               {upper, mean}});
+  p.push_back({"control_rate",
+               "control rate",
+               "Hz",
+               "controller.control_rate_hz",
+               "a usual ACC update rate",
+               20.0,
+               {10.0, 20.0, 50.0},
+               [](sim::Scenario& s, double v) { s.sim.control_rate_hz = v; },
+               {upper, mean}});
+  p.push_back({"full_braking",
+               "full braking below S*_eff",
+               "m",
+               "controller.full_braking_below_m",
+               "the paper's 10 m (§VII-D-2); with S = 10 m the in-horizon stop can then never run",
+               10.0,
+               {2.0, 5.0, 10.0},
+               [](sim::Scenario& s, double v) { s.controller.full_braking_below_m = v; },
                {upper, mean}});
   return p;
 }
@@ -118,11 +156,14 @@ std::string Pct(double v) {
 /// "+12.5 pp [+0.8, +25.4]": a difference of hit rates with its interval, in points.
 std::string PpInterval(const results::Difference& d) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%+.1f pp [%+.1f, %+.1f]", 100.0 * d.estimate, 100.0 * d.ci.lo, 100.0 * d.ci.hi);
+  std::snprintf(buf, sizeof buf, "%+.1f pp [%+.1f, %+.1f]", 100.0 * d.estimate, 100.0 * d.ci.lo,
+                100.0 * d.ci.hi);
   return buf;
 }
 
-bool Resolved(const results::Difference& d) { return d.ci.lo > 0.0 || d.ci.hi < 0.0; }
+bool Resolved(const results::Difference& d) {
+  return d.ci.lo > 0.0 || d.ci.hi < 0.0;
+}
 
 struct Point {
   double value = 0.0;
@@ -142,18 +183,27 @@ struct OrderingPoint {
 };
 
 Json CountsJson(const results::PairedCounts& k, const char* first, const char* second) {
-  return {{"pairs", k.n()}, {"both", k.both}, {first, k.first_only}, {second, k.second_only}, {"neither", k.neither}};
+  return {{"pairs", k.n()},
+          {"both", k.both},
+          {first, k.first_only},
+          {second, k.second_only},
+          {"neither", k.neither}};
 }
 
-Json DifferenceJson(const results::Difference& d) { return {{"difference", d.estimate}, {"ci95", {d.ci.lo, d.ci.hi}}}; }
+Json DifferenceJson(const results::Difference& d) {
+  return {{"difference", d.estimate}, {"ci95", {d.ci.lo, d.ci.hi}}};
+}
 
 std::string OrderingVerdict(const Parameter& p, const std::vector<OrderingPoint>& ord, int runs) {
   std::vector<std::string> below, above, open;
   for (const OrderingPoint& o : ord) {
     const std::string v = Num(o.value) + " " + p.unit;
-    if (o.difference.ci.hi < 0.0) below.push_back(v);
-    else if (o.difference.ci.lo > 0.0) above.push_back(v);
-    else open.push_back(v);
+    if (o.difference.ci.hi < 0.0)
+      below.push_back(v);
+    else if (o.difference.ci.lo > 0.0)
+      above.push_back(v);
+    else
+      open.push_back(v);
   }
   auto list = [](const std::vector<std::string>& v) {
     std::string s;
@@ -171,7 +221,8 @@ std::string OrderingVerdict(const Parameter& p, const std::vector<OrderingPoint>
   }
   const bool is_below = !below.empty();
   const std::vector<std::string>& resolved = is_below ? below : above;
-  if (resolved.empty()) return m + "not resolved at any value with " + std::to_string(runs) + " runs per point";
+  if (resolved.empty())
+    return m + "not resolved at any value with " + std::to_string(runs) + " runs per point";
   return m + (is_below ? "below" : "above") + " at " + list(resolved) + "; not resolved at " + list(open) +
          " with " + std::to_string(runs) + " runs per point";
 }
@@ -194,7 +245,8 @@ std::string Message(const Parameter& p, const std::vector<std::vector<Point>>& p
     bool first = true;
     for (std::size_t i = 0; i < v.size(); ++i) {
       if (i == chosen || !v[i].vs_chosen) continue;
-      m += std::string(first ? " " : ", ") + Num(v[i].value) + " " + p.unit + " " + PpInterval(*v[i].vs_chosen);
+      m += std::string(first ? " " : ", ") + Num(v[i].value) + " " + p.unit + " " +
+           PpInterval(*v[i].vs_chosen);
       first = false;
       if (Resolved(*v[i].vs_chosen)) differs.push_back(Num(v[i].value) + " " + p.unit);
     }
@@ -225,7 +277,9 @@ void CheckLagValues(const Parameter& p, const sim::Scenario& base) {
 
 }  // namespace
 
-int SensitivityRunsPerPoint(int runs) { return std::max(10, runs / 25); }
+int SensitivityRunsPerPoint(int runs) {
+  return std::max(10, runs / 25);
+}
 
 bool RunSensitivity(const PaperOptions& o) {
   const fs::path dir = o.out_dir / "sensitivity";
@@ -234,7 +288,8 @@ bool RunSensitivity(const PaperOptions& o) {
   sim::ScenarioSet set = sim::LoadScenarioFile(o.assets_dir / "scenarios" / "table2_acc_factors.toml");
   sim::Scenario base = set.base;  // camera 100 % · not occluded · lead upper
   if (!o.solver.empty()) base.solver = o.solver;
-  const sim::ScenarioSet table4 = sim::LoadScenarioFile(o.assets_dir / "scenarios" / "table4_acc_baseline.toml");
+  const sim::ScenarioSet table4 =
+      sim::LoadScenarioFile(o.assets_dir / "scenarios" / "table4_acc_baseline.toml");
   const auto table4_mpc = std::find_if(table4.combinations.begin(), table4.combinations.end(),
                                        [](const sim::Scenario& s) { return s.label == "CC-MPC"; });
   if (table4_mpc == table4.combinations.end()) {
@@ -242,22 +297,25 @@ bool RunSensitivity(const PaperOptions& o) {
   }
   const int base_runs = SensitivityRunsPerPoint(o.runs);
   Json out;
-  out["about"] = "Sensitivity of the ACC hit rate (Table II scenario) to parameters the paper does not give; "
-                 "each point is a Monte Carlo batch with the tables' seed, so run k of every point has the same "
-                 "random numbers: hit rates with 95 % Wilson intervals, and differences paired run by run "
-                 "(Tango's score interval; impact speeds: paired t).";
+  out["about"] =
+      "Sensitivity of the ACC hit rate (Table II scenario) to parameters the paper does not give; "
+      "each point is a Monte Carlo batch with the tables' seed, so run k of every point has the same "
+      "random numbers: hit rates with 95 % Wilson intervals, and differences paired run by run "
+      "(Tango's score interval; impact speeds: paired t).";
   out["base_scenario"] = "table2_acc_factors.toml";
   out["runs_per_point"] = base_runs;
   out["seed"] = o.seed;
   out["risk"] = base.controller.risk;
-  out["paired_method"] = "Tango (1998) score interval for the difference of paired proportions; paired t interval "
-                         "for the mean difference of impact speeds over the runs that hit at both";
+  out["paired_method"] =
+      "Tango (1998) score interval for the difference of paired proportions; paired t interval "
+      "for the mean difference of impact speeds over the runs that hit at both";
   Json params = Json::array();
   for (const Parameter& p : Parameters(*table4_mpc)) {
     if (p.id == "lag") CheckLagValues(p, base);
     const int runs = base_runs * p.runs_factor;
     const auto chosen_it = std::find(p.values.begin(), p.values.end(), p.chosen);
-    if (chosen_it == p.values.end()) throw std::logic_error("sensitivity " + p.id + ": the chosen value is not a point");
+    if (chosen_it == p.values.end())
+      throw std::logic_error("sensitivity " + p.id + ": the chosen value is not a point");
     const std::size_t chosen = static_cast<std::size_t>(chosen_it - p.values.begin());
     std::vector<std::vector<Point>> pts(p.series.size());
     for (std::size_t k = 0; k < p.series.size(); ++k) {
@@ -332,8 +390,11 @@ bool RunSensitivity(const PaperOptions& o) {
     for (std::size_t k = 0; k < p.series.size(); ++k) {
       Json points = Json::array();
       for (const Point& pt : pts[k]) {
-        Json jpt = {{"value", pt.value}, {"runs", pt.runs},          {"hits", pt.hits},
-                    {"hit_rate", pt.hit_rate}, {"hit_rate_ci95", {pt.lo, pt.hi}}};
+        Json jpt = {{"value", pt.value},
+                    {"runs", pt.runs},
+                    {"hits", pt.hits},
+                    {"hit_rate", pt.hit_rate},
+                    {"hit_rate_ci95", {pt.lo, pt.hi}}};
         if (pt.vs_chosen) {
           Json v = CountsJson(pt.paired->hits, "point_only", "chosen_only");
           v.update(DifferenceJson(*pt.vs_chosen));
@@ -383,8 +444,9 @@ bool RunSensitivity(const PaperOptions& o) {
         s.ci95_low.push_back(pt.lo);
         s.ci95_high.push_back(pt.hi);
         if (p.series[k].reference) continue;
-        const results::Difference d = i == chosen ? results::Difference{} : pt.vs_chosen.value_or(
-            results::Difference{NAN, {NAN, NAN}, 0});
+        const results::Difference d = i == chosen
+                                          ? results::Difference{}
+                                          : pt.vs_chosen.value_or(results::Difference{NAN, {NAN, NAN}, 0});
         s.difference.push_back(d.estimate);
         s.difference_low.push_back(d.ci.lo);
         s.difference_high.push_back(d.ci.hi);

@@ -3,8 +3,8 @@
 // practice, and the ACC hit rates depend on them. For each, a few values around the one
 // the scenario files use, with few runs per point, for the rows that carry the paper's
 // conclusions (lead upper vs mean; camera 60 % vs 100 %; no buffer vs buffer), into
-// out_dir/sensitivity/ (sensitivity.json and one PNG per parameter) for the report. Every point runs with the tables' seed, so
-// run k of every point has the same random numbers: each point is compared run by run with
+// out_dir/sensitivity/ (sensitivity.json and one PNG per parameter) for the report. Every point runs with the
+// tables' seed, so run k of every point has the same random numbers: each point is compared run by run with
 // its series' point at the chosen value (the difference of hit rates with Tango's paired
 // score interval, of impact speeds with a paired t interval), and the ordering question
 // compares the first two series run by run at each value.

@@ -4,18 +4,18 @@
 // run under the RSS baseline of Table IV, the Table II row occluded, an RSS reading with the
 // stopping-stretch window, and an ACC and an AEB road of the calibration suite. Each
 // benchmark iteration is one run; every benchmark runs exactly 64 iterations, runs 0..63 of
-// seed 1, so that two builds time the same runs (compare with --benchmark_repetitions). `fasp paper` at 1,000 runs per row does ~37,000 such
-// runs, so CPU per run times the counts in DEVELOPERS.md is the job's CPU.
-#include <benchmark/benchmark.h>
-
+// seed 1, so that two builds time the same runs (compare with --benchmark_repetitions). `fasp paper` at 1,000
+// runs per row does ~37,000 such runs, so CPU per run times the counts in DEVELOPERS.md is the job's CPU.
 #include <filesystem>
 #include <memory>
 #include <string>
 
+#include <benchmark/benchmark.h>
+
 #include "gp/friction_field.h"
 #include "sim/run/closed_loop.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 
@@ -58,8 +58,8 @@ void BM_AccRunTable2(benchmark::State& state) {
 BENCHMARK(BM_AccRunTable2)->Unit(benchmark::kMillisecond)->Iterations(64);
 
 void BM_RssRunTable4(benchmark::State& state) {
-  fasp::sim::ScenarioSet set =
-      fasp::sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "table4_acc_baseline.toml");
+  fasp::sim::ScenarioSet set = fasp::sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" /
+                                                           "scenarios" / "table4_acc_baseline.toml");
   for (const auto& c : set.combinations) {
     if (c.controller_kind == fasp::sim::ControllerKind::kRssBaseline) {
       RunBatch(state, c);
@@ -77,8 +77,8 @@ BENCHMARK(BM_AccRunTable2Occluded)->Unit(benchmark::kMillisecond)->Iterations(64
 
 // An RSS reading whose m̄_lower window is the ego's stopping stretch (reaches past the lead).
 void BM_RssRunReadingToStop(benchmark::State& state) {
-  fasp::sim::ScenarioSet set =
-      fasp::sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "table4_rss_readings.toml");
+  fasp::sim::ScenarioSet set = fasp::sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" /
+                                                           "scenarios" / "table4_rss_readings.toml");
   for (const auto& c : set.combinations) {
     if (c.rss.reading.window == fasp::controller::RssWindow::kToStop) {
       RunBatch(state, c);

@@ -12,19 +12,19 @@
 // sleep 1 ms); rank 0 prints the rows/s it gathered, the CPU time its main thread spent
 // serving (per row and as a fraction of wall time) and the workers' round-trip latency.
 // docs/scaling.md compares this with the rate 1,000 ranks would produce.
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <chrono>
-#include <ctime>
-#include <deque>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <deque>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "dist/mpi_context.h"
 #include "results/mc_summary.h"
@@ -147,7 +147,7 @@ void Sender(int chunk, double rate, int virtual_ranks) {
   std::vector<int> work;
   while (!stop || !in_flight.empty()) {
     const bool due = rate <= 0 || Clock::now() >= t0 + std::chrono::duration_cast<Clock::duration>(
-                                                          std::chrono::duration<double>(sent / rate));
+                                                           std::chrono::duration<double>(sent / rate));
     if (!stop && due && static_cast<int>(in_flight.size()) < virtual_ranks) {
       in_flight.push_back(Clock::now());
       fasp::dist::SendText(0, kTagResult, message);
@@ -190,7 +190,8 @@ int Gather(int chunk, double rate, double seconds, int virtual_ranks) {
       const std::string text = fasp::dist::ReceiveText(src, kTagResult);
       WorkerMessage m;
       if (!DecodeWorkerMessage(text, &m)) return 1;
-      for (RunRecord& r : m.records) store[static_cast<std::size_t>(r.run_index) % store.size()] = std::move(r);
+      for (RunRecord& r : m.records)
+        store[static_cast<std::size_t>(r.run_index) % store.size()] = std::move(r);
       std::vector<int> work;
       if (!over) {
         rows += static_cast<long long>(m.records.size());
@@ -213,11 +214,13 @@ int Gather(int chunk, double rate, double seconds, int virtual_ranks) {
   }
   std::printf(
       "gather: %d worker ranks x %d requests in flight, chunk %d, target %s rows/s: %.2f s, %lld messages, "
-      "%.0f rows/s, %.0f messages/s; rank 0 main thread CPU in the service %.1f %% of wall time (%.2f us per row); "
+      "%.0f rows/s, %.0f messages/s; rank 0 main thread CPU in the service %.1f %% of wall time (%.2f us per "
+      "row); "
       "round trip median %.2f ms, p99 %.2f ms (worst worker)\n",
-      senders, virtual_ranks, chunk, rate > 0 ? std::to_string(static_cast<long long>(rate)).c_str() : "max", wall,
-      messages, static_cast<double>(rows) / wall, static_cast<double>(messages) / wall, 100.0 * busy_cpu_s / wall,
-      rows > 0 ? 1e6 * busy_cpu_s / static_cast<double>(rows) : 0.0, 1e3 * rtt_median, 1e3 * rtt_p99);
+      senders, virtual_ranks, chunk, rate > 0 ? std::to_string(static_cast<long long>(rate)).c_str() : "max",
+      wall, messages, static_cast<double>(rows) / wall, static_cast<double>(messages) / wall,
+      100.0 * busy_cpu_s / wall, rows > 0 ? 1e6 * busy_cpu_s / static_cast<double>(rows) : 0.0,
+      1e3 * rtt_median, 1e3 * rtt_p99);
   return 0;
 }
 

@@ -2,9 +2,9 @@
 // (called at every control update of every Monte Carlo run), the posterior with a few
 // observations, the true-friction sampler on a 400 m grid at 0.25 m, and Φ / Φ^{-1}.
 // Run: fasp_gp_bench [--benchmark_filter=Work]
-#include <benchmark/benchmark.h>
-
 #include <cstdint>
+
+#include <benchmark/benchmark.h>
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
@@ -23,7 +23,9 @@ gp::FrictionModelOptions Uniform() {
 }
 
 // Matérn-3/2, ℓ = 15 m, constant envelope, full camera confidence: closed form (47).
-gp::FrictionModelOptions Stationary() { return gp::FrictionModelOptions{}; }
+gp::FrictionModelOptions Stationary() {
+  return gp::FrictionModelOptions{};
+}
 
 // Matérn with camera 0.6 at 100 m and a sigmoid step of the envelope width
 // (0.6 .. 1.0 → 0.1 .. 0.3 at 200 m, width 5 m): the general sweep.

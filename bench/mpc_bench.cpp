@@ -9,8 +9,6 @@
 //   fasp_mpc_bench [--benchmark_repetitions=...]
 //
 // Backends: every row of controller::kSolverBackends (solver_factory.h).
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,10 +17,11 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include "controller/mpc_solver.h"
-#include "controller/solver_factory.h"
 #include "controller/particle_model.h"
+#include "controller/solver_factory.h"
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 
@@ -159,11 +158,12 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   const auto& seq = Sequence();
   std::printf("recorded %zu MPC problems of the §IX AEB run (%zu warm-started)\n", seq.size(),
-              static_cast<std::size_t>(std::count_if(seq.begin(), seq.end(),
-                                                     [](const Recorded& r) { return r.has_warm; })));
+              static_cast<std::size_t>(
+                  std::count_if(seq.begin(), seq.end(), [](const Recorded& r) { return r.has_warm; })));
   for (const fc::SolverBackendName& backend : fc::kSolverBackends) {
     const std::string name(backend.name);
-    benchmark::RegisterBenchmark(("MpcReplay/" + name).c_str(), BM_Replay, name)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("MpcReplay/" + name).c_str(), BM_Replay, name)
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

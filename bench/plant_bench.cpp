@@ -2,9 +2,9 @@
 // model (3)). A 1,000-run Monte Carlo does ~10^7 plant steps, so the target is
 // < 0.3 µs per plant step. Each benchmark iteration is one Step; the state is reset
 // periodically so that the mix of regimes (ABS braking, tracking, standstill) stays fixed.
-#include <benchmark/benchmark.h>
-
 #include <vector>
+
+#include <benchmark/benchmark.h>
 
 #include "sim/plant/lead_vehicle.h"
 #include "sim/plant/vehicle_plant.h"

@@ -5,16 +5,16 @@
 // error, the runs spent, and the runs plain Monte Carlo would need for the same relative
 // error, z² (1 − p) / (p RE²), over the runs spent.
 //   fasp_rare_event_bench --benchmark_filter=aeb_02   one road
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+
 #include "sim/batch/monte_carlo.h"
-#include "sim/studies/rare_event.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/rare_event.h"
 
 namespace {
 

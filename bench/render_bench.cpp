@@ -31,11 +31,6 @@
 //                      process CPU per frame over the whole sequence.
 //
 //   build/bench/fasp_render_bench --benchmark_filter='BM_FrameSequence|BM_PngEncode'
-#include <benchmark/benchmark.h>
-
-#include <unistd.h>
-#include <zlib.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -48,6 +43,11 @@
 #include <string>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "gp/friction_field.h"
 #include "render/async_png_writer.h"
 #include "render/figure.h"
 #include "render/image.h"
@@ -55,7 +55,6 @@
 #include "render/video_frames.h"
 #include "render/video_mp4.h"
 #include "scene/builders.h"
-#include "gp/friction_field.h"
 #include "sim/run/closed_loop.h"
 #include "sim/scenario/scenario.h"
 
@@ -118,7 +117,8 @@ std::vector<std::uint8_t> OldEncodePng(const fasp::render::Image& image, int fil
   stbi_write_force_png_filter = filter;
   stbi_write_png_compression_level = level;
   int len = 0;
-  unsigned char* png = stbi_write_png_to_mem(image.rgb.data(), image.width * 3, image.width, image.height, 3, &len);
+  unsigned char* png =
+      stbi_write_png_to_mem(image.rgb.data(), image.width * 3, image.width, image.height, 3, &len);
   if (png == nullptr) throw std::runtime_error("stb_image_write failed");
   std::vector<std::uint8_t> out(png, png + len);
   STBIW_FREE(png);
@@ -152,10 +152,11 @@ Figure BuildFrame(double t_s) {
   // Header bar and text.
   f.Rect(PixelRect{0, 0, 1280, 34}, Color::Hex(0xF2F2F2));
   char buf[160];
-  std::snprintf(buf, sizeof buf, "t = %.2f s    s = %.1f m    v = %.1f m/s    mode: tail    risk 10 %%",
-                t_s, ego_m, 18.0 - t_s);
+  std::snprintf(buf, sizeof buf, "t = %.2f s    s = %.1f m    v = %.1f m/s    mode: tail    risk 10 %%", t_s,
+                ego_m, 18.0 - t_s);
   f.Text(12, 17, buf, TextStyle{.size_px = 16.0f, .v_align = VAlign::kMiddle, .bold = true});
-  f.Text(1268, 17, "AEB · seed 42 · run 7", TextStyle{.size_px = 14.0f, .h_align = HAlign::kRight, .v_align = VAlign::kMiddle});
+  f.Text(1268, 17, "AEB · seed 42 · run 7",
+         TextStyle{.size_px = 14.0f, .h_align = HAlign::kRight, .v_align = VAlign::kMiddle});
 
   // Road strip: 200 quads of true friction ahead, lane markings, the vehicle to scale.
   Axes& road = f.AddAxes(PixelRect{6, 40, 1274, 210});
@@ -177,13 +178,20 @@ Figure BuildFrame(double t_s) {
   const double wx[] = {ego_m - 1.2, ego_m - 0.5, ego_m - 0.5, ego_m - 1.2};
   const double wy[] = {-2.45, -2.3, -1.2, -1.05};
   road.Polygon(wx, wy, ShapeStyle{.fill = Color::Hex(0x333333), .stroke = Color{0, 0, 0, 0}});
-  road.ArrowPx(ego_m, -1.75, 90.0f, 0.0f, ArrowStyle{.color = palette::kBlue, .width_px = 3.0f, .label = "speed"});
-  road.ArrowPx(ego_m - 2.25, -1.75, -60.0f, 0.0f, ArrowStyle{.color = palette::kRed, .width_px = 3.0f, .label = "braking force"});
-  road.VLine(ego_m + 62.0, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashDot, .label = "stop target"});
-  road.SetXLabel("position s [m]").SetYLabel("lateral [m]").Legend(LegendOptions{.corner = Corner::kUpperRight, .columns = 3});
+  road.ArrowPx(ego_m, -1.75, 90.0f, 0.0f,
+               ArrowStyle{.color = palette::kBlue, .width_px = 3.0f, .label = "speed"});
+  road.ArrowPx(ego_m - 2.25, -1.75, -60.0f, 0.0f,
+               ArrowStyle{.color = palette::kRed, .width_px = 3.0f, .label = "braking force"});
+  road.VLine(
+      ego_m + 62.0,
+      LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashDot, .label = "stop target"});
+  road.SetXLabel("position s [m]")
+      .SetYLabel("lateral [m]")
+      .Legend(LegendOptions{.corner = Corner::kUpperRight, .columns = 3});
   for (int k = 0; k < 8; ++k) {
     std::snprintf(buf, sizeof buf, "μ %.2f", 0.3 + 0.05 * k);
-    road.Text(ego_m + 5.0 + 11.0 * k, 2.6, buf, TextStyle{.size_px = 12.0f, .color = palette::kWhite, .h_align = HAlign::kCenter});
+    road.Text(ego_m + 5.0 + 11.0 * k, 2.6, buf,
+              TextStyle{.size_px = 12.0f, .color = palette::kWhite, .h_align = HAlign::kCenter});
   }
 
   // Friction ahead (envelopes, bound) and the two live traces.
@@ -290,7 +298,8 @@ BENCHMARK(BM_RenderFrame1280x720)
     ->UseRealTime();
 
 std::filesystem::path BenchDir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("fasp_render_bench_" + std::to_string(::getpid())) / name;
+  const auto d =
+      std::filesystem::temp_directory_path() / ("fasp_render_bench_" + std::to_string(::getpid())) / name;
   std::filesystem::create_directories(d);
   return d;
 }
@@ -344,7 +353,8 @@ void BM_FrameSequence(benchmark::State& state) {
   const char* names[kVariants] = {"old", "new", "pipelined", "pipelined_rle"};
   for (int v = 0; v < kVariants; ++v) {
     state.counters[std::string(names[v]) + "_median_ms"] = Median(wall[v]) * 1e3;
-    state.counters[std::string(names[v]) + "_min_ms"] = *std::min_element(wall[v].begin(), wall[v].end()) * 1e3;
+    state.counters[std::string(names[v]) + "_min_ms"] =
+        *std::min_element(wall[v].begin(), wall[v].end()) * 1e3;
     state.counters[std::string(names[v]) + "_cpu_ms"] = Median(cpu[v]) * 1e3;
   }
   state.counters["pipelined_rle_over_old"] = Median(wall[3]) / Median(wall[0]);
@@ -363,7 +373,8 @@ void BM_PngEncode(benchmark::State& state) {
   const bool old = arg == 0 || arg == 14;
   const int strategy = arg == 14 ? Z_RLE : Z_DEFAULT_STRATEGY;
   const PngOptions png{.deflate_level = std::clamp(arg, 1, 12), .run_length = arg == 13};
-  if (DecodePng(EncodePng(img, png)).rgb != img.rgb || DecodePng(old_png::OldEncodePng(img, 2, 1, strategy)).rgb != img.rgb) {
+  if (DecodePng(EncodePng(img, png)).rgb != img.rgb ||
+      DecodePng(old_png::OldEncodePng(img, 2, 1, strategy)).rgb != img.rgb) {
     state.SkipWithError("PNG round trip differs");
     return;
   }
@@ -381,9 +392,21 @@ void BM_PngEncode(benchmark::State& state) {
   state.counters["median_encode_ms"] = Median(t) * 1e3;
   state.counters["cpu_encode_ms"] = Median(cpu) * 1e3;
   state.counters["png_kB"] = static_cast<double>(bytes) / 1024.0;
-  state.SetLabel(arg == 14 ? "stb+zlib 1 Z_RLE" : old ? "old stb+zlib 1" : arg == 13 ? "run-length" : "libdeflate " + std::to_string(arg));
+  state.SetLabel(arg == 14   ? "stb+zlib 1 Z_RLE"
+                 : old       ? "old stb+zlib 1"
+                 : arg == 13 ? "run-length"
+                             : "libdeflate " + std::to_string(arg));
 }
-BENCHMARK(BM_PngEncode)->ArgName("encoder")->Arg(0)->Arg(1)->Arg(2)->Arg(6)->Arg(13)->Arg(14)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PngEncode)
+    ->ArgName("encoder")
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->Arg(6)
+    ->Arg(13)
+    ->Arg(14)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // H.264 encoding of 60 rendered frames with ffmpeg, per x264 preset.
 void BM_Mp4(benchmark::State& state) {
@@ -413,8 +436,9 @@ BENCHMARK(BM_Mp4)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRea
 // WriteRunFrames on a real run: per-frame wall and CPU over the whole sequence.
 void BM_RunFrames(benchmark::State& state) {
   using namespace fasp;
-  sim::Scenario sc =
-      sim::LoadScenarioFile(std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "acc_snow_ice.toml").base;
+  sim::Scenario sc = sim::LoadScenarioFile(std::filesystem::path(FASP_SOURCE_DIR) / "assets" / "scenarios" /
+                                           "acc_snow_ice.toml")
+                         .base;
   sc.solver = "fast";
   gp::FrictionField field(sc.friction);
   sim::ClosedLoop loop(sc, field);
@@ -439,7 +463,13 @@ void BM_RunFrames(benchmark::State& state) {
   state.counters["cpu_per_frame_ms"] = Median(cpu) * 1e3;
   std::filesystem::remove_all(dir.parent_path());
 }
-BENCHMARK(BM_RunFrames)->ArgName("jobs")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_RunFrames)
+    ->ArgName("jobs")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace
 

@@ -17,8 +17,6 @@
 //                             [--benchmark_filter=...]
 //
 // --repeats scales the number of problems (about 1,900 per repeat).
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -32,6 +30,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include "controller/fast_solver.h"
 #include "controller/mpc_solver.h"
@@ -129,8 +128,8 @@ void RunReplay(fc::MpcSolver& solver, Replay* out) {
       out->cpu_us.push_back(1e6 * (c1 - c0));
       out->iterations.push_back(sol.iterations);
       out->statuses[sol.status]++;
-      out->results.push_back({p.terminal, p.initial_speed_mps, sol.status, sol.iterations,
-                              sol.objective, sol.speed_mps, sol.command_mps2});
+      out->results.push_back({p.terminal, p.initial_speed_mps, sol.status, sol.iterations, sol.objective,
+                              sol.speed_mps, sol.command_mps2});
       starter.Record(sol, seq.positions_m[k]);
       have_warm = sol.ok();
       if (have_warm) {
@@ -162,9 +161,8 @@ void BM_Replay(benchmark::State& state, std::string name) {
 void PrintReport() {
   const auto& replays = Replays();
   if (replays.empty()) return;
-  std::printf("\n%-6s %8s | %9s %9s %9s | %9s %9s %9s | %5s %5s %5s %5s | %s\n", "solver",
-              "problems", "wall med", "p95", "max", "cpu med", "p95", "max", "it md",
-              "p95", "max", "mean", "statuses");
+  std::printf("\n%-6s %8s | %9s %9s %9s | %9s %9s %9s | %5s %5s %5s %5s | %s\n", "solver", "problems",
+              "wall med", "p95", "max", "cpu med", "p95", "max", "it md", "p95", "max", "mean", "statuses");
   for (const fc::SolverBackendName& backend : fc::kSolverBackends) {
     const std::string name(backend.name);
     auto it = replays.find(name);
@@ -173,8 +171,8 @@ void PrintReport() {
     std::printf("%-6s %8zu | %7.1fus %7.1fus %7.1fus | %7.1fus %7.1fus %7.1fus | %5.0f %5.0f %5.0f %5.2f |",
                 name.c_str(), r.wall_us.size(), Percentile(r.wall_us, 0.5), Percentile(r.wall_us, 0.95),
                 Percentile(r.wall_us, 1.0), Percentile(r.cpu_us, 0.5), Percentile(r.cpu_us, 0.95),
-                Percentile(r.cpu_us, 1.0), Percentile(r.iterations, 0.5),
-                Percentile(r.iterations, 0.95), Percentile(r.iterations, 1.0), Mean(r.iterations));
+                Percentile(r.cpu_us, 1.0), Percentile(r.iterations, 0.5), Percentile(r.iterations, 0.95),
+                Percentile(r.iterations, 1.0), Mean(r.iterations));
     for (const auto& [status, count] : r.statuses)
       std::printf(" %s=%d", std::string(fc::ToString(status)).c_str(), count);
     std::printf("\n");
@@ -195,8 +193,10 @@ void PrintReport() {
       const Result& a = ref.results[k];
       const Result& b = r.results[k];
       confusion[{std::string(fc::ToString(a.status)), std::string(fc::ToString(b.status))}]++;
-      if (a.status == b.status) ++status_equal;
-      else status_diff_by_kind[static_cast<int>(a.terminal)]++;
+      if (a.status == b.status)
+        ++status_equal;
+      else
+        status_diff_by_kind[static_cast<int>(a.terminal)]++;
       if (a.status != fc::SolveStatus::kSuccess || b.status != fc::SolveStatus::kSuccess) continue;
       ++both;
       double dv = 0.0, du = 0.0;
@@ -213,17 +213,19 @@ void PrintReport() {
         (b.objective < a.objective ? lower_here : lower_ref)++;
       }
     }
-    std::printf("\n%s vs %s on %zu problems: same status %d (%.2f %%)\n", name.c_str(),
-                ref_it->first.c_str(), ref.results.size(), status_equal,
+    std::printf("\n%s vs %s on %zu problems: same status %d (%.2f %%)\n", name.c_str(), ref_it->first.c_str(),
+                ref.results.size(), status_equal,
                 100.0 * status_equal / static_cast<double>(ref.results.size()));
     for (const auto& [key, count] : confusion)
-      std::printf("  %s %-16s %s %-16s %6d\n", ref_it->first.c_str(), key.first.c_str(),
-                  name.c_str(), key.second.c_str(), count);
-    std::printf("  both solved %d: |dV| max %.2e p99 %.2e | |du| max %.2e p99 %.2e | rel dJ max %.2e p99 %.2e\n",
-                both, Percentile(dv_all, 1.0), Percentile(dv_all, 0.99), Percentile(du_all, 1.0),
-                Percentile(du_all, 0.99), Percentile(dj_all, 1.0), Percentile(dj_all, 0.99));
-    std::printf("  beyond tolerance (1e-5 m/s, 1e-4 m/s^2, 1e-6 rel): %d of %d (lower objective: %s %d, %s %d)\n",
-                beyond, both, name.c_str(), lower_here, ref_it->first.c_str(), lower_ref);
+      std::printf("  %s %-16s %s %-16s %6d\n", ref_it->first.c_str(), key.first.c_str(), name.c_str(),
+                  key.second.c_str(), count);
+    std::printf(
+        "  both solved %d: |dV| max %.2e p99 %.2e | |du| max %.2e p99 %.2e | rel dJ max %.2e p99 %.2e\n",
+        both, Percentile(dv_all, 1.0), Percentile(dv_all, 0.99), Percentile(du_all, 1.0),
+        Percentile(du_all, 0.99), Percentile(dj_all, 1.0), Percentile(dj_all, 0.99));
+    std::printf(
+        "  beyond tolerance (1e-5 m/s, 1e-4 m/s^2, 1e-6 rel): %d of %d (lower objective: %s %d, %s %d)\n",
+        beyond, both, name.c_str(), lower_here, ref_it->first.c_str(), lower_ref);
     const char* kinds[] = {"none", "tail bound", "in-horizon stop"};
     for (const auto& [kind, count] : status_diff_by_kind)
       std::printf("  status differs, terminal %s: %d\n", kinds[kind], count);
@@ -253,16 +255,19 @@ int main(int argc, char** argv) {
     } else if (arg == "--shift=node" || arg == "--shift=distance") {
       g_shift_by_node = arg == "--shift=node";
     } else {
-      std::fprintf(stderr, "unknown argument %s (allowed: --repeats=N --seed=S --shift=distance|node, benchmark flags)\n",
-                   arg.c_str());
+      std::fprintf(
+          stderr,
+          "unknown argument %s (allowed: --repeats=N --seed=S --shift=distance|node, benchmark flags)\n",
+          arg.c_str());
       return 2;
     }
   }
   const Problems& all = AllProblems();
-  std::printf("generated %zu MPC problems in %zu closed-loop sequences (repeats %d, seed %llu); "
-              "warm starts shifted by %s\n",
-              all.count, all.sequences.size(), g_repeats, static_cast<unsigned long long>(g_seed),
-              g_shift_by_node ? "one node" : "the distance travelled");
+  std::printf(
+      "generated %zu MPC problems in %zu closed-loop sequences (repeats %d, seed %llu); "
+      "warm starts shifted by %s\n",
+      all.count, all.sequences.size(), g_repeats, static_cast<unsigned long long>(g_seed),
+      g_shift_by_node ? "one node" : "the distance travelled");
   for (const fc::SolverBackendName& backend : fc::kSolverBackends) {
     const std::string name(backend.name);
     benchmark::RegisterBenchmark(("SolverCompare/" + name).c_str(), BM_Replay, name)

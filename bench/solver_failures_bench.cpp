@@ -17,11 +17,11 @@
 //
 // Not a timing benchmark (no Google Benchmark registration): a tool that shares the
 // bench/ build rule. AEB (obstacle) and ACC (lead) as in sim/run/closed_loop.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,10 +31,10 @@
 #include "controller/supervisor.h"
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
-#include "sim/scenario/scenario.h"
 #include "sim/plant/lead_vehicle.h"
-#include "sim/run/seeding.h"
 #include "sim/plant/vehicle_plant.h"
+#include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace fc = fasp::controller;
 
@@ -86,15 +86,15 @@ void PrintVector(const char* name, const std::vector<double>& x) {
 
 void Dump(const fc::MpcProblem& p, const fc::MpcSolution* warm) {
   std::printf("  // ---- problem\n");
-  std::printf("  p.Resize(%d);\n  p.step_m = %.17g;\n  p.gravity_mps2 = %.17g;\n", p.intervals,
-              p.step_m, p.gravity_mps2);
-  std::printf("  p.drag_per_m = %.17g;\n  p.lag_s = %.17g;\n  p.comfort_accel_mps2 = %.17g;\n",
-              p.drag_per_m, p.lag_s, p.comfort_accel_mps2);
+  std::printf("  p.Resize(%d);\n  p.step_m = %.17g;\n  p.gravity_mps2 = %.17g;\n", p.intervals, p.step_m,
+              p.gravity_mps2);
+  std::printf("  p.drag_per_m = %.17g;\n  p.lag_s = %.17g;\n  p.comfort_accel_mps2 = %.17g;\n", p.drag_per_m,
+              p.lag_s, p.comfort_accel_mps2);
   std::printf("  p.min_speed_mps = %.17g;\n", p.min_speed_mps);
   std::printf("  p.weights = {%.17g, %.17g, %.17g, %.17g};\n", p.weights.speed, p.weights.input,
               p.weights.slack, p.weights.jerk);
-  std::printf("  p.initial_speed_mps = %.17g;\n  p.initial_accel_mps2 = %.17g;\n",
-              p.initial_speed_mps, p.initial_accel_mps2);
+  std::printf("  p.initial_speed_mps = %.17g;\n  p.initial_accel_mps2 = %.17g;\n", p.initial_speed_mps,
+              p.initial_accel_mps2);
   PrintVector("ref_speed_mps", p.ref_speed_mps);
   PrintVector("max_speed_mps", p.max_speed_mps);
   PrintVector("mu_lower", p.mu_lower);
@@ -129,19 +129,26 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--scenario") scenario_path = next();
-    else if (a == "--runs") runs = std::atoi(next().c_str());
-    else if (a == "--seed") seed = std::atoll(next().c_str());
-    else if (a == "--solver") solver_name = next();
-    else if (a == "--dump") dump = true;
-    else if (a == "--verbose") verbose = true;
+    if (a == "--scenario")
+      scenario_path = next();
+    else if (a == "--runs")
+      runs = std::atoi(next().c_str());
+    else if (a == "--seed")
+      seed = std::atoll(next().c_str());
+    else if (a == "--solver")
+      solver_name = next();
+    else if (a == "--dump")
+      dump = true;
+    else if (a == "--verbose")
+      verbose = true;
     else {
       std::fprintf(stderr, "unknown argument %s\n", a.c_str());
       return 2;
     }
   }
   if (scenario_path.empty()) {
-    std::fprintf(stderr, "usage: %s --scenario F [--runs N] [--seed S] [--solver fast|ipopt] [--dump] [--verbose]\n",
+    std::fprintf(stderr,
+                 "usage: %s --scenario F [--runs N] [--seed S] [--solver fast|ipopt] [--dump] [--verbose]\n",
                  argv[0]);
     return 2;
   }
@@ -215,20 +222,21 @@ int main(int argc, char** argv) {
                  (warm ? std::string(fc::ToString(sfw.status)) : "-") + " ipopt " +
                  std::string(fc::ToString(si.status)) + "/" +
                  (warm ? std::string(fc::ToString(siw.status)) : "-")]++;
-          if (verbose) std::printf(
-              "run %d s=%.3f V=%.4f a=%.4f mode=%s status=%s it=%d | rollout V_N=%.5f "
-              "V_stop=%.5f mono=%d need %s=%.6g | fast cold %s(%d) warm %s(%d) | ipopt cold "
-              "%s(%d) warm %s(%d) | m0=%.4f mN=%.4f min_m=%.4f\n",
-              run, s, ego.speed_mps, p.initial_accel_mps2, std::string(fc::ToString(out.mode)).c_str(),
-              std::string(fc::ToString(out.status)).c_str(), sup.plan().iterations, v_end, v_stop,
-              mono ? 1 : 0, p.terminal == fc::TerminalKind::kTailBound ? "VN^2<=" : "Vstop<=",
-              p.terminal == fc::TerminalKind::kTailBound ? p.terminal_speed_sq_bound : p.stop_speed_mps,
-              std::string(fc::ToString(sf.status)).c_str(), sf.iterations,
-              warm ? std::string(fc::ToString(sfw.status)).c_str() : "-", warm ? sfw.iterations : 0,
-              std::string(fc::ToString(si.status)).c_str(), si.iterations,
-              warm ? std::string(fc::ToString(siw.status)).c_str() : "-", warm ? siw.iterations : 0,
-              p.mu_lower[0], p.mu_lower[p.intervals],
-              *std::min_element(p.mu_lower.begin(), p.mu_lower.end()));
+          if (verbose)
+            std::printf(
+                "run %d s=%.3f V=%.4f a=%.4f mode=%s status=%s it=%d | rollout V_N=%.5f "
+                "V_stop=%.5f mono=%d need %s=%.6g | fast cold %s(%d) warm %s(%d) | ipopt cold "
+                "%s(%d) warm %s(%d) | m0=%.4f mN=%.4f min_m=%.4f\n",
+                run, s, ego.speed_mps, p.initial_accel_mps2, std::string(fc::ToString(out.mode)).c_str(),
+                std::string(fc::ToString(out.status)).c_str(), sup.plan().iterations, v_end, v_stop,
+                mono ? 1 : 0, p.terminal == fc::TerminalKind::kTailBound ? "VN^2<=" : "Vstop<=",
+                p.terminal == fc::TerminalKind::kTailBound ? p.terminal_speed_sq_bound : p.stop_speed_mps,
+                std::string(fc::ToString(sf.status)).c_str(), sf.iterations,
+                warm ? std::string(fc::ToString(sfw.status)).c_str() : "-", warm ? sfw.iterations : 0,
+                std::string(fc::ToString(si.status)).c_str(), si.iterations,
+                warm ? std::string(fc::ToString(siw.status)).c_str() : "-", warm ? siw.iterations : 0,
+                p.mu_lower[0], p.mu_lower[p.intervals],
+                *std::min_element(p.mu_lower.begin(), p.mu_lower.end()));
           if (dump) Dump(p, warm);
           if (verbose && p.terminal == fc::TerminalKind::kTailBound) {
             // The least terminal bound V_N² <= b that (40) can meet, by bisection on b with

@@ -67,22 +67,21 @@
 // on the closed-loop sequences in bench/solver_compare_bench.cpp (and its header).
 #include "controller/fast_solver.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <cstdio>
 #include <type_traits>
 
 #include <Eigen/Dense>
+#include <time.h>
 
-#include "controller/mpc_problem.h"
 #include "controller/fast_solver_internal.h"
+#include "controller/mpc_problem.h"
 #include "controller/rk4_internal.h"
 
 namespace fasp::controller {
@@ -95,8 +94,7 @@ using Vec3 = Eigen::Vector3d;
 
 [[noreturn]] void Bad(const std::string& field, double value, const std::string& range) {
   std::ostringstream os;
-  os << "FastSolverOptions." << field << " = " << value << " is invalid (allowed: " << range
-     << ")";
+  os << "FastSolverOptions." << field << " = " << value << " is invalid (allowed: " << range << ")";
   throw std::invalid_argument(os.str());
 }
 
@@ -145,15 +143,13 @@ bool Finite(const std::vector<double>& v) {
 }
 
 bool ProblemFinite(const MpcProblem& p) {
-  for (double x : {p.initial_speed_mps, p.initial_accel_mps2, p.drag_per_m, p.lag_s,
-                   p.gravity_mps2, p.comfort_accel_mps2, p.min_speed_mps, p.weights.speed,
-                   p.weights.input, p.weights.slack, p.weights.jerk})
+  for (double x : {p.initial_speed_mps, p.initial_accel_mps2, p.drag_per_m, p.lag_s, p.gravity_mps2,
+                   p.comfort_accel_mps2, p.min_speed_mps, p.weights.speed, p.weights.input, p.weights.slack,
+                   p.weights.jerk})
     if (!std::isfinite(x)) return false;
   if (!Finite(p.ref_speed_mps) || !Finite(p.max_speed_mps) || !Finite(p.mu_lower)) return false;
-  if (p.terminal == TerminalKind::kTailBound && !std::isfinite(p.terminal_speed_sq_bound))
-    return false;
-  if (p.terminal == TerminalKind::kInHorizonStop && !std::isfinite(p.stop_speed_mps))
-    return false;
+  if (p.terminal == TerminalKind::kTailBound && !std::isfinite(p.terminal_speed_sq_bound)) return false;
+  if (p.terminal == TerminalKind::kInHorizonStop && !std::isfinite(p.stop_speed_mps)) return false;
   return true;
 }
 
@@ -165,11 +161,9 @@ void FastSolverOptions::Validate() const {
   if (!(max_solve_time_s > 0.0)) Bad("max_solve_time_s", max_solve_time_s, "> 0");
   if (!(initial_barrier_cold > 0.0)) Bad("initial_barrier_cold", initial_barrier_cold, "> 0");
   if (!(initial_barrier_warm > 0.0)) Bad("initial_barrier_warm", initial_barrier_warm, "> 0");
-  if (!(warm_start_push > 0.0 && warm_start_push < 0.5))
-    Bad("warm_start_push", warm_start_push, "(0, 0.5)");
+  if (!(warm_start_push > 0.0 && warm_start_push < 0.5)) Bad("warm_start_push", warm_start_push, "(0, 0.5)");
   if (!(violation_penalty > 0.0)) Bad("violation_penalty", violation_penalty, "> 0");
-  if (!(infeasibility_tolerance > 0.0))
-    Bad("infeasibility_tolerance", infeasibility_tolerance, "> 0");
+  if (!(infeasibility_tolerance > 0.0)) Bad("infeasibility_tolerance", infeasibility_tolerance, "> 0");
 }
 
 struct FastSolver::Impl {
@@ -177,10 +171,10 @@ struct FastSolver::Impl {
 
   // Stage i = 0..N-1: (x_i, u_i) -> x_{i+1}.
   struct Stage {
-    Vec2 f;        // F(x_i, u_i)
-    Mat2 a;        // ∂F/∂(V, a)
-    Vec2 bu;       // ∂F/∂u
-    Vec2 res;      // Residual(F − x_{i+1}), the dynamics residual the Newton step removes
+    Vec2 f;                 // F(x_i, u_i)
+    Mat2 a;                 // ∂F/∂(V, a)
+    Vec2 bu;                // ∂F/∂u
+    Vec2 res;               // Residual(F − x_{i+1}), the dynamics residual the Newton step removes
     internal::Rk4Stash rk;  // forward sweep of the RK4 step, for λᵀ∇²F in Assemble
     // Barrier-condensed LQ data over (x̃_i, u_i), without the regularisation δ.
     Mat3 q_xx;
@@ -200,7 +194,7 @@ struct FastSolver::Impl {
     double dynamics = 0.0;
     double complementarity = 0.0;  // max |s y| (μ = 0), scaled
     double scale = 1.0;
-    double violation = 0.0;        // largest state-constraint violation
+    double violation = 0.0;  // largest state-constraint violation
   };
 
   FastSolverOptions opt;
@@ -212,11 +206,11 @@ struct FastSolver::Impl {
   Mat3 q_nn, p_nn;
   Vec3 q_n;
 
-  std::vector<double> v, a, u, vt, at, ut;         // primal (node 0 = x_init), trial
-  std::vector<double> s, y, t, z, s_try, t_try;    // per node × kRows
+  std::vector<double> v, a, u, vt, at, ut;                    // primal (node 0 = x_init), trial
+  std::vector<double> s, y, t, z, s_try, t_try;               // per node × kRows
   std::vector<double> inv_s, inv_t, sigma, sigma_t, inv_sum;  // per row, set by Assemble
   std::vector<char> on;
-  std::vector<double> ub, amax, gm, cc, inv_c2;    // per node data
+  std::vector<double> ub, amax, gm, cc, inv_c2;  // per node data
   std::vector<Vec2> lam, lam_new;
   std::vector<double> dv, da, du, ds, dt, dy, dz;  // Newton step
   FastSolverMultipliers mult;
@@ -233,8 +227,7 @@ struct FastSolver::Impl {
   // used another max_solve_time_s of CPU time from that moment on (at most 2× the budget
   // in CPU time in all). A healthy solve delayed by preemption is never cut.
   bool OutOfTime() {
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     if (wall <= opt.max_solve_time_s) return false;
     if (cpu_mark < 0.0) {
       cpu_mark = ThreadCpuSeconds();
@@ -286,27 +279,29 @@ struct FastSolver::Impl {
     st_try.assign(static_cast<std::size_t>(n), Stage{});
     for (auto* x : {&v, &a, &u, &vt, &at, &ut, &dv, &da, &du, &ub, &amax, &gm, &cc, &inv_c2})
       x->assign(n1, 0.0);
-    for (auto* x : {&s, &y, &t, &z, &s_try, &t_try, &ds, &dt, &dy, &dz, &inv_s, &inv_t, &sigma,
-                    &sigma_t, &inv_sum})
+    for (auto* x :
+         {&s, &y, &t, &z, &s_try, &t_try, &ds, &dt, &dy, &dz, &inv_s, &inv_t, &sigma, &sigma_t, &inv_sum})
       x->assign(rows, 0.0);
     on.assign(rows, 0);
     lam.assign(static_cast<std::size_t>(n), Vec2::Zero());
     lam_new.assign(static_cast<std::size_t>(n), Vec2::Zero());
-    for (auto* x : {&mult.speed_lower, &mult.speed_upper, &mult.speed_upper_bound})
-      x->assign(n1, 0.0);
-    for (auto* x : {&mult.dynamics_speed, &mult.dynamics_accel, &mult.accel_upper,
-                    &mult.accel_lower, &mult.command_lower, &mult.command_upper,
-                    &mult.accel_bound})
+    for (auto* x : {&mult.speed_lower, &mult.speed_upper, &mult.speed_upper_bound}) x->assign(n1, 0.0);
+    for (auto* x : {&mult.dynamics_speed, &mult.dynamics_accel, &mult.accel_upper, &mult.accel_lower,
+                    &mult.command_lower, &mult.command_upper, &mult.accel_bound})
       x->assign(static_cast<std::size_t>(n), 0.0);
   }
 
   double Bconst(int i, int r) const {
     switch (r) {
-      case kSpeedLower: return -p->min_speed_mps;
-      case kSpeedUpper: return ub[i];
+      case kSpeedLower:
+        return -p->min_speed_mps;
+      case kSpeedUpper:
+        return ub[i];
       case kAccelUpper:
-      case kAccelLower: return amax[i];
-      default: return gm[i];
+      case kAccelLower:
+        return amax[i];
+      default:
+        return gm[i];
     }
   }
 
@@ -356,8 +351,8 @@ struct FastSolver::Impl {
   }
 
   // ℓ1 norm of the dynamics residual at a point; false on a non-finite value.
-  bool DynamicsL1(const std::vector<double>& vv, const std::vector<double>& aa,
-                  const std::vector<double>& uu, double* l1) const {
+  bool DynamicsL1(const std::vector<double>& vv, const std::vector<double>& aa, const std::vector<double>& uu,
+                  double* l1) const {
     double sum = 0.0;
     for (int i = 0; i < n; ++i) {
       double vn, an;
@@ -558,8 +553,7 @@ struct FastSolver::Impl {
       dx = nx;
       dv[i + 1] = dx(0);
       da[i + 1] = dx(1);
-      const Vec3 pi = (i + 1 == n) ? Vec3(p_nn * dx + q_n)
-                                   : Vec3(st[i + 1].p_mat * dx + st[i + 1].p_vec);
+      const Vec3 pi = (i + 1 == n) ? Vec3(p_nn * dx + q_n) : Vec3(st[i + 1].p_mat * dx + st[i + 1].p_vec);
       lam_new[i] = pi.head<2>();
     }
     du[n] = 0.0;
@@ -600,9 +594,8 @@ struct FastSolver::Impl {
     double logs = 0.0;
     double At(double mu) const { return base - mu * logs; }
   };
-  bool Barrier(const std::vector<double>& vv, const std::vector<double>& aa,
-               const std::vector<double>& uu, const std::vector<double>& ss,
-               const std::vector<double>& tv, BarrierParts* parts) const {
+  bool Barrier(const std::vector<double>& vv, const std::vector<double>& aa, const std::vector<double>& uu,
+               const std::vector<double>& ss, const std::vector<double>& tv, BarrierParts* parts) const {
     double phi = Cost(vv, aa, uu);
     const double rho = penalty;
     double logs = 0.0;
@@ -849,12 +842,11 @@ struct FastSolver::Impl {
         break;
       }
       if (opt.print_level > 0)
-        std::fprintf(stderr, "it %d mu %.2e stat %.2e dyn %.2e comp %.2e scale %.2e viol %.2e\n",
-                   it, mu, er.stationarity, er.dynamics, er.complementarity, er.scale,
-                   er.violation);
+        std::fprintf(stderr, "it %d mu %.2e stat %.2e dyn %.2e comp %.2e scale %.2e viol %.2e\n", it, mu,
+                     er.stationarity, er.dynamics, er.complementarity, er.scale, er.violation);
       if (std::max({er.stationarity, er.dynamics, er.complementarity}) <= opt.tolerance) {
-        status = er.violation > opt.infeasibility_tolerance ? SolveStatus::kInfeasible
-                                                             : SolveStatus::kSuccess;
+        status =
+            er.violation > opt.infeasibility_tolerance ? SolveStatus::kInfeasible : SolveStatus::kSuccess;
         break;
       }
       if (it >= iteration_budget || OutOfTime()) break;
@@ -909,8 +901,7 @@ struct FastSolver::Impl {
       for (int i = 0; i < n; ++i) lam_max = std::max(lam_max, lam_new[i].cwiseAbs().maxCoeff());
       nu = lam_max + 1.0;  // exact-penalty threshold for this step (not monotone)
       double c1 = 0.0;
-      for (int i = 0; i < n; ++i)
-        c1 += std::abs(st[i].res(0)) + std::abs(st[i].res(1));
+      for (int i = 0; i < n; ++i) c1 += std::abs(st[i].res(0)) + std::abs(st[i].res(1));
       // φ_μ at the current point: kept from the accepted trial of the last step (the same
       // point and the same arithmetic), computed only when there is none.
       if (!have_parts) have_parts = Barrier(v, a, u, s, t, &parts);
@@ -968,10 +959,8 @@ struct FastSolver::Impl {
         trial(alpha);
         double tc1 = 0.0;
         double phi = kInf;
-        const bool dyn_ok =
-            k == 0 ? LinearizeAt(vt, at, ut, &st_try, &tc1) : DynamicsL1(vt, at, ut, &tc1);
-        if (dyn_ok && Barrier(vt, at, ut, s_try, t_try, &trial_parts))
-          phi = trial_parts.At(mu) + nu * tc1;
+        const bool dyn_ok = k == 0 ? LinearizeAt(vt, at, ut, &st_try, &tc1) : DynamicsL1(vt, at, ut, &tc1);
+        if (dyn_ok && Barrier(vt, at, ut, s_try, t_try, &trial_parts)) phi = trial_parts.At(mu) + nu * tc1;
         if (std::isfinite(phi) &&
             phi <= phi0 + 1e-4 * alpha * std::min(dphi, 0.0) + 10.0 * kEps * std::abs(phi0)) {
           accepted = true;
@@ -996,8 +985,8 @@ struct FastSolver::Impl {
         ls_fail = 0;
       }
       if (opt.print_level > 1)
-        std::fprintf(stderr, "  alpha %.3e ap %.3e ad %.3e delta %.1e accepted %d\n", alpha, ap,
-                   ad, delta, accepted);
+        std::fprintf(stderr, "  alpha %.3e ap %.3e ad %.3e delta %.1e accepted %d\n", alpha, ap, ad, delta,
+                     accepted);
       last_step = alpha * rel;
       std::swap(v, vt);
       std::swap(a, at);
@@ -1038,8 +1027,8 @@ struct FastSolver::Impl {
     last_viol = er.violation;
     // No convergence and still violating the state constraints although violation costs
     // ρ per unit: no feasible point was found (Ipopt's "restoration failed").
-    if ((status == SolveStatus::kIterationLimit || status == SolveStatus::kFailure) &&
-        !time_exceeded && er.violation > 1e3 * opt.infeasibility_tolerance)
+    if ((status == SolveStatus::kIterationLimit || status == SolveStatus::kFailure) && !time_exceeded &&
+        er.violation > 1e3 * opt.infeasibility_tolerance)
       status = SolveStatus::kInfeasible;
     return status;
   }
@@ -1086,12 +1075,17 @@ FastSolver::FastSolver(const FastSolverOptions& options) {
 
 FastSolver::~FastSolver() = default;
 
-const FastSolverMultipliers& FastSolver::multipliers() const { return impl_->mult; }
-double FastSolver::last_dynamics_residual() const { return impl_->last_dyn; }
-double FastSolver::last_violation() const { return impl_->last_viol; }
+const FastSolverMultipliers& FastSolver::multipliers() const {
+  return impl_->mult;
+}
+double FastSolver::last_dynamics_residual() const {
+  return impl_->last_dyn;
+}
+double FastSolver::last_violation() const {
+  return impl_->last_viol;
+}
 
-void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
-                       MpcSolution* solution) {
+void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start, MpcSolution* solution) {
   const auto t0 = std::chrono::steady_clock::now();
   problem.Validate();
   const auto nn = static_cast<std::size_t>(problem.intervals);
@@ -1103,13 +1097,11 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
   auto finish = [&](SolveStatus status) {
     solution->status = status;
     solution->raw_status = static_cast<int>(status);
-    solution->solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    solution->solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   if (!ProblemFinite(problem)) {
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    for (auto* x : {&solution->speed_mps, &solution->accel_mps2, &solution->command_mps2,
-                    &solution->slack})
+    for (auto* x : {&solution->speed_mps, &solution->accel_mps2, &solution->command_mps2, &solution->slack})
       std::fill(x->begin(), x->end(), nan);
     solution->objective = nan;
     solution->multipliers.clear();
@@ -1119,8 +1111,7 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
     return;
   }
   const bool warm_ok = warm_start != nullptr && warm_start->speed_mps.size() == nn + 1 &&
-                       warm_start->accel_mps2.size() == nn + 1 &&
-                       warm_start->command_mps2.size() == nn &&
+                       warm_start->accel_mps2.size() == nn + 1 && warm_start->command_mps2.size() == nn &&
                        Finite(warm_start->speed_mps) && Finite(warm_start->accel_mps2) &&
                        Finite(warm_start->command_mps2);
   // Exact penalty: ρ must exceed the multipliers of the softened constraints, which grow
@@ -1145,8 +1136,7 @@ void FastSolver::Solve(const MpcProblem& problem, const MpcSolution* warm_start,
   }
   impl_->Export(solution);
   solution->iterations = iterations;
-  solution->objective =
-      Objective(problem, solution->speed_mps, solution->command_mps2, solution->slack);
+  solution->objective = Objective(problem, solution->speed_mps, solution->command_mps2, solution->slack);
   if (status == SolveStatus::kSuccess && !std::isfinite(solution->objective))
     status = SolveStatus::kNonFinite;
   finish(status);

@@ -84,8 +84,7 @@ class FastSolver final : public MpcSolver {
   FastSolver& operator=(const FastSolver&) = delete;
 
   std::string_view name() const override { return "fast"; }
-  void Solve(const MpcProblem& problem, const MpcSolution* warm_start,
-             MpcSolution* solution) override;
+  void Solve(const MpcProblem& problem, const MpcSolution* warm_start, MpcSolution* solution) override;
 
   /// Multipliers at the point returned by the last Solve.
   const FastSolverMultipliers& multipliers() const;

@@ -36,18 +36,18 @@ inline Rk4Constants MakeRk4Constants(double lag_s, double h) {
 /// linearises every stage once per Newton step but needs the Hessian only when it forms
 /// a Newton system, not at the point it returns.
 struct Rk4Stash {
-  Pair d[4][3];      // column m of D_j = ∂(V_j, a_j)/∂(V, a, u) at stage j
-  double xa[4];      // a_j of the stage points
-  double inv_v[4];   // 1/V_j
-  double fx[4][4];   // Df_x(ξ_j) = [f_V,V f_V,a; f_a,V f_a,a], row-major
+  Pair d[4][3];     // column m of D_j = ∂(V_j, a_j)/∂(V, a, u) at stage j
+  double xa[4];     // a_j of the stage points
+  double inv_v[4];  // 1/V_j
+  double fx[4][4];  // Df_x(ξ_j) = [f_V,V f_V,a; f_a,V f_a,a], row-major
   double u;
 };
 
 /// x_{i+1} = F(x, u) (f) and ∂F/∂(V, a, u) (jac, row-major 2×3) for one RK4 step of
 /// length h, by forward sensitivities through the four stages; `stash` receives what
 /// Rk4LagrangianHessian needs.
-inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v, double a,
-                             double u, double f[2], double jac[6], Rk4Stash* stash) {
+inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v, double a, double u,
+                             double f[2], double jac[6], Rk4Stash* stash) {
   const double inv_lag = k.inv_lag;
   const double* c = k.c;
   const double* wgt = k.wgt;
@@ -56,7 +56,7 @@ inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v,
   // and the stage slopes k_j and their derivatives dk_j (by columns).
   double xv[4];
   double* xa = stash->xa;
-  Pair (*d)[3] = stash->d;
+  Pair(*d)[3] = stash->d;
   double kv[4], ka[4];
   Pair dk[4][3];
   xv[0] = v;
@@ -77,10 +77,10 @@ inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v,
     double* fx = stash->fx[j];
     stash->inv_v[j] = iv;
     fx[0] = -xa[j] * iv * iv - drag_per_m;     // ∂f_V/∂V
-    fx[1] = iv;                                 // ∂f_V/∂a
+    fx[1] = iv;                                // ∂f_V/∂a
     fx[2] = -inv_lag * (u - xa[j]) * iv * iv;  // ∂f_a/∂V
-    fx[3] = -inv_lag * iv;                      // ∂f_a/∂a
-    const double fu = inv_lag * iv;             // ∂f_a/∂u
+    fx[3] = -inv_lag * iv;                     // ∂f_a/∂a
+    const double fu = inv_lag * iv;            // ∂f_a/∂u
     // dk_j = Df_x D_j + [0; f_u] e_uᵀ, column by column: (f_VV, f_aV) d_V + (f_Va, f_aa) d_a.
     const Pair col_v = {fx[0], fx[2]}, col_a = {fx[1], fx[3]};
 #pragma GCC unroll 3
@@ -106,8 +106,8 @@ inline void Rk4Sensitivities(double drag_per_m, const Rk4Constants& k, double v,
 
 /// λᵀ∇²F over (V, a, u) (hess, row-major 3×3, symmetric) of the step whose forward sweep
 /// filled `stash`, by an adjoint sweep through the four stages.
-inline void Rk4LagrangianHessian(const Rk4Constants& k, const Rk4Stash& stash, double lam_v,
-                                 double lam_a, double hess[9]) {
+inline void Rk4LagrangianHessian(const Rk4Constants& k, const Rk4Stash& stash, double lam_v, double lam_a,
+                                 double hess[9]) {
   const double u = stash.u, inv_lag = k.inv_lag;
   const double* c = k.c;
   const double* wgt = k.wgt;
@@ -159,9 +159,8 @@ inline void Rk4LagrangianHessian(const Rk4Constants& k, const Rk4Stash& stash, d
 /// x_{i+1} = F(x, u) (f), ∂F/∂(V, a, u) (jac, row-major 2×3) and λᵀ∇²F over (V, a, u)
 /// (hess, row-major 3×3, symmetric) for one RK4 step of length h: Rk4Sensitivities
 /// followed by Rk4LagrangianHessian.
-inline void Rk4Lagrangian(double drag_per_m, double lag_s, double h, double v, double a,
-                          double u, double lam_v, double lam_a, double f[2], double jac[6],
-                          double hess[9]) {
+inline void Rk4Lagrangian(double drag_per_m, double lag_s, double h, double v, double a, double u,
+                          double lam_v, double lam_a, double f[2], double jac[6], double hess[9]) {
   const Rk4Constants k = MakeRk4Constants(lag_s, h);
   Rk4Stash stash;
   Rk4Sensitivities(drag_per_m, k, v, a, u, f, jac, &stash);

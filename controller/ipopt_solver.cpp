@@ -52,10 +52,8 @@ bool ProblemDataFinite(const MpcProblem& p) {
   };
   if (!std::isfinite(p.initial_speed_mps) || !std::isfinite(p.initial_accel_mps2)) return false;
   if (!finite(p.ref_speed_mps) || !finite(p.max_speed_mps) || !finite(p.mu_lower)) return false;
-  if (p.terminal == TerminalKind::kTailBound && !std::isfinite(p.terminal_speed_sq_bound))
-    return false;
-  if (p.terminal == TerminalKind::kInHorizonStop && !std::isfinite(p.stop_speed_mps))
-    return false;
+  if (p.terminal == TerminalKind::kTailBound && !std::isfinite(p.terminal_speed_sq_bound)) return false;
+  if (p.terminal == TerminalKind::kInHorizonStop && !std::isfinite(p.stop_speed_mps)) return false;
   return true;
 }
 
@@ -69,8 +67,8 @@ bool SolutionFinite(const MpcSolution& s) {
 bool WarmStartUsable(const MpcSolution* w, int n) {
   if (w == nullptr) return false;
   const auto nn = static_cast<std::size_t>(n);
-  if (w->speed_mps.size() != nn + 1 || w->accel_mps2.size() != nn + 1 ||
-      w->command_mps2.size() != nn || w->slack.size() != nn)
+  if (w->speed_mps.size() != nn + 1 || w->accel_mps2.size() != nn + 1 || w->command_mps2.size() != nn ||
+      w->slack.size() != nn)
     return false;
   for (const auto* v : {&w->speed_mps, &w->accel_mps2, &w->command_mps2, &w->slack})
     for (double x : *v)
@@ -116,8 +114,7 @@ class IpoptMpcSolver final : public MpcSolver {
     opt->SetStringValue("mu_strategy", o.mu_strategy);
     opt->SetNumericValue("mu_init", o.mu_init);
     opt->SetStringValue("mu_oracle", o.mu_oracle);
-    opt->SetIntegerValue("quality_function_max_section_steps",
-                         o.quality_function_max_section_steps);
+    opt->SetIntegerValue("quality_function_max_section_steps", o.quality_function_max_section_steps);
     opt->SetNumericValue("constr_mult_init_max", o.constraint_multiplier_init_max);
     opt->SetNumericValue("bound_push", o.bound_push);
     opt->SetNumericValue("bound_frac", o.bound_frac);
@@ -152,8 +149,7 @@ class IpoptMpcSolver final : public MpcSolver {
     bool operator==(const StructureKey&) const = default;
   };
 
-  void Solve(const MpcProblem& problem, const MpcSolution* warm_start,
-             MpcSolution* solution) override {
+  void Solve(const MpcProblem& problem, const MpcSolution* warm_start, MpcSolution* solution) override {
     problem.Validate();
     const auto t0 = std::chrono::steady_clock::now();
     const int n = problem.intervals;
@@ -169,24 +165,22 @@ class IpoptMpcSolver final : public MpcSolver {
       solution->objective = nan;
       solution->status = SolveStatus::kNonFinite;
       solution->raw_status = static_cast<int>(Ipopt::Invalid_Number_Detected);
-      solution->solve_time_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      solution->solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       return;
     }
     nlp_.Setup(problem);
     tnlp_->Prepare();
     double* x0 = tnlp_->start().data();
     if (WarmStartUsable(warm_start, n)) {
-      nlp_.Pack(warm_start->speed_mps, warm_start->accel_mps2, warm_start->command_mps2,
-                warm_start->slack, x0);
+      nlp_.Pack(warm_start->speed_mps, warm_start->accel_mps2, warm_start->command_mps2, warm_start->slack,
+                x0);
     } else {
       nlp_.DefaultStart(x0);
     }
     // Same sparsity as the previous solve: ReOptimizeTNLP keeps Ipopt's NLP and
     // algorithm objects, including MUMPS's symbolic analysis.
     const StructureKey key{n, problem.terminal,
-                           problem.terminal == TerminalKind::kInHorizonStop ? problem.stop_node
-                                                                            : 0};
+                           problem.terminal == TerminalKind::kInHorizonStop ? problem.stop_node : 0};
     // Precaution: Ipopt's TNLPAdapter removes fixed variables (equal bounds) when it builds
     // its spaces, so a reused structure is only taken when no variable is fixed now or in
     // the previous solve. (On Ipopt 3.11.9 the conformance test with changing fixed inputs
@@ -199,14 +193,13 @@ class IpoptMpcSolver final : public MpcSolver {
     // A solve without a usable warm start starts afresh (OptimizeTNLP), so its result never
     // depends on what this solver solved before (determinism across runs sharing a solver).
     const bool warm_usable = WarmStartUsable(warm_start, n);
-    const bool reuse = reoptimize_ && have_structure_ && key == structure_ && !any_fixed &&
-                       !previous_fixed_ && warm_usable;
+    const bool reuse =
+        reoptimize_ && have_structure_ && key == structure_ && !any_fixed && !previous_fixed_ && warm_usable;
     previous_fixed_ = any_fixed;
     // Ipopt 3.11 measures max_cpu_time from the IpoptData created by OptimizeTNLP, which
     // ReOptimizeTNLP keeps: re-base the limit so that it applies per solve.
     if (!reuse) cpu_start_ = Ipopt::CpuTime();
-    app_->Options()->SetNumericValue("max_cpu_time",
-                                     (Ipopt::CpuTime() - cpu_start_) + max_cpu_time_s_);
+    app_->Options()->SetNumericValue("max_cpu_time", (Ipopt::CpuTime() - cpu_start_) + max_cpu_time_s_);
     const bool duals = warm_duals_ && reuse && duals_valid_;
     tnlp_->set_use_duals(duals);
     app_->Options()->SetStringValue("warm_start_init_point", duals ? "yes" : "no");
@@ -227,18 +220,15 @@ class IpoptMpcSolver final : public MpcSolver {
       nlp_.Unpack(tnlp_->result().data(), &solution->speed_mps, &solution->accel_mps2,
                   &solution->command_mps2, &solution->slack);
       // Recomputed from the returned plan (Ipopt's value belongs to its internal iterate).
-      solution->objective =
-          Objective(problem, solution->speed_mps, solution->command_mps2, solution->slack);
+      solution->objective = Objective(problem, solution->speed_mps, solution->command_mps2, solution->slack);
     } else {
-      nlp_.Unpack(x0, &solution->speed_mps, &solution->accel_mps2, &solution->command_mps2,
-                  &solution->slack);
+      nlp_.Unpack(x0, &solution->speed_mps, &solution->accel_mps2, &solution->command_mps2, &solution->slack);
       solution->objective = std::numeric_limits<double>::quiet_NaN();
       if (solution->status == SolveStatus::kSuccess) solution->status = SolveStatus::kFailure;
     }
     if (solution->status == SolveStatus::kSuccess && !SolutionFinite(*solution))
       solution->status = SolveStatus::kNonFinite;
-    solution->solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    solution->solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
  private:
@@ -289,8 +279,7 @@ void IpoptOptions::Validate() const {
   if (!(bound_frac > 0.0 && bound_frac <= 0.5)) Bad("bound_frac", bound_frac, "(0, 0.5]");
   if (!(bound_relax_factor >= 0.0)) Bad("bound_relax_factor", bound_relax_factor, ">= 0");
   if (mumps_mem_percent < 1) Bad("mumps_mem_percent", mumps_mem_percent, ">= 1");
-  if (mumps_pivot_order < 0 || mumps_pivot_order > 7)
-    Bad("mumps_pivot_order", mumps_pivot_order, "0..7");
+  if (mumps_pivot_order < 0 || mumps_pivot_order > 7) Bad("mumps_pivot_order", mumps_pivot_order, "0..7");
   if (mumps_scaling < -2 || mumps_scaling > 77) Bad("mumps_scaling", mumps_scaling, "-2..77");
   if (mumps_permuting_scaling < 0 || mumps_permuting_scaling > 7)
     Bad("mumps_permuting_scaling", mumps_permuting_scaling, "0..7");

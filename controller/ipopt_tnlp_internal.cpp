@@ -24,8 +24,8 @@ void MpcTnlp::Prepare() {
   finalized_ = false;
 }
 
-bool MpcTnlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
-                           Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) {
+bool MpcTnlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                           IndexStyleEnum& index_style) {
   n = nlp_->num_variables();
   m = nlp_->num_constraints();
   nnz_jac_g = nlp_->jacobian_nonzeros();
@@ -34,15 +34,15 @@ bool MpcTnlp::get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_j
   return true;
 }
 
-bool MpcTnlp::get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u,
-                              Ipopt::Index, Ipopt::Number* g_l, Ipopt::Number* g_u) {
+bool MpcTnlp::get_bounds_info(Ipopt::Index, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index,
+                              Ipopt::Number* g_l, Ipopt::Number* g_u) {
   nlp_->Bounds(x_l, x_u, g_l, g_u);
   return true;
 }
 
 bool MpcTnlp::get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                                 Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
-                                 bool init_lambda, Ipopt::Number* lambda) {
+                                 Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m, bool init_lambda,
+                                 Ipopt::Number* lambda) {
   if ((init_z || init_lambda) && !use_duals_) return false;
   if (init_x)
     for (Ipopt::Index i = 0; i < n; ++i) x[i] = start_[i];
@@ -61,21 +61,18 @@ bool MpcTnlp::eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number
   return std::isfinite(obj_value) && AllFinite(x, n);
 }
 
-bool MpcTnlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool,
-                          Ipopt::Number* grad_f) {
+bool MpcTnlp::eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) {
   nlp_->Gradient(x, grad_f);
   return AllFinite(grad_f, n);
 }
 
-bool MpcTnlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m,
-                     Ipopt::Number* g) {
+bool MpcTnlp::eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Number* g) {
   nlp_->Constraints(x, g);
   return AllFinite(g, m);
 }
 
-bool MpcTnlp::eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index,
-                         Ipopt::Index nele_jac, Ipopt::Index* iRow, Ipopt::Index* jCol,
-                         Ipopt::Number* values) {
+bool MpcTnlp::eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index nele_jac,
+                         Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
   if (values == nullptr) {
     nlp_->JacobianStructure(iRow, jCol);
     return true;
@@ -84,9 +81,9 @@ bool MpcTnlp::eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Inde
   return AllFinite(values, nele_jac);
 }
 
-bool MpcTnlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor,
-                     Ipopt::Index, const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess,
-                     Ipopt::Index* iRow, Ipopt::Index* jCol, Ipopt::Number* values) {
+bool MpcTnlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
+                     const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow,
+                     Ipopt::Index* jCol, Ipopt::Number* values) {
   if (values == nullptr) {
     nlp_->HessianStructure(iRow, jCol);
     return true;
@@ -96,9 +93,8 @@ bool MpcTnlp::eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number o
 }
 
 void MpcTnlp::finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
-                                const Ipopt::Number* z_L, const Ipopt::Number* z_U,
-                                Ipopt::Index m, const Ipopt::Number*,
-                                const Ipopt::Number* lambda, Ipopt::Number obj_value,
+                                const Ipopt::Number* z_L, const Ipopt::Number* z_U, Ipopt::Index m,
+                                const Ipopt::Number*, const Ipopt::Number* lambda, Ipopt::Number obj_value,
                                 const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
   for (Ipopt::Index i = 0; i < n; ++i) {
     result_[i] = x[i];

@@ -182,8 +182,7 @@ void MpcNlp::Constraints(const double* x, double* g) {
   const MpcProblem& p = *p_;
   for (int i = 0; i < n_; ++i) {
     double vn = 0.0, an = 0.0;
-    Rk4(p.drag_per_m, p.lag_s, p.step_m, StageSpeed(x, i), StageAccel(x, i), x[U(i)], &vn,
-        &an);
+    Rk4(p.drag_per_m, p.lag_s, p.step_m, StageSpeed(x, i), StageAccel(x, i), x[U(i)], &vn, &an);
     g[2 * i] = x[V(i + 1)] - vn;
     g[2 * i + 1] = x[A(i + 1)] - an;
   }
@@ -247,9 +246,7 @@ void MpcNlp::Hessian(const double* x, double sigma, const double* lambda, double
   const double hu = sigma * 2.0 * w.input * ds;
   const double he = sigma * 2.0 * w.slack * ds;
   const double hj = sigma * 2.0 * w.jerk / ds;
-  auto jerk_diag = [&](int i) {
-    return hj * static_cast<double>((i >= 1 ? 1 : 0) + (i + 1 < n_ ? 1 : 0));
-  };
+  auto jerk_diag = [&](int i) { return hj * static_cast<double>((i >= 1 ? 1 : 0) + (i + 1 < n_ ? 1 : 0)); };
   int k = 0;
   for (int i = 0; i < n_; ++i) {
     const double lv = lambda[2 * i], la = lambda[2 * i + 1];
@@ -272,8 +269,7 @@ void MpcNlp::Hessian(const double* x, double sigma, const double* lambda, double
 }
 
 void MpcNlp::Pack(const std::vector<double>& speed, const std::vector<double>& accel,
-                  const std::vector<double>& command, const std::vector<double>& slack,
-                  double* x) const {
+                  const std::vector<double>& command, const std::vector<double>& slack, double* x) const {
   for (int i = 0; i < n_; ++i) {
     x[U(i)] = command[i];
     x[E(i)] = slack[i];

@@ -55,8 +55,7 @@ class MpcNlp {
 
   /// Packs (speed N+1, accel N+1, command N, slack N) into x (node 0 ignored).
   void Pack(const std::vector<double>& speed, const std::vector<double>& accel,
-            const std::vector<double>& command, const std::vector<double>& slack,
-            double* x) const;
+            const std::vector<double>& command, const std::vector<double>& slack, double* x) const;
   /// Unpacks x; node 0 is x_init.
   void Unpack(const double* x, std::vector<double>* speed, std::vector<double>* accel,
               std::vector<double>* command, std::vector<double>* slack) const;

@@ -50,8 +50,7 @@ void MpcProblem::Validate() const {
     Bad("ref_speed_mps.size()", static_cast<double>(ref_speed_mps.size()), "intervals + 1");
   if (max_speed_mps.size() != size)
     Bad("max_speed_mps.size()", static_cast<double>(max_speed_mps.size()), "intervals + 1");
-  if (mu_lower.size() != size)
-    Bad("mu_lower.size()", static_cast<double>(mu_lower.size()), "intervals + 1");
+  if (mu_lower.size() != size) Bad("mu_lower.size()", static_cast<double>(mu_lower.size()), "intervals + 1");
   for (std::size_t i = 0; i < size; ++i) {
     if (max_speed_mps[i] < min_speed_mps)
       Bad("max_speed_mps[" + std::to_string(i) + "]", max_speed_mps[i], ">= min_speed_mps");
@@ -63,10 +62,11 @@ void MpcProblem::Validate() const {
   }
 }
 
-double MinStableLagS(double step, double speed) { return step / (kRk4StabilityLimit * speed); }
+double MinStableLagS(double step, double speed) {
+  return step / (kRk4StabilityLimit * speed);
+}
 
-void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next,
-             double* a_next) {
+void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next, double* a_next) {
   internal::Rk4(problem.drag_per_m, problem.lag_s, problem.step_m, v, a, u, v_next, a_next);
 }
 

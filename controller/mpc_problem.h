@@ -86,8 +86,7 @@ inline constexpr double kRk4StabilityLimit = 2.785293563405282;
 double MinStableLagS(double step, double speed = 1.0);
 
 /// One RK4 step over δs of (6): returns x_{i+1} for x_i = (v, a), input u.
-void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next,
-             double* a_next);
+void Rk4Step(const MpcProblem& problem, double v, double a, double u, double* v_next, double* a_next);
 
 /// Objective (40a) of a candidate, evaluated independently of any solver.
 double Objective(const MpcProblem& problem, const std::vector<double>& speed_mps,

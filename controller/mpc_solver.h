@@ -13,10 +13,10 @@ namespace fasp::controller {
 
 enum class SolveStatus {
   kSuccess,
-  kInfeasible,       // locally infeasible / restoration failed
-  kIterationLimit,   // iteration or time limit
-  kNonFinite,        // NaN/Inf in the problem data or iterates
-  kFailure,          // any other solver failure
+  kInfeasible,      // locally infeasible / restoration failed
+  kIterationLimit,  // iteration or time limit
+  kNonFinite,       // NaN/Inf in the problem data or iterates
+  kFailure,         // any other solver failure
 };
 
 /// "solved", "infeasible", "iteration_limit", "non_finite", "failure".
@@ -55,8 +55,7 @@ class MpcSolver {
   /// Solves `problem`; `warm_start` (may be null) is a previous solution already shifted
   /// by the caller, or any guess of the same size. Writes into `*solution` (whose vectors
   /// are reused, so a steady-state solve does not allocate).
-  virtual void Solve(const MpcProblem& problem, const MpcSolution* warm_start,
-                     MpcSolution* solution) = 0;
+  virtual void Solve(const MpcProblem& problem, const MpcSolution* warm_start, MpcSolution* solution) = 0;
 };
 
 /// The backend of that name in kSolverBackends (solver_factory.h), with its default options;
@@ -77,7 +76,6 @@ void ShiftSolution(MpcSolution* solution);
 /// warm-start its duals as well. What the supervisor passes to the solver. *warm's
 /// vectors are reused (no allocation once sized); warm must not be plan. Throws
 /// std::invalid_argument when the plan's vectors have inconsistent sizes.
-void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double distance_m,
-                    MpcSolution* warm);
+void ShiftWarmStart(const MpcProblem& problem, const MpcSolution& plan, double distance_m, MpcSolution* warm);
 
 }  // namespace fasp::controller

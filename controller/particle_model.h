@@ -35,9 +35,8 @@ inline double ParticleAccelRate(double inv_lag, double accel_mps2, double demand
 /// that depends on the road (a lead braking at its friction limit, §X) keeps the step
 /// 4th order. The speed is not clamped: a caller that must not reverse clamps it.
 template <typename Demand>
-inline ParticleState ParticleRk4Step(double drag_per_m, double lag_s, double h,
-                                     const ParticleState& x, double demand0,
-                                     Demand&& demand) {
+inline ParticleState ParticleRk4Step(double drag_per_m, double lag_s, double h, const ParticleState& x,
+                                     double demand0, Demand&& demand) {
   const double inv_tau = 1.0 / lag_s;
   const double s0 = x.position_m, v0 = x.speed_mps, a0 = x.accel_mps2;
   const double k1s = v0, k1v = ParticleSpeedRate(drag_per_m, v0, a0),
@@ -59,22 +58,22 @@ inline ParticleState ParticleRk4Step(double drag_per_m, double lag_s, double h,
 }
 
 /// One RK4 step of (3) in time with the demand held over the step.
-inline ParticleState ParticleRk4Step(double drag_per_m, double lag_s, double h,
-                                     const ParticleState& x, double demand_mps2) {
-  return ParticleRk4Step(drag_per_m, lag_s, h, x, demand_mps2,
-                         [demand_mps2](double) { return demand_mps2; });
+inline ParticleState ParticleRk4Step(double drag_per_m, double lag_s, double h, const ParticleState& x,
+                                     double demand_mps2) {
+  return ParticleRk4Step(drag_per_m, lag_s, h, x, demand_mps2, [demand_mps2](double) { return demand_mps2; });
 }
 
 namespace internal {
 
-inline double Reciprocal(double a) { return 1.0 / a; }
+inline double Reciprocal(double a) {
+  return 1.0 / a;
+}
 
 /// Right side of (6), (3) divided by V: dV/ds = a/V − k_d V, da/ds = (u − a)/(τ_av V);
 /// inv_lag = 1/τ_av. A template so that the same expressions give values (double) and
 /// exact derivatives (rk4_internal.h's Jet2, whose Reciprocal is found by ADL).
 template <typename T>
-inline void SpatialRhs(double drag_per_m, double inv_lag, const T& v, const T& a, const T& u,
-                       T* dv, T* da) {
+inline void SpatialRhs(double drag_per_m, double inv_lag, const T& v, const T& a, const T& u, T* dv, T* da) {
   const T inv_v = Reciprocal(v);
   *dv = a * inv_v - drag_per_m * v;
   *da = inv_lag * ((u - a) * inv_v);

@@ -79,8 +79,8 @@ inline Jet2 Reciprocal(const Jet2& a) {
 
 /// Classic RK4 over `h` with u held constant.
 template <typename T>
-inline void Rk4(double drag_per_m, double lag_s, double h, const T& v, const T& a, const T& u,
-                T* v_next, T* a_next) {
+inline void Rk4(double drag_per_m, double lag_s, double h, const T& v, const T& a, const T& u, T* v_next,
+                T* a_next) {
   const double inv_lag = 1.0 / lag_s;
   T k1v, k1a, k2v, k2a, k3v, k3a, k4v, k4a;
   SpatialRhs(drag_per_m, inv_lag, v, a, u, &k1v, &k1a);

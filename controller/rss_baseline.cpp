@@ -45,9 +45,12 @@ double AverageLower(const gp::PlanningPosterior& post, double a, double b, doubl
 
 std::string_view ToString(RssClip clip) {
   switch (clip) {
-    case RssClip::kMeanLowerBound: return "lower_bound";
-    case RssClip::kLowerBoundAtEgo: return "ego_lower_bound";
-    case RssClip::kNone: return "none";
+    case RssClip::kMeanLowerBound:
+      return "lower_bound";
+    case RssClip::kLowerBoundAtEgo:
+      return "ego_lower_bound";
+    case RssClip::kNone:
+      return "none";
   }
   return "?";
 }
@@ -57,8 +60,7 @@ std::string_view ToString(RssWindow window) {
 }
 
 RssOutput RssBaselineCommand(const SupervisorOptions& options, double k1, double k2,
-                             const gp::FrictionField& field, const RssInputs& in,
-                             const RssReading& reading) {
+                             const gp::FrictionField& field, const RssInputs& in, const RssReading& reading) {
   const double g = gp::kGravity_mps2;
   const double s = in.ego_position_m;
   const double hold = options.occlusion ? in.lead_position_m : gp::kNoHold;
@@ -86,13 +88,19 @@ RssOutput RssBaselineCommand(const SupervisorOptions& options, double k1, double
                        ActuatorBuffer(options, v) + options.standstill_gap_m;  // (41)
   out.active = out.distance_m < out.min_distance_m;
   switch (reading.clip) {
-    case RssClip::kMeanLowerBound: out.clip_friction = out.mean_lower_bound; break;
-    case RssClip::kLowerBoundAtEgo: out.clip_friction = std::max(0.0, post.Lower(s, options.risk)); break;
-    case RssClip::kNone: out.clip_friction = std::numeric_limits<double>::quiet_NaN(); break;
+    case RssClip::kMeanLowerBound:
+      out.clip_friction = out.mean_lower_bound;
+      break;
+    case RssClip::kLowerBoundAtEgo:
+      out.clip_friction = std::max(0.0, post.Lower(s, options.risk));
+      break;
+    case RssClip::kNone:
+      out.clip_friction = std::numeric_limits<double>::quiet_NaN();
+      break;
   }
   if (out.active) {
     const double e = out.distance_m - out.min_distance_m;  // (42)
-    const double e_dot = vl - v;                            // (43)
+    const double e_dot = vl - v;                           // (43)
     const double pd = k1 * e + k2 * e_dot;
     out.command_mps2 = reading.clip == RssClip::kNone ? pd : std::max(pd, -out.clip_friction * g);  // (44)
   }
@@ -100,8 +108,7 @@ RssOutput RssBaselineCommand(const SupervisorOptions& options, double k1, double
 }
 
 RssOutput RssBaselineCommand(const SupervisorOptions& options, double k1, double k2,
-                             const gp::FrictionField& field, const RssInputs& in,
-                             bool clip_at_lower_bound) {
+                             const gp::FrictionField& field, const RssInputs& in, bool clip_at_lower_bound) {
   RssReading reading;
   reading.clip = clip_at_lower_bound ? RssClip::kMeanLowerBound : RssClip::kNone;
   return RssBaselineCommand(options, k1, k2, field, in, reading);

@@ -77,8 +77,7 @@ inline constexpr double kRssAverageStep_m = 0.5;
 /// command is clipped per `reading`; 0 when Δs >= Δs_min. One PlanningPosterior (ego s,
 /// hold) serves all queries of a call.
 RssOutput RssBaselineCommand(const SupervisorOptions& options, double k1, double k2,
-                             const gp::FrictionField& field, const RssInputs& in,
-                             const RssReading& reading);
+                             const gp::FrictionField& field, const RssInputs& in, const RssReading& reading);
 
 /// Compatibility form: `clip_at_lower_bound` true = (44) as written, false = no clip;
 /// window [s, s_lead].

@@ -26,9 +26,8 @@ gp::WorkStats SignedWork(const gp::PlanningPosterior& post, double p, double q) 
 
 }  // namespace
 
-GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, double from_m,
-                                double lead_m, double stop_m, double window_m,
-                                double hold_beyond_m) {
+GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, double from_m, double lead_m,
+                                double stop_m, double window_m, double hold_beyond_m) {
   const gp::PosteriorRef post(field, ego_m, hold_beyond_m);
   GapFunctional f;
   f.gap = SignedWork(*post, from_m, lead_m);
@@ -49,19 +48,18 @@ GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, do
 }
 
 TailStats ComputeSharedRoadTail(const SupervisorOptions& options, const gp::FrictionField& field,
-                                double ego_m, double lead_m, double lead_speed_mps,
-                                double lead_stop_m, double buffer_m, double hold_beyond_m) {
+                                double ego_m, double lead_m, double lead_speed_mps, double lead_stop_m,
+                                double buffer_m, double hold_beyond_m) {
   TailStats t;
   t.active = true;
   t.from_m = ego_m + options.horizon_m;
   t.to_m = lead_m - buffer_m;
-  const GapFunctional f = SharedRoadGapWork(field, ego_m, t.from_m, t.to_m, lead_stop_m,
-                                            options.standstill_gap_m, hold_beyond_m);
+  const GapFunctional f =
+      SharedRoadGapWork(field, ego_m, t.from_m, t.to_m, lead_stop_m, options.standstill_gap_m, hold_beyond_m);
   t.work = f.total;
   t.terminal_speed_sq_bound = TerminalSpeedSqBound(t.work, lead_speed_mps, options.risk);
-  t.terminal_speed_bound_mps = t.terminal_speed_sq_bound >= 0.0
-                                   ? std::sqrt(t.terminal_speed_sq_bound)
-                                   : std::numeric_limits<double>::quiet_NaN();
+  t.terminal_speed_bound_mps = t.terminal_speed_sq_bound >= 0.0 ? std::sqrt(t.terminal_speed_sq_bound)
+                                                                : std::numeric_limits<double>::quiet_NaN();
   return t;
 }
 

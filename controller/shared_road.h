@@ -23,10 +23,10 @@ namespace fasp::controller {
 
 /// The Gaussian gap functional F of (S1) and its parts [J/kg].
 struct GapFunctional {
-  gp::WorkStats gap;      // W(a, s_L) (signed mean; std of the unsigned interval)
-  gp::WorkStats window;   // W(x̂_L − Δd, x̂_L)
+  gp::WorkStats gap;                   // W(a, s_L) (signed mean; std of the unsigned interval)
+  gp::WorkStats window;                // W(x̂_L − Δd, x̂_L)
   double covariance_J2_per_kg2 = 0.0;  // Cov(W(a, s_L), W(x̂_L − Δd, x̂_L))
-  gp::WorkStats total;    // F = gap − window
+  gp::WorkStats total;                 // F = gap − window
 };
 
 /// F of (S1) from the posterior at (ego_m, hold): a = from_m, gap end lead_m, window
@@ -34,9 +34,8 @@ struct GapFunctional {
 /// two intervals from four interval variances, Cov(X_b − X_a, X_d − X_c) =
 /// ½ [V(a, d) + V(b, c) − V(a, c) − V(b, d)] with V(p, q) = Var W over [min, max] (any order
 /// of the end points). window_m = 0 gives F = W(a, s_L).
-GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, double from_m,
-                                double lead_m, double stop_m, double window_m,
-                                double hold_beyond_m);
+GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, double from_m, double lead_m,
+                                double stop_m, double window_m, double hold_beyond_m);
 
 /// The tail of an ACC update under "shared_road": a = s + S, gap end s_L − ΔS_act, window
 /// at the lead's predicted stop lead_stop_m = s_L + S_lead (posterior mean) of width Δd_min;
@@ -44,7 +43,7 @@ GapFunctional SharedRoadGapWork(const gp::FrictionField& field, double ego_m, do
 /// (a negative gap, s_L − ΔS_act < s + S, enters with its sign: the ego must then be
 /// slower at s + S than the lead will be there).
 TailStats ComputeSharedRoadTail(const SupervisorOptions& options, const gp::FrictionField& field,
-                                double ego_m, double lead_m, double lead_speed_mps,
-                                double lead_stop_m, double buffer_m, double hold_beyond_m);
+                                double ego_m, double lead_m, double lead_speed_mps, double lead_stop_m,
+                                double buffer_m, double hold_beyond_m);
 
 }  // namespace fasp::controller

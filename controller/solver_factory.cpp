@@ -13,11 +13,16 @@ namespace fasp::controller {
 
 std::string_view ToString(SolveStatus status) {
   switch (status) {
-    case SolveStatus::kSuccess: return "solved";
-    case SolveStatus::kInfeasible: return "infeasible";
-    case SolveStatus::kIterationLimit: return "iteration_limit";
-    case SolveStatus::kNonFinite: return "non_finite";
-    case SolveStatus::kFailure: return "failure";
+    case SolveStatus::kSuccess:
+      return "solved";
+    case SolveStatus::kInfeasible:
+      return "infeasible";
+    case SolveStatus::kIterationLimit:
+      return "iteration_limit";
+    case SolveStatus::kNonFinite:
+      return "non_finite";
+    case SolveStatus::kFailure:
+      return "failure";
   }
   return "failure";
 }
@@ -47,8 +52,10 @@ std::vector<std::string> SolverNames() {
 
 std::unique_ptr<MpcSolver> MakeSolver(SolverBackend backend) {
   switch (backend) {
-    case SolverBackend::kIpopt: return MakeIpoptSolver();
-    case SolverBackend::kFast: return MakeFastSolver();
+    case SolverBackend::kIpopt:
+      return MakeIpoptSolver();
+    case SolverBackend::kFast:
+      return MakeFastSolver();
   }
   throw std::invalid_argument("MakeSolver: not a SolverBackend");
 }
@@ -76,8 +83,7 @@ void ShiftSolution(MpcSolution* s) {
   if (k > 0 && s->multipliers.size() % static_cast<std::size_t>(k) == 0 &&
       s->multipliers.size() >= 2 * static_cast<std::size_t>(k)) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    for (std::size_t i = 0; i + kk < s->multipliers.size(); ++i)
-      s->multipliers[i] = s->multipliers[i + kk];
+    for (std::size_t i = 0; i + kk < s->multipliers.size(); ++i) s->multipliers[i] = s->multipliers[i + kk];
   }
 }
 

@@ -21,11 +21,10 @@ double OcclusionHold(const SupervisorOptions& options, const StoppingRequirement
   return gp::kNoHold;
 }
 
-double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField& field,
-                      double s_m, double ego_m, double hold_beyond_m) {
-  return options.lead_friction == LeadFriction::kUpper
-             ? field.Upper(s_m, ego_m, options.risk, hold_beyond_m)
-             : field.PosteriorMean(s_m, ego_m, hold_beyond_m);
+double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField& field, double s_m,
+                      double ego_m, double hold_beyond_m) {
+  return options.lead_friction == LeadFriction::kUpper ? field.Upper(s_m, ego_m, options.risk, hold_beyond_m)
+                                                       : field.PosteriorMean(s_m, ego_m, hold_beyond_m);
 }
 
 namespace {
@@ -37,8 +36,11 @@ class LeadFrictionQuery {
  public:
   LeadFrictionQuery(const SupervisorOptions& options, const gp::FrictionField& field, double ego_m,
                     double hold_beyond_m)
-      : field_(field), upper_(options.lead_friction == LeadFriction::kUpper), risk_(options.risk),
-        hold_m_(hold_beyond_m), prior_only_(!field.conditioned()) {
+      : field_(field),
+        upper_(options.lead_friction == LeadFriction::kUpper),
+        risk_(options.risk),
+        hold_m_(hold_beyond_m),
+        prior_only_(!field.conditioned()) {
     // The held prior's mean needs no posterior (FrictionField::PosteriorMean).
     if (upper_ || !prior_only_) post_.emplace(field, ego_m, hold_beyond_m);
   }
@@ -115,9 +117,9 @@ double IntegrateLeadStop(LeadMu& lead_mu, double lead_m, double required, double
 }
 }  // namespace
 
-double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field,
-                            double ego_m, double lead_m, double lead_speed_mps,
-                            double hold_beyond_m, double max_distance_m, const ClassMixtureView* mixture) {
+double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field, double ego_m,
+                            double lead_m, double lead_speed_mps, double hold_beyond_m, double max_distance_m,
+                            const ClassMixtureView* mixture) {
   const double vf = options.target_speed_mps;
   if (lead_speed_mps <= vf) return 0.0;
   const double required = 0.5 * (lead_speed_mps * lead_speed_mps - vf * vf);  // [J/kg]
@@ -143,8 +145,7 @@ double LeadStoppingDistance(const SupervisorOptions& options, const gp::Friction
   }
 }
 
-double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m,
-                            double standstill_gap_m) {
+double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m, double standstill_gap_m) {
   return ((lead_m + lead_stopping_m) - ego_m) - standstill_gap_m;
 }
 
@@ -152,9 +153,8 @@ double ActuatorBuffer(const SupervisorOptions& options, double speed_mps) {
   return options.actuator_buffer ? speed_mps * options.lag_s : 0.0;
 }
 
-AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
-                                           const gp::FrictionField& field, const EgoState& ego,
-                                           const StoppingRequirement& requirement,
+AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options, const gp::FrictionField& field,
+                                           const EgoState& ego, const StoppingRequirement& requirement,
                                            const ClassMixtureView* mixture) {
   AvailableDistance d;
   switch (requirement.kind) {
@@ -162,16 +162,14 @@ AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
       d.required_m = requirement.distance_m;
       break;
     case StoppingRequirement::Kind::kObstacle:
-      d.required_m =
-          AebAvailableDistance(ego.position_m, requirement.obstacle_m, options.standstill_gap_m);
+      d.required_m = AebAvailableDistance(ego.position_m, requirement.obstacle_m, options.standstill_gap_m);
       break;
     case StoppingRequirement::Kind::kLead: {
       const double hold = OcclusionHold(options, requirement);
-      d.lead_stopping_m =
-          LeadStoppingDistance(options, field, ego.position_m, requirement.lead_position_m,
-                               requirement.lead_speed_mps, hold, 5000.0, mixture);
-      d.required_m = AccAvailableDistance(ego.position_m, requirement.lead_position_m,
-                                          d.lead_stopping_m, options.standstill_gap_m);
+      d.lead_stopping_m = LeadStoppingDistance(options, field, ego.position_m, requirement.lead_position_m,
+                                               requirement.lead_speed_mps, hold, 5000.0, mixture);
+      d.required_m = AccAvailableDistance(ego.position_m, requirement.lead_position_m, d.lead_stopping_m,
+                                          options.standstill_gap_m);
       break;
     }
   }

@@ -27,8 +27,8 @@ double OcclusionHold(const SupervisorOptions& options, const StoppingRequirement
 
 /// m_lead(s) (28): GP upper bound (38) or posterior mean at risk options.risk, camera from
 /// the ego, friction held beyond `hold_beyond_m` (occlusion).
-double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField& field,
-                      double s_m, double ego_m, double hold_beyond_m);
+double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField& field, double s_m,
+                      double ego_m, double hold_beyond_m);
 
 /// (28): the distance S_lead over which the lead slows from lead_speed to V_f, braking
 /// at g m_lead. W(x) = g ∫_{s_lead}^{s_lead+x} m_lead is accumulated with the trapezoid
@@ -36,14 +36,12 @@ double LeadFrictionAt(const SupervisorOptions& options, const gp::FrictionField&
 /// linearly interpolated between grid points. 0 when V_L <= V_f. If the crossing is not
 /// reached within `max_distance_m` (m_lead ≈ 0), returns max_distance_m.
 /// With `mixture` (posteriors at ego_m and hold_beyond_m), m_lead is the mixture's.
-double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field,
-                            double ego_m, double lead_m, double lead_speed_mps,
-                            double hold_beyond_m, double max_distance_m = 5000.0,
-                            const ClassMixtureView* mixture = nullptr);
+double LeadStoppingDistance(const SupervisorOptions& options, const gp::FrictionField& field, double ego_m,
+                            double lead_m, double lead_speed_mps, double hold_beyond_m,
+                            double max_distance_m = 5000.0, const ClassMixtureView* mixture = nullptr);
 
 /// (29): S*_ACC = ((s_lead + S_lead) − s) − Δd_min [m].
-double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m,
-                            double standstill_gap_m);
+double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m, double standstill_gap_m);
 
 /// (30): ΔS_act = V τ_av when options.actuator_buffer, else 0 [m].
 double ActuatorBuffer(const SupervisorOptions& options, double speed_mps);
@@ -57,9 +55,8 @@ struct AvailableDistance {
 
 /// S* and S*_eff for one control update.
 /// With `mixture`, S_lead (28) from the mixture's m_lead.
-AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options,
-                                           const gp::FrictionField& field, const EgoState& ego,
-                                           const StoppingRequirement& requirement,
+AvailableDistance ComputeAvailableDistance(const SupervisorOptions& options, const gp::FrictionField& field,
+                                           const EgoState& ego, const StoppingRequirement& requirement,
                                            const ClassMixtureView* mixture = nullptr);
 
 }  // namespace fasp::controller

@@ -22,8 +22,7 @@ namespace {
 
 [[noreturn]] void Bad(const std::string& field, double value, const std::string& range) {
   std::ostringstream os;
-  os << "SupervisorOptions." << field << " = " << value << " is invalid (allowed: " << range
-     << ")";
+  os << "SupervisorOptions." << field << " = " << value << " is invalid (allowed: " << range << ")";
   throw std::invalid_argument(os.str());
 }
 
@@ -37,14 +36,22 @@ bool Finite(const std::vector<double>& v) {
 
 std::string_view ToString(BrakingModel model) {
   switch (model) {
-    case BrakingModel::kPaper: return "paper";
-    case BrakingModel::kAbs: return "abs";
-    case BrakingModel::kPointwiseTail: return "pointwise_tail";
-    case BrakingModel::kPointwiseTailAbs: return "pointwise_tail_abs";
-    case BrakingModel::kWholeStop: return "whole_stop";
-    case BrakingModel::kAbsTight: return "abs_tight";
-    case BrakingModel::kAbsFull: return "abs_full";
-    case BrakingModel::kFullStop: return "full_stop";
+    case BrakingModel::kPaper:
+      return "paper";
+    case BrakingModel::kAbs:
+      return "abs";
+    case BrakingModel::kPointwiseTail:
+      return "pointwise_tail";
+    case BrakingModel::kPointwiseTailAbs:
+      return "pointwise_tail_abs";
+    case BrakingModel::kWholeStop:
+      return "whole_stop";
+    case BrakingModel::kAbsTight:
+      return "abs_tight";
+    case BrakingModel::kAbsFull:
+      return "abs_full";
+    case BrakingModel::kFullStop:
+      return "full_stop";
   }
   return "paper";
 }
@@ -61,9 +68,12 @@ bool ParseBrakingModel(std::string_view name, BrakingModel* model) {
 
 std::string_view ToString(ControlMode mode) {
   switch (mode) {
-    case ControlMode::kTail: return "tail";
-    case ControlMode::kInHorizonStop: return "in_horizon_stop";
-    case ControlMode::kFullBraking: return "full_braking";
+    case ControlMode::kTail:
+      return "tail";
+    case ControlMode::kInHorizonStop:
+      return "in_horizon_stop";
+    case ControlMode::kFullBraking:
+      return "full_braking";
   }
   return "tail";
 }
@@ -93,8 +103,7 @@ void SupervisorOptions::Validate() const {
     Bad("control_period_s", control_period_s, "(0, inf)");
 }
 
-double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2,
-                   double lag_s) {
+double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2, double lag_s) {
   const double d0 = -accel_mps2;
   const double v = std::max(0.0, speed_mps);
   if (limit_mps2 >= demand_mps2) return v * lag_s * std::max(0.0, demand_mps2 - d0);
@@ -147,11 +156,13 @@ void Supervisor::Reset() {
 
 bool BrakesAtFrictionLimit(BrakingModel model) {
   return model == BrakingModel::kAbs || model == BrakingModel::kPointwiseTailAbs ||
-         model == BrakingModel::kWholeStop || model == BrakingModel::kAbsTight || model == BrakingModel::kAbsFull ||
-         model == BrakingModel::kFullStop;
+         model == BrakingModel::kWholeStop || model == BrakingModel::kAbsTight ||
+         model == BrakingModel::kAbsFull || model == BrakingModel::kFullStop;
 }
 
-bool Supervisor::UsesAbs() const { return BrakesAtFrictionLimit(options_.braking_model); }
+bool Supervisor::UsesAbs() const {
+  return BrakesAtFrictionLimit(options_.braking_model);
+}
 
 bool Supervisor::StopConstraintTight(const EgoState& ego, double available_m, double hold) const {
   const SupervisorOptions& o = options_;
@@ -185,7 +196,8 @@ void Supervisor::SetClasses(std::vector<const gp::FrictionField*> fields, std::v
 }
 
 void Supervisor::SetClassWeights(std::vector<double> weights) {
-  if (weights.size() != class_fields_.size()) throw std::invalid_argument("Supervisor::SetClassWeights: sizes differ");
+  if (weights.size() != class_fields_.size())
+    throw std::invalid_argument("Supervisor::SetClassWeights: sizes differ");
   int live = 0;
   for (std::size_t k = 0; k < weights.size(); ++k) {
     if (!(weights[k] >= 0.0) || !std::isfinite(weights[k])) {
@@ -215,7 +227,8 @@ double Supervisor::MixtureWorkQuantile(double from_m, double to_m, std::vector<g
   mixture_scratch_.clear();
   if (works) works->clear();
   for (std::size_t k = 0; k < class_posteriors_.size(); ++k) {
-    const gp::WorkStats w = class_weights_[k] > 0.0 ? class_posteriors_[k].Work(from_m, to_m) : gp::WorkStats{};
+    const gp::WorkStats w =
+        class_weights_[k] > 0.0 ? class_posteriors_[k].Work(from_m, to_m) : gp::WorkStats{};
     if (works) works->push_back(w);
     mixture_scratch_.push_back({class_weights_[k], w.mean_J_per_kg, w.std_J_per_kg});
   }
@@ -226,8 +239,8 @@ double Supervisor::MixtureLower(double s_m) const {
   mixture_scratch_.clear();
   for (std::size_t k = 0; k < class_posteriors_.size(); ++k) {
     const bool live = class_weights_[k] > 0.0;
-    mixture_scratch_.push_back(
-        {class_weights_[k], live ? class_posteriors_[k].Mean(s_m) : 0.0, live ? class_posteriors_[k].Std(s_m) : 0.0});
+    mixture_scratch_.push_back({class_weights_[k], live ? class_posteriors_[k].Mean(s_m) : 0.0,
+                                live ? class_posteriors_[k].Std(s_m) : 0.0});
   }
   return gp::MixtureQuantile(mixture_scratch_, options_.risk, kFrictionTolerance);
 }
@@ -248,8 +261,8 @@ double Supervisor::FullStopSpeedLimit(double ego_m, double from_m, double to_m, 
   if (ramp_m > 0.0 && whole.std_J_per_kg > 0.0) {
     const gp::WorkStats ramp = field_->Work(from_m, from_m + ramp_m, ego_m, hold);
     const gp::WorkStats rest = field_->Work(from_m + ramp_m, to_m, ego_m, hold);
-    const double cov = 0.5 * (whole.std_J_per_kg * whole.std_J_per_kg + ramp.std_J_per_kg * ramp.std_J_per_kg -
-                              rest.std_J_per_kg * rest.std_J_per_kg);
+    const double cov = 0.5 * (whole.std_J_per_kg * whole.std_J_per_kg +
+                              ramp.std_J_per_kg * ramp.std_J_per_kg - rest.std_J_per_kg * rest.std_J_per_kg);
     const double z = (whole.mean_J_per_kg - quantile) / whole.std_J_per_kg;
     limit = std::clamp((ramp.mean_J_per_kg - z * cov / whole.std_J_per_kg) / ramp_m, 0.0, o.abs_demand_mps2);
   }
@@ -263,8 +276,9 @@ double Supervisor::StopRampLength(double quantile, double from_m, double to_m, d
   // (T) and while the deceleration rises to the limit (t*, at the stop's mean deceleration
   // d_q of the α-quantile road), at most at the node's speed cap.
   const double d_q = std::clamp(quantile / (to_m - from_m), 0.0, o.abs_demand_mps2);
-  const double rise_s =
-      d_q < o.abs_demand_mps2 ? o.lag_s * std::log((o.abs_demand_mps2 - d0) / (o.abs_demand_mps2 - d_q)) : 0.0;
+  const double rise_s = d_q < o.abs_demand_mps2
+                            ? o.lag_s * std::log((o.abs_demand_mps2 - d0) / (o.abs_demand_mps2 - d_q))
+                            : 0.0;
   return std::min(to_m - from_m, speed_cap_mps * (o.control_period_s + rise_s));
 }
 
@@ -272,8 +286,8 @@ double Supervisor::FullStopSpeedFor(double quantile, double limit) const {
   const SupervisorOptions& o = options_;
   // Both losses are V times a coefficient: the lag's (StopLagLoss) and the road driven
   // during the control period before the stop is noticed, V T at that deceleration.
-  const double c = StopLagLoss(1.0, o.comfort_accel_mps2, limit, o.abs_demand_mps2, o.lag_s) +
-                   o.control_period_s * limit;
+  const double c =
+      StopLagLoss(1.0, o.comfort_accel_mps2, limit, o.abs_demand_mps2, o.lag_s) + o.control_period_s * limit;
   const double disc = c * c + 2.0 * quantile + o.target_speed_mps * o.target_speed_mps;
   if (!(disc >= 0.0)) return 0.0;
   return std::max(0.0, std::sqrt(disc) - c);
@@ -303,9 +317,10 @@ double Supervisor::MixtureFullStopSpeedLimit(double from_m, double to_m, double 
       const gp::WorkStats ramp = class_posteriors_[k].Work(from_m, from_m + ramp_m);
       const gp::WorkStats rest = class_posteriors_[k].Work(from_m + ramp_m, to_m);
       const double var = w.std_J_per_kg * w.std_J_per_kg;
-      const double cov = 0.5 * (var + ramp.std_J_per_kg * ramp.std_J_per_kg - rest.std_J_per_kg * rest.std_J_per_kg);
-      const double d_k =
-          std::clamp((ramp.mean_J_per_kg + (quantile - w.mean_J_per_kg) * cov / var) / ramp_m, 0.0, o.abs_demand_mps2);
+      const double cov =
+          0.5 * (var + ramp.std_J_per_kg * ramp.std_J_per_kg - rest.std_J_per_kg * rest.std_J_per_kg);
+      const double d_k = std::clamp((ramp.mean_J_per_kg + (quantile - w.mean_J_per_kg) * cov / var) / ramp_m,
+                                    0.0, o.abs_demand_mps2);
       best = std::max(best, d_k);
     }
     if (best >= 0.0) limit = best;
@@ -313,8 +328,7 @@ double Supervisor::MixtureFullStopSpeedLimit(double from_m, double to_m, double 
   return FullStopSpeedFor(quantile, limit);
 }
 
-double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m,
-                                          double hold) const {
+double Supervisor::PointwiseLowerIntegral(double ego_m, double from_m, double to_m, double hold) const {
   // g ∫ max(0, m_lower) by composite Simpson on panels of at most 0.25 m (m_lower is smooth
   // on the scale of ℓ and of the sigmoid widths; the clamp at 0 only bites where no
   // braking can be guaranteed).
@@ -345,8 +359,7 @@ void Supervisor::FullBrakingCommand(double speed_mps, double position_m) {
 bool Supervisor::CertainlyInfeasible() const {
   const MpcProblem& p = problem_;
   if (p.terminal == TerminalKind::kNone) return false;
-  if (p.terminal == TerminalKind::kTailBound &&
-      p.terminal_speed_sq_bound < p.min_speed_mps * p.min_speed_mps)
+  if (p.terminal == TerminalKind::kTailBound && p.terminal_speed_sq_bound < p.min_speed_mps * p.min_speed_mps)
     return false;  // handed to the solver, which must report it (see supervisor.h)
   double v = p.initial_speed_mps, a = p.initial_accel_mps2;
   double v_stop = v;
@@ -390,8 +403,8 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   // 2. Per-node data.
   const bool whole_stop = o.braking_model == BrakingModel::kWholeStop;
   // kFullStop plans for its stop during the cruise (constant-distance requirement) only.
-  const bool full_stop = o.braking_model == BrakingModel::kFullStop &&
-                         req.kind == StoppingRequirement::Kind::kConstantDistance;
+  const bool full_stop =
+      o.braking_model == BrakingModel::kFullStop && req.kind == StoppingRequirement::Kind::kConstantDistance;
   double quantile_prev = 0.0;  // W_q(s, s + ρ_i), kWholeStop
   // One posterior for the N + 1 nodes, as FrictionField::Lower sets it up per call: the
   // same values without N + 1 set-ups.
@@ -414,17 +427,16 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
     // NaN stays NaN (the solver reports kNonFinite); std::max would turn it into 0.
     problem_.mu_lower[i] = std::isfinite(lower) ? std::max(0.0, lower) : lower;
   }
-  const double accel_limit = std::isfinite(problem_.mu_lower[0])
-                                 ? std::max(o.comfort_accel_mps2,
-                                            problem_.gravity_mps2 * problem_.mu_lower[0])
-                                 : o.comfort_accel_mps2;
+  const double accel_limit =
+      std::isfinite(problem_.mu_lower[0])
+          ? std::max(o.comfort_accel_mps2, problem_.gravity_mps2 * problem_.mu_lower[0])
+          : o.comfort_accel_mps2;
   problem_.initial_speed_mps = ego.speed_mps;
   problem_.initial_accel_mps2 = std::clamp(ego.accel_mps2, -accel_limit, accel_limit);
 
   // 3. Mode.
   if (UsesAbs()) {
-    if (ego.speed_mps <= o.target_speed_mps ||
-        req.kind == StoppingRequirement::Kind::kConstantDistance) {
+    if (ego.speed_mps <= o.target_speed_mps || req.kind == StoppingRequirement::Kind::kConstantDistance) {
       abs_latched_ = false;
     } else if (ego.abs_active && output_.command_mps2 < 0.0) {
       // ABS while braking (not traction control while driving): output_ still holds the
@@ -442,8 +454,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       abs_latched_ = true;
     }
   }
-  if (abs_latched_ || avail.effective_m < o.full_braking_below_m ||
-      ego.speed_mps < o.min_speed_mps) {
+  if (abs_latched_ || avail.effective_m < o.full_braking_below_m || ego.speed_mps < o.min_speed_mps) {
     output_.mode = ControlMode::kFullBraking;
     FullBrakingCommand(ego.speed_mps, s);
     return output_;
@@ -451,8 +462,7 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   if (avail.effective_m <= o.horizon_m) {
     output_.mode = ControlMode::kInHorizonStop;
     problem_.terminal = TerminalKind::kInHorizonStop;
-    problem_.stop_node =
-        std::clamp(static_cast<int>(std::lround(avail.effective_m / ds)), 1, n);
+    problem_.stop_node = std::clamp(static_cast<int>(std::lround(avail.effective_m / ds)), 1, n);
     problem_.stop_speed_mps = o.target_speed_mps;
     output_.stop_node = problem_.stop_node;
   } else {
@@ -486,8 +496,8 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       output_.tail = TailStats{};  // filled below from the nodes' stops
       output_.tail.active = true;
     } else {
-      output_.tail = ComputeTail(*field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps,
-                                 o.risk, hold);
+      output_.tail =
+          ComputeTail(*field_, s, o.horizon_m, avail.effective_m, o.target_speed_mps, o.risk, hold);
       if (mixture_ && output_.tail.active) {
         // (32) with the mixture's work quantile; the logged work stays the stated class's.
         output_.tail.terminal_speed_sq_bound =
@@ -501,9 +511,8 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       output_.tail.terminal_speed_sq_bound =
           vf2 + 2.0 * PointwiseLowerIntegral(s, output_.tail.from_m, output_.tail.to_m, hold);
     } else if (!shared_road && whole_stop) {
-      output_.tail.terminal_speed_sq_bound =
-          vf2 + 2.0 * (WorkQuantile(s, s, output_.tail.to_m, hold) -
-                       WorkQuantile(s, s, output_.tail.from_m, hold));
+      output_.tail.terminal_speed_sq_bound = vf2 + 2.0 * (WorkQuantile(s, s, output_.tail.to_m, hold) -
+                                                          WorkQuantile(s, s, output_.tail.from_m, hold));
     } else if (full_stop) {
       // V_i <= V_max,i at the nodes (40c) and V_N² <= V_max,N² for the tail: the stop from
       // each node, over S*_eff from it (the requirement moves with the car).
@@ -519,10 +528,9 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
       output_.tail.to_m = output_.tail.from_m + avail.effective_m;
       output_.tail.terminal_speed_sq_bound = problem_.max_speed_mps[n] * problem_.max_speed_mps[n];
     }
-    output_.tail.terminal_speed_bound_mps =
-        output_.tail.terminal_speed_sq_bound >= 0.0
-            ? std::sqrt(output_.tail.terminal_speed_sq_bound)
-            : std::numeric_limits<double>::quiet_NaN();
+    output_.tail.terminal_speed_bound_mps = output_.tail.terminal_speed_sq_bound >= 0.0
+                                                ? std::sqrt(output_.tail.terminal_speed_sq_bound)
+                                                : std::numeric_limits<double>::quiet_NaN();
     problem_.terminal = TerminalKind::kTailBound;
     problem_.terminal_speed_sq_bound = output_.tail.terminal_speed_sq_bound;
   }
@@ -549,8 +557,8 @@ const ControlOutput& Supervisor::Update(const EgoState& ego, const StoppingRequi
   solver_->Solve(problem_, warm, &solution_);
   output_.solved = true;
   output_.status = solution_.status;
-  const bool ok = solution_.ok() && Finite(solution_.command_mps2) &&
-                  Finite(solution_.speed_mps) && !solution_.command_mps2.empty();
+  const bool ok = solution_.ok() && Finite(solution_.command_mps2) && Finite(solution_.speed_mps) &&
+                  !solution_.command_mps2.empty();
   if (!ok) {
     if (solution_.status == SolveStatus::kSuccess) output_.status = SolveStatus::kNonFinite;
     output_.fallback = true;

@@ -88,12 +88,22 @@ enum class LeadFriction { kUpper, kMean, kSharedRoad };
 ///    the tail V_N² <= V_max,N²; (40d)-(40e) stay. A hit then needs the true work of the stop
 ///    below its α-quantile, so the plan spends the risk on speed instead of on a gentle
 ///    stop. Lead requirements (ACC) are planned and braked as kAbs.
-enum class BrakingModel { kPaper, kAbs, kPointwiseTail, kPointwiseTailAbs, kWholeStop, kAbsTight, kAbsFull, kFullStop };
+enum class BrakingModel {
+  kPaper,
+  kAbs,
+  kPointwiseTail,
+  kPointwiseTailAbs,
+  kWholeStop,
+  kAbsTight,
+  kAbsFull,
+  kFullStop
+};
 /// Every BrakingModel, in declaration order (the one list commands and the schema offer).
-inline constexpr BrakingModel kBrakingModels[] = {BrakingModel::kPaper,         BrakingModel::kAbs,
-                                                  BrakingModel::kPointwiseTail, BrakingModel::kPointwiseTailAbs,
-                                                  BrakingModel::kWholeStop,     BrakingModel::kAbsTight,
-                                                  BrakingModel::kAbsFull,       BrakingModel::kFullStop};
+inline constexpr BrakingModel kBrakingModels[] = {
+    BrakingModel::kPaper,         BrakingModel::kAbs,
+    BrakingModel::kPointwiseTail, BrakingModel::kPointwiseTailAbs,
+    BrakingModel::kWholeStop,     BrakingModel::kAbsTight,
+    BrakingModel::kAbsFull,       BrakingModel::kFullStop};
 /// "paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight", "abs_full",
 /// "full_stop".
 std::string_view ToString(BrakingModel model);
@@ -188,8 +198,7 @@ struct SupervisorOptions {
 /// 0 when d0 >= limit. When the demand does not exceed the limit the deceleration tends
 /// to the demand and the loss against it is V τ (D − d0) (the limit t* → ∞ of the same
 /// integral with d_lim = D); callers then credit at most D per metre.
-double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2,
-                   double lag_s);
+double StopLagLoss(double speed_mps, double accel_mps2, double limit_mps2, double demand_mps2, double lag_s);
 
 /// The parts of problem (40) the options fix, the same at every update: N, δs = S/N, g,
 /// k_d, τ_av, a_cmax, V_min, the weights, and per node V_ref,i = ref_speed_mps and
@@ -228,8 +237,8 @@ std::string_view ToString(ControlMode mode);
 
 struct TailStats {
   bool active = false;
-  double from_m = 0.0;   // road position s + S
-  double to_m = 0.0;     // road position s + S*_eff
+  double from_m = 0.0;  // road position s + S
+  double to_m = 0.0;    // road position s + S*_eff
   gp::WorkStats work;
   /// Right side of (32) [m²/s²]; below V_min² the problem is infeasible.
   double terminal_speed_sq_bound = 0.0;
@@ -240,14 +249,14 @@ struct TailStats {
 struct ControlOutput {
   double command_mps2 = 0.0;
   ControlMode mode = ControlMode::kTail;
-  bool fallback = false;          // full braking because the solver failed
-  bool solved = false;            // an MPC solve happened this update
+  bool fallback = false;  // full braking because the solver failed
+  bool solved = false;    // an MPC solve happened this update
   /// Fallback without a solve: the problem was certainly infeasible (status kInfeasible).
   bool skipped_infeasible = false;
   SolveStatus status = SolveStatus::kSuccess;
-  double available_distance_m = 0.0;   // S*_eff
-  double required_distance_m = 0.0;    // S* before the actuator buffer (27)/(29)
-  double lead_stopping_m = 0.0;        // S_lead (28), ACC only
+  double available_distance_m = 0.0;  // S*_eff
+  double required_distance_m = 0.0;   // S* before the actuator buffer (27)/(29)
+  double lead_stopping_m = 0.0;       // S_lead (28), ACC only
   /// kInHorizonStop: node index of ρ* (nearest node to S*_eff).
   int stop_node = 0;
   TailStats tail;
@@ -287,8 +296,7 @@ struct ControlOutput {
 /// Steady state allocates nothing (vectors are reused); the GP queries may.
 class Supervisor {
  public:
-  Supervisor(SupervisorOptions options, const gp::FrictionField& field,
-             std::unique_ptr<MpcSolver> solver);
+  Supervisor(SupervisorOptions options, const gp::FrictionField& field, std::unique_ptr<MpcSolver> solver);
   ~Supervisor();
 
   /// One control update. The returned reference, problem() and plan() stay valid until
@@ -356,7 +364,8 @@ class Supervisor {
   void PrepareClasses(double ego_m, double hold);
   double MixtureWorkQuantile(double from_m, double to_m, std::vector<gp::WorkStats>* works) const;
   double MixtureLower(double s_m) const;
-  double MixtureFullStopSpeedLimit(double from_m, double to_m, double speed_cap_mps, gp::WorkStats* work) const;
+  double MixtureFullStopSpeedLimit(double from_m, double to_m, double speed_cap_mps,
+                                   gp::WorkStats* work) const;
   // kFullStop's parts: the stop's first metres where the losses happen, and the largest V with
   // ½(V² − V_f²) + (c_lag + T d) V <= W_q at the design-point deceleration d.
   double StopRampLength(double quantile, double from_m, double to_m, double speed_cap_mps) const;

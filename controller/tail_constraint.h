@@ -19,8 +19,7 @@ double TerminalSpeedSqBound(const gp::WorkStats& work, double target_speed_mps, 
 /// (31)-(34) for an ego at ego_m: active only when available_m > horizon_m. The work is
 /// field.Work(ego + S, ego + S*_eff, ego, hold_beyond_m); terminal_speed_sq_bound is the
 /// right side of (32), terminal_speed_bound_mps its square root (NaN when negative).
-TailStats ComputeTail(const gp::FrictionField& field, double ego_m, double horizon_m,
-                      double available_m, double target_speed_mps, double risk,
-                      double hold_beyond_m);
+TailStats ComputeTail(const gp::FrictionField& field, double ego_m, double horizon_m, double available_m,
+                      double target_speed_mps, double risk, double hold_beyond_m);
 
 }  // namespace fasp::controller

@@ -43,7 +43,9 @@ void Check(int rc, const char* what) {
   if (rc != MPI_SUCCESS) Abort(std::string("MPI failure in ") + what, 1);
 }
 
-void Nap() { std::this_thread::sleep_for(std::chrono::microseconds(200)); }
+void Nap() {
+  std::this_thread::sleep_for(std::chrono::microseconds(200));
+}
 
 // Completes `request` by polling: MPI_Test in a tight loop for the first 2 ms (a small send
 // completes at once, a large one as soon as the receiver has posted its receive, and rank 0
@@ -88,11 +90,12 @@ void Init(int* argc, char*** argv) {
   if (const int launched = LauncherRank(); launched >= 0 && launched != g_rank) {
     const int said = g_rank;
     g_rank = launched;  // the message's "rank r of R"
-    Abort("MPI_Comm_rank says rank " + std::to_string(said) + " but the launcher started this process as rank " +
-              std::to_string(launched) +
-              ": the MPI_Comm_rank fasp calls is not the MPI library's (a library linked ahead of it, such as "
-              "sequential MUMPS, defines one); link the MPI library ahead of it",
-          1);
+    Abort(
+        "MPI_Comm_rank says rank " + std::to_string(said) +
+            " but the launcher started this process as rank " + std::to_string(launched) +
+            ": the MPI_Comm_rank fasp calls is not the MPI library's (a library linked ahead of it, such as "
+            "sequential MUMPS, defines one); link the MPI library ahead of it",
+        1);
   }
   MPI_Comm node;
   MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
@@ -105,10 +108,11 @@ void Init(int* argc, char*** argv) {
   const char* size = std::getenv("OMPI_COMM_WORLD_SIZE");
   const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
   if (size && std::atoi(size) > 1 && rank && std::atoi(rank) == 0) {
-    std::fprintf(stderr,
-                 "fasp: warning: started by mpirun with %s processes, but this fasp was built without MPI: each "
-                 "process runs the whole command on its own (rebuild with libopenmpi-dev installed)\n",
-                 size);
+    std::fprintf(
+        stderr,
+        "fasp: warning: started by mpirun with %s processes, but this fasp was built without MPI: each "
+        "process runs the whole command on its own (rebuild with libopenmpi-dev installed)\n",
+        size);
   }
 #endif
 }
@@ -150,9 +154,15 @@ void FinalizeAfterFailure(int code, const std::string& message, double wait_s) {
   std::exit(code);
 }
 
-int Rank() { return g_rank; }
-int Size() { return g_size; }
-int LocalSize() { return g_local_size; }
+int Rank() {
+  return g_rank;
+}
+int Size() {
+  return g_size;
+}
+int LocalSize() {
+  return g_local_size;
+}
 
 void Abort(const std::string& message, int code) {
   if (g_size > 1) {
@@ -180,7 +190,8 @@ std::string ReceiveText(int source, int tag) {
   MPI_Status status;
   while (true) {
     int flag = 0;
-    Check(MPI_Iprobe(source < 0 ? MPI_ANY_SOURCE : source, tag, MPI_COMM_WORLD, &flag, &status), "MPI_Iprobe");
+    Check(MPI_Iprobe(source < 0 ? MPI_ANY_SOURCE : source, tag, MPI_COMM_WORLD, &flag, &status),
+          "MPI_Iprobe");
     if (flag) break;
     Nap();
   }
@@ -215,10 +226,18 @@ std::string BroadcastText(const std::string& text) {
   return out;
 }
 #else
-void SendText(int, int, const std::string&) { throw std::logic_error("fasp was built without MPI"); }
-std::string ReceiveText(int, int) { throw std::logic_error("fasp was built without MPI"); }
-int Probe(int, int) { throw std::logic_error("fasp was built without MPI"); }
-std::string BroadcastText(const std::string& text) { return text; }
+void SendText(int, int, const std::string&) {
+  throw std::logic_error("fasp was built without MPI");
+}
+std::string ReceiveText(int, int) {
+  throw std::logic_error("fasp was built without MPI");
+}
+int Probe(int, int) {
+  throw std::logic_error("fasp was built without MPI");
+}
+std::string BroadcastText(const std::string& text) {
+  return text;
+}
 #endif
 
 }  // namespace fasp::dist

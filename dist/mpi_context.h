@@ -37,7 +37,9 @@ void Finalize();
 int Rank();
 int Size();
 int LocalSize();
-inline bool IsRoot() { return Rank() == 0; }
+inline bool IsRoot() {
+  return Rank() == 0;
+}
 
 /// Prints "fasp: <message>" (with "rank r of R: " when there are several) on stderr and
 /// ends every rank of the job with exit status `code` (MPI_Abort), or std::exit without MPI.

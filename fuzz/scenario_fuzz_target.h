@@ -12,8 +12,8 @@
 
 #include "gp/friction_field.h"
 #include "sim/run/closed_loop.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::fuzz {
 

@@ -43,8 +43,7 @@ double SigmoidStepIntegral(double from_m, double to_m, double at_m, double width
   // softplus(x) = max(x, 0) + log1p(exp(−|x|)); the log1p parts are bounded by ln 2.
   const double xa = (from_m - at_m) / width_m;
   const double xb = (to_m - at_m) / width_m;
-  return linear +
-         width_m * (std::log1p(std::exp(-std::fabs(xb))) - std::log1p(std::exp(-std::fabs(xa))));
+  return linear + width_m * (std::log1p(std::exp(-std::fabs(xb))) - std::log1p(std::exp(-std::fabs(xa))));
 }
 
 double FrictionEnvelope::Lower(double s_m) const {
@@ -83,7 +82,9 @@ double FrictionEnvelope::MidIntegral(double from_m, double to_m) const {
 
 namespace {
 
-[[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
+[[noreturn]] void Fail(const std::string& message) {
+  throw std::invalid_argument(message);
+}
 
 void CheckBounds(const std::string& prefix, double lo, double hi) {
   if (!std::isfinite(lo) || !(lo > 0.0)) {

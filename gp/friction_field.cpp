@@ -8,9 +8,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <optional>
-#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -23,7 +23,9 @@ namespace {
 
 constexpr double kSqrt3 = 1.7320508075688772935;
 
-[[noreturn]] void Fail(const std::string& message) { throw std::invalid_argument(message); }
+[[noreturn]] void Fail(const std::string& message) {
+  throw std::invalid_argument(message);
+}
 
 std::string Str(double v) {
   std::ostringstream s;
@@ -53,19 +55,16 @@ void FrictionModelOptions::Validate() const {
     Fail(std::string("envelope.") + e.what());
   }
   if (!(confidence_level > 0.0 && confidence_level < 1.0)) {
-    Fail("confidence_level = " + Str(confidence_level) +
-         " must lie in the open interval (0, 1)");
+    Fail("confidence_level = " + Str(confidence_level) + " must lie in the open interval (0, 1)");
   }
   if (!std::isfinite(length_scale_m) || !(length_scale_m > 0.0)) {
     Fail("length_scale_m = " + Str(length_scale_m) + " must be finite and > 0");
   }
   if (!std::isfinite(camera.view_distance_m) || !(camera.view_distance_m > 0.0)) {
-    Fail("camera.view_distance_m = " + Str(camera.view_distance_m) +
-         " must be finite and > 0");
+    Fail("camera.view_distance_m = " + Str(camera.view_distance_m) + " must be finite and > 0");
   }
   if (!(camera.confidence_at_view > 0.0 && camera.confidence_at_view <= 1.0)) {
-    Fail("camera.confidence_at_view = " + Str(camera.confidence_at_view) +
-         " must lie in (0, 1]");
+    Fail("camera.confidence_at_view = " + Str(camera.confidence_at_view) + " must lie in (0, 1]");
   }
   for (std::size_t i = 0; i < observations.size(); ++i) {
     const FrictionObservation& o = observations[i];
@@ -169,17 +168,17 @@ void FrictionField::ReplaceObservations(std::vector<FrictionObservation> observa
     const FrictionObservation& o = check.observations[i];
     if (!std::isfinite(o.at_m) || !std::isfinite(o.mu) || !std::isfinite(o.noise_std) ||
         !(o.noise_std > 0.0)) {
-      Fail("observations[" + std::to_string(i) + "]: at_m = " + Str(o.at_m) + ", mu = " +
-           Str(o.mu) + ", noise_std = " + Str(o.noise_std) +
-           " must be finite with noise_std > 0");
+      Fail("observations[" + std::to_string(i) + "]: at_m = " + Str(o.at_m) + ", mu = " + Str(o.mu) +
+           ", noise_std = " + Str(o.noise_std) + " must be finite with noise_std > 0");
     }
   }
   if (filtered.active) {
     // Positive semidefinite up to the rounding of its LDLᵀ composition (a variance of 0 is an
     // exact observation).
     const internal::Sym2& c = filtered.cov;
-    if (!std::isfinite(filtered.at_m) || !std::isfinite(filtered.mean.v0) || !std::isfinite(filtered.mean.v1) ||
-        !std::isfinite(c.a00) || !std::isfinite(c.a01) || !std::isfinite(c.a11) || !(c.a00 >= 0.0) || !(c.a11 >= 0.0) ||
+    if (!std::isfinite(filtered.at_m) || !std::isfinite(filtered.mean.v0) ||
+        !std::isfinite(filtered.mean.v1) || !std::isfinite(c.a00) || !std::isfinite(c.a01) ||
+        !std::isfinite(c.a11) || !(c.a00 >= 0.0) || !(c.a11 >= 0.0) ||
         !(c.a00 * c.a11 - c.a01 * c.a01 >= -1e-12 * (c.a00 * c.a11))) {
       Fail("ReplaceObservations: the filtered state must be finite with a positive semidefinite covariance");
     }
@@ -199,8 +198,8 @@ ObservationFilter::ObservationFilter(const FrictionField& prior)
 
 void ObservationFilter::Add(const FrictionObservation& o) {
   if (!std::isfinite(o.at_m) || !std::isfinite(o.mu) || !(o.noise_std > 0.0) || !std::isfinite(o.noise_std)) {
-    Fail("ObservationFilter::Add: at_m = " + Str(o.at_m) + ", mu = " + Str(o.mu) + ", noise_std = " +
-         Str(o.noise_std) + " must be finite with noise_std > 0");
+    Fail("ObservationFilter::Add: at_m = " + Str(o.at_m) + ", mu = " + Str(o.mu) +
+         ", noise_std = " + Str(o.noise_std) + " must be finite with noise_std > 0");
   }
   if (count_ > 0 && !(o.at_m >= last_m_)) {
     Fail("ObservationFilter::Add: at_m = " + Str(o.at_m) + " is before the last one, " + Str(last_m_));
@@ -210,7 +209,8 @@ void ObservationFilter::Add(const FrictionObservation& o) {
   const double a = prior_->PhysicalAmplitude(o.at_m);
   if (!(a > 0.0)) return;  // no covariance with anything (as in PlanningPosterior)
   log_amplitude_sum_ += std::log(a);
-  filter_.Add(o.at_m, (o.mu - prior_->PriorMean(o.at_m)) / a, internal::NormalisedNoiseVariance(o.noise_std, a));
+  filter_.Add(o.at_m, (o.mu - prior_->PriorMean(o.at_m)) / a,
+              internal::NormalisedNoiseVariance(o.noise_std, a));
 }
 
 internal::AmplitudeModel FrictionField::PhysicalAmplitudeModel() const {
@@ -220,8 +220,7 @@ internal::AmplitudeModel FrictionField::PhysicalAmplitudeModel() const {
   return model;
 }
 
-internal::AmplitudeModel FrictionField::PlanningAmplitudeModel(double ego_m,
-                                                              double hold_beyond_m) const {
+internal::AmplitudeModel FrictionField::PlanningAmplitudeModel(double ego_m, double hold_beyond_m) const {
   internal::AmplitudeModel model = PhysicalAmplitudeModel();
   const CameraConfidence& cam = options_.camera;
   if (cam.confidence_at_view < 1.0) {
@@ -271,8 +270,7 @@ double FrictionField::PosteriorMean(double s_m, double ego_m, double hold_beyond
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Mean(s_m);
 }
 
-double FrictionField::PosteriorCovariance(double s_m, double t_m, double ego_m,
-                                          double hold_beyond_m) const {
+double FrictionField::PosteriorCovariance(double s_m, double t_m, double ego_m, double hold_beyond_m) const {
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Covariance(s_m, t_m);
 }
 
@@ -280,26 +278,22 @@ double FrictionField::PosteriorStd(double s_m, double ego_m, double hold_beyond_
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Std(s_m);
 }
 
-double FrictionField::Lower(double s_m, double ego_m, double risk,
-                            double hold_beyond_m) const {
+double FrictionField::Lower(double s_m, double ego_m, double risk, double hold_beyond_m) const {
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Lower(s_m, risk);
 }
 
-double FrictionField::Upper(double s_m, double ego_m, double risk,
-                            double hold_beyond_m) const {
+double FrictionField::Upper(double s_m, double ego_m, double risk, double hold_beyond_m) const {
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Upper(s_m, risk);
 }
 
-WorkStats FrictionField::Work(double from_m, double to_m, double ego_m,
-                              double hold_beyond_m) const {
+WorkStats FrictionField::Work(double from_m, double to_m, double ego_m, double hold_beyond_m) const {
   return PosteriorRef(*this, ego_m, hold_beyond_m)->Work(from_m, to_m);
 }
 
 // ---------------------------------------------------------------------------------------
 // PlanningPosterior
 
-PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
-                                     double hold_beyond_m)
+PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m, double hold_beyond_m)
     : field_(&field),
       ego_m_(ego_m),
       hold_m_(hold_beyond_m),
@@ -323,12 +317,11 @@ PlanningPosterior::PlanningPosterior(const FrictionField& field, double ego_m,
   for (int i = 0; i < static_cast<int>(obs.size()); ++i) {
     if (obs[i].at_m <= hold_beyond_m && amplitude_.At(obs[i].at_m) > 0.0) used.push_back(i);
   }
-  std::stable_sort(used.begin(), used.end(),
-                   [&](int a, int b) { return obs[a].at_m < obs[b].at_m; });
+  std::stable_sort(used.begin(), used.end(), [&](int a, int b) { return obs[a].at_m < obs[b].at_m; });
   const int n = static_cast<int>(used.size());
   if (prior.active && !uniform && n > 0 && !(obs[used[0]].at_m >= prior.at_m)) {
-    Fail("PlanningPosterior: observation at " + Str(obs[used[0]].at_m) + " lies before the filtered state at " +
-         Str(prior.at_m));
+    Fail("PlanningPosterior: observation at " + Str(obs[used[0]].at_m) +
+         " lies before the filtered state at " + Str(prior.at_m));
   }
   if (prior.active) {
     prior_deficit_ = internal::Sub2(internal::StationaryCovariance(field.lambda_per_m()), prior.cov);
@@ -513,16 +506,15 @@ WorkStats PlanningPosterior::Work(double from_m, double to_m) const {
       }
     }
     std::vector<internal::Moments> forward(inner.size()), backward(inner.size());
-    const internal::MaternSweepResult fwd = internal::MaternSweep(
-        amplitude_, from_m, to_m, lambda, +1, positions, inner, forward.data());
+    const internal::MaternSweepResult fwd =
+        internal::MaternSweep(amplitude_, from_m, to_m, lambda, +1, positions, inner, forward.data());
     variance = fwd.double_integral;
     if (n > 0 || prior.active) {
       bool need_backward = prior.active;
       for (double xi : positions) need_backward = need_backward || xi < to_m;
       internal::MaternSweepResult bwd;
       if (need_backward) {
-        bwd = internal::MaternSweep(amplitude_, from_m, to_m, lambda, -1, positions, inner,
-                                    backward.data());
+        bwd = internal::MaternSweep(amplitude_, from_m, to_m, lambda, -1, positions, inner, backward.data());
       }
       if (prior.active) prior_moments(bwd.end.p, bwd.end.q);
       for (int i = 0; i < n; ++i) {

@@ -26,8 +26,8 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -167,8 +167,7 @@ class FrictionField {
   /// Posterior mean m_post(s) (16) (planning kernel, camera from ego_m).
   double PosteriorMean(double s_m, double ego_m, double hold_beyond_m = kNoHold) const;
   /// Posterior covariance k_post(s, s').
-  double PosteriorCovariance(double s_m, double t_m, double ego_m,
-                             double hold_beyond_m = kNoHold) const;
+  double PosteriorCovariance(double s_m, double t_m, double ego_m, double hold_beyond_m = kNoHold) const;
   /// sqrt(k_post(s, s)).
   double PosteriorStd(double s_m, double ego_m, double hold_beyond_m = kNoHold) const;
 
@@ -188,8 +187,7 @@ class FrictionField {
   /// (exact carry of the Matérn-3/2 state across panels, Gauss–Legendre inside);
   /// spatially uniform: (∫a)². With an occlusion hold h the same holds for the held
   /// prior (file comment): a_h is constant beyond h, so the sweep gets a cut at h.
-  WorkStats Work(double from_m, double to_m, double ego_m,
-                 double hold_beyond_m = kNoHold) const;
+  WorkStats Work(double from_m, double to_m, double ego_m, double hold_beyond_m = kNoHold) const;
 
   /// The posterior for many queries at one ego position (see PlanningPosterior).
   PlanningPosterior Posterior(double ego_m, double hold_beyond_m = kNoHold) const {
@@ -208,8 +206,7 @@ class FrictionField {
   internal::AmplitudeModel PhysicalAmplitudeModel() const;
   /// Planning amplitude model a(s) with the camera counted from ego_m, held beyond
   /// hold_beyond_m (a_h of the file comment).
-  internal::AmplitudeModel PlanningAmplitudeModel(double ego_m,
-                                                  double hold_beyond_m = kNoHold) const;
+  internal::AmplitudeModel PlanningAmplitudeModel(double ego_m, double hold_beyond_m = kNoHold) const;
   /// Observation positions (the cut points of the work quadrature).
   const std::vector<double>& observation_positions_m() const { return observation_m_; }
 

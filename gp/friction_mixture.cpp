@@ -17,7 +17,8 @@ constexpr double kInvSqrt2Pi = 0.3989422804014327;
 double CheckedTotal(std::span<const MixtureComponent> c) {
   double total = 0.0;
   for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!(c[k].weight >= 0.0) || !std::isfinite(c[k].weight) || !(c[k].std >= 0.0) || !std::isfinite(c[k].mean)) {
+    if (!(c[k].weight >= 0.0) || !std::isfinite(c[k].weight) || !(c[k].std >= 0.0) ||
+        !std::isfinite(c[k].mean)) {
       std::ostringstream os;
       os << "mixture component " << k << ": weight = " << c[k].weight << ", mean = " << c[k].mean
          << ", std = " << c[k].std << " (weight >= 0 and finite, std >= 0, mean finite)";
@@ -123,8 +124,8 @@ std::vector<double> ClassPosterior(std::span<const double> prior, std::span<cons
   for (std::size_t k = 0; k < prior.size(); ++k) {
     if (!(prior[k] >= 0.0) || std::isnan(log_likelihood[k])) {
       std::ostringstream os;
-      os << "ClassPosterior: class " << k << ": prior = " << prior[k] << ", log_likelihood = " << log_likelihood[k]
-         << " (prior >= 0, log-likelihood not NaN)";
+      os << "ClassPosterior: class " << k << ": prior = " << prior[k]
+         << ", log_likelihood = " << log_likelihood[k] << " (prior >= 0, log-likelihood not NaN)";
       throw std::invalid_argument(os.str());
     }
     total_prior += prior[k];

@@ -37,7 +37,9 @@ double IncompleteGamma3(double y) {
 
 }  // namespace
 
-void FrictionProfile::ThrowEmpty() { throw std::invalid_argument("FrictionProfile: mu is empty"); }
+void FrictionProfile::ThrowEmpty() {
+  throw std::invalid_argument("FrictionProfile: mu is empty");
+}
 
 double FrictionProfile::min() const {
   CheckNonEmpty(*this);
@@ -55,7 +57,9 @@ namespace {
 /// the car forward under braking), so the truth is clipped at 0, no grip. Assumption, not in
 /// the paper. It only raises the truth where it was negative, so the planner, which plans with
 /// the unclipped GP, is not made less safe by it; every other sample is unchanged.
-double NonNegative(double mu) { return mu > 0.0 ? mu : 0.0; }
+double NonNegative(double mu) {
+  return mu > 0.0 ? mu : 0.0;
+}
 }  // namespace
 
 namespace {
@@ -120,8 +124,8 @@ std::vector<double> DrawInnovations(std::size_t count, std::uint64_t seed) {
   return z;
 }
 
-FrictionProfile TrueFrictionFromInnovations(const FrictionModelOptions& options, double start_m,
-                                            double end_m, double step_m, std::span<const double> z) {
+FrictionProfile TrueFrictionFromInnovations(const FrictionModelOptions& options, double start_m, double end_m,
+                                            double step_m, std::span<const double> z) {
   CheckGrid(start_m, end_m, step_m);
   const FrictionField field(options);  // validates the options
   const internal::AmplitudeModel a0 = field.PhysicalAmplitudeModel();
@@ -193,8 +197,8 @@ FrictionProfile ProfileOnGrid(std::span<const double> s_m, std::span<const doubl
   return profile;
 }
 
-FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double start_m,
-                                   double end_m, double step_m, std::uint64_t seed) {
+FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double start_m, double end_m,
+                                   double step_m, std::uint64_t seed) {
   const std::size_t count = TruthInnovationCount(options, start_m, end_m, step_m);
   return TrueFrictionFromInnovations(options, start_m, end_m, step_m, DrawInnovations(count, seed));
 }
@@ -221,8 +225,8 @@ std::vector<double> NodeIntegralWeights(double start_m, double step_m, std::size
   return c;
 }
 
-std::vector<double> TruthFunctionalGradient(const FrictionModelOptions& options, double start_m,
-                                            double end_m, double step_m, std::span<const double> v) {
+std::vector<double> TruthFunctionalGradient(const FrictionModelOptions& options, double start_m, double end_m,
+                                            double step_m, std::span<const double> v) {
   CheckGrid(start_m, end_m, step_m);
   const FrictionField field(options);
   const internal::AmplitudeModel a0 = field.PhysicalAmplitudeModel();

@@ -42,8 +42,8 @@ struct FrictionProfile {
 /// the same seed gives the same profile on every platform and standard library).
 /// Uses options.envelope, confidence_level, length_scale_m and spatially_uniform only.
 /// Throws std::invalid_argument for invalid options, end_m < start_m or step_m <= 0.
-FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double start_m,
-                                   double end_m, double step_m, std::uint64_t seed);
+FrictionProfile SampleTrueFriction(const FrictionModelOptions& options, double start_m, double end_m,
+                                   double step_m, std::uint64_t seed);
 
 /// A measured profile on the nodes SampleTrueFriction(·, start_m, end_m, step_m, ·) uses:
 /// the points (s_m[i], mu[i]) (s_m strictly increasing, at least one) joined linearly,
@@ -63,8 +63,8 @@ std::size_t TruthInnovationCount(const FrictionModelOptions& options, double sta
 std::vector<double> DrawInnovations(std::size_t count, std::uint64_t seed);
 /// The realisation with inputs z (size TruthInnovationCount); affine in z before the clip at 0.
 /// Throws std::invalid_argument when z has the wrong size.
-FrictionProfile TrueFrictionFromInnovations(const FrictionModelOptions& options, double start_m,
-                                            double end_m, double step_m, std::span<const double> z);
+FrictionProfile TrueFrictionFromInnovations(const FrictionModelOptions& options, double start_m, double end_m,
+                                            double step_m, std::span<const double> z);
 /// Node weights c of the integral of the piecewise-linear profile on the nodes start + i·step
 /// (n nodes) over [from_m, to_m]: ∫ μ = Σ c_i μ_i exactly (held constant outside the grid).
 std::vector<double> NodeIntegralWeights(double start_m, double step_m, std::size_t n, double from_m,
@@ -72,7 +72,7 @@ std::vector<double> NodeIntegralWeights(double start_m, double step_m, std::size
 /// ∂/∂z of Σ_i v_i (μ_i − m(s_i)) for the unclipped realisation (a linear functional of z):
 /// with v = g·NodeIntegralWeights it is the gradient of the friction work over the window.
 /// v has one entry per node. O(n) (the adjoint of the state-space recursion).
-std::vector<double> TruthFunctionalGradient(const FrictionModelOptions& options, double start_m,
-                                            double end_m, double step_m, std::span<const double> v);
+std::vector<double> TruthFunctionalGradient(const FrictionModelOptions& options, double start_m, double end_m,
+                                            double step_m, std::span<const double> v);
 
 }  // namespace fasp::gp

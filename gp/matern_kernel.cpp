@@ -75,8 +75,7 @@ double Matern32Integral(double length_m, double length_scale_m) {
 
 double Matern32DoubleIntegral(double length_m, double length_scale_m) {
   if (!(length_m > 0.0)) return 0.0;
-  return length_m * length_m *
-         internal::MaternPsi(internal::kSqrt3 * length_m / length_scale_m);
+  return length_m * length_m * internal::MaternPsi(internal::kSqrt3 * length_m / length_scale_m);
 }
 
 double StationaryWorkVariance(double length_m, double amplitude, double length_scale_m) {

@@ -12,7 +12,9 @@ struct Mat2 {
   double a00, a01, a10, a11;
 };
 
-Vec2 Mul(const Mat2& m, const Vec2& v) { return {m.a00 * v.v0 + m.a01 * v.v1, m.a10 * v.v0 + m.a11 * v.v1}; }
+Vec2 Mul(const Mat2& m, const Vec2& v) {
+  return {m.a00 * v.v0 + m.a01 * v.v1, m.a10 * v.v0 + m.a11 * v.v1};
+}
 // A(Δ) of the normalised Matérn-3/2 state.
 Mat2 Transition(double lambda, double d) {
   const double e = std::exp(-lambda * d), u = lambda * d;
@@ -26,11 +28,11 @@ Sym2 ProcessNoise(double lambda, double d) {
   double q00, q11;
   if (u < 0.1) {
     // 1 − e^{−2u}(1 + 2u + 2u²) and 1 − e^{−2u}(1 − 2u + 2u²), Taylor to u^13.
-    static constexpr double f[] = {4.0 / 3, -2.0, 8.0 / 5, -8.0 / 9, 8.0 / 21, -2.0 / 15, 16.0 / 405,
-                                   -16.0 / 1575, 8.0 / 3465, -4.0 / 8505, 16.0 / 184275};
-    static constexpr double g[] = {4.0, -8.0, 28.0 / 3, -22.0 / 3, 64.0 / 15, -88.0 / 45, 232.0 / 315,
-                                   -74.0 / 315, 184.0 / 2835, -32.0 / 2025, 536.0 / 155925,
-                                   -316.0 / 467775, 736.0 / 6081075};
+    static constexpr double f[] = {4.0 / 3,    -2.0,         8.0 / 5,    -8.0 / 9,    8.0 / 21,     -2.0 / 15,
+                                   16.0 / 405, -16.0 / 1575, 8.0 / 3465, -4.0 / 8505, 16.0 / 184275};
+    static constexpr double g[] = {
+        4.0,         -8.0,         28.0 / 3,     -22.0 / 3,      64.0 / 15,       -88.0 / 45,     232.0 / 315,
+        -74.0 / 315, 184.0 / 2835, -32.0 / 2025, 536.0 / 155925, -316.0 / 467775, 736.0 / 6081075};
     double sf = 0.0, sg = 0.0;
     for (int k = 10; k >= 0; --k) sf = sf * u + f[k];
     for (int k = 12; k >= 0; --k) sg = sg * u + g[k];
@@ -81,7 +83,9 @@ Ldl2 Predict(const Ldl2& p, const Mat2& a, const Ldl2& q, double delta) {
 }
 
 // The measurement of z with noise variance r: only d0 changes, to d0 r / (d0 + r).
-Ldl2 Measure(const Ldl2& p, double r) { return {p.d0 / (1.0 + p.d0 / r), p.l, p.d1}; }
+Ldl2 Measure(const Ldl2& p, double r) {
+  return {p.d0 / (1.0 + p.d0 / r), p.l, p.d1};
+}
 
 // G = P Aᵀ (P⁻)^{-1} with (P⁻)^{-1} = L^{-T} D^{-1} L^{-1}; a zero pivot (P⁻ singular: no
 // process noise between the two positions) counts as 1/d = 0, a generalised inverse, which
@@ -101,8 +105,8 @@ Mat2 SmootherGain(const Sym2& p, const Mat2& a, const Ldl2& pred) {
 // Q = Q(Δ) and P⁻ = A P Aᵀ + Q: (I − G A) P (I − G A)ᵀ + G Q Gᵀ + G Pˢ Gᵀ, the covariance of
 // x(s) given x(s + Δ) plus the part of Pˢ carried back; a sum of squares for any G.
 // The six weighted columns of that sum.
-void SmoothStepColumns(const Ldl2& p, const Mat2& a, const Ldl2& q, const Ldl2& pred, const Ldl2& smoothed_next,
-                       Vec2* c, double* w) {
+void SmoothStepColumns(const Ldl2& p, const Mat2& a, const Ldl2& q, const Ldl2& pred,
+                       const Ldl2& smoothed_next, Vec2* c, double* w) {
   const Mat2 g = SmootherGain(ToSym(p), a, pred);
   const Mat2 ga{g.a00 * a.a00 + g.a01 * a.a10, g.a00 * a.a01 + g.a01 * a.a11, g.a10 * a.a00 + g.a11 * a.a10,
                 g.a10 * a.a01 + g.a11 * a.a11};
@@ -161,12 +165,15 @@ Vec2 TransitionRow(double lambda, double delta) {
   return {a.a00, a.a01};
 }
 
-Sym2 StationaryCovariance(double lambda) { return {1.0, 0.0, lambda * lambda}; }
+Sym2 StationaryCovariance(double lambda) {
+  return {1.0, 0.0, lambda * lambda};
+}
 
 MaternFilter::MaternFilter(double lambda) : lambda_(lambda) {}
 
 void MaternFilter::Add(double x, double data, double noise_variance) {
-  if (!(noise_variance > 0.0) || !std::isfinite(data)) throw std::invalid_argument("MaternFilter: bad observation");
+  if (!(noise_variance > 0.0) || !std::isfinite(data))
+    throw std::invalid_argument("MaternFilter: bad observation");
   Vec2 m{};
   Ldl2 p = FactorPsd(StationaryCovariance(lambda_));
   if (count_ > 0) {
@@ -221,8 +228,9 @@ void MaternSmoother::PriorAt(double x, Vec2* mean, Ldl2* cov) const {
   *cov = Predict(FactorPsd(prior_.cov), a, FactorPsd(ProcessNoise(lambda_, d)), d);
 }
 
-MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions, std::vector<double> noise_variance,
-                               std::span<const double> data, const StatePrior& prior)
+MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions,
+                               std::vector<double> noise_variance, std::span<const double> data,
+                               const StatePrior& prior)
     : lambda_(lambda), prior_(prior) {
   const std::size_t count = positions.size();
   if (noise_variance.size() != count || data.size() != count) {
@@ -303,8 +311,8 @@ MaternSmoother::MaternSmoother(double lambda, std::vector<double> positions, std
   }
   smooth_cov_[n - 1] = filt_cov_[n - 1];
   for (std::size_t i = n - 1; i-- > 0;) {
-    smooth_cov_[i] = SmoothStep(filt_cov_[i], StoredTransition(transition_, i), noise_cov_[i], pred_cov_[i + 1],
-                                smooth_cov_[i + 1]);
+    smooth_cov_[i] = SmoothStep(filt_cov_[i], StoredTransition(transition_, i), noise_cov_[i],
+                                pred_cov_[i + 1], smooth_cov_[i + 1]);
   }
   Sweep(z, first_mean, &weights_, &filt_mean_, &adjoint_);
 }

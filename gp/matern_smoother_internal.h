@@ -67,8 +67,12 @@ struct Ldl2 {
   double d0 = 0.0, l = 0.0, d1 = 0.0;
 };
 
-inline Sym2 Sub2(const Sym2& a, const Sym2& b) { return {a.a00 - b.a00, a.a01 - b.a01, a.a11 - b.a11}; }
-inline Vec2 Mul2(const Sym2& m, const Vec2& v) { return {m.a00 * v.v0 + m.a01 * v.v1, m.a01 * v.v0 + m.a11 * v.v1}; }
+inline Sym2 Sub2(const Sym2& a, const Sym2& b) {
+  return {a.a00 - b.a00, a.a01 - b.a01, a.a11 - b.a11};
+}
+inline Vec2 Mul2(const Sym2& m, const Vec2& v) {
+  return {m.a00 * v.v0 + m.a01 * v.v1, m.a01 * v.v0 + m.a11 * v.v1};
+}
 /// uᵀ M v.
 inline double Quadratic(const Sym2& m, const Vec2& u, const Vec2& v) {
   const Vec2 mv = Mul2(m, v);

@@ -16,9 +16,7 @@ class NormalRng {
   explicit NormalRng(std::uint64_t seed) : engine_(seed) {}
 
   /// Uniform on [0, 1) with 53 random bits.
-  double Uniform() {
-    return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
-  }
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
   /// One standard normal draw.
   double operator()();
 

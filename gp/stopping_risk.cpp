@@ -13,11 +13,10 @@ namespace fasp::gp {
 namespace {
 
 void CheckWork(const WorkStats& work) {
-  if (!std::isfinite(work.mean_J_per_kg) || !std::isfinite(work.std_J_per_kg) ||
-      work.std_J_per_kg < 0.0) {
+  if (!std::isfinite(work.mean_J_per_kg) || !std::isfinite(work.std_J_per_kg) || work.std_J_per_kg < 0.0) {
     std::ostringstream m;
-    m << "work: mean_J_per_kg = " << work.mean_J_per_kg << " and std_J_per_kg = "
-      << work.std_J_per_kg << " must be finite, std >= 0";
+    m << "work: mean_J_per_kg = " << work.mean_J_per_kg << " and std_J_per_kg = " << work.std_J_per_kg
+      << " must be finite, std >= 0";
     throw std::invalid_argument(m.str());
   }
 }
@@ -42,8 +41,7 @@ double StoppingRisk(const WorkStats& work, double speed_mps, double target_speed
   return NormalCdf((required - work.mean_J_per_kg) / work.std_J_per_kg);
 }
 
-std::optional<double> MaxSafeSpeed(const WorkStats& work, double target_speed_mps,
-                                   double risk) {
+std::optional<double> MaxSafeSpeed(const WorkStats& work, double target_speed_mps, double risk) {
   CheckWork(work);
   CheckSpeed("target_speed_mps", target_speed_mps);
   if (!(risk > 0.0 && risk < 1.0)) {

@@ -13,7 +13,6 @@ double StoppingRisk(const WorkStats& work, double speed_mps, double target_speed
 
 /// Largest V0 with V0² <= Vf² + 2(m_W − z_{1−ε} σ_W) (26); nullopt ("infeasible")
 /// when the right side is <= Vf².
-std::optional<double> MaxSafeSpeed(const WorkStats& work, double target_speed_mps,
-                                   double risk);
+std::optional<double> MaxSafeSpeed(const WorkStats& work, double target_speed_mps, double risk);
 
 }  // namespace fasp::gp

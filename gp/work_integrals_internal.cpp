@@ -84,8 +84,8 @@ struct Pole {
 // jumps of a(s) and at `extra` positions, graded near the poles of a(s).
 class PanelGrid {
  public:
-  PanelGrid(const AmplitudeModel& amplitude, double from_m, double to_m, int direction,
-            double max_panel_m, double pole_ratio, std::span<const double> extra_m)
+  PanelGrid(const AmplitudeModel& amplitude, double from_m, double to_m, int direction, double max_panel_m,
+            double pole_ratio, std::span<const double> extra_m)
       : amplitude_(amplitude),
         direction_(direction),
         begin_(direction > 0 ? from_m : -to_m),
@@ -203,8 +203,7 @@ double AmplitudeIntegral(const AmplitudeModel& amplitude, double from_m, double 
   if (!(to_m > from_m)) return 0.0;
   if (amplitude.ConstantOn(from_m, to_m)) return amplitude.At(to_m) * (to_m - from_m);
   const PanelRule& rule = GetPanelRule();
-  const PanelGrid grid(amplitude, from_m, to_m, +1, kMaxPlainPanel, kPoleRatioPlain,
-                       extra_breakpoints_m);
+  const PanelGrid grid(amplitude, from_m, to_m, +1, kMaxPlainPanel, kPoleRatioPlain, extra_breakpoints_m);
   double total = 0.0;
   double x0 = grid.begin();
   while (x0 < grid.end()) {
@@ -222,15 +221,14 @@ double AmplitudeIntegral(const AmplitudeModel& amplitude, double from_m, double 
 }
 
 MaternSweepResult MaternSweep(const AmplitudeModel& amplitude, double from_m, double to_m,
-                              double lambda_per_m, int direction,
-                              std::span<const double> extra_breakpoints_m,
+                              double lambda_per_m, int direction, std::span<const double> extra_breakpoints_m,
                               std::span<const double> record_m, Moments* records) {
   MaternSweepResult result;
   if (!(to_m > from_m)) return result;
   const PanelRule& rule = GetPanelRule();
   const double lambda = lambda_per_m;
-  const PanelGrid grid(amplitude, from_m, to_m, direction, kMaxLambdaPanel / lambda,
-                       kPoleRatioSweep, extra_breakpoints_m);
+  const PanelGrid grid(amplitude, from_m, to_m, direction, kMaxLambdaPanel / lambda, kPoleRatioSweep,
+                       extra_breakpoints_m);
   double p = 0.0, q = 0.0, twice_half = 0.0;
   double x0 = grid.begin();
   while (x0 < grid.end()) {
@@ -281,11 +279,11 @@ MaternSweepResult MaternSweep(const AmplitudeModel& amplitude, double from_m, do
   return result;
 }
 
-int CountPanels(const AmplitudeModel& amplitude, double from_m, double to_m,
-                double lambda_per_m, std::span<const double> extra_breakpoints_m) {
+int CountPanels(const AmplitudeModel& amplitude, double from_m, double to_m, double lambda_per_m,
+                std::span<const double> extra_breakpoints_m) {
   if (!(to_m > from_m)) return 0;
-  const PanelGrid grid(amplitude, from_m, to_m, +1, kMaxLambdaPanel / lambda_per_m,
-                       kPoleRatioSweep, extra_breakpoints_m);
+  const PanelGrid grid(amplitude, from_m, to_m, +1, kMaxLambdaPanel / lambda_per_m, kPoleRatioSweep,
+                       extra_breakpoints_m);
   int count = 0;
   double x0 = grid.begin();
   while (x0 < grid.end()) {

@@ -97,12 +97,11 @@ struct MaternSweepResult {
 /// (from, to), also listed in extra_breakpoints_m) get their moments written to
 /// `records` (same order). lambda = √3/ℓ > 0.
 MaternSweepResult MaternSweep(const AmplitudeModel& amplitude, double from_m, double to_m,
-                              double lambda_per_m, int direction,
-                              std::span<const double> extra_breakpoints_m,
+                              double lambda_per_m, int direction, std::span<const double> extra_breakpoints_m,
                               std::span<const double> record_m, Moments* records);
 
 /// Number of panels the sweep would use on [from, to] (for tests and benchmarks).
-int CountPanels(const AmplitudeModel& amplitude, double from_m, double to_m,
-                double lambda_per_m, std::span<const double> extra_breakpoints_m);
+int CountPanels(const AmplitudeModel& amplitude, double from_m, double to_m, double lambda_per_m,
+                std::span<const double> extra_breakpoints_m);
 
 }  // namespace fasp::gp::internal

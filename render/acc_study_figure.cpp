@@ -16,7 +16,9 @@ namespace {
 
 constexpr double kFloor = 5e-4;  // hit rates of 0 are drawn at 0.05 % (open markers)
 
-double L(double p) { return std::log10(std::max(p, kFloor)); }
+double L(double p) {
+  return std::log10(std::max(p, kFloor));
+}
 
 std::string Percent(double p) {
   char buf[32];
@@ -24,8 +26,8 @@ std::string Percent(double p) {
   return buf;
 }
 
-const Color kRoadColors[] = {palette::kBlue, palette::kRed, palette::kGreen, palette::kPurple,
-                             palette::kOrange, palette::kCyan, palette::kYellow, palette::kDarkBlue,
+const Color kRoadColors[] = {palette::kBlue,    palette::kRed,  palette::kGreen,  palette::kPurple,
+                             palette::kOrange,  palette::kCyan, palette::kYellow, palette::kDarkBlue,
                              palette::kDarkRed, palette::kGrey};
 
 void RiskTicks(Axes& a, double x0, double x1) {
@@ -69,7 +71,9 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
   auto model_marker = [&](const std::string& model) {
     return model_index[model] == 0 ? MarkerShape::kSquare : MarkerShape::kCircle;
   };
-  auto model_dash = [&](const std::string& model) { return model_index[model] == 0 ? Dash::kDashed : Dash::kSolid; };
+  auto model_dash = [&](const std::string& model) {
+    return model_index[model] == 0 ? Dash::kDashed : Dash::kSolid;
+  };
 
   FigureOptions fo;
   fo.supersample = 2;
@@ -83,8 +87,11 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
   const double y0 = L(kFloor) - 0.1, y1 = 0.0;
   {
     const double xs[] = {x0, x1};
-    hit.Line(xs, xs, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed,
-                               .label = "identity (hit rate = risk)"});
+    hit.Line(xs, xs,
+             LineStyle{.color = palette::kGrey,
+                       .width_px = 2.0f,
+                       .dash = Dash::kDashed,
+                       .label = "identity (hit rate = risk)"});
     std::vector<double> xs2, ys;
     for (int i = 0; i <= 60; ++i) {
       const double lx = x0 + (x1 - x0) * i / 60.0;
@@ -92,16 +99,19 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
       xs2.push_back(lx);
       ys.push_back(L(std::min(1.0, p + 3.0 * std::sqrt(p * (1.0 - p) / runs_max))));
     }
-    hit.Line(xs2, ys, LineStyle{.color = palette::kOrange, .width_px = 2.0f, .dash = Dash::kDotted,
-                                .label = "tolerance α + 3σ_MC (N = " + std::to_string(runs_max) + ")"});
+    hit.Line(xs2, ys,
+             LineStyle{.color = palette::kOrange,
+                       .width_px = 2.0f,
+                       .dash = Dash::kDotted,
+                       .label = "tolerance α + 3σ_MC (N = " + std::to_string(runs_max) + ")"});
     std::vector<double> xs3, ys3;
     for (int i = 0; i <= 60; ++i) {
       const double lx = x0 + (x1 - x0) * i / 60.0;
       xs3.push_back(lx);
       ys3.push_back(L(0.3 * std::pow(10.0, lx)));
     }
-    hit.Line(xs3, ys3, LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted,
-                                 .label = "0.3 α"});
+    hit.Line(xs3, ys3,
+             LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted, .label = "0.3 α"});
   }
   for (const auto& [model, mi] : model_index) {
     for (const auto& [road, ri] : road_index) {
@@ -130,10 +140,14 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
         }
       }
       hit.Scatter(xh, y,
-                  MarkerStyle{.shape = model_marker(model), .size_px = 10.0f, .color = c, .filled = true,
+                  MarkerStyle{.shape = model_marker(model),
+                              .size_px = 10.0f,
+                              .color = c,
+                              .filled = true,
                               .label = ri == 0 ? model : ""});
       if (!xz.empty())
-        hit.Scatter(xz, yz, MarkerStyle{.shape = model_marker(model), .size_px = 10.0f, .color = c, .filled = false});
+        hit.Scatter(xz, yz,
+                    MarkerStyle{.shape = model_marker(model), .size_px = 10.0f, .color = c, .filled = false});
     }
   }
   std::vector<double> yt;
@@ -151,7 +165,8 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
   hit.Legend(LegendOptions{.corner = Corner::kUpperLeft});
 
   // (b), (c) Following: mean gap and time gap when the lead brakes.
-  auto following = [&](Axes& a, double AccStudyPoint::*field, const std::string& ylabel, const std::string& t) {
+  auto following = [&](Axes& a, double AccStudyPoint::*field, const std::string& ylabel,
+                       const std::string& t) {
     double lo = 1e300, hi = -1e300;
     for (const auto& [model, mi] : model_index) {
       for (const auto& [road, ri] : road_index) {
@@ -165,9 +180,11 @@ void DrawAccStudyFigure(const std::vector<AccStudyPoint>& points, const std::str
         }
         if (x.empty()) continue;
         const Color c = kRoadColors[ri % 10];
-        a.Line(x, y, LineStyle{.color = c, .width_px = 2.0f, .dash = model_dash(model),
-                               .label = mi == 0 ? road : ""});
-        a.Scatter(x, y, MarkerStyle{.shape = model_marker(model), .size_px = 8.0f, .color = c, .filled = true});
+        a.Line(
+            x, y,
+            LineStyle{.color = c, .width_px = 2.0f, .dash = model_dash(model), .label = mi == 0 ? road : ""});
+        a.Scatter(x, y,
+                  MarkerStyle{.shape = model_marker(model), .size_px = 8.0f, .color = c, .filled = true});
       }
     }
     if (!(hi >= lo)) lo = 0.0, hi = 1.0;

@@ -1,7 +1,7 @@
 // glibc allocator tuning for frame rendering (see allocator_internal.h).
-#include "render/allocator_internal.h"
-
 #include <mutex>
+
+#include "render/allocator_internal.h"
 
 #if defined(__GLIBC__)
 #include <malloc.h>

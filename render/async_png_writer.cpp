@@ -9,7 +9,8 @@ namespace fasp::render {
 
 AsyncPngWriter::AsyncPngWriter(const PngOptions& options) : options_(options) {
   // Validate the options now (EncodePng would only report them on the worker thread).
-  if (options_.deflate_level < 0 || options_.deflate_level > 12 || options_.filter < -1 || options_.filter > 4) {
+  if (options_.deflate_level < 0 || options_.deflate_level > 12 || options_.filter < -1 ||
+      options_.filter > 4) {
     EncodePng(Image{1, 1, {0, 0, 0}}, options_);  // throws std::invalid_argument naming the field
   }
   thread_ = std::thread([this] { Loop(); });

@@ -15,7 +15,9 @@ namespace {
 
 constexpr double kRateFloor = 5e-4;  // hit rates of 0 are drawn at 0.05 % (open markers)
 
-double LogRate(double p) { return std::log10(std::max(p, kRateFloor)); }
+double LogRate(double p) {
+  return std::log10(std::max(p, kRateFloor));
+}
 
 std::string PercentLabel(double p) {
   char buf[32];
@@ -25,8 +27,8 @@ std::string PercentLabel(double p) {
 
 }  // namespace
 
-void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows, const std::string& title,
-                                const std::filesystem::path& png) {
+void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows,
+                                const std::string& title, const std::filesystem::path& png) {
   if (rows.empty()) throw std::invalid_argument("DrawCalibrationSuiteFigure: no rows");
   std::map<std::string, int> road_index;
   double risk_min = 1.0, risk_max = 0.0;
@@ -51,8 +53,11 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
   {
     const double xs[] = {x0, x1};
     const double ys[] = {x0, x1};
-    a.Line(xs, ys, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed,
-                             .label = "identity (hit rate = risk)"});
+    a.Line(xs, ys,
+           LineStyle{.color = palette::kGrey,
+                     .width_px = 2.0f,
+                     .dash = Dash::kDashed,
+                     .label = "identity (hit rate = risk)"});
   }
   {
     std::vector<double> xs, ys;
@@ -62,14 +67,20 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
       xs.push_back(lx);
       ys.push_back(LogRate(std::min(1.0, p + 3.0 * std::sqrt(p * (1.0 - p) / runs_max))));
     }
-    a.Line(xs, ys, LineStyle{.color = palette::kOrange, .width_px = 2.0f, .dash = Dash::kDotted,
-                             .label = "tolerance α + 3σ_MC (N = " + std::to_string(runs_max) + ")"});
+    a.Line(xs, ys,
+           LineStyle{.color = palette::kOrange,
+                     .width_px = 2.0f,
+                     .dash = Dash::kDotted,
+                     .label = "tolerance α + 3σ_MC (N = " + std::to_string(runs_max) + ")"});
   }
   // One series per (verdict, mode, zero-hit) so the legend explains the markers.
-  struct Series { std::vector<double> x, y, lo, hi; };
+  struct Series {
+    std::vector<double> x, y, lo, hi;
+  };
   std::map<int, Series> series;  // key = holds*4 + acc*2 + zero
   for (const auto& r : rows) {
-    const double jitter = roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
+    const double jitter =
+        roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
     const int key = (r.holds ? 4 : 0) + (r.acc ? 2 : 0) + (r.hits == 0 ? 1 : 0);
     Series& s = series[key];
     s.x.push_back(LogRate(r.risk) + jitter);
@@ -83,12 +94,17 @@ void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>&
     a.ErrorBars(s.x, s.lo, s.hi, LineStyle{.color = c.WithAlpha(0.6), .width_px = 1.5f}, 4.0f);
     std::string label = std::string(acc ? "ACC" : "AEB") + (holds ? ", holds" : ", above risk + 3σ") +
                         (zero ? " (0 hits, drawn at 0.05 %)" : "");
-    a.Scatter(s.x, s.y, MarkerStyle{.shape = acc ? MarkerShape::kSquare : MarkerShape::kCircle,
-                                    .size_px = 10.0f, .color = c, .filled = !zero, .label = label});
+    a.Scatter(s.x, s.y,
+              MarkerStyle{.shape = acc ? MarkerShape::kSquare : MarkerShape::kCircle,
+                          .size_px = 10.0f,
+                          .color = c,
+                          .filled = !zero,
+                          .label = label});
   }
   for (const auto& r : rows) {
     if (r.holds) continue;
-    const double jitter = roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
+    const double jitter =
+        roads > 1 ? 0.16 * (road_index[r.road] / static_cast<double>(roads - 1) - 0.5) : 0.0;
     a.Text(LogRate(r.risk) + jitter + 0.02, LogRate(r.hit_rate), r.road.substr(0, 6),
            TextStyle{.color = palette::kDarkRed, .h_align = HAlign::kLeft, .v_align = VAlign::kMiddle});
   }

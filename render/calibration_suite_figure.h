@@ -13,7 +13,7 @@ namespace fasp::render {
 
 /// Points from scene::BuildCalibrationSuitePoints. Throws std::invalid_argument when rows is
 /// empty; RenderError on output failures.
-void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows, const std::string& title,
-                                const std::filesystem::path& png);
+void DrawCalibrationSuiteFigure(const std::vector<scene::CalibrationSuitePoint>& rows,
+                                const std::string& title, const std::filesystem::path& png);
 
 }  // namespace fasp::render

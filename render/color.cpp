@@ -33,17 +33,16 @@ Colormap::Colormap(std::vector<Color> anchors) : anchors_(std::move(anchors)) {
 }
 
 Colormap Colormap::Viridis() {
-  return Colormap({Color::Hex(0x440154), Color::Hex(0x482475), Color::Hex(0x414487),
-                   Color::Hex(0x355F8D), Color::Hex(0x2A788E), Color::Hex(0x21918C),
-                   Color::Hex(0x22A884), Color::Hex(0x44BF70), Color::Hex(0x7AD151),
-                   Color::Hex(0xBDDF26), Color::Hex(0xFDE725)});
+  return Colormap({Color::Hex(0x440154), Color::Hex(0x482475), Color::Hex(0x414487), Color::Hex(0x355F8D),
+                   Color::Hex(0x2A788E), Color::Hex(0x21918C), Color::Hex(0x22A884), Color::Hex(0x44BF70),
+                   Color::Hex(0x7AD151), Color::Hex(0xBDDF26), Color::Hex(0xFDE725)});
 }
 
 Colormap Colormap::Friction() {
   // Ice (pale cyan-white) → snow/wet (steel blue) → asphalt (dark grey). Lightness falls
   // monotonically from ~93 % to ~30 %.
-  return Colormap({Color::Hex(0xE4F1FA), Color::Hex(0xB5D3EA), Color::Hex(0x86A9C8),
-                   Color::Hex(0x66809C), Color::Hex(0x545D68), Color::Hex(0x3E4147)});
+  return Colormap({Color::Hex(0xE4F1FA), Color::Hex(0xB5D3EA), Color::Hex(0x86A9C8), Color::Hex(0x66809C),
+                   Color::Hex(0x545D68), Color::Hex(0x3E4147)});
 }
 
 Color Colormap::At(double t) const {
@@ -59,8 +58,8 @@ Color Colormap::At(double t) const {
 
 Color Colormap::Map(double v, double lo, double hi) const {
   if (!(lo < hi)) {
-    throw std::invalid_argument("Colormap::Map: range [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "] must have lo < hi");
+    throw std::invalid_argument("Colormap::Map: range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                "] must have lo < hi");
   }
   return At((v - lo) / (hi - lo));
 }

@@ -15,10 +15,11 @@ struct Color {
 
   /// From 0xRRGGBB and an alpha in [0, 1].
   static constexpr Color Hex(std::uint32_t rgb, double alpha = 1.0) {
-    return Color{static_cast<std::uint8_t>((rgb >> 16) & 0xFF),
-                 static_cast<std::uint8_t>((rgb >> 8) & 0xFF),
+    return Color{static_cast<std::uint8_t>((rgb >> 16) & 0xFF), static_cast<std::uint8_t>((rgb >> 8) & 0xFF),
                  static_cast<std::uint8_t>(rgb & 0xFF),
-                 static_cast<std::uint8_t>(alpha <= 0.0 ? 0 : alpha >= 1.0 ? 255 : alpha * 255.0 + 0.5)};
+                 static_cast<std::uint8_t>(alpha <= 0.0   ? 0
+                                           : alpha >= 1.0 ? 255
+                                                          : alpha * 255.0 + 0.5)};
   }
   /// The same colour with alpha replaced, alpha in [0, 1].
   constexpr Color WithAlpha(double alpha) const {

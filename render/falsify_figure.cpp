@@ -105,7 +105,9 @@ void DrawFalsifySearchFigure(const std::vector<SearchTraceSeries>& series, const
                             .label = s.label});
   }
   best.SetTitle("worst road found so far").SetYLabel("objective (h + α) / ((n + 1) α)");
-  all.SetTitle("every candidate").SetYLabel("objective (log scale)").SetXLabel("closed-loop runs spent by the search");
+  all.SetTitle("every candidate")
+      .SetYLabel("objective (log scale)")
+      .SetXLabel("closed-loop runs spent by the search");
   best.SetXLimits(0.0, runs_max).SetYLimits(std::min(b0, -0.08), y1);
   all.SetXLimits(0.0, runs_max).SetYLimits(y0, y1);
   for (Axes* a : {&best, &all}) {

@@ -24,12 +24,14 @@ float TextWidth(const std::string& s, float px, bool bold = false) {
   return FontAtlas::Get().Measure(s, px, bold ? FontFace::kBold : FontFace::kRegular).x;
 }
 
-std::string Num(double v) { return std::to_string(v); }
+std::string Num(double v) {
+  return std::to_string(v);
+}
 
 void CheckSizes(const char* what, std::size_t a, std::size_t b) {
   if (a != b) {
-    throw std::invalid_argument(std::string(what) + ": sizes differ (" + std::to_string(a) +
-                                " vs " + std::to_string(b) + ")");
+    throw std::invalid_argument(std::string(what) + ": sizes differ (" + std::to_string(a) + " vs " +
+                                std::to_string(b) + ")");
   }
 }
 
@@ -40,7 +42,9 @@ void CheckLimits(const char* what, double lo, double hi) {
   }
 }
 
-std::vector<double> Copy(std::span<const double> s) { return {s.begin(), s.end()}; }
+std::vector<double> Copy(std::span<const double> s) {
+  return {s.begin(), s.end()};
+}
 
 struct Extent {
   double lo = kInf, hi = -kInf;
@@ -60,7 +64,9 @@ struct Extent {
 
 // ---- Theme ---------------------------------------------------------------------------
 
-Theme Theme::Screen() { return Theme{}; }
+Theme Theme::Screen() {
+  return Theme{};
+}
 
 Theme Theme::Paper() {
   Theme t;
@@ -82,9 +88,9 @@ Theme Theme::Paper() {
 Theme Theme::Scaled(float s) const {
   if (!(s > 0.0f)) throw std::invalid_argument("Theme::Scaled: s = " + Num(s) + "; must be > 0");
   Theme t = *this;
-  for (float* f : {&t.tick_label_px, &t.axis_label_px, &t.title_px, &t.legend_px,
-                   &t.panel_label_px, &t.suptitle_px, &t.text_px, &t.axis_width_px,
-                   &t.grid_width_px, &t.tick_length_px, &t.pad_px, &t.line_width_px}) {
+  for (float* f :
+       {&t.tick_label_px, &t.axis_label_px, &t.title_px, &t.legend_px, &t.panel_label_px, &t.suptitle_px,
+        &t.text_px, &t.axis_width_px, &t.grid_width_px, &t.tick_length_px, &t.pad_px, &t.line_width_px}) {
     *f *= s;
   }
   return t;
@@ -116,11 +122,27 @@ Axes& Axes::SetMargins(double x_fraction, double y_fraction) {
   y_.margin = y_fraction;
   return *this;
 }
-Axes& Axes::SetXLabel(std::string label) { x_.label = std::move(label); return *this; }
-Axes& Axes::SetYLabel(std::string label) { y_.label = std::move(label); return *this; }
-Axes& Axes::SetTitle(std::string title) { title_ = std::move(title); return *this; }
-Axes& Axes::SetPanelLabel(std::string label) { panel_label_ = std::move(label); return *this; }
-Axes& Axes::SetGrid(bool x, bool y) { x_.grid = x; y_.grid = y; return *this; }
+Axes& Axes::SetXLabel(std::string label) {
+  x_.label = std::move(label);
+  return *this;
+}
+Axes& Axes::SetYLabel(std::string label) {
+  y_.label = std::move(label);
+  return *this;
+}
+Axes& Axes::SetTitle(std::string title) {
+  title_ = std::move(title);
+  return *this;
+}
+Axes& Axes::SetPanelLabel(std::string label) {
+  panel_label_ = std::move(label);
+  return *this;
+}
+Axes& Axes::SetGrid(bool x, bool y) {
+  x_.grid = x;
+  y_.grid = y;
+  return *this;
+}
 Axes& Axes::SetXTicks(std::vector<double> values, std::vector<std::string> labels) {
   if (!labels.empty()) CheckSizes("Axes::SetXTicks", values.size(), labels.size());
   x_.tick_values = std::move(values);
@@ -133,12 +155,30 @@ Axes& Axes::SetYTicks(std::vector<double> values, std::vector<std::string> label
   y_.tick_labels = std::move(labels);
   return *this;
 }
-Axes& Axes::ShowXTickLabels(bool show) { x_.show_tick_labels = show; return *this; }
-Axes& Axes::ShowYTickLabels(bool show) { y_.show_tick_labels = show; return *this; }
-Axes& Axes::SetFrame(bool show) { frame_ = show; return *this; }
-Axes& Axes::SetEqualAspect(bool equal) { equal_aspect_ = equal; return *this; }
-Axes& Axes::SetClip(bool clip) { clip_ = clip; return *this; }
-Axes& Axes::SetFaceColor(Color color) { face_ = color; return *this; }
+Axes& Axes::ShowXTickLabels(bool show) {
+  x_.show_tick_labels = show;
+  return *this;
+}
+Axes& Axes::ShowYTickLabels(bool show) {
+  y_.show_tick_labels = show;
+  return *this;
+}
+Axes& Axes::SetFrame(bool show) {
+  frame_ = show;
+  return *this;
+}
+Axes& Axes::SetEqualAspect(bool equal) {
+  equal_aspect_ = equal;
+  return *this;
+}
+Axes& Axes::SetClip(bool clip) {
+  clip_ = clip;
+  return *this;
+}
+Axes& Axes::SetFaceColor(Color color) {
+  face_ = color;
+  return *this;
+}
 
 // ---- Axes: artists ------------------------------------------------------------------------
 
@@ -148,8 +188,8 @@ Axes& Axes::Line(std::span<const double> x, std::span<const double> y, const Lin
   return *this;
 }
 
-Axes& Axes::Band(std::span<const double> x, std::span<const double> lower,
-                std::span<const double> upper, const FillStyle& style) {
+Axes& Axes::Band(std::span<const double> x, std::span<const double> lower, std::span<const double> upper,
+                 const FillStyle& style) {
   CheckSizes("Axes::Band lower", x.size(), lower.size());
   CheckSizes("Axes::Band upper", x.size(), upper.size());
   items_.emplace_back(BandItem{Copy(x), Copy(lower), Copy(upper), style});
@@ -162,38 +202,41 @@ Axes& Axes::Scatter(std::span<const double> x, std::span<const double> y, const 
   return *this;
 }
 
-Axes& Axes::ErrorBars(std::span<const double> x, std::span<const double> lower,
-                     std::span<const double> upper, const LineStyle& style, float cap_px) {
+Axes& Axes::ErrorBars(std::span<const double> x, std::span<const double> lower, std::span<const double> upper,
+                      const LineStyle& style, float cap_px) {
   CheckSizes("Axes::ErrorBars lower", x.size(), lower.size());
   CheckSizes("Axes::ErrorBars upper", x.size(), upper.size());
   items_.emplace_back(ErrorItem{Copy(x), Copy(lower), Copy(upper), style, cap_px});
   return *this;
 }
 
-Axes& Axes::Bars(std::span<const double> edges, std::span<const double> heights,
-                const FillStyle& style, double baseline) {
+Axes& Axes::Bars(std::span<const double> edges, std::span<const double> heights, const FillStyle& style,
+                 double baseline) {
   if (edges.size() != heights.size() + 1) {
     throw std::invalid_argument("Axes::Bars: edges has " + std::to_string(edges.size()) +
-                                " values; need heights.size() + 1 = " +
-                                std::to_string(heights.size() + 1));
+                                " values; need heights.size() + 1 = " + std::to_string(heights.size() + 1));
   }
   items_.emplace_back(BarsItem{Copy(edges), Copy(heights), style, baseline});
   return *this;
 }
 
-Axes& Axes::ColorStrip(std::span<const double> edges, std::span<const Color> colors, double y0,
-                      double y1) {
+Axes& Axes::ColorStrip(std::span<const double> edges, std::span<const Color> colors, double y0, double y1) {
   if (edges.size() != colors.size() + 1) {
     throw std::invalid_argument("Axes::ColorStrip: edges has " + std::to_string(edges.size()) +
-                                " values; need colors.size() + 1 = " +
-                                std::to_string(colors.size() + 1));
+                                " values; need colors.size() + 1 = " + std::to_string(colors.size() + 1));
   }
   items_.emplace_back(StripItem{Copy(edges), {colors.begin(), colors.end()}, y0, y1});
   return *this;
 }
 
-Axes& Axes::HLine(double y, const LineStyle& style) { items_.emplace_back(RefLineItem{true, y, style}); return *this; }
-Axes& Axes::VLine(double x, const LineStyle& style) { items_.emplace_back(RefLineItem{false, x, style}); return *this; }
+Axes& Axes::HLine(double y, const LineStyle& style) {
+  items_.emplace_back(RefLineItem{true, y, style});
+  return *this;
+}
+Axes& Axes::VLine(double x, const LineStyle& style) {
+  items_.emplace_back(RefLineItem{false, x, style});
+  return *this;
+}
 
 Axes& Axes::Arrow(double x0, double y0, double x1, double y1, const ArrowStyle& style) {
   items_.emplace_back(ArrowItem{x0, y0, x1, y1, false, style});
@@ -218,8 +261,7 @@ Axes& Axes::Rect(double x0, double y0, double x1, double y1, const ShapeStyle& s
 Axes& Axes::Polygon(std::span<const double> x, std::span<const double> y, const ShapeStyle& style) {
   CheckSizes("Axes::Polygon", x.size(), y.size());
   if (x.size() < 3) {
-    throw std::invalid_argument("Axes::Polygon: " + std::to_string(x.size()) +
-                                " points; need at least 3");
+    throw std::invalid_argument("Axes::Polygon: " + std::to_string(x.size()) + " points; need at least 3");
   }
   items_.emplace_back(ShapeItem{Copy(x), Copy(y), style});
   return *this;
@@ -301,8 +343,7 @@ void Axes::ResolveLimits(bool x_axis, Limits* out) const {
   *out = Limits{lo - m, hi + m};
 }
 
-TickSet Axes::MakeTicks(const AxisSpec& spec, const Limits& lim, float length_px,
-                        bool x_axis) const {
+TickSet Axes::MakeTicks(const AxisSpec& spec, const Limits& lim, float length_px, bool x_axis) const {
   const double lo = std::min(lim.lo, lim.hi), hi = std::max(lim.lo, lim.hi);
   const float px = theme_->tick_label_px;
   if (spec.tick_values) {
@@ -437,12 +478,25 @@ void Axes::PlaceLegend() {
   auto at = [&](Corner c) {
     float x0 = box_.x1 - m - w, y0 = box_.y0 + m;
     switch (c) {
-      case Corner::kUpperLeft: x0 = box_.x0 + m; break;
-      case Corner::kLowerLeft: x0 = box_.x0 + m; y0 = box_.y1 - m - h; break;
-      case Corner::kLowerRight: y0 = box_.y1 - m - h; break;
-      case Corner::kUpperCenter: x0 = 0.5f * (box_.x0 + box_.x1 - w); break;
-      case Corner::kLowerCenter: x0 = 0.5f * (box_.x0 + box_.x1 - w); y0 = box_.y1 - m - h; break;
-      default: break;
+      case Corner::kUpperLeft:
+        x0 = box_.x0 + m;
+        break;
+      case Corner::kLowerLeft:
+        x0 = box_.x0 + m;
+        y0 = box_.y1 - m - h;
+        break;
+      case Corner::kLowerRight:
+        y0 = box_.y1 - m - h;
+        break;
+      case Corner::kUpperCenter:
+        x0 = 0.5f * (box_.x0 + box_.x1 - w);
+        break;
+      case Corner::kLowerCenter:
+        x0 = 0.5f * (box_.x0 + box_.x1 - w);
+        y0 = box_.y1 - m - h;
+        break;
+      default:
+        break;
     }
     return PixelRect{x0, y0, x0 + w, y0 + h};
   };
@@ -501,8 +555,8 @@ void Axes::PlaceLegend() {
         },
         item);
   }
-  const Corner order[] = {Corner::kUpperRight, Corner::kUpperLeft, Corner::kLowerRight,
-                          Corner::kLowerLeft, Corner::kUpperCenter, Corner::kLowerCenter};
+  const Corner order[] = {Corner::kUpperRight, Corner::kUpperLeft,   Corner::kLowerRight,
+                          Corner::kLowerLeft,  Corner::kUpperCenter, Corner::kLowerCenter};
   std::size_t best_count = std::numeric_limits<std::size_t>::max();
   for (Corner c : order) {
     const PixelRect r = at(c);
@@ -522,24 +576,22 @@ void Axes::PlaceLegend() {
 Figure::Figure(int width_px, int height_px, FigureOptions options)
     : width_(width_px), height_(height_px), options_(std::move(options)) {
   if (width_px < 1 || width_px > 8192) {
-    throw std::invalid_argument("Figure: width_px = " + std::to_string(width_px) +
-                                "; allowed 1..8192");
+    throw std::invalid_argument("Figure: width_px = " + std::to_string(width_px) + "; allowed 1..8192");
   }
   if (height_px < 1 || height_px > 8192) {
-    throw std::invalid_argument("Figure: height_px = " + std::to_string(height_px) +
-                                "; allowed 1..8192");
+    throw std::invalid_argument("Figure: height_px = " + std::to_string(height_px) + "; allowed 1..8192");
   }
   if (options_.supersample != 1 && options_.supersample != 2) {
-    throw std::invalid_argument("FigureOptions.supersample = " +
-                                std::to_string(options_.supersample) + "; allowed 1 or 2");
+    throw std::invalid_argument("FigureOptions.supersample = " + std::to_string(options_.supersample) +
+                                "; allowed 1 or 2");
   }
   theme_ = std::make_unique<Theme>(options_.theme);
 }
 
 Axes& Figure::AddAxes(PixelRect cell) {
   if (!(cell.x1 > cell.x0) || !(cell.y1 > cell.y0)) {
-    throw std::invalid_argument("Figure::AddAxes: cell (" + Num(cell.x0) + ", " + Num(cell.y0) +
-                                ")-(" + Num(cell.x1) + ", " + Num(cell.y1) + ") is empty");
+    throw std::invalid_argument("Figure::AddAxes: cell (" + Num(cell.x0) + ", " + Num(cell.y0) + ")-(" +
+                                Num(cell.x1) + ", " + Num(cell.y1) + ") is empty");
   }
   axes_.push_back(std::unique_ptr<Axes>(new Axes(cell, theme_.get())));
   return *axes_.back();
@@ -559,11 +611,12 @@ std::vector<Axes*> Figure::Subplots(int rows, int cols, const GridSpec& grid) {
   auto ratios = [](const std::vector<float>& r, int n, const char* name) {
     if (r.empty()) return std::vector<float>(n, 1.0f);
     if (static_cast<int>(r.size()) != n) {
-      throw std::invalid_argument(std::string("GridSpec.") + name + " has " +
-                                  std::to_string(r.size()) + " values; need " + std::to_string(n));
+      throw std::invalid_argument(std::string("GridSpec.") + name + " has " + std::to_string(r.size()) +
+                                  " values; need " + std::to_string(n));
     }
     for (float v : r) {
-      if (!(v > 0.0f)) throw std::invalid_argument(std::string("GridSpec.") + name + " value " + Num(v) + " must be > 0");
+      if (!(v > 0.0f))
+        throw std::invalid_argument(std::string("GridSpec.") + name + " value " + Num(v) + " must be > 0");
     }
     return r;
   };
@@ -599,13 +652,17 @@ std::vector<Axes*> Figure::Subplots(int rows, int cols, const GridSpec& grid) {
   return g.cells;
 }
 
-void Figure::SetTitle(std::string title) { title_ = std::move(title); }
+void Figure::SetTitle(std::string title) {
+  title_ = std::move(title);
+}
 
 void Figure::Text(float x_px, float y_px, std::string text, const TextStyle& style) {
   texts_.push_back(FigText{x_px, y_px, std::move(text), style});
 }
 
-void Figure::Rect(PixelRect rect, Color fill) { rects_.push_back(FigRect{rect, fill}); }
+void Figure::Rect(PixelRect rect, Color fill) {
+  rects_.push_back(FigRect{rect, fill});
+}
 
 void Figure::Layout() {
   const std::size_t n = axes_.size();
@@ -620,8 +677,8 @@ void Figure::Layout() {
       a.x_ticks_ = a.MakeTicks(a.x_, a.x_lim_, box.width(), true);
       a.y_ticks_ = a.MakeTicks(a.y_, a.y_lim_, box.height(), false);
       a.ComputeInsets(insets[i].data());
-      box = PixelRect{a.cell_.x0 + insets[i][0], a.cell_.y0 + insets[i][1],
-                      a.cell_.x1 - insets[i][2], a.cell_.y1 - insets[i][3]};
+      box = PixelRect{a.cell_.x0 + insets[i][0], a.cell_.y0 + insets[i][1], a.cell_.x1 - insets[i][2],
+                      a.cell_.y1 - insets[i][3]};
       if (box.width() < 4.0f || box.height() < 4.0f) break;
     }
   }
@@ -674,10 +731,11 @@ void Figure::Layout() {
 
 // ---- helpers ----------------------------------------------------------------------------------
 
-void DrawColorbar(Axes& axes, const Colormap& map, double lo, double hi, std::string label,
-                  bool vertical, int steps) {
+void DrawColorbar(Axes& axes, const Colormap& map, double lo, double hi, std::string label, bool vertical,
+                  int steps) {
   CheckLimits("DrawColorbar", lo, hi);
-  if (steps < 2) throw std::invalid_argument("DrawColorbar: steps = " + std::to_string(steps) + "; must be >= 2");
+  if (steps < 2)
+    throw std::invalid_argument("DrawColorbar: steps = " + std::to_string(steps) + "; must be >= 2");
   std::vector<double> edges(steps + 1);
   std::vector<Color> colors(steps);
   for (int i = 0; i <= steps; ++i) edges[i] = lo + (hi - lo) * i / steps;

@@ -172,15 +172,15 @@ class Axes {
   /// Polyline through (x[i], y[i]); non-finite points break the line. Sizes must match.
   Axes& Line(std::span<const double> x, std::span<const double> y, const LineStyle& style = {});
   /// Filled region between lower(x) and upper(x).
-  Axes& Band(std::span<const double> x, std::span<const double> lower,
-            std::span<const double> upper, const FillStyle& style = {});
+  Axes& Band(std::span<const double> x, std::span<const double> lower, std::span<const double> upper,
+             const FillStyle& style = {});
   Axes& Scatter(std::span<const double> x, std::span<const double> y, const MarkerStyle& style = {});
   /// Vertical error bars from lower[i] to upper[i] at x[i], with caps of cap_px half-width.
-  Axes& ErrorBars(std::span<const double> x, std::span<const double> lower,
-                 std::span<const double> upper, const LineStyle& style = {}, float cap_px = 4.0f);
+  Axes& ErrorBars(std::span<const double> x, std::span<const double> lower, std::span<const double> upper,
+                  const LineStyle& style = {}, float cap_px = 4.0f);
   /// Histogram bars: edges has heights.size() + 1 increasing values; bars from baseline.
-  Axes& Bars(std::span<const double> edges, std::span<const double> heights,
-            const FillStyle& style = {}, double baseline = 0.0);
+  Axes& Bars(std::span<const double> edges, std::span<const double> heights, const FillStyle& style = {},
+             double baseline = 0.0);
   /// Rectangles [edges[i], edges[i+1]] × [y0, y1] coloured colors[i] (road strip, colour bar).
   Axes& ColorStrip(std::span<const double> edges, std::span<const Color> colors, double y0, double y1);
   Axes& HLine(double y, const LineStyle& style = {});
@@ -190,8 +190,7 @@ class Axes {
   /// Arrow from a data point along a pixel vector (dx right, dy up) — force/speed arrows
   /// whose length is a drawing scale, not a data distance. Zero length: nothing drawn.
   Axes& ArrowPx(double x, double y, float dx_px, float dy_px, const ArrowStyle& style = {});
-  Axes& Text(double x, double y, std::string text, const TextStyle& style = {},
-            Space space = Space::kData);
+  Axes& Text(double x, double y, std::string text, const TextStyle& style = {}, Space space = Space::kData);
   Axes& Rect(double x0, double y0, double x1, double y1, const ShapeStyle& style = {});
   /// Convex polygon (either winding); at least 3 points.
   Axes& Polygon(std::span<const double> x, std::span<const double> y, const ShapeStyle& style = {});
@@ -213,18 +212,55 @@ class Axes {
   friend class Figure;
   friend class internal::Painter;
 
-  struct LineItem { std::vector<double> x, y; LineStyle style; };
-  struct BandItem { std::vector<double> x, lo, hi; FillStyle style; };
-  struct ScatterItem { std::vector<double> x, y; MarkerStyle style; };
-  struct ErrorItem { std::vector<double> x, lo, hi; LineStyle style; float cap_px; };
-  struct BarsItem { std::vector<double> edges, heights; FillStyle style; double baseline; };
-  struct StripItem { std::vector<double> edges; std::vector<Color> colors; double y0, y1; };
-  struct RefLineItem { bool horizontal; double value; LineStyle style; };
-  struct ArrowItem { double x0, y0, x1, y1; bool pixel_vector; ArrowStyle style; };
-  struct TextItem { double x, y; std::string text; TextStyle style; Space space; };
-  struct ShapeItem { std::vector<double> x, y; ShapeStyle style; };
-  using Item = std::variant<LineItem, BandItem, ScatterItem, ErrorItem, BarsItem, StripItem,
-                            RefLineItem, ArrowItem, TextItem, ShapeItem>;
+  struct LineItem {
+    std::vector<double> x, y;
+    LineStyle style;
+  };
+  struct BandItem {
+    std::vector<double> x, lo, hi;
+    FillStyle style;
+  };
+  struct ScatterItem {
+    std::vector<double> x, y;
+    MarkerStyle style;
+  };
+  struct ErrorItem {
+    std::vector<double> x, lo, hi;
+    LineStyle style;
+    float cap_px;
+  };
+  struct BarsItem {
+    std::vector<double> edges, heights;
+    FillStyle style;
+    double baseline;
+  };
+  struct StripItem {
+    std::vector<double> edges;
+    std::vector<Color> colors;
+    double y0, y1;
+  };
+  struct RefLineItem {
+    bool horizontal;
+    double value;
+    LineStyle style;
+  };
+  struct ArrowItem {
+    double x0, y0, x1, y1;
+    bool pixel_vector;
+    ArrowStyle style;
+  };
+  struct TextItem {
+    double x, y;
+    std::string text;
+    TextStyle style;
+    Space space;
+  };
+  struct ShapeItem {
+    std::vector<double> x, y;
+    ShapeStyle style;
+  };
+  using Item = std::variant<LineItem, BandItem, ScatterItem, ErrorItem, BarsItem, StripItem, RefLineItem,
+                            ArrowItem, TextItem, ShapeItem>;
 
   struct AxisSpec {
     std::optional<Limits> limits;
@@ -318,8 +354,15 @@ class Figure {
     int rows = 0, cols = 0;
     bool align = true;
   };
-  struct FigText { float x, y; std::string text; TextStyle style; };
-  struct FigRect { PixelRect rect; Color fill; };
+  struct FigText {
+    float x, y;
+    std::string text;
+    TextStyle style;
+  };
+  struct FigRect {
+    PixelRect rect;
+    Color fill;
+  };
 
   int width_, height_;
   FigureOptions options_;

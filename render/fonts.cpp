@@ -1,6 +1,4 @@
 // The shared DejaVu Sans atlas (see fonts_internal.h).
-#include "render/fonts_internal.h"
-
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "render/fonts_internal.h"
 #include "render/render_error.h"
 
 namespace fasp::render::internal {
@@ -21,16 +20,14 @@ namespace {
 // (assumption: 11-48 px is the range the figure themes use; larger sizes are scaled).
 constexpr std::array<float, 19> kRegularSizes = {11, 12, 13, 14, 15, 16, 17, 18, 20, 22,
                                                  24, 26, 28, 30, 32, 36, 40, 44, 48};
-constexpr std::array<float, 14> kBoldSizes = {12, 13, 14, 16, 18, 20, 22, 24, 28,
-                                              32, 36, 40, 44, 48};
+constexpr std::array<float, 14> kBoldSizes = {12, 13, 14, 16, 18, 20, 22, 24, 28, 32, 36, 40, 44, 48};
 
 // Basic Latin, Latin-1, Greek, dashes/quotes, super/subscripts, arrows, math symbols.
-const ImWchar kGlyphRanges[] = {
-    0x0020, 0x007E, 0x00A0, 0x00FF, 0x0391, 0x03A9, 0x03B1, 0x03C9, 0x2013, 0x2014,
-    0x2018, 0x201D, 0x2022, 0x2022, 0x2026, 0x2026, 0x2070, 0x2071, 0x2074, 0x208E,
-    0x2190, 0x2193, 0x2202, 0x2202, 0x2206, 0x2206, 0x2211, 0x2212, 0x221A, 0x221A,
-    0x221E, 0x221E, 0x2248, 0x2248, 0x2260, 0x2260, 0x2264, 0x2265, 0x22C5, 0x22C5,
-    0};
+const ImWchar kGlyphRanges[] = {0x0020, 0x007E, 0x00A0, 0x00FF, 0x0391, 0x03A9, 0x03B1, 0x03C9, 0x2013,
+                                0x2014, 0x2018, 0x201D, 0x2022, 0x2022, 0x2026, 0x2026, 0x2070, 0x2071,
+                                0x2074, 0x208E, 0x2190, 0x2193, 0x2202, 0x2202, 0x2206, 0x2206, 0x2211,
+                                0x2212, 0x221A, 0x221A, 0x221E, 0x221E, 0x2248, 0x2248, 0x2260, 0x2260,
+                                0x2264, 0x2265, 0x22C5, 0x22C5, 0};
 
 std::filesystem::path FontDir() {
   if (const char* env = std::getenv("FASP_FONT_DIR"); env != nullptr && *env != '\0') {
@@ -46,8 +43,7 @@ std::vector<unsigned char> LoadTtf(const std::filesystem::path& path) {
                       " (install the Debian package fonts-dejavu-core, or set FASP_FONT_DIR to "
                       "a folder holding DejaVuSans.ttf and DejaVuSans-Bold.ttf)");
   }
-  return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
+  return std::vector<unsigned char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // Font index layout in atlas_.Fonts: regular sizes first, then bold sizes.
@@ -72,8 +68,8 @@ FontAtlas::FontAtlas() {
     cfg.OversampleV = 1;
     cfg.PixelSnapH = true;
     cfg.GlyphRanges = kGlyphRanges;
-    if (atlas_.AddFontFromMemoryTTF(ttf.data(), static_cast<int>(ttf.size()), size, &cfg,
-                                    kGlyphRanges) == nullptr) {
+    if (atlas_.AddFontFromMemoryTTF(ttf.data(), static_cast<int>(ttf.size()), size, &cfg, kGlyphRanges) ==
+        nullptr) {
       throw RenderError("cannot load DejaVu Sans at " + std::to_string(size) + " px");
     }
   };

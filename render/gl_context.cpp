@@ -1,11 +1,11 @@
 // OSMesa context (see gl_context.h).
 #include "render/gl_context.h"
 
-#include <GL/osmesa.h>
-#include <GL/gl.h>
-
 #include <cstdlib>
 #include <mutex>
+
+#include <GL/gl.h>
+#include <GL/osmesa.h>
 
 #include "render/render_error.h"
 
@@ -21,8 +21,7 @@ GlContext::GlContext() {
   std::call_once(lp_threads, [] { ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); });
   context_ = OSMesaCreateContextExt(OSMESA_RGBA, 0, 0, 0, nullptr);
   if (context_ == nullptr) {
-    throw RenderError(
-        "cannot create an OSMesa OpenGL context (is libosmesa6 installed and working?)");
+    throw RenderError("cannot create an OSMesa OpenGL context (is libosmesa6 installed and working?)");
   }
 }
 
@@ -30,7 +29,9 @@ GlContext::~GlContext() {
   if (context_ != nullptr) OSMesaDestroyContext(static_cast<OSMesaContext>(context_));
 }
 
-int GlContext::max_size() { return 16384; }  // Mesa's SWRAST_MAX_WIDTH/HEIGHT
+int GlContext::max_size() {
+  return 16384;
+}  // Mesa's SWRAST_MAX_WIDTH/HEIGHT
 
 void GlContext::MakeCurrent(int width, int height) {
   if (width < 1 || height < 1 || width > max_size() || height > max_size()) {
@@ -42,10 +43,9 @@ void GlContext::MakeCurrent(int width, int height) {
     width_ = width;
     height_ = height;
   }
-  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE,
-                         width, height)) {
-    throw RenderError("OSMesaMakeCurrent failed for " + std::to_string(width) + "x" +
-                      std::to_string(height));
+  if (!OSMesaMakeCurrent(static_cast<OSMesaContext>(context_), buffer_.data(), GL_UNSIGNED_BYTE, width,
+                         height)) {
+    throw RenderError("OSMesaMakeCurrent failed for " + std::to_string(width) + "x" + std::to_string(height));
   }
   OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 of buffer_ is the top of the image
 }

@@ -4,14 +4,6 @@
 // with the copy inside Debian's libstb.
 #include "render/image.h"
 
-#include "results/atomic_file.h"
-
-#include "render/allocator_internal.h"
-#include "render/run_length_deflate_internal.h"
-
-#include <libdeflate.h>
-#include <unistd.h>
-
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +13,13 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+
+#include <libdeflate.h>
+#include <unistd.h>
+
+#include "render/allocator_internal.h"
+#include "render/run_length_deflate_internal.h"
+#include "results/atomic_file.h"
 
 #if defined(__GNUC__)
 #pragma GCC diagnostic push
@@ -66,14 +65,16 @@ int Paeth(int a, int b, int c) {
 }
 
 /// Row `row` (bytes) filtered with PNG filter `type` into out (prior = previous row or null).
-void FilterRow(int type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n, std::uint8_t* out) {
+void FilterRow(int type, const std::uint8_t* row, const std::uint8_t* prior, std::size_t n,
+               std::uint8_t* out) {
   constexpr std::size_t bpp = 3;
   switch (type) {
     case 0:
       std::memcpy(out, row, n);
       break;
     case 1:
-      for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
+      for (std::size_t i = 0; i < n; ++i)
+        out[i] = static_cast<std::uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
       break;
     case 2:
       if (!prior) {
@@ -121,8 +122,7 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
   if (image.width <= 0 || image.height <= 0 ||
       image.rgb.size() != static_cast<std::size_t>(image.width) * image.height * 3) {
     throw std::invalid_argument("EncodePng: image is " + std::to_string(image.width) + "x" +
-                                std::to_string(image.height) + " with " +
-                                std::to_string(image.rgb.size()) +
+                                std::to_string(image.height) + " with " + std::to_string(image.rgb.size()) +
                                 " bytes; need width, height > 0 and width*height*3 bytes");
   }
   if (options.deflate_level < 0 || options.deflate_level > 12) {
@@ -130,8 +130,7 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
                                 "; allowed 0..12");
   }
   if (options.filter < -1 || options.filter > 4) {
-    throw std::invalid_argument("PngOptions.filter = " + std::to_string(options.filter) +
-                                "; allowed -1..4");
+    throw std::invalid_argument("PngOptions.filter = " + std::to_string(options.filter) + "; allowed -1..4");
   }
   internal::KeepLargeAllocationsInHeap();
   const std::size_t stride = static_cast<std::size_t>(image.width) * 3;
@@ -151,7 +150,8 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
       for (int t = 0; t <= 4; ++t) {
         FilterRow(t, row, prior, stride, trial.data());
         long sum = 0;
-        for (std::size_t i = 0; i < stride; ++i) sum += std::abs(static_cast<int>(static_cast<std::int8_t>(trial[i])));
+        for (std::size_t i = 0; i < stride; ++i)
+          sum += std::abs(static_cast<int>(static_cast<std::int8_t>(trial[i])));
         if (best < 0 || sum < best) {
           best = sum;
           type = t;
@@ -184,7 +184,8 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const PngOptions& option
   std::vector<std::uint8_t> ihdr;
   PutU32(ihdr, static_cast<std::uint32_t>(image.width));
   PutU32(ihdr, static_cast<std::uint32_t>(image.height));
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8-bit, truecolour RGB, deflate, adaptive filtering, no interlace
+  ihdr.insert(ihdr.end(),
+              {8, 2, 0, 0, 0});  // 8-bit, truecolour RGB, deflate, adaptive filtering, no interlace
   PutChunk(png, "IHDR", ihdr.data(), ihdr.size());
   PutChunk(png, "IDAT", z.data(), zn);
   PutChunk(png, "IEND", nullptr, 0);
@@ -201,8 +202,7 @@ void WritePng(const std::filesystem::path& path, const Image& image, const PngOp
 
 Image DecodePng(const std::vector<std::uint8_t>& bytes) {
   int w = 0, h = 0, n = 0;
-  unsigned char* px = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w,
-                                            &h, &n, 3);
+  unsigned char* px = stbi_load_from_memory(bytes.data(), static_cast<int>(bytes.size()), &w, &h, &n, 3);
   if (px == nullptr) {
     throw std::runtime_error(std::string("DecodePng: ") + stbi_failure_reason());
   }
@@ -217,8 +217,7 @@ Image DecodePng(const std::vector<std::uint8_t>& bytes) {
 Image ReadPng(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                  std::istreambuf_iterator<char>());
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
     return DecodePng(bytes);
   } catch (const std::runtime_error& e) {

@@ -21,7 +21,9 @@ struct Image {
   /// width × height × 3 bytes, row-major, top row first.
   std::vector<std::uint8_t> rgb;
 
-  const std::uint8_t* Pixel(int x, int y) const { return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x); }
+  const std::uint8_t* Pixel(int x, int y) const {
+    return rgb.data() + 3 * (static_cast<std::size_t>(y) * width + x);
+  }
 };
 
 struct PngOptions {

@@ -47,14 +47,18 @@ void DrawLowRiskFigure(const std::vector<LowRiskPoint>& points, const std::strin
   {
     const double xs[] = {x0, x1};
     const double ys[] = {x0, x1};
-    a.Line(xs, ys, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed,
-                             .label = "identity (hit probability = α)"});
+    a.Line(xs, ys,
+           LineStyle{.color = palette::kGrey,
+                     .width_px = 2.0f,
+                     .dash = Dash::kDashed,
+                     .label = "identity (hit probability = α)"});
   }
-  const Color colors[] = {palette::kBlue,  palette::kRed,    palette::kGreen,   palette::kPurple,
+  const Color colors[] = {palette::kBlue,   palette::kRed,      palette::kGreen,  palette::kPurple,
                           palette::kOrange, palette::kDarkBlue, palette::kDarkRed};
   int k = 0;
   for (auto& [road, list] : roads) {
-    std::sort(list.begin(), list.end(), [](const LowRiskPoint* a, const LowRiskPoint* b) { return a->risk < b->risk; });
+    std::sort(list.begin(), list.end(),
+              [](const LowRiskPoint* a, const LowRiskPoint* b) { return a->risk < b->risk; });
     const Color c = colors[k % 7];
     const double jitter = roads.size() > 1 ? 0.12 * (k / static_cast<double>(roads.size() - 1) - 0.5) : 0.0;
     std::vector<double> x, y, lo, hi, zx, zy;
@@ -71,7 +75,9 @@ void DrawLowRiskFigure(const std::vector<LowRiskPoint>& points, const std::strin
     a.Line(x, y, LineStyle{.color = c.WithAlpha(0.7), .width_px = 1.5f, .label = road});
     a.ErrorBars(x, lo, hi, LineStyle{.color = c.WithAlpha(0.7), .width_px = 1.5f}, 4.0f);
     a.Scatter(x, y, MarkerStyle{.shape = MarkerShape::kCircle, .size_px = 9.0f, .color = c, .filled = true});
-    if (!zx.empty()) a.Scatter(zx, zy, MarkerStyle{.shape = MarkerShape::kCircle, .size_px = 12.0f, .color = c, .filled = false});
+    if (!zx.empty())
+      a.Scatter(zx, zy,
+                MarkerStyle{.shape = MarkerShape::kCircle, .size_px = 12.0f, .color = c, .filled = false});
     ++k;
   }
   std::vector<double> xt, yt;

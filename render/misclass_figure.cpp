@@ -35,11 +35,14 @@ void DrawClassTraceFigure(const std::vector<ClassTracePanel>& panels, const std:
       if (l.correct && !said_correct) label = "true class = the stated one (damp)", said_correct = true;
       if (!l.correct && !said_wrong) label = "true class = the alternative (ice)", said_wrong = true;
       a.Line(l.position_m, l.probability,
-             LineStyle{.color = l.correct ? palette::kBlue : palette::kRed, .width_px = 2.0f,
-                       .dash = l.correct ? Dash::kSolid : Dash::kDashed, .label = label});
+             LineStyle{.color = l.correct ? palette::kBlue : palette::kRed,
+                       .width_px = 2.0f,
+                       .dash = l.correct ? Dash::kSolid : Dash::kDashed,
+                       .label = label});
     }
     if (!(x1 > x0)) x0 = 0.0, x1 = 1.0;
-    if (std::isfinite(p.marker_m)) a.VLine(p.marker_m, LineStyle{.color = palette::kGrey, .dash = Dash::kDotted});
+    if (std::isfinite(p.marker_m))
+      a.VLine(p.marker_m, LineStyle{.color = palette::kGrey, .dash = Dash::kDotted});
     a.SetXLimits(x0, x1).SetYLimits(-0.02, 1.02);
     a.SetXLabel("ego position s [m] (dotted: braking starts)").SetYLabel("P(true class | observations)");
     a.SetTitle(p.title);

@@ -1,10 +1,9 @@
 // Figure → ImDrawList (see painter_internal.h). No paper equations.
-#include "render/painter_internal.h"
-
 #include <algorithm>
 #include <cmath>
 
 #include "render/fonts_internal.h"
+#include "render/painter_internal.h"
 
 namespace fasp::render::internal {
 
@@ -15,7 +14,9 @@ constexpr int kMaxVerticesPerList = 60000;
 // Points per polyline call (AA thick lines use up to 4 vertices per point).
 constexpr std::size_t kChunkPoints = 4000;
 
-ImU32 Col(Color c) { return IM_COL32(c.r, c.g, c.b, c.a); }
+ImU32 Col(Color c) {
+  return IM_COL32(c.r, c.g, c.b, c.a);
+}
 
 Color Darker(Color c, double f) {
   auto d = [f](std::uint8_t v) { return static_cast<std::uint8_t>(std::lround(v * (1.0 - f))); };
@@ -35,10 +36,14 @@ float Shoelace(const std::vector<ImVec2>& p) {
 // Dash pattern in units of the line width (matplotlib's proportions).
 std::vector<float> Pattern(Dash d) {
   switch (d) {
-    case Dash::kDashed: return {3.7f, 1.6f};
-    case Dash::kDotted: return {1.0f, 1.65f};
-    case Dash::kDashDot: return {6.4f, 1.6f, 1.0f, 1.6f};
-    default: return {};
+    case Dash::kDashed:
+      return {3.7f, 1.6f};
+    case Dash::kDotted:
+      return {1.0f, 1.65f};
+    case Dash::kDashDot:
+      return {6.4f, 1.6f, 1.0f, 1.6f};
+    default:
+      return {};
   }
 }
 
@@ -171,9 +176,12 @@ void DrawTarget::Begin(float width, float height) {
 
 ImTextureID DrawTarget::PassId(Pass pass) const {
   switch (pass) {
-    case Pass::kText: return texture_;
-    case Pass::kOpaque: return kOpaquePassId;
-    default: return kBlendPassId;
+    case Pass::kText:
+      return texture_;
+    case Pass::kOpaque:
+      return kOpaquePassId;
+    default:
+      return kBlendPassId;
   }
 }
 
@@ -235,14 +243,15 @@ void Painter::FillRect(ImVec2 a, ImVec2 b, Color c) {
   if (c.a == 0) return;
   // A non-rounded AddRectFilled has no AA fringe: an opaque colour needs no blending.
   t_.Get(4, c.a == 255 ? Pass::kOpaque : Pass::kBlend)
-      ->AddRectFilled(ImVec2(std::min(a.x, b.x), std::min(a.y, b.y)), ImVec2(std::max(a.x, b.x), std::max(a.y, b.y)),
-                      Col(c));
+      ->AddRectFilled(ImVec2(std::min(a.x, b.x), std::min(a.y, b.y)),
+                      ImVec2(std::max(a.x, b.x), std::max(a.y, b.y)), Col(c));
 }
 
 void Painter::FillConvex(std::vector<ImVec2> pts, Color c) {
   if (c.a == 0 || pts.size() < 3) return;
   if (Shoelace(pts) < 0.0f) std::reverse(pts.begin(), pts.end());  // ImGui AA fill: clockwise
-  t_.Get(static_cast<int>(pts.size()) * 2 + 4, Pass::kBlend)->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), Col(c));
+  t_.Get(static_cast<int>(pts.size()) * 2 + 4, Pass::kBlend)
+      ->AddConvexPolyFilled(pts.data(), static_cast<int>(pts.size()), Col(c));
 }
 
 void Painter::Segments(const std::vector<ImVec2>& pts, Color c, float width, bool closed) {
@@ -254,7 +263,8 @@ void Painter::Segments(const std::vector<ImVec2>& pts, Color c, float width, boo
   }
   for (std::size_t i = 0; i + 1 < pts.size(); i += kChunkPoints - 1) {
     const std::size_t n = std::min(kChunkPoints, pts.size() - i);
-    t_.Get(static_cast<int>(n) * 4 + 8, Pass::kBlend)->AddPolyline(pts.data() + i, static_cast<int>(n), Col(c), 0, width);
+    t_.Get(static_cast<int>(n) * 4 + 8, Pass::kBlend)
+        ->AddPolyline(pts.data() + i, static_cast<int>(n), Col(c), 0, width);
   }
 }
 
@@ -312,14 +322,16 @@ void Painter::Marker(ImVec2 p, const MarkerStyle& m) {
       break;
     case MarkerShape::kSquare: {
       const float h = r * 0.886f;  // same area as the circle
-      std::vector<ImVec2> q = {{p.x - h, p.y - h}, {p.x + h, p.y - h}, {p.x + h, p.y + h}, {p.x - h, p.y + h}};
+      std::vector<ImVec2> q = {
+          {p.x - h, p.y - h}, {p.x + h, p.y - h}, {p.x + h, p.y + h}, {p.x - h, p.y + h}};
       FillConvex(q, fill);
       Segments(q, edge, ew, true);
       break;
     }
     case MarkerShape::kTriangle: {
       const float h = r * 1.15f;
-      std::vector<ImVec2> q = {{p.x, p.y - h}, {p.x + 0.866f * h, p.y + 0.5f * h}, {p.x - 0.866f * h, p.y + 0.5f * h}};
+      std::vector<ImVec2> q = {
+          {p.x, p.y - h}, {p.x + 0.866f * h, p.y + 0.5f * h}, {p.x - 0.866f * h, p.y + 0.5f * h}};
       FillConvex(q, fill);
       Segments(q, edge, ew, true);
       break;
@@ -381,7 +393,8 @@ void Painter::Text(ImVec2 anchor, const std::string& text, const TextStyle& st, 
     const int v0 = dl->VtxBuffer.Size;
     if (st.background.a > 0) {
       const float p = st.padding_px * s_;
-      dl->AddRectFilled(ImVec2(at.x - p, at.y - p), ImVec2(at.x + size.x + p, at.y + size.y + p), Col(st.background));
+      dl->AddRectFilled(ImVec2(at.x - p, at.y - p), ImVec2(at.x + size.x + p, at.y + size.y + p),
+                        Col(st.background));
     }
     dl->AddText(fc.font, fc.size_px, at, Col(st.color), text.data(), text.data() + text.size());
     dl->PopClipRect();
@@ -396,7 +409,8 @@ void Painter::Text(ImVec2 anchor, const std::string& text, const TextStyle& st, 
   ImDrawList* dl = t_.Get(static_cast<int>(text.size()) * 4 + 8, Pass::kText);
   if (st.background.a > 0) {
     const float p = st.padding_px * s_;
-    dl->AddRectFilled(ImVec2(pos.x - p, pos.y - p), ImVec2(pos.x + size.x + p, pos.y + size.y + p), Col(st.background));
+    dl->AddRectFilled(ImVec2(pos.x - p, pos.y - p), ImVec2(pos.x + size.x + p, pos.y + size.y + p),
+                      Col(st.background));
   }
   dl->AddText(fc.font, fc.size_px, pos, Col(st.color), text.data(), text.data() + text.size());
 }
@@ -406,7 +420,8 @@ void Painter::Text(ImVec2 anchor, const std::string& text, const TextStyle& st, 
 void Painter::Paint(const Figure& f) {
   theme_ = &f.theme();
   background_ = f.options().background;
-  for (const auto& r : f.rects_) FillRect(ImVec2(r.rect.x0 * s_, r.rect.y0 * s_), ImVec2(r.rect.x1 * s_, r.rect.y1 * s_), r.fill);
+  for (const auto& r : f.rects_)
+    FillRect(ImVec2(r.rect.x0 * s_, r.rect.y0 * s_), ImVec2(r.rect.x1 * s_, r.rect.y1 * s_), r.fill);
   for (const auto& a : f.axes_) PaintAxes(*a);
   if (!f.title_.empty()) {
     TextStyle st;
@@ -423,7 +438,8 @@ void Painter::PaintAxes(const Axes& a) {
   const Theme& th = *theme_;
   const PixelRect b = a.box_;
   // Skip a face equal to the figure background: it would only cost llvmpipe fill time.
-  if (a.face_.a > 0 && !(a.face_ == background_)) FillRect(ImVec2(b.x0 * s_, b.y0 * s_), ImVec2(b.x1 * s_, b.y1 * s_), a.face_);
+  if (a.face_.a > 0 && !(a.face_ == background_))
+    FillRect(ImVec2(b.x0 * s_, b.y0 * s_), ImVec2(b.x1 * s_, b.y1 * s_), a.face_);
   // Grid under the data.
   if (a.frame_) {
     float lo, hi;
@@ -567,9 +583,9 @@ void Painter::PaintItem(const Axes& a, const Axes::Item& item) {
           Polyline(pts, it.style.color, width(it.style.width_px), it.style.dash);
         } else if constexpr (std::is_same_v<T, Axes::ArrowItem>) {
           const ImVec2 p0 = px(it.x0, it.y0);
-          const ImVec2 p1 = it.pixel_vector
-                                ? ImVec2(p0.x + static_cast<float>(it.x1) * s_, p0.y - static_cast<float>(it.y1) * s_)
-                                : px(it.x1, it.y1);
+          const ImVec2 p1 = it.pixel_vector ? ImVec2(p0.x + static_cast<float>(it.x1) * s_,
+                                                     p0.y - static_cast<float>(it.y1) * s_)
+                                            : px(it.x1, it.y1);
           ArrowShape(p0, p1, it.style);
         } else if constexpr (std::is_same_v<T, Axes::TextItem>) {
           ImVec2 p;
@@ -662,8 +678,8 @@ void Painter::PaintFrame(const Axes& a) {
     ls.h_align = HAlign::kCenter;
     ls.v_align = VAlign::kMiddle;
     ls.vertical = true;
-    Text(ImVec2((a.cell_.x0 + th.pad_px + 0.5f * th.axis_label_px) * s_, 0.5f * (b.y0 + b.y1) * s_), a.y_.label, ls,
-         th.axis_label_px);
+    Text(ImVec2((a.cell_.x0 + th.pad_px + 0.5f * th.axis_label_px) * s_, 0.5f * (b.y0 + b.y1) * s_),
+         a.y_.label, ls, th.axis_label_px);
   }
   if (yl && a.y_ticks_.exponent != 0) {
     ts.h_align = HAlign::kLeft;
@@ -708,7 +724,10 @@ void Painter::PaintLegend(const Axes& a) {
   const float swatch = 2.0f * px, gap = 0.5f * px, row_h = 1.45f * px, pad = 0.6f * px;
   const int cols = a.legend_->columns;
   // Column widths as in Axes::PlaceLegend.
-  struct Entry { const Axes::Item* item; const std::string* label; };
+  struct Entry {
+    const Axes::Item* item;
+    const std::string* label;
+  };
   std::vector<Entry> entries;
   for (const Axes::Item& item : a.items_) {
     std::visit(
@@ -750,13 +769,16 @@ void Painter::PaintLegend(const Axes& a) {
             ImDrawList* dl = t_.Get(30, Pass::kBlend);
             const float h = 0.45f * px * s_;
             dl->AddLine(ImVec2(mid.x, mid.y - h), ImVec2(mid.x, mid.y + h), Col(it.style.color), w * s_);
-            dl->AddLine(ImVec2(mid.x - 0.3f * h, mid.y - h), ImVec2(mid.x + 0.3f * h, mid.y - h), Col(it.style.color), w * s_);
-            dl->AddLine(ImVec2(mid.x - 0.3f * h, mid.y + h), ImVec2(mid.x + 0.3f * h, mid.y + h), Col(it.style.color), w * s_);
+            dl->AddLine(ImVec2(mid.x - 0.3f * h, mid.y - h), ImVec2(mid.x + 0.3f * h, mid.y - h),
+                        Col(it.style.color), w * s_);
+            dl->AddLine(ImVec2(mid.x - 0.3f * h, mid.y + h), ImVec2(mid.x + 0.3f * h, mid.y + h),
+                        Col(it.style.color), w * s_);
           } else if constexpr (std::is_same_v<T, Axes::BandItem> || std::is_same_v<T, Axes::BarsItem>) {
             const float h = 0.38f * px * s_;
             FillRect(ImVec2(l0.x, l0.y - h), ImVec2(l1.x, l1.y + h), it.style.color);
             if (it.style.edge.a > 0) {
-              Segments({ImVec2(l0.x, l0.y - h), ImVec2(l1.x, l1.y - h), ImVec2(l1.x, l1.y + h), ImVec2(l0.x, l0.y + h)},
+              Segments({ImVec2(l0.x, l0.y - h), ImVec2(l1.x, l1.y - h), ImVec2(l1.x, l1.y + h),
+                        ImVec2(l0.x, l0.y + h)},
                        it.style.edge, it.style.edge_width_px * s_, true);
             }
           } else if constexpr (std::is_same_v<T, Axes::ScatterItem>) {

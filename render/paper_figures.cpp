@@ -58,13 +58,25 @@ std::string Fmt(const char* fmt, double v) {
 void DrawGpRegressionFigure(const scene::GpRegressionScene& sc, const std::filesystem::path& png) {
   Figure f(1600, 900, PaperOptions());
   Axes& a = f.AddAxes(PixelRect{8, 8, 1592, 892});
-  Draw(a, sc.prior_bounds, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "prior bounds (±0.1)"});
-  Draw(a, sc.posterior, FillStyle{.color = palette::kBlue.WithAlpha(0.25), .label = Fmt("posterior %.0f %%", 100.0 * sc.posterior.level)});
-  Draw(a, sc.prior_mean, LineStyle{.color = palette::kAxis, .width_px = 1.5f, .dash = Dash::kDashed, .label = "prior mean (double sigmoid)"});
-  Draw(a, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.5f, .dash = Dash::kDotted, .label = "true friction"});
+  Draw(a, sc.prior_bounds,
+       FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "prior bounds (±0.1)"});
+  Draw(a, sc.posterior,
+       FillStyle{.color = palette::kBlue.WithAlpha(0.25),
+                 .label = Fmt("posterior %.0f %%", 100.0 * sc.posterior.level)});
+  Draw(a, sc.prior_mean,
+       LineStyle{.color = palette::kAxis,
+                 .width_px = 1.5f,
+                 .dash = Dash::kDashed,
+                 .label = "prior mean (double sigmoid)"});
+  Draw(
+      a, sc.truth,
+      LineStyle{.color = palette::kBlack, .width_px = 1.5f, .dash = Dash::kDotted, .label = "true friction"});
   Draw(a, sc.posterior_mean, LineStyle{.color = palette::kBlue, .label = "GP posterior mean (Matérn-3/2)"});
-  a.ErrorBars(sc.bins.x, sc.bins.lower, sc.bins.upper, LineStyle{.color = palette::kRed, .width_px = 1.5f}, 5.0f);
-  a.Scatter(sc.bins.x, sc.bins.y, MarkerStyle{.size_px = 9.0f, .color = palette::kRed, .label = "ABS estimate, 5 m bins (±2 s.e.)"});
+  a.ErrorBars(sc.bins.x, sc.bins.lower, sc.bins.upper, LineStyle{.color = palette::kRed, .width_px = 1.5f},
+              5.0f);
+  a.Scatter(
+      sc.bins.x, sc.bins.y,
+      MarkerStyle{.size_px = 9.0f, .color = palette::kRed, .label = "ABS estimate, 5 m bins (±2 s.e.)"});
   a.SetXLabel("position s [m]").SetYLabel("friction μ [−]");
   a.SetTitle("GP regression on ABS-braking friction data (synthetic: our plant, known profile)");
   a.SetXLimits(sc.x.min, sc.x.max);
@@ -84,19 +96,30 @@ void DrawAebRunFigure(const scene::AebRunScene& sc, const std::filesystem::path&
   Axes& va = *ax[0];
   if (!sc.safe_speed.empty()) {
     const std::vector<double> lo = Kph(sc.safe_speed.lower), hi = Kph(sc.safe_speed.upper);
-    va.Band(sc.safe_speed.x, lo, hi, FillStyle{.color = palette::kGreen.WithAlpha(0.14), .edge = palette::kGreen.WithAlpha(0.8), .label = "safe speed envelope √(2g·m_lower·(s_stop − s))"});
+    va.Band(sc.safe_speed.x, lo, hi,
+            FillStyle{.color = palette::kGreen.WithAlpha(0.14),
+                      .edge = palette::kGreen.WithAlpha(0.8),
+                      .label = "safe speed envelope √(2g·m_lower·(s_stop − s))"});
   }
   bool first = true;
   for (const scene::Polyline& p : sc.predictions) {
     const std::vector<double> pv = Kph(p.y);
-    va.Line(p.x, pv, LineStyle{.color = palette::kOrange, .width_px = 1.6f, .label = first ? "MPC predictions (every 10 m)" : ""});
+    va.Line(p.x, pv,
+            LineStyle{.color = palette::kOrange,
+                      .width_px = 1.6f,
+                      .label = first ? "MPC predictions (every 10 m)" : ""});
     const double sx[] = {p.x.front()}, sv[] = {pv.front()};
     va.Scatter(sx, sv, MarkerStyle{.size_px = 5.0f, .color = palette::kOrange});
     first = false;
   }
   va.Line(sc.speed.x, Kph(sc.speed.y), LineStyle{.color = palette::kBlue, .label = "velocity"});
-  va.VLine(sc.braking_start_m, LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted, .label = "braking start"});
-  va.VLine(sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed, .label = "terminal target (stop point)"});
+  va.VLine(
+      sc.braking_start_m,
+      LineStyle{.color = palette::kGrey, .width_px = 1.5f, .dash = Dash::kDotted, .label = "braking start"});
+  va.VLine(sc.stop_m, LineStyle{.color = palette::kRed,
+                                .width_px = 2.0f,
+                                .dash = Dash::kDashed,
+                                .label = "terminal target (stop point)"});
   va.SetYLabel("velocity v [km/h]").SetPanelLabel("(a)").ShowXTickLabels(false);
   std::string title = std::string(sc.hit ? "AEB run with a hit" : "AEB run without a hit") +
                       " at prescribed risk " + Fmt("%.0f %%", 100.0 * sc.risk);
@@ -107,9 +130,12 @@ void DrawAebRunFigure(const scene::AebRunScene& sc, const std::filesystem::path&
   va.Legend(LegendOptions{.corner = Corner::kUpperRight});
   // (b) friction.
   Axes& fa = *ax[1];
-  Draw(fa, sc.envelope, FillStyle{.color = palette::kGrey.WithAlpha(0.35), .label = "envelopes μ_envL … μ_envU"});
+  Draw(fa, sc.envelope,
+       FillStyle{.color = palette::kGrey.WithAlpha(0.35), .label = "envelopes μ_envL … μ_envU"});
   Draw(fa, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
-  if (!sc.bound.empty()) Draw(fa, sc.bound, LineStyle{.color = palette::kRed, .dash = Dash::kDashDot, .label = "bound used m_lower"});
+  if (!sc.bound.empty())
+    Draw(fa, sc.bound,
+         LineStyle{.color = palette::kRed, .dash = Dash::kDashDot, .label = "bound used m_lower"});
   fa.VLine(sc.stop_m, LineStyle{.color = palette::kRed, .width_px = 2.0f, .dash = Dash::kDashed});
   fa.SetYLabel("friction μ [−]").SetPanelLabel("(b)").ShowXTickLabels(false);
   fa.Legend(LegendOptions{.columns = 3});
@@ -131,7 +157,8 @@ void DrawAccRunFigure(const scene::AccRunScene& sc, const std::filesystem::path&
                                 " snapshots; need 5");
   }
   const double x0 = sc.x.min, x1 = sc.x.max;
-  const Color colors[] = {palette::kBlue, palette::kGreen, palette::kOrange, palette::kPurple, palette::kDarkRed};
+  const Color colors[] = {palette::kBlue, palette::kGreen, palette::kOrange, palette::kPurple,
+                          palette::kDarkRed};
 
   Figure f(1600, 1250, PaperOptions());
   auto ax = f.Subplots(3, 1, GridSpec{.hspace_px = 6.0f, .height_ratios = {1.6f, 0.7f, 1.2f}});
@@ -139,14 +166,22 @@ void DrawAccRunFigure(const scene::AccRunScene& sc, const std::filesystem::path&
   // (a) friction: true bounds (envelopes), true friction, posterior bounds (37)-(38) seen
   // from each snapshot over the camera range.
   Axes& fa = *ax[0];
-  Draw(fa, sc.envelope, FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "true friction bounds μ_envL … μ_envU"});
+  Draw(fa, sc.envelope,
+       FillStyle{.color = palette::kGrey.WithAlpha(0.30), .label = "true friction bounds μ_envL … μ_envU"});
   for (int k = 0; k < 5; ++k) {
     Draw(fa, sc.snapshots[k].posterior_bounds,
-         FillStyle{.color = colors[k].WithAlpha(0.08), .edge = colors[k], .edge_width_px = 1.5f,
-                   .label = k == 0 ? Fmt("GP posterior bounds (risk %.0f %%) from each position", 100.0 * sc.risk) : ""});
+         FillStyle{
+             .color = colors[k].WithAlpha(0.08),
+             .edge = colors[k],
+             .edge_width_px = 1.5f,
+             .label = k == 0 ? Fmt("GP posterior bounds (risk %.0f %%) from each position", 100.0 * sc.risk)
+                             : ""});
   }
   Draw(fa, sc.truth, LineStyle{.color = palette::kBlack, .width_px = 1.75f, .label = "true friction"});
-  fa.SetYLabel("friction μ [−]").SetPanelLabel("(a)").ShowXTickLabels(false).Legend(LegendOptions{.columns = 1});
+  fa.SetYLabel("friction μ [−]")
+      .SetPanelLabel("(a)")
+      .ShowXTickLabels(false)
+      .Legend(LegendOptions{.columns = 1});
   // Camera confidence c_cam(s − ego) (11) for each snapshot.
   Axes& ca = *ax[1];
   for (int k = 0; k < 5; ++k) {
@@ -173,16 +208,20 @@ void DrawAccRunFigure(const scene::AccRunScene& sc, const std::filesystem::path&
     e.width_m = l.width_m = 0.45;
     DrawVehicleTop(va, p.ego.s_m, y, e);
     va.ArrowPx(p.ego.s_m, y + 0.32, static_cast<float>(p.ego.speed_mps * 2.5), 0.0f,
-               ArrowStyle{.color = palette::kDarkBlue, .width_px = 2.5f, .label = k == 0 ? "velocity (2.5 px per m/s)" : ""});
+               ArrowStyle{.color = palette::kDarkBlue,
+                          .width_px = 2.5f,
+                          .label = k == 0 ? "velocity (2.5 px per m/s)" : ""});
     if (p.ego.accel_mps2 < 0.0) {
       va.ArrowPx(p.ego.s_m - ego_shape.length_m, y - 0.32, static_cast<float>(p.ego.accel_mps2 * 12.0), 0.0f,
-                 ArrowStyle{.color = palette::kOrange, .width_px = 2.5f, .label = k == 0 ? "braking force (12 px per m/s²)" : ""});
+                 ArrowStyle{.color = palette::kOrange,
+                            .width_px = 2.5f,
+                            .label = k == 0 ? "braking force (12 px per m/s²)" : ""});
     }
     if (p.lead) {
       // The lead's logged position is its rear bumper.
       DrawVehicleTop(va, p.lead->s_m + lead_shape.length_m, y, l);
-      va.ArrowPx(p.lead->s_m + lead_shape.length_m, y + 0.32, static_cast<float>(p.lead->speed_mps * 2.5), 0.0f,
-                 ArrowStyle{.color = palette::kDarkRed, .width_px = 2.5f});
+      va.ArrowPx(p.lead->s_m + lead_shape.length_m, y + 0.32, static_cast<float>(p.lead->speed_mps * 2.5),
+                 0.0f, ArrowStyle{.color = palette::kDarkRed, .width_px = 2.5f});
     }
     const double right = p.lead ? p.lead->s_m + lead_shape.length_m : p.ego.s_m;
     va.Text(right + 0.03 * (x1 - x0), y,
@@ -203,7 +242,8 @@ void DrawCalibrationFigure(const std::vector<CalibrationPoint>& points, const st
   std::vector<double> r, h, lo, hi;
   double top = 0.0;
   for (const auto& p : points) {
-    if (p.runs <= 0) throw std::invalid_argument("DrawCalibrationFigure: a point has runs = " + std::to_string(p.runs));
+    if (p.runs <= 0)
+      throw std::invalid_argument("DrawCalibrationFigure: a point has runs = " + std::to_string(p.runs));
     r.push_back(p.risk);
     h.push_back(static_cast<double>(p.hits) / static_cast<double>(p.runs));
     lo.push_back(p.ci95_low);
@@ -214,8 +254,13 @@ void DrawCalibrationFigure(const std::vector<CalibrationPoint>& points, const st
   Figure f(1200, 1000, PaperOptions());
   Axes& a = f.AddAxes(PixelRect{8, 8, 1192, 992});
   const double id[] = {0.0, top};
-  a.Line(id, id, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed, .label = "identity (hit rate = risk)"});
-  a.ErrorBars(r, lo, hi, LineStyle{.color = palette::kBlue, .width_px = 2.0f, .label = "95 % interval (Wilson)"}, 6.0f);
+  a.Line(id, id,
+         LineStyle{.color = palette::kGrey,
+                   .width_px = 2.0f,
+                   .dash = Dash::kDashed,
+                   .label = "identity (hit rate = risk)"});
+  a.ErrorBars(r, lo, hi,
+              LineStyle{.color = palette::kBlue, .width_px = 2.0f, .label = "95 % interval (Wilson)"}, 6.0f);
   a.Scatter(r, h, MarkerStyle{.size_px = 11.0f, .color = palette::kBlue, .label = "empirical hit rate"});
   for (std::size_t i = 0; i < points.size(); ++i) {
     // Beside the point (right of it, or left of it near the right edge) so that no label
@@ -223,7 +268,8 @@ void DrawCalibrationFigure(const std::vector<CalibrationPoint>& points, const st
     const bool left_side = r[i] > 0.8 * top;
     a.Text(r[i] + (left_side ? -0.015 : 0.015) * top, h[i],
            std::to_string(points[i].hits) + "/" + std::to_string(points[i].runs),
-           TextStyle{.color = palette::kText, .h_align = left_side ? HAlign::kRight : HAlign::kLeft,
+           TextStyle{.color = palette::kText,
+                     .h_align = left_side ? HAlign::kRight : HAlign::kLeft,
                      .v_align = VAlign::kMiddle});
   }
   a.SetXLimits(-0.02 * top, 1.04 * top).SetYLimits(-0.02 * top, 1.04 * top);
@@ -235,7 +281,8 @@ void DrawCalibrationFigure(const std::vector<CalibrationPoint>& points, const st
 namespace {
 void Histogram(Axes& a, const std::vector<double>& data, Color color, const std::string& label) {
   if (data.empty()) {
-    a.Text(0.5, 0.5, "no data", TextStyle{.h_align = HAlign::kCenter, .v_align = VAlign::kMiddle}, Space::kAxes);
+    a.Text(0.5, 0.5, "no data", TextStyle{.h_align = HAlign::kCenter, .v_align = VAlign::kMiddle},
+           Space::kAxes);
     return;
   }
   const auto [mn, mx] = std::minmax_element(data.begin(), data.end());
@@ -249,14 +296,16 @@ void Histogram(Axes& a, const std::vector<double>& data, Color color, const std:
     hi = mid + 0.5;
   }
   // Bin width: a 1-2-5 step giving about √n bins (5 to 25).
-  const int bins = std::clamp(static_cast<int>(std::lround(std::sqrt(static_cast<double>(data.size())))), 5, 25);
+  const int bins =
+      std::clamp(static_cast<int>(std::lround(std::sqrt(static_cast<double>(data.size())))), 5, 25);
   const double w = NiceStep(hi - lo, bins + 1);
   const double start = std::floor(lo / w) * w;
   const int n = std::max(1, static_cast<int>(std::ceil((hi - start) / w + 1e-9)));
   std::vector<double> edges(n + 1), counts(n, 0.0);
   for (int i = 0; i <= n; ++i) edges[i] = start + w * i;
   for (double d : data) counts[std::clamp(static_cast<int>((d - start) / w), 0, n - 1)] += 1.0;
-  a.Bars(edges, counts, FillStyle{.color = color.WithAlpha(0.55), .edge = color, .edge_width_px = 1.25f, .label = label});
+  a.Bars(edges, counts,
+         FillStyle{.color = color.WithAlpha(0.55), .edge = color, .edge_width_px = 1.25f, .label = label});
   a.SetMargins(0.02, 0.0);
   const double top = *std::max_element(counts.begin(), counts.end());
   a.SetYLimits(0.0, top * 1.12);

@@ -1,17 +1,16 @@
 // Off-screen figure rendering (see renderer.h).
 #include "render/renderer.h"
 
-#include <GL/gl.h>
-
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <ctime>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include <GL/gl.h>
 #include <imgui.h>
 
 #include "render/allocator_internal.h"
@@ -24,7 +23,9 @@ namespace fasp::render {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 double ProcessCpu() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -61,34 +62,47 @@ void Submit(const ImDrawData& data, int fb_height, GLuint font_texture) {
   for (int n = 0; n < data.CmdListsCount; ++n) {
     const ImDrawList* list = data.CmdLists[n];
     const ImDrawVert* vtx = list->VtxBuffer.Data;
-    glVertexPointer(2, GL_FLOAT, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, pos));
-    glTexCoordPointer(2, GL_FLOAT, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, uv));
-    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(ImDrawVert), reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, col));
+    glVertexPointer(2, GL_FLOAT, sizeof(ImDrawVert),
+                    reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, pos));
+    glTexCoordPointer(2, GL_FLOAT, sizeof(ImDrawVert),
+                      reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, uv));
+    glColorPointer(4, GL_UNSIGNED_BYTE, sizeof(ImDrawVert),
+                   reinterpret_cast<const char*>(vtx) + offsetof(ImDrawVert, col));
     for (const ImDrawCmd& cmd : list->CmdBuffer) {
       if (cmd.ElemCount == 0) continue;
       if (cmd.UserCallback != nullptr) throw RenderError("draw list callbacks are not supported");
-      const ImVec2 clip_min((cmd.ClipRect.x - clip_off.x) * clip_scale.x, (cmd.ClipRect.y - clip_off.y) * clip_scale.y);
-      const ImVec2 clip_max((cmd.ClipRect.z - clip_off.x) * clip_scale.x, (cmd.ClipRect.w - clip_off.y) * clip_scale.y);
+      const ImVec2 clip_min((cmd.ClipRect.x - clip_off.x) * clip_scale.x,
+                            (cmd.ClipRect.y - clip_off.y) * clip_scale.y);
+      const ImVec2 clip_max((cmd.ClipRect.z - clip_off.x) * clip_scale.x,
+                            (cmd.ClipRect.w - clip_off.y) * clip_scale.y);
       if (clip_max.x <= clip_min.x || clip_max.y <= clip_min.y) continue;
       glScissor(static_cast<int>(clip_min.x), static_cast<int>(fb_height - clip_max.y),
                 static_cast<int>(clip_max.x - clip_min.x), static_cast<int>(clip_max.y - clip_min.y));
       const ImTextureID id = cmd.GetTexID();
-      const State want = id == internal::kOpaquePassId ? State::kOpaque
+      const State want = id == internal::kOpaquePassId  ? State::kOpaque
                          : id == internal::kBlendPassId ? State::kBlend
                                                         : State::kText;
-      if (want == State::kText && id != reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(font_texture))) {
+      if (want == State::kText &&
+          id != reinterpret_cast<ImTextureID>(static_cast<std::intptr_t>(font_texture))) {
         throw RenderError("draw command with an unknown texture");
       }
       if (want != state) {
-        if (want == State::kText) glEnable(GL_TEXTURE_2D); else glDisable(GL_TEXTURE_2D);
-        if (want == State::kOpaque) glDisable(GL_BLEND); else glEnable(GL_BLEND);
+        if (want == State::kText)
+          glEnable(GL_TEXTURE_2D);
+        else
+          glDisable(GL_TEXTURE_2D);
+        if (want == State::kOpaque)
+          glDisable(GL_BLEND);
+        else
+          glEnable(GL_BLEND);
         // Text and opaque fills have one colour per primitive, where flat shading gives
         // the interpolated colour exactly and skips interpolating it.
         glShadeModel(want == State::kBlend ? GL_SMOOTH : GL_FLAT);
         state = want;
       }
       glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(cmd.ElemCount),
-                     sizeof(ImDrawIdx) == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT, list->IdxBuffer.Data + cmd.IdxOffset);
+                     sizeof(ImDrawIdx) == 2 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT,
+                     list->IdxBuffer.Data + cmd.IdxOffset);
     }
   }
   glDisableClientState(GL_COLOR_ARRAY);
@@ -137,13 +151,18 @@ Renderer::~Renderer() {
   }
 }
 
-const RenderTimings& Renderer::last_timings() const { return impl_->timings; }
-std::string Renderer::gl_description() const { return impl_->description; }
+const RenderTimings& Renderer::last_timings() const {
+  return impl_->timings;
+}
+std::string Renderer::gl_description() const {
+  return impl_->description;
+}
 
 Image Renderer::Render(Figure& figure) {
   if (std::this_thread::get_id() != impl_->owner) {
-    throw std::logic_error("Renderer::Render called from a thread other than its creator's; "
-                           "create one Renderer per rendering thread");
+    throw std::logic_error(
+        "Renderer::Render called from a thread other than its creator's; "
+        "create one Renderer per rendering thread");
   }
   RenderTimings& tm = impl_->timings;
   tm = RenderTimings{};
@@ -198,14 +217,16 @@ Image Renderer::Render(Figure& figure) {
     std::uint8_t* out = img.rgb.data();
     // Four pixels at a time: two 8-byte loads of RGBA, one 8-byte and one 4-byte store of
     // RGB (little-endian shifts drop each alpha byte); the rest pixel by pixel.
-    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the RGBA → RGB shifts assume little-endian words");
+    static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+                  "the RGBA → RGB shifts assume little-endian words");
     std::size_t i = 0;
     for (; i + 4 <= n; i += 4) {
       std::uint64_t a, b;
       std::memcpy(&a, src + 4 * i, 8);
       std::memcpy(&b, src + 4 * i + 8, 8);
       const std::uint64_t lo = (a & 0xFFFFFFull) | ((a >> 8) & 0xFFFFFF000000ull) | (b << 48);
-      const std::uint32_t hi = static_cast<std::uint32_t>(((b >> 16) & 0xFFull) | ((b >> 24) & 0xFFFFFF00ull));
+      const std::uint32_t hi =
+          static_cast<std::uint32_t>(((b >> 16) & 0xFFull) | ((b >> 24) & 0xFFFFFF00ull));
       std::memcpy(out + 3 * i, &lo, 8);
       std::memcpy(out + 3 * i + 8, &hi, 4);
     }

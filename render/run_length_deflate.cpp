@@ -2,13 +2,13 @@
 // Two passes over the data: the first finds the matches (the bytes repeat those one pixel
 // back) and counts the symbols, the second writes one dynamic-Huffman deflate block
 // (RFC 1951 §3.2.7) with length-limited canonical codes built from those counts.
-#include "render/run_length_deflate_internal.h"
-
-#include <libdeflate.h>
-
 #include <algorithm>
 #include <array>
 #include <cstring>
+
+#include <libdeflate.h>
+
+#include "render/run_length_deflate_internal.h"
 
 namespace fasp::render::internal {
 
@@ -19,12 +19,13 @@ constexpr std::size_t kMinMatch = 3, kMaxMatch = 258;
 constexpr int kLitLenSymbols = 286, kCodeLengthSymbols = 19;
 
 // Length codes 257..285: base lengths and extra bits (RFC 1951 §3.2.5).
-constexpr int kLengthBase[29] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31,
-                                 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
-constexpr int kLengthExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2,
-                                  3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
+constexpr int kLengthBase[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+constexpr int kLengthExtra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
+                                  2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
 // The order in which the code-length code's lengths are sent (RFC 1951 §3.2.7).
-constexpr int kCodeLengthOrder[kCodeLengthSymbols] = {16, 17, 18, 0, 8, 7, 9, 6, 10, 5, 11, 4, 12, 3, 13, 2, 14, 1, 15};
+constexpr int kCodeLengthOrder[kCodeLengthSymbols] = {16, 17, 18, 0, 8,  7, 9,  6, 10, 5,
+                                                      11, 4,  12, 3, 13, 2, 14, 1, 15};
 
 /// Length code index 0..28 of each match length 3..258.
 const std::array<std::uint8_t, kMaxMatch + 1>& LengthIndex() {
@@ -72,7 +73,8 @@ void HuffmanLengths(const std::uint32_t* freq, int n, int max_len, std::uint8_t*
     for (int i = 0; i < m; ++i) weight[i] = f[leaves[i]];
     int next_leaf = 0, next_node = m, created = m;
     auto take = [&]() {
-      if (next_leaf < m && (next_node >= created || weight[next_leaf] <= weight[next_node])) return next_leaf++;
+      if (next_leaf < m && (next_node >= created || weight[next_leaf] <= weight[next_node]))
+        return next_leaf++;
       return next_node++;
     };
     while (created < 2 * m - 1) {

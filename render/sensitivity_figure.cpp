@@ -55,12 +55,16 @@ Figure SensitivityFigure(const SensitivityPlot& plot) {
   const MarkerShape shapes[] = {MarkerShape::kCircle, MarkerShape::kSquare, MarkerShape::kTriangle,
                                 MarkerShape::kDiamond, MarkerShape::kCross};
   if (std::isfinite(plot.risk)) {
-    a.HLine(plot.risk, LineStyle{.color = palette::kGrey, .width_px = 2.0f, .dash = Dash::kDashed,
+    a.HLine(plot.risk, LineStyle{.color = palette::kGrey,
+                                 .width_px = 2.0f,
+                                 .dash = Dash::kDashed,
                                  .label = "prescribed risk α_T"});
   }
   b.HLine(0.0, LineStyle{.color = palette::kGrey, .width_px = 2.0f});
   if (std::isfinite(plot.chosen)) {
-    a.VLine(plot.chosen, LineStyle{.color = palette::kText, .width_px = 1.5f, .dash = Dash::kDotted,
+    a.VLine(plot.chosen, LineStyle{.color = palette::kText,
+                                   .width_px = 1.5f,
+                                   .dash = Dash::kDotted,
                                    .label = "value used in the tables"});
     b.VLine(plot.chosen, LineStyle{.color = palette::kText, .width_px = 1.5f, .dash = Dash::kDotted});
   }
@@ -69,11 +73,13 @@ Figure SensitivityFigure(const SensitivityPlot& plot) {
     const Color c = colors[k % 5];
     // Series side by side (±0.8 % of the span) so that their error bars do not cover each other.
     std::vector<double> x = s.value;
-    const double shift = (static_cast<double>(k) - 0.5 * static_cast<double>(plot.series.size() - 1)) * 0.008 * span;
+    const double shift =
+        (static_cast<double>(k) - 0.5 * static_cast<double>(plot.series.size() - 1)) * 0.008 * span;
     for (double& v : x) v += shift;
     a.Line(x, s.hit_rate, LineStyle{.color = c, .width_px = 2.0f});
     a.ErrorBars(x, s.ci95_low, s.ci95_high, LineStyle{.color = c, .width_px = 1.5f}, 5.0f);
-    a.Scatter(x, s.hit_rate, MarkerStyle{.shape = shapes[k % 5], .size_px = 11.0f, .color = c, .label = s.label});
+    a.Scatter(x, s.hit_rate,
+              MarkerStyle{.shape = shapes[k % 5], .size_px = 11.0f, .color = c, .label = s.label});
     if (!s.difference.empty()) {
       b.Line(x, s.difference, LineStyle{.color = c, .width_px = 2.0f});
       b.ErrorBars(x, s.difference_low, s.difference_high, LineStyle{.color = c, .width_px = 1.5f}, 5.0f);

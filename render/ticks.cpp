@@ -25,17 +25,18 @@ std::string FormatTickValue(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, std::fabs(v));
   std::string digits(buf);
-  const bool zero = std::all_of(digits.begin(), digits.end(),
-                                [](char c) { return c == '0' || c == '.'; });
+  const bool zero = std::all_of(digits.begin(), digits.end(), [](char c) { return c == '0' || c == '.'; });
   if (v < 0.0 && !zero) return "\xE2\x88\x92" + digits;  // U+2212 minus sign
   return digits;
 }
 
 std::string MultiplierLabel(int exponent) {
-  static const char* kSup[] = {"\xE2\x81\xB0", "\xC2\xB9", "\xC2\xB2", "\xC2\xB3",
-                               "\xE2\x81\xB4", "\xE2\x81\xB5", "\xE2\x81\xB6",
-                               "\xE2\x81\xB7", "\xE2\x81\xB8", "\xE2\x81\xB9"};
-  std::string s = "\xC3\x97" "10";  // ×10
+  static const char* kSup[] = {"\xE2\x81\xB0", "\xC2\xB9",     "\xC2\xB2",     "\xC2\xB3",
+                               "\xE2\x81\xB4", "\xE2\x81\xB5", "\xE2\x81\xB6", "\xE2\x81\xB7",
+                               "\xE2\x81\xB8", "\xE2\x81\xB9"};
+  std::string s =
+      "\xC3\x97"
+      "10";                               // ×10
   if (exponent < 0) s += "\xE2\x81\xBB";  // superscript minus
   const std::string digits = std::to_string(std::abs(exponent));
   for (char c : digits) s += kSup[c - '0'];
@@ -44,12 +45,11 @@ std::string MultiplierLabel(int exponent) {
 
 TickSet NiceTicks(double lo, double hi, int target) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) {
-    throw std::invalid_argument("NiceTicks: range [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "] must be finite");
+    throw std::invalid_argument("NiceTicks: range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                                "] must be finite");
   }
   if (target < 2) {
-    throw std::invalid_argument("NiceTicks: target = " + std::to_string(target) +
-                                "; must be >= 2");
+    throw std::invalid_argument("NiceTicks: target = " + std::to_string(target) + "; must be >= 2");
   }
   if (lo > hi) std::swap(lo, hi);
   if (hi - lo <= 1e-12 * std::max(std::fabs(lo), std::fabs(hi)) || hi == lo) {
@@ -82,8 +82,7 @@ TickSet NiceTicks(double lo, double hi, int target) {
   // Common multiplier when labels would need many digits: tiny steps or huge values.
   const double max_abs = std::max(std::fabs(t.values.front()), std::fabs(t.values.back()));
   const int step_exp = static_cast<int>(std::floor(std::log10(t.step) + 1e-9));
-  const int max_exp = max_abs > 0.0 ? static_cast<int>(std::floor(std::log10(max_abs) + 1e-9))
-                                    : step_exp;
+  const int max_exp = max_abs > 0.0 ? static_cast<int>(std::floor(std::log10(max_abs) + 1e-9)) : step_exp;
   if (max_exp >= 5 || step_exp <= -4) {
     // Engineering notation (a multiple of 3) from the largest magnitude, so labels are
     // like 0.2, 0.4, … ×10⁻⁹ or 250, 500, … ×10³.

@@ -37,14 +37,13 @@ void VehicleShape::Validate() const {
   Positive("front_overhang_m", front_overhang_m);
   Positive("wheel_radius_m", wheel_radius_m);
   if (wheelbase_m + front_overhang_m > length_m) {
-    throw std::invalid_argument("VehicleShape: wheelbase_m + front_overhang_m = " +
-                                std::to_string(wheelbase_m + front_overhang_m) +
-                                " exceeds length_m = " + std::to_string(length_m));
+    throw std::invalid_argument(
+        "VehicleShape: wheelbase_m + front_overhang_m = " + std::to_string(wheelbase_m + front_overhang_m) +
+        " exceeds length_m = " + std::to_string(length_m));
   }
   if (2.0 * wheel_radius_m >= height_m) {
-    throw std::invalid_argument("VehicleShape: 2 × wheel_radius_m = " +
-                                std::to_string(2.0 * wheel_radius_m) + " must be < height_m = " +
-                                std::to_string(height_m));
+    throw std::invalid_argument("VehicleShape: 2 × wheel_radius_m = " + std::to_string(2.0 * wheel_radius_m) +
+                                " must be < height_m = " + std::to_string(height_m));
   }
 }
 
@@ -67,16 +66,19 @@ void DrawVehicleTop(Axes& axes, double front_m, double center_y_m, const Vehicle
   const double bx[] = {rear + c, front_m - c, front_m, front_m, front_m - c, rear + c, rear, rear};
   const double by[] = {center_y_m - hw, center_y_m - hw, center_y_m - hw + c, center_y_m + hw - c,
                        center_y_m + hw, center_y_m + hw, center_y_m + hw - c, center_y_m - hw + c};
-  axes.Polygon(bx, by, ShapeStyle{.fill = v.body, .stroke = v.outline, .stroke_width_px = 1.25f, .label = v.label});
+  axes.Polygon(bx, by,
+               ShapeStyle{.fill = v.body, .stroke = v.outline, .stroke_width_px = 1.25f, .label = v.label});
   // Windscreen and rear window (darker glass).
   const Color glass = Color::Hex(0x2B3440, 0.85);
   const double ws0 = front_m - 0.30 * v.length_m, ws1 = ws0 + 0.10 * v.length_m;
   const double wx[] = {ws0, ws1, ws1, ws0};
-  const double wy[] = {center_y_m - 0.80 * hw, center_y_m - 0.70 * hw, center_y_m + 0.70 * hw, center_y_m + 0.80 * hw};
+  const double wy[] = {center_y_m - 0.80 * hw, center_y_m - 0.70 * hw, center_y_m + 0.70 * hw,
+                       center_y_m + 0.80 * hw};
   axes.Polygon(wx, wy, ShapeStyle{.fill = glass, .stroke = Color{0, 0, 0, 0}});
   const double rw0 = rear + 0.12 * v.length_m, rw1 = rw0 + 0.07 * v.length_m;
   const double rx[] = {rw0, rw1, rw1, rw0};
-  const double ry[] = {center_y_m - 0.70 * hw, center_y_m - 0.78 * hw, center_y_m + 0.78 * hw, center_y_m + 0.70 * hw};
+  const double ry[] = {center_y_m - 0.70 * hw, center_y_m - 0.78 * hw, center_y_m + 0.78 * hw,
+                       center_y_m + 0.70 * hw};
   axes.Polygon(rx, ry, ShapeStyle{.fill = glass, .stroke = Color{0, 0, 0, 0}});
 }
 
@@ -87,11 +89,13 @@ void DrawVehicleSide(Axes& axes, double front_m, double ground_m, const VehicleS
   // Lower body (bumper to bumper) and the cabin (a trapezoid) — both convex.
   const double lx[] = {rear, front_m - 0.05, front_m, front_m, rear + 0.05, rear};
   const double ly[] = {sill, sill, sill + 0.1, belt - 0.08, belt, belt - 0.1};
-  axes.Polygon(lx, ly, ShapeStyle{.fill = v.body, .stroke = v.outline, .stroke_width_px = 1.25f, .label = v.label});
+  axes.Polygon(lx, ly,
+               ShapeStyle{.fill = v.body, .stroke = v.outline, .stroke_width_px = 1.25f, .label = v.label});
   const double c0 = rear + 0.16 * v.length_m, c1 = front_m - 0.30 * v.length_m;
   const double cx[] = {c0, c1, c1 - 0.12 * v.length_m, c0 + 0.06 * v.length_m};
   const double cy[] = {belt, belt, ground_m + v.height_m, ground_m + v.height_m};
-  axes.Polygon(cx, cy, ShapeStyle{.fill = v.body.Lighten(0.35), .stroke = v.outline, .stroke_width_px = 1.25f});
+  axes.Polygon(cx, cy,
+               ShapeStyle{.fill = v.body.Lighten(0.35), .stroke = v.outline, .stroke_width_px = 1.25f});
   const double fa = front_m - v.front_overhang_m, ra = fa - v.wheelbase_m;
   for (double ax : {fa, ra}) Wheel(axes, ax, ground_m + r, r, Color::Hex(0x222222), palette::kAxis);
 }

@@ -37,7 +37,8 @@ struct FrameOptions {
 /// lead) drawn to scale with speed and force arrows, the current MPC prediction and tail
 /// bound, live traces of speed and acceleration so far, and a header with time, position,
 /// speed, mode and risk. The log behind `frames` was recorded with plans.
-int WriteRunFrames(const scene::FrameSource& frames, const std::filesystem::path& dir, const FrameOptions& options);
+int WriteRunFrames(const scene::FrameSource& frames, const std::filesystem::path& dir,
+                   const FrameOptions& options);
 
 /// The figure of one frame (what WriteRunFrames renders), for benchmarks and tests.
 Figure FrameFigure(const scene::FrameScene& scene, const FrameOptions& options);

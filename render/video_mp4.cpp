@@ -1,16 +1,9 @@
 // H.264 MP4 through the ffmpeg program (see video_mp4.h). ffmpeg runs through posix_spawnp
 // with an argument vector (no shell, so any path is safe), its messages into a temporary
 // log that is quoted when it fails; stdin is /dev/null (EncodeMp4) or a pipe carrying raw
-// yuv420p frames (Mp4Writer converts each RGB frame, render/yuv420_internal.h), written with SIGPIPE blocked in the writing thread so a dead
-// ffmpeg is an error message, not a killed process.
+// yuv420p frames (Mp4Writer converts each RGB frame, render/yuv420_internal.h), written with SIGPIPE blocked
+// in the writing thread so a dead ffmpeg is an error message, not a killed process.
 #include "render/video_mp4.h"
-
-#include <fcntl.h>
-#include <pthread.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -20,8 +13,15 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <sys/wait.h>
 #include <system_error>
 #include <vector>
+
+#include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <spawn.h>
+#include <unistd.h>
 
 #include "render/render_error.h"
 #include "render/yuv420_internal.h"
@@ -105,7 +105,7 @@ void ValidateOptions(const Mp4Options& options) {
   if (options.crf < 0 || options.crf > 51) {
     throw std::invalid_argument("Mp4Options.crf = " + std::to_string(options.crf) + "; allowed 0..51");
   }
-  static const char* kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+  static const char* kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
                                    "medium",    "slow",      "slower",   "veryslow"};
   bool preset_ok = false;
   for (const char* p : kPresets) preset_ok = preset_ok || options.preset == p;
@@ -124,7 +124,8 @@ void Prepare(const fs::path& out, fs::path* tmp, fs::path* log) {
                       "scripts/install-deps.sh)");
   }
   const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw std::invalid_argument(out.string() + ": folder " + dir.string() + " does not exist");
+  if (!fs::is_directory(dir))
+    throw std::invalid_argument(out.string() + ": folder " + dir.string() + " does not exist");
   const std::string pid = std::to_string(::getpid());
   *tmp = dir / (out.filename().string() + ".tmp-" + pid);
   *log = dir / (out.filename().string() + ".log-" + pid);
@@ -140,10 +141,31 @@ void AppendEncoderArgs(std::vector<std::string>& args, const Mp4Options& o, cons
     args.push_back("-vf");
     args.push_back(filter);
   }
-  const std::vector<std::string> tail = {
-      "-c:v", "libx264", "-preset", o.preset, "-crf", std::to_string(o.crf), "-pix_fmt", "yuv420p",
-      "-colorspace", "bt709", "-color_primaries", "bt709", "-color_trc", "bt709", "-color_range", "tv",
-      "-r", FpsText(o.fps), "-movflags", "+faststart", "-map_metadata", "-1", "-f", "mp4", tmp.string()};
+  const std::vector<std::string> tail = {"-c:v",
+                                         "libx264",
+                                         "-preset",
+                                         o.preset,
+                                         "-crf",
+                                         std::to_string(o.crf),
+                                         "-pix_fmt",
+                                         "yuv420p",
+                                         "-colorspace",
+                                         "bt709",
+                                         "-color_primaries",
+                                         "bt709",
+                                         "-color_trc",
+                                         "bt709",
+                                         "-color_range",
+                                         "tv",
+                                         "-r",
+                                         FpsText(o.fps),
+                                         "-movflags",
+                                         "+faststart",
+                                         "-map_metadata",
+                                         "-1",
+                                         "-f",
+                                         "mp4",
+                                         tmp.string()};
   args.insert(args.end(), tail.begin(), tail.end());
 }
 
@@ -181,19 +203,32 @@ bool FfmpegAvailable() {
 
 void EncodeMp4(const fs::path& frames_dir, int count, const fs::path& out, const Mp4Options& options) {
   ValidateOptions(options);
-  if (count < 1) throw std::invalid_argument("EncodeMp4: count = " + std::to_string(count) + "; need >= 1 frame");
+  if (count < 1)
+    throw std::invalid_argument("EncodeMp4: count = " + std::to_string(count) + "; need >= 1 frame");
   for (int k = 0; k < count; ++k) {
     const fs::path f = frames_dir / FrameName(k);
     if (!fs::is_regular_file(f)) throw std::invalid_argument("EncodeMp4: missing frame " + f.string());
   }
   fs::path tmp, log;
   Prepare(out, &tmp, &log);
-  std::vector<std::string> args = {"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "error", "-y",
-                                   "-framerate", FpsText(options.fps), "-start_number", "0", "-i",
-                                   (frames_dir / "frame_%05d.png").string(), "-frames:v", std::to_string(count)};
+  std::vector<std::string> args = {"ffmpeg",
+                                   "-nostdin",
+                                   "-hide_banner",
+                                   "-loglevel",
+                                   "error",
+                                   "-y",
+                                   "-framerate",
+                                   FpsText(options.fps),
+                                   "-start_number",
+                                   "0",
+                                   "-i",
+                                   (frames_dir / "frame_%05d.png").string(),
+                                   "-frames:v",
+                                   std::to_string(count)};
   // yuv420p needs even sizes: pad an odd edge by one (black) pixel, then convert with the
   // BT.709 matrix the output is tagged with.
-  AppendEncoderArgs(args, options, tmp, "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv");
+  AppendEncoderArgs(args, options, tmp,
+                    "pad=ceil(iw/2)*2:ceil(ih/2)*2,scale=out_color_matrix=bt709:out_range=tv");
   int err = 0;
   const pid_t pid = Spawn(args, log, nullptr, &err);
   if (pid < 0) throw RenderError("cannot start ffmpeg: " + std::system_category().message(err));
@@ -208,11 +243,22 @@ Mp4Writer::Mp4Writer(const fs::path& out, int width, int height, const Mp4Option
                                 " outside 2x2 .. 8192x8192");
   }
   Prepare(out, &tmp_, &log_);
-  std::vector<std::string> args = {"ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
-                                   "-f", "rawvideo", "-pix_fmt", "yuv420p",
-                                   "-video_size", std::to_string(internal::EvenUp(width)) + "x" +
-                                       std::to_string(internal::EvenUp(height)),
-                                   "-framerate", FpsText(options.fps), "-i", "pipe:0"};
+  std::vector<std::string> args = {
+      "ffmpeg",
+      "-hide_banner",
+      "-loglevel",
+      "error",
+      "-y",
+      "-f",
+      "rawvideo",
+      "-pix_fmt",
+      "yuv420p",
+      "-video_size",
+      std::to_string(internal::EvenUp(width)) + "x" + std::to_string(internal::EvenUp(height)),
+      "-framerate",
+      FpsText(options.fps),
+      "-i",
+      "pipe:0"};
   AppendEncoderArgs(args, options, tmp_, "");
   int err = 0;
   pid_ = Spawn(args, log_, &fd_, &err);
@@ -241,8 +287,8 @@ void Mp4Writer::Write(const Image& frame) {
   if (frame.width != width_ || frame.height != height_ ||
       frame.rgb.size() != static_cast<std::size_t>(width_) * height_ * 3) {
     throw std::invalid_argument("Mp4Writer: frame " + std::to_string(frame.width) + "x" +
-                                std::to_string(frame.height) + ", the video is " + std::to_string(width_) + "x" +
-                                std::to_string(height_));
+                                std::to_string(frame.height) + ", the video is " + std::to_string(width_) +
+                                "x" + std::to_string(height_));
   }
   // SIGPIPE blocked in this thread only: a dead ffmpeg gives EPIPE, cleared below.
   sigset_t pipe_set, old_set;
@@ -277,8 +323,9 @@ void Mp4Writer::Write(const Image& frame) {
     std::error_code ec;
     fs::remove(tmp_, ec);
     fs::remove(log_, ec);
-    throw std::runtime_error("ffmpeg stopped reading frames for " + out_.string() + " (exit " + std::to_string(rc) +
-                             ", " + std::strerror(write_errno) + ")" + (message.empty() ? "" : ": " + message));
+    throw std::runtime_error("ffmpeg stopped reading frames for " + out_.string() + " (exit " +
+                             std::to_string(rc) + ", " + std::strerror(write_errno) + ")" +
+                             (message.empty() ? "" : ": " + message));
   }
   ++frames_;
 }

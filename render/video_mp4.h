@@ -56,7 +56,7 @@ class Mp4Writer {
   void Abort();
   std::filesystem::path out_, tmp_, log_;
   int width_ = 0, height_ = 0;
-  int fd_ = -1;      // write end of ffmpeg's stdin
+  int fd_ = -1;  // write end of ffmpeg's stdin
   int pid_ = -1;
   int frames_ = 0;
   std::vector<std::uint8_t> yuv_;  // the frame converted to yuv420p (allocated once)

@@ -1,23 +1,30 @@
 // RGB → yuv420p, BT.709 limited range (see yuv420_internal.h).
-#include "render/yuv420_internal.h"
-
 #include <cmath>
+
+#include "render/yuv420_internal.h"
 
 namespace fasp::render::internal {
 namespace {
 
 // Coefficients × 2^16, rounded (luma scaled by 219/255, chroma by 224/255).
 constexpr int kShift = 16;
-constexpr int Fixed(double c) { return static_cast<int>(c * 65536.0 + (c >= 0.0 ? 0.5 : -0.5)); }
+constexpr int Fixed(double c) {
+  return static_cast<int>(c * 65536.0 + (c >= 0.0 ? 0.5 : -0.5));
+}
 constexpr double kKr = 0.2126, kKb = 0.0722, kKg = 1.0 - kKr - kKb;
-constexpr int kYr = Fixed(219.0 / 255.0 * kKr), kYg = Fixed(219.0 / 255.0 * kKg), kYb = Fixed(219.0 / 255.0 * kKb);
+constexpr int kYr = Fixed(219.0 / 255.0 * kKr), kYg = Fixed(219.0 / 255.0 * kKg),
+              kYb = Fixed(219.0 / 255.0 * kKb);
 constexpr double kCbScale = 224.0 / 255.0 / (2.0 * (1.0 - kKb));
 constexpr double kCrScale = 224.0 / 255.0 / (2.0 * (1.0 - kKr));
-constexpr int kCbr = Fixed(-kCbScale * kKr), kCbg = Fixed(-kCbScale * kKg), kCbb = Fixed(kCbScale * (1.0 - kKb));
-constexpr int kCrr = Fixed(kCrScale * (1.0 - kKr)), kCrg = Fixed(-kCrScale * kKg), kCrb = Fixed(-kCrScale * kKb);
+constexpr int kCbr = Fixed(-kCbScale * kKr), kCbg = Fixed(-kCbScale * kKg),
+              kCbb = Fixed(kCbScale * (1.0 - kKb));
+constexpr int kCrr = Fixed(kCrScale * (1.0 - kKr)), kCrg = Fixed(-kCrScale * kKg),
+              kCrb = Fixed(-kCrScale * kKb);
 constexpr int kHalf = 1 << (kShift - 1);
 
-inline std::uint8_t Clamp8(int v) { return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v)); }
+inline std::uint8_t Clamp8(int v) {
+  return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
+}
 
 }  // namespace
 
@@ -33,8 +40,12 @@ void RgbToYuv420Bt709(const std::uint8_t* rgb, int w, int h, std::vector<std::ui
     return static_cast<std::uint8_t>(((kYr * r + kYg * g + kYb * b + kHalf) >> kShift) + 16);
   };
   // Chroma from a 2×2 sum (a padded pixel counts as black, R = G = B = 0): shift two more bits.
-  auto Cb = [](int R, int G, int B) { return Clamp8(((kCbr * R + kCbg * G + kCbb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
-  auto Cr = [](int R, int G, int B) { return Clamp8(((kCrr * R + kCrg * G + kCrb * B + (kHalf << 2)) >> (kShift + 2)) + 128); };
+  auto Cb = [](int R, int G, int B) {
+    return Clamp8(((kCbr * R + kCbg * G + kCbb * B + (kHalf << 2)) >> (kShift + 2)) + 128);
+  };
+  auto Cr = [](int R, int G, int B) {
+    return Clamp8(((kCrr * R + kCrg * G + kCrb * B + (kHalf << 2)) >> (kShift + 2)) + 128);
+  };
   // One pass over each pair of rows: both luma rows and their chroma row (the frame is read
   // once; a frame of 1280×720 does not fit the caches between two passes). Padding black.
   const int full_pairs = w / 2;  // 2×2 blocks with every pixel inside the frame, per row pair

@@ -15,7 +15,9 @@
 namespace fasp::render::internal {
 
 /// Even-padded size of a w × h frame's planes.
-inline int EvenUp(int n) { return n + (n & 1); }
+inline int EvenUp(int n) {
+  return n + (n & 1);
+}
 
 /// Converts rgb (w × h × 3, top row first) into out: the Y plane (W × H), then Cb and Cr
 /// ((W/2) × (H/2) each), W, H = EvenUp(w), EvenUp(h); out is resized.

@@ -46,9 +46,12 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   std::string cell;
   bool quoted = false;
   for (const char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.push_back(std::exchange(cell, {}));
-    else if (c != '\r') cell += c;
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      out.push_back(std::exchange(cell, {}));
+    else if (c != '\r')
+      cell += c;
   }
   out.push_back(cell);
   return out;
@@ -86,7 +89,9 @@ std::optional<double> SummaryNumber(const RowSummary& s, const std::string& fiel
   return fields.at(field).get<double>();
 }
 
-std::string TableKey(const TableInput& t) { return t.folder.empty() ? t.name : t.folder; }
+std::string TableKey(const TableInput& t) {
+  return t.folder.empty() ? t.name : t.folder;
+}
 
 std::map<std::string, SampleStats> SamplesOf(const ReportInputs& in, const TableInput& t, const TableRow& r) {
   const fs::path file = in.source_dir / t.folder / r.dir / "runs.csv";
@@ -95,8 +100,9 @@ std::map<std::string, SampleStats> SamplesOf(const ReportInputs& in, const Table
   return ReadRowSamples(file, results::ToString(r.summary.mode));
 }
 
-RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const TableRow& r, const ReportInputs& base,
-                      const TableInput& bt, const TableRow& br, double z_threshold) {
+RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const TableRow& r,
+                      const ReportInputs& base, const TableInput& bt, const TableRow& br,
+                      double z_threshold) {
   RowCompare rc;
   rc.table = TableKey(t);
   rc.label = r.label;
@@ -140,8 +146,9 @@ RowCompare CompareRow(const ReportInputs& ours, const TableInput& t, const Table
     const auto so = ours_samples.find(m.field), sb = base_samples.find(m.field);
     if (so != ours_samples.end() && sb != base_samples.end()) {
       c.z = MeanDifferenceZ(so->second, sb->second);
-      c.test = c.z ? "difference of means"
-                   : "fewer than " + std::to_string(kMinSamplesForMeanTest) + " samples on a side: not tested";
+      c.test =
+          c.z ? "difference of means"
+              : "fewer than " + std::to_string(kMinSamplesForMeanTest) + " samples on a side: not tested";
     } else if (c.identical) {
       c.z = 0.0;
       c.test = "identical (no per-run data)";
@@ -196,8 +203,8 @@ std::map<std::string, SampleStats> ReadRowSamples(const fs::path& runs_csv, cons
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (end == cell.c_str() || *end != '\0') {
-        throw ReportError(runs_csv.string() + ":" + std::to_string(line_no) + ": column '" + header[s.column] +
-                          "': '" + cell + "' is not a number");
+        throw ReportError(runs_csv.string() + ":" + std::to_string(line_no) + ": column '" +
+                          header[s.column] + "': '" + cell + "' is not a number");
       }
       if (std::isfinite(v)) s.acc.Add(v);
     }
@@ -215,7 +222,8 @@ double TwoProportionZ(std::int64_t hits1, std::int64_t n1, std::int64_t hits2, s
   const double p2 = static_cast<double>(hits2) / static_cast<double>(n2);
   if (p1 == p2) return 0.0;
   const double p = static_cast<double>(hits1 + hits2) / static_cast<double>(n1 + n2);
-  const double se = std::sqrt(p * (1.0 - p) * (1.0 / static_cast<double>(n1) + 1.0 / static_cast<double>(n2)));
+  const double se =
+      std::sqrt(p * (1.0 - p) * (1.0 / static_cast<double>(n1) + 1.0 / static_cast<double>(n2)));
   return (p1 - p2) / se;  // se > 0: p1 != p2 implies 0 < p < 1
 }
 
@@ -226,7 +234,8 @@ std::optional<double> MeanDifferenceZ(const SampleStats& ours, const SampleStats
   const double se = std::sqrt(ours.std * ours.std / static_cast<double>(ours.n) +
                               base.std * base.std / static_cast<double>(base.n));
   const double d = ours.mean - base.mean;
-  if (se == 0.0) return d > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+  if (se == 0.0)
+    return d > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
   return d / se;
 }
 
@@ -312,8 +321,8 @@ std::string ProvenanceText(const std::optional<Provenance>& p) {
 void RenderBaselineBanner(std::ostringstream& o, const Comparison& c) {
   const bool any = c.changed_rows > 0 || c.ours_only > 0 || c.baseline_only > 0;
   o << "<div class=\"baseline-summary " << (any ? "changed" : "same") << "\" id=\"baseline-summary\"><strong>"
-    << E(ComparisonSummaryLine(c)) << "</strong> Baseline: <code>" << E(c.baseline_dir.string()) << "</code> ("
-    << E(ProvenanceText(c.baseline_provenance)) << "). <a href=\"#baseline\">Row by row</a>.";
+    << E(ComparisonSummaryLine(c)) << "</strong> Baseline: <code>" << E(c.baseline_dir.string())
+    << "</code> (" << E(ProvenanceText(c.baseline_provenance)) << "). <a href=\"#baseline\">Row by row</a>.";
   if (c.seeds_differ) {
     o << " <em>The seeds differ, so even an unchanged commit differs here within MC error.</em>";
   }
@@ -322,16 +331,23 @@ void RenderBaselineBanner(std::ostringstream& o, const Comparison& c) {
 
 void RenderBaselineSection(std::ostringstream& o, const Comparison& c) {
   o << "<section id=\"baseline\"><h2>Compared with the baseline</h2>\n<p>" << E(ComparisonSummaryLine(c))
-    << "</p>\n<div class=\"rule\"><strong>Rule.</strong> Hit rates: two-proportion z-test, z = (p̂ − p̂<sub>b</sub>) / "
-       "√(p̄(1 − p̄)(1/n + 1/n<sub>b</sub>)) with the pooled rate p̄ = (h + h<sub>b</sub>)/(n + n<sub>b</sub>). Means: "
-       "difference over its standard error, z = (m − m<sub>b</sub>) / √(s²/n + s<sub>b</sub>²/n<sub>b</sub>), s the "
-       "standard deviation over the row's runs (runs.csv; impact speeds over hit runs only; not tested with fewer "
+    << "</p>\n<div class=\"rule\"><strong>Rule.</strong> Hit rates: two-proportion z-test, z = (p̂ − "
+       "p̂<sub>b</sub>) / "
+       "√(p̄(1 − p̄)(1/n + 1/n<sub>b</sub>)) with the pooled rate p̄ = (h + h<sub>b</sub>)/(n + n<sub>b</sub>). "
+       "Means: "
+       "difference over its standard error, z = (m − m<sub>b</sub>) / √(s²/n + "
+       "s<sub>b</sub>²/n<sub>b</sub>), s the "
+       "standard deviation over the row's runs (runs.csv; impact speeds over hit runs only; not tested with "
+       "fewer "
        "than "
-    << kMinSamplesForMeanTest << " samples on a side, n/a). A cell is "
+    << kMinSamplesForMeanTest
+    << " samples on a side, n/a). A cell is "
        "<span class=\"badge exceeded\">changed</span> when |z| &gt; "
     << Fixed(c.z_threshold, 1)
-    << " (two-sided p ≈ 0.3 %, so a report of ~100 cells flags an unchanged distribution run with other seeds less "
-       "than once on average); identical values give z = 0. Same seeds pair the runs, which makes these unpaired "
+    << " (two-sided p ≈ 0.3 %, so a report of ~100 cells flags an unchanged distribution run with other "
+       "seeds less "
+       "than once on average); identical values give z = 0. Same seeds pair the runs, which makes these "
+       "unpaired "
        "tests conservative. This run: "
     << E(ProvenanceText(c.ours_provenance)) << ". Baseline: " << E(ProvenanceText(c.baseline_provenance))
     << ".</div>\n";
@@ -345,12 +361,13 @@ void RenderBaselineSection(std::ostringstream& o, const Comparison& c) {
     for (const auto& r : c.rows) {
       if (r.table == table && !r.cells.empty() && !first) first = &r;
     }
-    o << "<h3>" << E(table) << "</h3>\n<div class=\"scroll\"><table class=\"baseline\">\n<thead><tr>"
+    o << "<h3>" << E(table)
+      << "</h3>\n<div class=\"scroll\"><table class=\"baseline\">\n<thead><tr>"
          "<th class=\"l\" rowspan=\"2\">Row</th><th class=\"l\" rowspan=\"2\">Change</th>";
     if (first) {
       for (const auto& cell : first->cells) {
-        o << "<th class=\"grp\" colspan=\"4\">" << E(cell.label) << (cell.unit.empty() ? "" : " [" + E(cell.unit) + "]")
-          << "</th>";
+        o << "<th class=\"grp\" colspan=\"4\">" << E(cell.label)
+          << (cell.unit.empty() ? "" : " [" + E(cell.unit) + "]") << "</th>";
       }
     }
     o << "</tr>\n<tr>";
@@ -372,15 +389,20 @@ void RenderBaselineSection(std::ostringstream& o, const Comparison& c) {
       const bool changed = r.changed();
       o << "<tr" << (changed ? " class=\"changed\"" : "") << "><td class=\"l label\">" << E(r.label)
         << "</td><td class=\"l\">"
-        << (changed ? "<span class=\"badge exceeded\">changed</span>" : "<span class=\"badge met\">no change</span>")
+        << (changed ? "<span class=\"badge exceeded\">changed</span>"
+                    : "<span class=\"badge met\">no change</span>")
         << "</td>";
       for (const auto& cell : r.cells) {
-        auto val = [&](const std::optional<double>& v) { return v ? Fixed(*v * cell.scale, cell.decimals) : "—"; };
+        auto val = [&](const std::optional<double>& v) {
+          return v ? Fixed(*v * cell.scale, cell.decimals) : "—";
+        };
         const std::string cls = cell.changed ? " changed" : "";
         o << "<td class=\"first" << cls << "\">" << val(cell.ours) << "</td><td class=\"paper" << cls << "\">"
           << val(cell.base) << "</td><td class=\"diff" << cls << "\">";
-        if (cell.ours && cell.base) o << Signed((*cell.ours - *cell.base) * cell.scale, cell.decimals);
-        else o << "—";
+        if (cell.ours && cell.base)
+          o << Signed((*cell.ours - *cell.base) * cell.scale, cell.decimals);
+        else
+          o << "—";
         o << "</td><td class=\"z" << cls << "\" title=\"" << E(cell.test) << "\">"
           << (cell.z ? E(ZText(*cell.z)) : "n/a") << "</td>";
       }

@@ -41,7 +41,8 @@ struct SampleStats {
 /// average ("pre_braking_speed_kph_mean", "impact_speed_kph_mean" over hits, ...). Columns
 /// absent from the file give no entry. Throws ReportError "<file>:<line>: ..." for a
 /// malformed line.
-std::map<std::string, SampleStats> ReadRowSamples(const std::filesystem::path& runs_csv, const std::string& mode);
+std::map<std::string, SampleStats> ReadRowSamples(const std::filesystem::path& runs_csv,
+                                                  const std::string& mode);
 
 /// z of the two-proportion test (ours − baseline); 0 when both rates are equal.
 double TwoProportionZ(std::int64_t hits1, std::int64_t n1, std::int64_t hits2, std::int64_t n2);

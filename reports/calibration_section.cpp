@@ -1,19 +1,18 @@
 // "Calibration across roads". See calibration_section_internal.h.
-#include "reports/calibration_section_internal.h"
-
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <algorithm>
 #include <map>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "reports/calibration_section_internal.h"
 #include "reports/html_escape.h"
-#include "reports/wilson.h"
 #include "reports/text_format_internal.h"
+#include "reports/wilson.h"
 #include "results/run_record.h"
 
 namespace fasp::reports::internal {
@@ -45,27 +44,31 @@ json ReadJson(const fs::path& file) {
 bool ValidRows(const json& j) {
   if (j.is_discarded() || !j.is_object() || !j.contains("rows") || !j["rows"].is_array()) return false;
   for (const json& r : j["rows"]) {
-    for (const char* k : {"road", "label", "mode", "risk", "runs", "hits", "hit_rate", "holds", "braking_model"}) {
+    for (const char* k :
+         {"road", "label", "mode", "risk", "runs", "hits", "hit_rate", "holds", "braking_model"}) {
       if (!r.contains(k)) return false;
     }
   }
   return true;
 }
 
-std::string Key(const json& r) { return r["road"].get<std::string>() + "\x1f" + r["label"].get<std::string>(); }
+std::string Key(const json& r) {
+  return r["road"].get<std::string>() + "\x1f" + r["label"].get<std::string>();
+}
 
 std::string Cell(const json& r) {
   const bool holds = r.value("holds", false);
   const bool conservative = r.value("too_conservative", false);
   const char* badge = holds ? (conservative ? "conservative" : "met") : "exceeded";
   const char* word = holds ? (conservative ? "conservative" : "holds") : "above risk";
-  std::string s = "<td>" + PercentText(r.value("hit_rate", 0.0)) + " <span class=\"badge " + badge + "\">" + word +
-                  "</span><br><span class=\"muted\">" +
-                  PercentText(r["hit_rate_ci95"].at(0).get<double>()) + "–" + PercentText(r["hit_rate_ci95"].at(1).get<double>()) +
-                  "</span></td>";
-  s += "<td>" + std::to_string(r.value("hits_friction", 0)) + " / " + std::to_string(r.value("hits_controller", 0)) +
+  std::string s = "<td>" + PercentText(r.value("hit_rate", 0.0)) + " <span class=\"badge " + badge + "\">" +
+                  word + "</span><br><span class=\"muted\">" +
+                  PercentText(r["hit_rate_ci95"].at(0).get<double>()) + "–" +
+                  PercentText(r["hit_rate_ci95"].at(1).get<double>()) + "</span></td>";
+  s += "<td>" + std::to_string(r.value("hits_friction", 0)) + " / " +
+       std::to_string(r.value("hits_controller", 0)) + "</td>";
+  s += "<td>" + (r["pre_braking"].is_number() ? Num(r["pre_braking"].get<double>(), 1) : std::string("–")) +
        "</td>";
-  s += "<td>" + (r["pre_braking"].is_number() ? Num(r["pre_braking"].get<double>(), 1) : std::string("–")) + "</td>";
   return s;
 }
 
@@ -80,7 +83,8 @@ std::vector<int> RowHits(const fs::path& suite_dir, const json& row) {
         !r["dir"].is_string())
       continue;
     try {
-      const std::vector<results::RunRecord> runs = results::ReadRunsCsv(road / r["dir"].get<std::string>() / "runs.csv");
+      const std::vector<results::RunRecord> runs =
+          results::ReadRunsCsv(road / r["dir"].get<std::string>() / "runs.csv");
       const long n = row.value("runs", 0L);
       if (static_cast<long>(runs.size()) != n) return {};
       std::vector<int> hits(runs.size(), -1);
@@ -100,8 +104,10 @@ std::vector<int> RowHits(const fs::path& suite_dir, const json& row) {
 void RenderPooled(std::ostringstream& o, const json& rows, const fs::path& suite_dir) {
   const std::vector<CalibrationPool> pools = PoolCalibration(rows, suite_dir);
   if (pools.empty()) return;
-  o << "<p>Pooled over the roads of a mode: the hits of every road at one risk over all their runs. The roads "
-       "share the base seed (run k draws the same normal variates on every road), so their hits are correlated; "
+  o << "<p>Pooled over the roads of a mode: the hits of every road at one risk over all their runs. The "
+       "roads "
+       "share the base seed (run k draws the same normal variates on every road), so their hits are "
+       "correlated; "
        "the design effect, measured from the per-run hits (the hits of run index k summed over the roads are "
        "independent over k), widens the Wilson 95 % interval (at N / deff) and the tolerance "
        "(α + 3·√(deff·α(1−α)/N)). A pool resolves a miscalibration common to the roads, not one road's: one "
@@ -110,12 +116,13 @@ void RenderPooled(std::ostringstream& o, const json& rows, const fs::path& suite
        "<th>pooled hit rate (95 % CI)</th><th>tolerance</th></tr></thead><tbody>\n";
   for (const CalibrationPool& p : pools) {
     const std::string deff_text = p.deff_measured ? Num(p.deff, 2) : std::string("–");
-    o << "<tr><td>" << E(p.mode) << "</td><td>" << PercentText(p.risk, 0) << "</td><td>" << p.roads << "</td><td>"
-      << p.runs << "</td><td>" << p.hits << "</td><td>" << deff_text
+    o << "<tr><td>" << E(p.mode) << "</td><td>" << PercentText(p.risk, 0) << "</td><td>" << p.roads
+      << "</td><td>" << p.runs << "</td><td>" << p.hits << "</td><td>" << deff_text
       << (p.paired ? "" : " <span class=\"muted\">(runs.csv not found: independence assumed)</span>")
-      << "</td><td>" << PercentText(p.rate, 2) << " <span class=\"badge " << (p.holds ? "met" : "exceeded") << "\">"
-      << (p.holds ? "holds" : "above risk") << "</span><br><span class=\"muted\">" << PercentText(p.ci.lo, 2) << "–"
-      << PercentText(p.ci.hi, 2) << "</span></td><td>" << PercentText(p.tolerance, 2) << "</td></tr>\n";
+      << "</td><td>" << PercentText(p.rate, 2) << " <span class=\"badge " << (p.holds ? "met" : "exceeded")
+      << "\">" << (p.holds ? "holds" : "above risk") << "</span><br><span class=\"muted\">"
+      << PercentText(p.ci.lo, 2) << "–" << PercentText(p.ci.hi, 2) << "</span></td><td>"
+      << PercentText(p.tolerance, 2) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
 }
@@ -152,17 +159,23 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
     model = r["braking_model"].get<std::string>();
   }
   const long runs = rows.empty() ? 0 : rows[0].value("runs", 0L);
-  o << "<p>The product's promise is that the hit rate does not exceed the prescribed risk on <em>any</em> road, "
-       "not only on the paper's. Each road of the suite (<code>assets/calibration/</code>; any scenario file added "
+  o << "<p>The product's promise is that the hit rate does not exceed the prescribed risk on <em>any</em> "
+       "road, "
+       "not only on the paper's. Each road of the suite (<code>assets/calibration/</code>; any scenario file "
+       "added "
        "there joins it) is run at each risk it sweeps with "
-    << runs << " runs. A row <span class=\"badge met\">holds</span> when its hit rate is at most α + 3σ_MC, "
-       "σ_MC = √(α(1−α)/N); a uniform road below 0.3 α − 3σ_MC is marked <span class=\"badge conservative\">conservative</span>. "
-       "Hits are attributed: a <em>friction</em> hit had true friction work over the braking segment below the "
-       "planner's α-quantile (the risk the user accepted), a <em>controller</em> hit did not (the controller's own "
+    << runs
+    << " runs. A row <span class=\"badge met\">holds</span> when its hit rate is at most α + 3σ_MC, "
+       "σ_MC = √(α(1−α)/N); a uniform road below 0.3 α − 3σ_MC is marked <span class=\"badge "
+       "conservative\">conservative</span>. "
+       "Hits are attributed: a <em>friction</em> hit had true friction work over the braking segment below "
+       "the "
+       "planner's α-quantile (the risk the user accepted), a <em>controller</em> hit did not (the "
+       "controller's own "
        "shortfall).</p>\n";
-  o << "<p><span class=\"badge " << (holding == total ? "met" : "exceeded") << "\">" << holding << " of " << total
-    << " rows hold</span> with braking model <code>" << E(model) << "</code>; " << hits << " hits: " << friction
-    << " friction, " << controller << " controller.";
+  o << "<p><span class=\"badge " << (holding == total ? "met" : "exceeded") << "\">" << holding << " of "
+    << total << " rows hold</span> with braking model <code>" << E(model) << "</code>; " << hits
+    << " hits: " << friction << " friction, " << controller << " controller.";
   if (with_paper) {
     long p_hold = 0, p_total = 0;
     for (const json& r : paper["rows"]) {
@@ -180,19 +193,24 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
       << " s (reported apart from the tables').</p>\n";
   }
   if (fs::exists(in.source_dir / "calibration" / "calibration.png")) {
-    o << "<div class=\"figs\"><figure><a href=\"calibration/calibration.png\"><img src=\"calibration/calibration.png\" "
-         "alt=\"hit rate against prescribed risk for every road\"></a><figcaption><span class=\"t\">Hit rate against "
-         "prescribed risk</span> One marker per road and risk (roads spread sideways), Wilson 95 % intervals, the "
-         "identity line and the α + 3σ_MC tolerance; red markers break the promise.</figcaption></figure></div>\n";
+    o << "<div class=\"figs\"><figure><a href=\"calibration/calibration.png\"><img "
+         "src=\"calibration/calibration.png\" "
+         "alt=\"hit rate against prescribed risk for every road\"></a><figcaption><span class=\"t\">Hit rate "
+         "against "
+         "prescribed risk</span> One marker per road and risk (roads spread sideways), Wilson 95 % "
+         "intervals, the "
+         "identity line and the α + 3σ_MC tolerance; red markers break the "
+         "promise.</figcaption></figure></div>\n";
   }
-  o << "<div class=\"scroll\"><table class=\"data\"><thead><tr><th>road</th><th>risk</th><th>hit rate (95 % CI)</th>"
+  o << "<div class=\"scroll\"><table class=\"data\"><thead><tr><th>road</th><th>risk</th><th>hit rate (95 % "
+       "CI)</th>"
        "<th>hits friction / controller</th><th>pre-braking [km/h | m]</th>";
   if (with_paper) o << "<th>paper scheme: hit rate</th><th>friction / controller</th><th>pre-braking</th>";
   o << "</tr></thead><tbody>\n";
   for (const json& r : rows) {
-    o << "<tr><td>" << E(r["road"].get<std::string>()) << " <span class=\"muted\">(" << E(r["mode"].get<std::string>())
-      << (r.value("spatially_uniform", false) ? ", uniform" : "") << ")</span></td><td>"
-      << PercentText(r["risk"].get<double>(), 0) << "</td>" << Cell(r);
+    o << "<tr><td>" << E(r["road"].get<std::string>()) << " <span class=\"muted\">("
+      << E(r["mode"].get<std::string>()) << (r.value("spatially_uniform", false) ? ", uniform" : "")
+      << ")</span></td><td>" << PercentText(r["risk"].get<double>(), 0) << "</td>" << Cell(r);
     if (with_paper) {
       const auto it = paper_rows.find(Key(r));
       if (it != paper_rows.end()) {
@@ -203,8 +221,10 @@ void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in) {
     }
     o << "</tr>\n";
   }
-  o << "</tbody></table></div>\n<p class=\"muted\">Pre-braking: mean speed at the braking point (AEB, km/h) or mean "
-       "gap when the lead starts braking (ACC, m). Per-road folders hold runs.csv with the attribution columns "
+  o << "</tbody></table></div>\n<p class=\"muted\">Pre-braking: mean speed at the braking point (AEB, km/h) "
+       "or mean "
+       "gap when the lead starts braking (ACC, m). Per-road folders hold runs.csv with the attribution "
+       "columns "
        "(braking_work_true_J_per_kg, braking_work_quantile_J_per_kg, friction_event, hit_cause). "
        "<a href=\"calibration/calibration.csv\">calibration.csv</a></p>\n</section>\n";
 }
@@ -281,7 +301,8 @@ std::vector<std::string> CalibrationFiles(const ReportInputs& in) {
   std::vector<std::string> files;
   for (const char* dir : {"calibration", "calibration_paper"}) {
     const fs::path d = in.source_dir / dir;
-    for (const char* f : {"calibration.json", "calibration.csv", "calibration_timing.json", "calibration.png"}) {
+    for (const char* f :
+         {"calibration.json", "calibration.csv", "calibration_timing.json", "calibration.png"}) {
       if (fs::exists(d / f)) files.push_back(std::string(dir) + "/" + f);
     }
   }

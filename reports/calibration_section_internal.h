@@ -36,7 +36,8 @@ nlohmann::json CalibrationRows(const ReportInputs& in);
 
 /// The pools of `rows` (calibration.json's), in (mode, risk) order; suite_dir holds the roads'
 /// folders with their runs.csv.
-std::vector<CalibrationPool> PoolCalibration(const nlohmann::json& rows, const std::filesystem::path& suite_dir);
+std::vector<CalibrationPool> PoolCalibration(const nlohmann::json& rows,
+                                             const std::filesystem::path& suite_dir);
 
 /// <section id="calibration">; a short note when the run has no calibration/ folder.
 void RenderCalibrationSection(std::ostringstream& o, const ReportInputs& in);

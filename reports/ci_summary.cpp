@@ -2,9 +2,6 @@
 // GitHub-flavoured (pipe tables), every text from a file escaped so that it cannot open a
 // table cell, a link or HTML; the XML is written with pugixml, which escapes attribute and
 // text values.
-#include "reports/ci_summary_internal.h"
-#include "reports/text_format_internal.h"
-
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -13,13 +10,17 @@
 #include <nlohmann/json.hpp>
 #include <pugixml.hpp>
 
+#include "reports/ci_summary_internal.h"
+#include "reports/text_format_internal.h"
 
 namespace fasp::reports::internal {
 namespace {
 
 using nlohmann::json;
 
-std::string Pct(double fraction, int decimals = 1) { return Fixed(100.0 * fraction, decimals) + " %"; }
+std::string Pct(double fraction, int decimals = 1) {
+  return Fixed(100.0 * fraction, decimals) + " %";
+}
 
 std::string RiskText(double risk) {
   char b[32];
@@ -44,9 +45,12 @@ std::string Md(std::string_view s) {
 
 std::string Mark(Verdict v) {
   switch (v) {
-    case Verdict::kConservative: return "✅ conservative";
-    case Verdict::kMet: return "✅ met";
-    case Verdict::kExceeded: return "❌ **exceeded**";
+    case Verdict::kConservative:
+      return "✅ conservative";
+    case Verdict::kMet:
+      return "✅ met";
+    case Verdict::kExceeded:
+      return "❌ **exceeded**";
   }
   return "";
 }
@@ -88,36 +92,40 @@ std::string VerdictMarkdown(const ReportInputs& in, const CiSummaryData& data, c
       cal_hold += r.value("holds", false) ? 1 : 0;
     }
   }
-  o << "**" << rows.size() << " rows: " << rows.size() - exceeded << " met (" << conservative << " of them conservative), "
-    << exceeded << " exceeded.**";
+  o << "**" << rows.size() << " rows: " << rows.size() - exceeded << " met (" << conservative
+    << " of them conservative), " << exceeded << " exceeded.**";
   if (cal_total > 0) o << " **Calibration: " << cal_hold << " of " << cal_total << " road rows hold.**";
   if (comparison) o << " **Baseline: " << Md(ComparisonSummaryLine(*comparison)) << "**";
   o << "\n\n";
-  o << "A row meets its prescribed risk α_T when the Wilson 95 % interval of its hit rate reaches down to α_T "
+  o << "A row meets its prescribed risk α_T when the Wilson 95 % interval of its hit rate reaches down to "
+       "α_T "
        "(conservative: the whole interval below it); it is exceeded when the interval lies above α_T.\n\n";
 
   o << "### Verdict: prescribed risk vs. hit rate\n\n";
-  o << "| table | row | controller | α_T | hits / runs | hit rate | Wilson 95 % | verdict | paper hit rate | paper verdict |\n";
+  o << "| table | row | controller | α_T | hits / runs | hit rate | Wilson 95 % | verdict | paper hit rate | "
+       "paper verdict |\n";
   o << "|---|---|---|---:|---:|---:|---:|---|---:|---|\n";
   for (const VerdictRow& r : rows) {
-    o << "| " << Md(r.table_label) << " | " << Md(r.row) << " | " << Md(r.controller) << " | " << RiskText(r.risk)
-      << " | " << r.hits << " / " << r.runs << " | "
+    o << "| " << Md(r.table_label) << " | " << Md(r.row) << " | " << Md(r.controller) << " | "
+      << RiskText(r.risk) << " | " << r.hits << " / " << r.runs << " | "
       << Pct(static_cast<double>(r.hits) / static_cast<double>(std::max<std::int64_t>(1, r.runs))) << " | "
-      << CiText(r.ci) << " | " << Mark(r.verdict) << " | " << (r.paper_rate ? Pct(*r.paper_rate) : "–") << " | "
-      << (r.paper_verdict ? Mark(*r.paper_verdict) : "–") << " |\n";
+      << CiText(r.ci) << " | " << Mark(r.verdict) << " | " << (r.paper_rate ? Pct(*r.paper_rate) : "–")
+      << " | " << (r.paper_verdict ? Mark(*r.paper_verdict) : "–") << " |\n";
   }
 
   if (cal.is_array() && !cal.empty()) {
     o << "\n### Calibration pool\n\n";
-    o << "The calibration roads' rows pooled per mode and risk; the design effect of the shared seeds widens the "
+    o << "The calibration roads' rows pooled per mode and risk; the design effect of the shared seeds widens "
+         "the "
          "interval and the tolerance α + 3·√(deff·α(1−α)/N).\n\n";
-    o << "| mode | α | roads | runs | hits | design effect | pooled hit rate | 95 % CI | tolerance | verdict |\n";
+    o << "| mode | α | roads | runs | hits | design effect | pooled hit rate | 95 % CI | tolerance | verdict "
+         "|\n";
     o << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
     for (const CalibrationPool& p : data.pools) {
-      o << "| " << Md(p.mode) << " | " << RiskText(p.risk) << " | " << p.roads << " | " << p.runs << " | " << p.hits
-        << " | " << (p.deff_measured ? Fixed(p.deff, 2) : "–") << " | " << Pct(p.rate, 2) << " | [" << Fixed(100 * p.ci.lo, 2)
-        << ", " << Fixed(100 * p.ci.hi, 2) << "] % | " << Pct(p.tolerance, 2) << " | "
-        << (p.holds ? "✅ holds" : "❌ **above risk**") << " |\n";
+      o << "| " << Md(p.mode) << " | " << RiskText(p.risk) << " | " << p.roads << " | " << p.runs << " | "
+        << p.hits << " | " << (p.deff_measured ? Fixed(p.deff, 2) : "–") << " | " << Pct(p.rate, 2) << " | ["
+        << Fixed(100 * p.ci.lo, 2) << ", " << Fixed(100 * p.ci.hi, 2) << "] % | " << Pct(p.tolerance, 2)
+        << " | " << (p.holds ? "✅ holds" : "❌ **above risk**") << " |\n";
     }
   }
 
@@ -131,8 +139,8 @@ std::string VerdictMarkdown(const ReportInputs& in, const CiSummaryData& data, c
         any = true;
       }
       if (!r.in_ours || !r.in_base) {
-        o << "| " << Md(r.table) << " | " << Md(r.label) << " | " << (r.in_ours ? "only in this run" : "only in the baseline")
-          << " | – | – | – |\n";
+        o << "| " << Md(r.table) << " | " << Md(r.label) << " | "
+          << (r.in_ours ? "only in this run" : "only in the baseline") << " | – | – | – |\n";
         continue;
       }
       for (const CellCompare& c : r.cells) {
@@ -144,8 +152,8 @@ std::string VerdictMarkdown(const ReportInputs& in, const CiSummaryData& data, c
           return t;
         };
         const std::string z = !c.z ? "–" : std::isinf(*c.z) ? (*c.z > 0 ? "+∞" : "−∞") : Fixed(*c.z, 1);
-        o << "| " << Md(r.table) << " | " << Md(r.label) << " | " << Md(c.label) << " | " << value(c.ours) << " | "
-          << value(c.base) << " | " << z << " |\n";
+        o << "| " << Md(r.table) << " | " << Md(r.label) << " | " << Md(c.label) << " | " << value(c.ours)
+          << " | " << value(c.base) << " | " << z << " |\n";
       }
     }
   }
@@ -184,8 +192,8 @@ std::string VerdictJunit(const CiSummaryData& data, const std::string& title) {
     failures_total += s.failures;
     time_total += s.time;
   };
-  auto add_case = [](Suite& s, const std::string& classname, const std::string& name, double time, bool failed,
-                     const std::string& message, const std::string& details) {
+  auto add_case = [](Suite& s, const std::string& classname, const std::string& name, double time,
+                     bool failed, const std::string& message, const std::string& details) {
     pugi::xml_node c = s.node.append_child("testcase");
     c.append_attribute("classname") = classname.c_str();
     c.append_attribute("name") = name.c_str();
@@ -211,14 +219,18 @@ std::string VerdictJunit(const CiSummaryData& data, const std::string& title) {
     for (; i < rows.size() && rows[i].table_folder == folder && rows[i].table_heading == heading; ++i) {
       const VerdictRow& r = rows[i];
       const bool failed = r.verdict == Verdict::kExceeded;
-      std::string details = RowNumbers(r) + "; verdict " + std::string(VerdictName(r.verdict)) + "; controller " +
-                            r.controller;
-      if (r.paper_rate) details += "; the paper's hit rate " + Pct(*r.paper_rate) + " (" + std::string(VerdictName(*r.paper_verdict)) + ")";
-      const std::string message = "hit rate " + Pct(static_cast<double>(r.hits) / static_cast<double>(std::max<std::int64_t>(1, r.runs))) +
-                                  " exceeds α_T = " + RiskText(r.risk) + " (Wilson 95 % " + CiText(r.ci) + ", " +
-                                  std::to_string(r.hits) + " of " + std::to_string(r.runs) + " runs)";
-      add_case(s, "fasp." + (folder.empty() ? std::string("table") : folder), r.row, r.wall_time_s, failed, message,
-               details);
+      std::string details =
+          RowNumbers(r) + "; verdict " + std::string(VerdictName(r.verdict)) + "; controller " + r.controller;
+      if (r.paper_rate)
+        details += "; the paper's hit rate " + Pct(*r.paper_rate) + " (" +
+                   std::string(VerdictName(*r.paper_verdict)) + ")";
+      const std::string message =
+          "hit rate " +
+          Pct(static_cast<double>(r.hits) / static_cast<double>(std::max<std::int64_t>(1, r.runs))) +
+          " exceeds α_T = " + RiskText(r.risk) + " (Wilson 95 % " + CiText(r.ci) + ", " +
+          std::to_string(r.hits) + " of " + std::to_string(r.runs) + " runs)";
+      add_case(s, "fasp." + (folder.empty() ? std::string("table") : folder), r.row, r.wall_time_s, failed,
+               message, details);
     }
     close_suite(s);
   }
@@ -226,31 +238,34 @@ std::string VerdictJunit(const CiSummaryData& data, const std::string& title) {
   // The calibration suite: one test case per road and risk, then one per pool.
   const json& cal = data.calibration;
   if (cal.is_array() && !cal.empty()) {
-    Suite s = open_suite("Calibration across roads (braking model " + cal.at(0)["braking_model"].get<std::string>() + ")");
+    Suite s = open_suite("Calibration across roads (braking model " +
+                         cal.at(0)["braking_model"].get<std::string>() + ")");
     for (const json& r : cal) {
       const bool holds = r.value("holds", false);
       const double rate = r.value("hit_rate", 0.0), risk = r.value("risk", 0.0);
       const double tol = r.value("upper_tolerance", std::nan(""));
-      const std::string numbers = std::to_string(r.value("hits", 0L)) + " of " + std::to_string(r.value("runs", 0L)) +
-                                  " runs hit: hit rate " + Pct(rate) + ", Wilson 95 % [" +
-                                  Fixed(100 * r["hit_rate_ci95"].at(0).get<double>(), 1) + ", " +
-                                  Fixed(100 * r["hit_rate_ci95"].at(1).get<double>(), 1) + "] %, α = " + RiskText(risk) +
-                                  (std::isfinite(tol) ? ", tolerance α + 3σ_MC = " + Pct(tol, 2) : std::string()) +
-                                  "; hits friction / controller " + std::to_string(r.value("hits_friction", 0L)) + " / " +
-                                  std::to_string(r.value("hits_controller", 0L));
-      add_case(s, "fasp.calibration." + r["road"].get<std::string>(), r["label"].get<std::string>(), 0.0, !holds,
-               "hit rate " + Pct(rate) + " above the tolerance " + (std::isfinite(tol) ? Pct(tol, 2) : RiskText(risk)) +
-                   " at α = " + RiskText(risk),
+      const std::string numbers =
+          std::to_string(r.value("hits", 0L)) + " of " + std::to_string(r.value("runs", 0L)) +
+          " runs hit: hit rate " + Pct(rate) + ", Wilson 95 % [" +
+          Fixed(100 * r["hit_rate_ci95"].at(0).get<double>(), 1) + ", " +
+          Fixed(100 * r["hit_rate_ci95"].at(1).get<double>(), 1) + "] %, α = " + RiskText(risk) +
+          (std::isfinite(tol) ? ", tolerance α + 3σ_MC = " + Pct(tol, 2) : std::string()) +
+          "; hits friction / controller " + std::to_string(r.value("hits_friction", 0L)) + " / " +
+          std::to_string(r.value("hits_controller", 0L));
+      add_case(s, "fasp.calibration." + r["road"].get<std::string>(), r["label"].get<std::string>(), 0.0,
+               !holds,
+               "hit rate " + Pct(rate) + " above the tolerance " +
+                   (std::isfinite(tol) ? Pct(tol, 2) : RiskText(risk)) + " at α = " + RiskText(risk),
                numbers);
     }
     close_suite(s);
     Suite pool = open_suite("Calibration pooled over roads");
     for (const CalibrationPool& p : data.pools) {
-      const std::string numbers = std::to_string(p.hits) + " of " + std::to_string(p.runs) + " runs on " +
-                                  std::to_string(p.roads) + " roads hit: pooled hit rate " + Pct(p.rate, 2) +
-                                  ", 95 % [" + Fixed(100 * p.ci.lo, 2) + ", " + Fixed(100 * p.ci.hi, 2) +
-                                  "] %, design effect " + (p.deff_measured ? Fixed(p.deff, 2) : "not measured") +
-                                  ", tolerance " + Pct(p.tolerance, 2);
+      const std::string numbers =
+          std::to_string(p.hits) + " of " + std::to_string(p.runs) + " runs on " + std::to_string(p.roads) +
+          " roads hit: pooled hit rate " + Pct(p.rate, 2) + ", 95 % [" + Fixed(100 * p.ci.lo, 2) + ", " +
+          Fixed(100 * p.ci.hi, 2) + "] %, design effect " +
+          (p.deff_measured ? Fixed(p.deff, 2) : "not measured") + ", tolerance " + Pct(p.tolerance, 2);
       add_case(pool, "fasp.calibration_pool." + p.mode, p.mode + " α = " + RiskText(p.risk), 0.0, !p.holds,
                "pooled hit rate " + Pct(p.rate, 2) + " above the tolerance " + Pct(p.tolerance, 2), numbers);
     }

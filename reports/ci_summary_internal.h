@@ -49,8 +49,8 @@ struct CiSummaryData {
 CiSummaryData CollectCiSummaryData(const ReportInputs& inputs, const internal::PaperTables& paper);
 
 /// The Markdown summary. `comparison`: the baseline's, or null.
-std::string VerdictMarkdown(const ReportInputs& inputs, const CiSummaryData& data, const Comparison* comparison,
-                            const std::string& title);
+std::string VerdictMarkdown(const ReportInputs& inputs, const CiSummaryData& data,
+                            const Comparison* comparison, const std::string& title);
 
 /// The JUnit XML document.
 std::string VerdictJunit(const CiSummaryData& data, const std::string& title);

@@ -1,6 +1,4 @@
 // "Risk at low levels" (see low_risk_section_internal.h).
-#include "reports/low_risk_section_internal.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "reports/html_escape.h"
+#include "reports/low_risk_section_internal.h"
 #include "results/error.h"
 #include "results/rare_event_file.h"
 
@@ -39,7 +38,9 @@ std::vector<fs::path> RoadFolders(const ReportInputs& in) {
 
 // σ̂ of the estimate, from its 95 % half-width (symmetric for importance sampling; Wilson's
 // mean half-width for plain Monte Carlo).
-double Sigma(const results::ProbabilityEstimate& e) { return 0.5 * (e.hi - e.lo) / 1.959963984540054; }
+double Sigma(const results::ProbabilityEstimate& e) {
+  return 0.5 * (e.hi - e.lo) / 1.959963984540054;
+}
 
 // falsify/falsify.json (`fasp falsify --out DIR/falsify`), or a discarded value.
 nlohmann::json ReadFalsify(const ReportInputs& in) {
@@ -54,19 +55,24 @@ nlohmann::json ReadFalsify(const ReportInputs& in) {
 
 // The worst roads of a search, each with its fresh verification.
 void RenderWorstRoads(std::ostringstream& o, const nlohmann::json& f) {
-  o << "<h3>Worst roads found by the search</h3>\n<p>From <code>fasp falsify</code> (docs/falsify.md): the roads "
-       "where the search's hit rate over α was highest, each verified by a fresh, independent estimate.</p>\n";
-  o << "<div class=\"scroll\"><table class=\"data\"><thead><tr><th>rank</th><th>road</th><th>α</th><th>search "
-       "hits / runs</th><th>verified hit rate (95 % CI)</th><th>over α</th><th>verdict</th></tr></thead><tbody>\n";
+  o << "<h3>Worst roads found by the search</h3>\n<p>From <code>fasp falsify</code> (docs/falsify.md): the "
+       "roads "
+       "where the search's hit rate over α was highest, each verified by a fresh, independent "
+       "estimate.</p>\n";
+  o << "<div class=\"scroll\"><table "
+       "class=\"data\"><thead><tr><th>rank</th><th>road</th><th>α</th><th>search "
+       "hits / runs</th><th>verified hit rate (95 % CI)</th><th>over "
+       "α</th><th>verdict</th></tr></thead><tbody>\n";
   for (const nlohmann::json& w : f["worst"]) {
     const nlohmann::json& v = w.value("verified", nlohmann::json::object());
     const nlohmann::json& search = w.value("search", nlohmann::json::object());
     const double risk = v.value("risk", 0.0);
     const nlohmann::json ci = v.value("ci95", nlohmann::json::array({0.0, 0.0}));
-    o << "<tr><td>" << w.value("rank", 0) << "</td><td class=\"wrap\"><a href=\"falsify/" << HtmlEscape(w.value("file", ""))
-      << "\">" << HtmlEscape(w.value("description", "")) << "</a></td><td>" << Sci(risk) << "</td><td>"
-      << search.value("hits", 0) << " / " << search.value("runs", 0) << "</td><td>" << Sci(v.value("hit_rate", 0.0))
-      << " [" << Sci(ci.size() == 2 ? ci[0].get<double>() : 0.0) << ", "
+    o << "<tr><td>" << w.value("rank", 0) << "</td><td class=\"wrap\"><a href=\"falsify/"
+      << HtmlEscape(w.value("file", "")) << "\">" << HtmlEscape(w.value("description", "")) << "</a></td><td>"
+      << Sci(risk) << "</td><td>" << search.value("hits", 0) << " / " << search.value("runs", 0)
+      << "</td><td>" << Sci(v.value("hit_rate", 0.0)) << " ["
+      << Sci(ci.size() == 2 ? ci[0].get<double>() : 0.0) << ", "
       << Sci(ci.size() == 2 ? ci[1].get<double>() : 0.0) << "] (" << HtmlEscape(v.value("method", "")) << ", "
       << v.value("runs", 0) << " runs)</td><td>" << Sci(v.value("hit_over_risk", 0.0)) << "</td><td>"
       << HtmlEscape(v.value("verdict", "")) << "</td></tr>\n";
@@ -88,15 +94,22 @@ void RenderLowRiskSection(std::ostringstream& o, const ReportInputs& in) {
     return;
   }
   o << "<p>Plain Monte Carlo cannot see a hit probability of 10⁻⁶ (±20 % would take ≈ 10⁸ runs). Here every "
-       "estimate is unbiased importance sampling of the road's standard normal inputs, with the proposal fitted by "
-       "the cross-entropy method (docs/rare_event.md): p̂ = (1/N) Σ w 1{hit}, its 95 % interval and its relative "
-       "error (half-width / p̂). A row <span class=\"badge met\">holds</span> when p̂ ≤ α + 3σ̂ (the estimator's own "
-       "standard error), like the Monte Carlo rows' α + 3σ_MC. Friction hits had the true friction work over the "
+       "estimate is unbiased importance sampling of the road's standard normal inputs, with the proposal "
+       "fitted by "
+       "the cross-entropy method (docs/rare_event.md): p̂ = (1/N) Σ w 1{hit}, its 95 % interval and its "
+       "relative "
+       "error (half-width / p̂). A row <span class=\"badge met\">holds</span> when p̂ ≤ α + 3σ̂ (the "
+       "estimator's own "
+       "standard error), like the Monte Carlo rows' α + 3σ_MC. Friction hits had the true friction work over "
+       "the "
        "braking segment below the planner's α-quantile; controller hits did not.</p>\n";
   if (fs::exists(in.source_dir / "rare_event" / "low_risk.png")) {
-    o << "<div class=\"figs\"><figure><a href=\"rare_event/low_risk.png\"><img src=\"rare_event/low_risk.png\" "
-         "alt=\"estimated hit probability against prescribed risk, log-log\"></a><figcaption><span class=\"t\">Hit "
-         "probability against prescribed risk</span> One line per road, 95 % intervals, the identity; an estimate "
+    o << "<div class=\"figs\"><figure><a href=\"rare_event/low_risk.png\"><img "
+         "src=\"rare_event/low_risk.png\" "
+         "alt=\"estimated hit probability against prescribed risk, log-log\"></a><figcaption><span "
+         "class=\"t\">Hit "
+         "probability against prescribed risk</span> One line per road, 95 % intervals, the identity; an "
+         "estimate "
          "of 0 is drawn at the floor with an open marker.</figcaption></figure></div>\n";
   }
   o << "<div class=\"scroll\"><table class=\"data\"><thead><tr><th>road</th><th>α</th><th>hit probability "
@@ -116,11 +129,11 @@ void RenderLowRiskSection(std::ostringstream& o, const ReportInputs& in) {
       const bool holds = r.hit.p <= r.risk + 3.0 * Sigma(r.hit);
       holding += holds ? 1 : 0;
       const std::string rel = "rare_event/" + road.filename().string() + "/" + r.dir + "/rare_event.json";
-      o << "<tr><td>" << HtmlEscape(r.name) << "</td><td>" << Sci(r.risk) << "</td><td>" << Sci(r.hit.p) << " ["
-        << Sci(r.hit.lo) << ", " << Sci(r.hit.hi) << "]</td><td>"
-        << (r.hit.relative_error ? Sci(100.0 * *r.hit.relative_error) + " %" : std::string("–")) << "</td><td>"
-        << Sci(r.friction_hit.p) << " / " << Sci(r.controller_hit.p) << "</td><td><a href=\"" << HtmlEscape(rel)
-        << "\">" << r.runs << "</a></td><td>";
+      o << "<tr><td>" << HtmlEscape(r.name) << "</td><td>" << Sci(r.risk) << "</td><td>" << Sci(r.hit.p)
+        << " [" << Sci(r.hit.lo) << ", " << Sci(r.hit.hi) << "]</td><td>"
+        << (r.hit.relative_error ? Sci(100.0 * *r.hit.relative_error) + " %" : std::string("–"))
+        << "</td><td>" << Sci(r.friction_hit.p) << " / " << Sci(r.controller_hit.p) << "</td><td><a href=\""
+        << HtmlEscape(rel) << "\">" << r.runs << "</a></td><td>";
       if (!r.converged) {
         o << "<span class=\"badge conservative\">not resolved</span>";
       } else {
@@ -131,7 +144,8 @@ void RenderLowRiskSection(std::ostringstream& o, const ReportInputs& in) {
   }
   o << "</tbody></table></div>\n<p><span class=\"badge " << (holding == total ? "met" : "exceeded") << "\">"
     << holding << " of " << total << " estimates hold</span>. "
-    << "Each road's folder holds table.csv and, per risk, rare_event.json (levels, proposal, interval) and runs.csv "
+    << "Each road's folder holds table.csv and, per risk, rare_event.json (levels, proposal, interval) and "
+       "runs.csv "
        "(every run's margin and importance weight).</p>\n";
   if (!falsify.is_discarded()) RenderWorstRoads(o, falsify);
   o << "</section>\n";

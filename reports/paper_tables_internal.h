@@ -15,10 +15,10 @@
 namespace fasp::reports::internal {
 
 struct PaperColumn {
-  std::string field;      // summary.json field it compares with
+  std::string field;  // summary.json field it compares with
   std::string label;
-  std::string unit;       // display unit ("%" for hit rates)
-  double scale = 1.0;     // our value × scale = display value
+  std::string unit;    // display unit ("%" for hit rates)
+  double scale = 1.0;  // our value × scale = display value
   int decimals = 1;
   std::string diff_unit;  // unit of the difference ("pp" for percentage points); "" = unit
 };

@@ -55,12 +55,16 @@ void RenderReducedRunNotice(std::ostringstream& o, const ReportInputs& in, const
     << " runs per row, the paper uses " << np << ".</strong> Monte Carlo error shrinks as 1/√n, so every "
     << "interval here is about √(" << np << "/" << n << ") ≈ " << FixedRaw(widen, 1)
     << "× wider than at the paper's run count: a 10 % hit rate has the Wilson 95 % interval "
-    << HtmlEscape(IntervalText(0.10, n)) << " (" << HtmlEscape(HalfWidthPp(0.10, n)) << ") at " << n << " runs against "
-    << HtmlEscape(IntervalText(0.10, np)) << " (" << HtmlEscape(HalfWidthPp(0.10, np)) << ") at " << np
-    << "; no hit at all is " << HtmlEscape(IntervalText(0.0, n)) << " at " << n << " runs. So a verdict of "
-    << "<em>met</em> is weak evidence, a small risk (1 %) can hardly be told from 0, and differences from the "
-    << "paper's columns inside these intervals are noise. This run checks that the pipeline works end to end; "
-    << "the reproduction is <code>fasp paper</code> at " << np << " runs per row (<code>make run</code>).</div>\n";
+    << HtmlEscape(IntervalText(0.10, n)) << " (" << HtmlEscape(HalfWidthPp(0.10, n)) << ") at " << n
+    << " runs against " << HtmlEscape(IntervalText(0.10, np)) << " (" << HtmlEscape(HalfWidthPp(0.10, np))
+    << ") at " << np << "; no hit at all is " << HtmlEscape(IntervalText(0.0, n)) << " at " << n
+    << " runs. So a verdict of "
+    << "<em>met</em> is weak evidence, a small risk (1 %) can hardly be told from 0, and differences from "
+       "the "
+    << "paper's columns inside these intervals are noise. This run checks that the pipeline works end to "
+       "end; "
+    << "the reproduction is <code>fasp paper</code> at " << np
+    << " runs per row (<code>make run</code>).</div>\n";
 }
 
 }  // namespace fasp::reports::internal

@@ -13,19 +13,19 @@
 #include <set>
 #include <sstream>
 
-#include "results/atomic_file.h"
 #include "reports/baseline_compare_internal.h"
-#include "reports/html_escape.h"
-#include "reports/json_file_internal.h"
-#include "reports/paper_tables_internal.h"
-#include "reports/table3_internal.h"
 #include "reports/calibration_section_internal.h"
 #include "reports/ci_summary_internal.h"
+#include "reports/html_escape.h"
+#include "reports/json_file_internal.h"
 #include "reports/low_risk_section_internal.h"
 #include "reports/misclass_section_internal.h"
+#include "reports/paper_tables_internal.h"
 #include "reports/reduced_run_internal.h"
-#include "reports/wilson.h"
+#include "reports/table3_internal.h"
 #include "reports/text_format_internal.h"
+#include "reports/wilson.h"
+#include "results/atomic_file.h"
 
 namespace fasp::reports {
 namespace {
@@ -33,14 +33,16 @@ namespace {
 namespace fs = std::filesystem;
 using internal::E;
 using internal::Fixed;
-using internal::Signed;
 using internal::PaperColumn;
 using internal::PaperRow;
 using internal::PaperTable;
 using internal::PaperTables;
+using internal::Signed;
 using nlohmann::json;
 
-std::string Href(std::string_view rel) { return HtmlEscape(UrlPath(rel)); }
+std::string Href(std::string_view rel) {
+  return HtmlEscape(UrlPath(rel));
+}
 
 std::string General(double v, int significant = 4) {
   char buf[64];
@@ -48,10 +50,14 @@ std::string General(double v, int significant = 4) {
   return buf;
 }
 
-std::string Percent(double fraction, int decimals = 1) { return Fixed(100.0 * fraction, decimals) + " %"; }
+std::string Percent(double fraction, int decimals = 1) {
+  return Fixed(100.0 * fraction, decimals) + " %";
+}
 
 /// α_T as a short percentage: 0.01 → "1 %", 0.125 → "12.5 %".
-std::string RiskText(double risk) { return General(100.0 * risk, 4) + " %"; }
+std::string RiskText(double risk) {
+  return General(100.0 * risk, 4) + " %";
+}
 
 /// A JSON value as display text (strings without quotes).
 std::string ValueText(const json& v) {
@@ -68,9 +74,12 @@ std::string Join(const std::string& folder, const std::string& rel) {
 std::string Anchor(std::string_view s) {
   std::string out;
   for (const char c : s) {
-    if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9')) out += c;
-    else if (c >= 'A' && c <= 'Z') out += static_cast<char>(c - 'A' + 'a');
-    else if (!out.empty() && out.back() != '-') out += '-';
+    if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))
+      out += c;
+    else if (c >= 'A' && c <= 'Z')
+      out += static_cast<char>(c - 'A' + 'a');
+    else if (!out.empty() && out.back() != '-')
+      out += '-';
   }
   while (!out.empty() && out.back() == '-') out.pop_back();
   return out.empty() ? "x" : out;
@@ -90,7 +99,9 @@ std::optional<double> OurValue(const RowSummary& s, const PaperColumn& c) {
   return v.get<double>() * c.scale;
 }
 
-std::string UnitSuffix(const std::string& unit) { return unit.empty() ? "" : " [" + unit + "]"; }
+std::string UnitSuffix(const std::string& unit) {
+  return unit.empty() ? "" : " [" + unit + "]";
+}
 
 std::vector<PaperColumn> DefaultColumns(const TableInput& t) {
   const bool acc = !t.rows.empty() && t.rows.front().summary.mode == results::Mode::kAcc;
@@ -143,7 +154,7 @@ Pairing PairRows(const TableInput& t, const PaperTable* paper, std::vector<std::
 struct Context {
   const ReportInputs& in;
   const PaperTables& paper;
-  std::vector<std::string> warnings;  // inputs' warnings plus those found while rendering
+  std::vector<std::string> warnings;                // inputs' warnings plus those found while rendering
   std::map<std::string, std::string> table_anchor;  // table name and folder → anchor id
 };
 
@@ -165,7 +176,9 @@ const PaperTable* PaperFor(const Context& cx, const TableInput& t) {
 }
 
 /// "Table I, §IX" → "Table I" (the part before the first comma).
-std::string ShortRef(const PaperTable& p) { return p.ref.substr(0, p.ref.find(',')); }
+std::string ShortRef(const PaperTable& p) {
+  return p.ref.substr(0, p.ref.find(','));
+}
 
 /// "Table I — AEB damp asphalt, risk sweep": the paper's table name, then our title without
 /// a leading copy of that name ("Table I: ..."). Plain text (escape it).
@@ -220,7 +233,8 @@ void RenderRunSection(std::ostringstream& o, const Context& cx) {
 
   o << "<section id=\"run\"><h2>What was run</h2>\n<div class=\"cards\">\n";
   auto card = [&](const std::string& k, const std::string& v) {
-    o << "<div class=\"card\"><div class=\"k\">" << E(k) << "</div><div class=\"v\">" << E(v) << "</div></div>\n";
+    o << "<div class=\"card\"><div class=\"k\">" << E(k) << "</div><div class=\"v\">" << E(v)
+      << "</div></div>\n";
   };
   card("Tables", std::to_string(cx.in.tables.size()));
   card("Sweep rows", std::to_string(rows));
@@ -245,15 +259,16 @@ void RenderRunSection(std::ostringstream& o, const Context& cx) {
       hi = std::max(hi, r.summary.runs);
     }
     const std::string runs = lo == hi ? std::to_string(lo) : std::to_string(lo) + "–" + std::to_string(hi);
-    o << "<li><a href=\"#" << E(cx.table_anchor.at(t.folder + "/" + t.name)) << "\">" << E(TableHeading(cx, t))
-      << "</a>: " << t.rows.size() << " rows × " << runs << " runs"
+    o << "<li><a href=\"#" << E(cx.table_anchor.at(t.folder + "/" + t.name)) << "\">"
+      << E(TableHeading(cx, t)) << "</a>: " << t.rows.size() << " rows × " << runs << " runs"
       << (t.sweep_keys.empty() ? "" : ", sweep over ");
     for (std::size_t k = 0; k < t.sweep_keys.size(); ++k) {
       o << (k ? ", " : "") << "<code>" << E(t.sweep_keys[k]) << "</code>";
     }
     o << "</li>\n";
   }
-  o << "<li>" << cx.in.figures.size() << " figures, " << cx.in.frames.size() << " frame sequences</li>\n</ul>\n";
+  o << "<li>" << cx.in.figures.size() << " figures, " << cx.in.frames.size()
+    << " frame sequences</li>\n</ul>\n";
   o << "</section>\n";
 }
 
@@ -276,8 +291,10 @@ void RenderVerdictSection(std::ostringstream& o, Context& cx, const std::vector<
     int met = 0, cons = 0, exceeded = 0;
     for (const auto& r : t.rows) {
       const Verdict v = RiskVerdict(WilsonInterval(r.summary.hits, r.summary.runs), r.summary.risk);
-      if (v == Verdict::kExceeded) ++exceeded;
-      else ++met;
+      if (v == Verdict::kExceeded)
+        ++exceeded;
+      else
+        ++met;
       if (v == Verdict::kConservative) ++cons;
     }
     o << "<li><strong>" << E(TableHeading(cx, t)) << "</strong>: " << t.rows.size() << " rows — " << met
@@ -295,10 +312,11 @@ void RenderVerdictSection(std::ostringstream& o, Context& cx, const std::vector<
       const auto& r = t.rows[ri];
       const Interval ci = WilsonInterval(r.summary.hits, r.summary.runs);
       o << "<tr><td class=\"l\"><a href=\"#" << E(anchor) << "\">" << E(TableShortLabel(cx, t))
-        << "</a></td><td class=\"l label\">" << E(r.label) << "</td><td class=\"l\">" << E(results::ToString(r.summary.controller))
-        << "</td><td>" << E(RiskText(r.summary.risk)) << "</td><td>" << r.summary.hits << " / " << r.summary.runs
-        << "</td><td>" << Percent(static_cast<double>(r.summary.hits) / static_cast<double>(r.summary.runs))
-        << "</td><td>[" << Fixed(100 * ci.lo, 1) << ", " << Fixed(100 * ci.hi, 1) << "] %</td><td class=\"l\">"
+        << "</a></td><td class=\"l label\">" << E(r.label) << "</td><td class=\"l\">"
+        << E(results::ToString(r.summary.controller)) << "</td><td>" << E(RiskText(r.summary.risk))
+        << "</td><td>" << r.summary.hits << " / " << r.summary.runs << "</td><td>"
+        << Percent(static_cast<double>(r.summary.hits) / static_cast<double>(r.summary.runs)) << "</td><td>["
+        << Fixed(100 * ci.lo, 1) << ", " << Fixed(100 * ci.hi, 1) << "] %</td><td class=\"l\">"
         << Badge(RiskVerdict(ci, r.summary.risk)) << "</td>";
       const auto& pk = pairings[ti].paper_of_row[ri];
       std::optional<double> paper_rate;
@@ -307,7 +325,8 @@ void RenderVerdictSection(std::ostringstream& o, Context& cx, const std::vector<
         paper_rate = paper->rows[*pk].values.at("hit_rate").get<double>() / 100.0;
       }
       if (paper_rate && paper->runs > 0) {
-        const auto hits = static_cast<std::int64_t>(std::llround(*paper_rate * static_cast<double>(paper->runs)));
+        const auto hits =
+            static_cast<std::int64_t>(std::llround(*paper_rate * static_cast<double>(paper->runs)));
         const Interval pci = WilsonInterval(std::clamp<std::int64_t>(hits, 0, paper->runs), paper->runs);
         o << "<td class=\"first\">" << Percent(*paper_rate) << "</td><td class=\"l\">"
           << Badge(RiskVerdict(pci, r.summary.risk)) << "</td>";
@@ -341,7 +360,8 @@ std::string FileLink(const std::string& rel, const std::string& text) {
   return "<a href=\"" + Href(rel) + "\">" + E(text) + "</a>";
 }
 
-void RenderComparison(std::ostringstream& o, const TableInput& t, const PaperTable* paper, const Pairing& pairing) {
+void RenderComparison(std::ostringstream& o, const TableInput& t, const PaperTable* paper,
+                      const Pairing& pairing) {
   const std::vector<PaperColumn> cols = paper ? paper->columns : DefaultColumns(t);
   const int sub = paper ? 3 : 1;
   o << "<div class=\"scroll\"><table class=\"compare\">\n<thead><tr><th class=\"l\" rowspan=\"2\">Row "
@@ -351,17 +371,21 @@ void RenderComparison(std::ostringstream& o, const TableInput& t, const PaperTab
   }
   o << "</tr>\n<tr>";
   for (std::size_t k = 0; k < cols.size(); ++k) {
-    if (paper) o << "<th class=\"first\">ours</th><th>paper</th><th>Δ</th>";
-    else o << "<th class=\"first\">ours</th>";
+    if (paper)
+      o << "<th class=\"first\">ours</th><th>paper</th><th>Δ</th>";
+    else
+      o << "<th class=\"first\">ours</th>";
   }
   o << "</tr></thead>\n<tbody>\n";
   for (std::size_t ri = 0; ri < t.rows.size(); ++ri) {
     const auto& r = t.rows[ri];
-    const PaperRow* pr = (paper && pairing.paper_of_row[ri]) ? &paper->rows[*pairing.paper_of_row[ri]] : nullptr;
+    const PaperRow* pr =
+        (paper && pairing.paper_of_row[ri]) ? &paper->rows[*pairing.paper_of_row[ri]] : nullptr;
     o << "<tr><td class=\"l label\">" << E(r.label) << "<span class=\"sweep\">";
     for (std::size_t k = 0; k < t.sweep_keys.size(); ++k) {
       const std::string& key = t.sweep_keys[k];
-      o << (k ? " · " : "") << E(key) << " = " << (r.values.contains(key) ? E(ValueText(r.values.at(key))) : "—");
+      o << (k ? " · " : "") << E(key) << " = "
+        << (r.values.contains(key) ? E(ValueText(r.values.at(key))) : "—");
     }
     o << "</span></td><td>" << r.summary.runs << "</td>";
     for (const auto& c : cols) {
@@ -372,9 +396,12 @@ void RenderComparison(std::ostringstream& o, const TableInput& t, const PaperTab
       if (pr && pr->values.contains(c.field) && pr->values.at(c.field).is_number()) {
         theirs = pr->values.at(c.field).get<double>();
       }
-      o << "<td class=\"paper\">" << (theirs ? Fixed(*theirs, c.decimals) : "—") << "</td><td class=\"diff\">";
-      if (ours && theirs) o << E(Signed(*ours - *theirs, c.decimals) + (c.diff_unit.empty() ? "" : " " + c.diff_unit));
-      else o << "—";
+      o << "<td class=\"paper\">" << (theirs ? Fixed(*theirs, c.decimals) : "—")
+        << "</td><td class=\"diff\">";
+      if (ours && theirs)
+        o << E(Signed(*ours - *theirs, c.decimals) + (c.diff_unit.empty() ? "" : " " + c.diff_unit));
+      else
+        o << "—";
       o << "</td>";
     }
     o << "</tr>\n";
@@ -404,7 +431,8 @@ void RenderComparison(std::ostringstream& o, const TableInput& t, const PaperTab
 void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
   // Two tables rather than one of twenty columns, so that each fits a laptop's window.
   o << "<h3>Run statistics</h3>\n<div class=\"scroll\"><table>\n<thead><tr>"
-       "<th class=\"l\">Row</th><th class=\"l\">Scenario name</th><th class=\"l\">Mode</th><th class=\"l\">Controller</th>"
+       "<th class=\"l\">Row</th><th class=\"l\">Scenario name</th><th class=\"l\">Mode</th><th "
+       "class=\"l\">Controller</th>"
        "<th class=\"l\">Solver</th><th>Seed</th><th>RMS jerk [m/s³]</th><th>p95 |jerk| [m/s³]</th>"
        "<th>Solver failures</th><th>Fallback steps</th>"
        "<th title=\"fallback updates by reason: proven infeasible by the supervisor / solver infeasible / "
@@ -416,25 +444,29 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
     const auto it = raw.find("fallback_reasons");
     if (it == raw.end() || !it->is_object()) return std::string("—");
     std::string text;
-    for (const char* k : {"proven_infeasible", "solver_infeasible", "iteration_limit", "non_finite", "other"}) {
+    for (const char* k :
+         {"proven_infeasible", "solver_infeasible", "iteration_limit", "non_finite", "other"}) {
       if (!text.empty()) text += " / ";
       const auto v = it->find(k);
-      text += v != it->end() && v->is_number_integer() ? std::to_string(v->get<long long>()) : std::string("—");
+      text +=
+          v != it->end() && v->is_number_integer() ? std::to_string(v->get<long long>()) : std::string("—");
     }
     return text;
   };
   auto failed_runs = [](const nlohmann::json& raw) {
     const auto it = raw.find("runs_failed");
-    return it != raw.end() && it->is_number_integer() ? std::to_string(it->get<long long>()) : std::string("—");
+    return it != raw.end() && it->is_number_integer() ? std::to_string(it->get<long long>())
+                                                      : std::string("—");
   };
   for (const auto& r : t.rows) {
     const auto& s = r.summary;
     const json fields = SummaryFields(s);
     o << "<tr><td class=\"l label\">" << E(r.label) << "</td><td class=\"l label\">" << E(s.name)
-      << "</td><td class=\"l\">" << E(results::ToString(s.mode)) << "</td><td class=\"l\">" << E(results::ToString(s.controller)) << "</td><td class=\"l\">"
-      << E(s.solver) << "</td><td>" << s.seed << "</td><td>" << opt(s.rms_jerk_mps3_mean, 2) << "</td><td>"
-      << opt(s.p95_jerk_mps3_mean, 2) << "</td><td>" << s.solver_failures << "</td><td>" << s.fallback_steps
-      << "</td><td>" << reasons(fields) << "</td><td>" << failed_runs(fields) << "</td></tr>\n";
+      << "</td><td class=\"l\">" << E(results::ToString(s.mode)) << "</td><td class=\"l\">"
+      << E(results::ToString(s.controller)) << "</td><td class=\"l\">" << E(s.solver) << "</td><td>" << s.seed
+      << "</td><td>" << opt(s.rms_jerk_mps3_mean, 2) << "</td><td>" << opt(s.p95_jerk_mps3_mean, 2)
+      << "</td><td>" << s.solver_failures << "</td><td>" << s.fallback_steps << "</td><td>" << reasons(fields)
+      << "</td><td>" << failed_runs(fields) << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
   o << "<h3>Solver and timing</h3>\n<div class=\"scroll\"><table>\n<thead><tr>"
@@ -447,9 +479,10 @@ void RenderRunStatistics(std::ostringstream& o, const TableInput& t) {
     o << "<tr><td class=\"l label\">" << E(r.label) << "</td><td>" << tm.solves << "</td><td>"
       << opt(tm.solve_time_ms_median, 2) << "</td><td>" << opt(tm.solve_time_ms_p95, 2) << "</td><td>"
       << opt(tm.solve_time_ms_max, 2) << "</td><td>" << General(tm.runs_per_s, 4) << "</td><td>"
-      << Fixed(tm.wall_time_s, 1) << "</td><td>" << tm.jobs << "</td><td>" << tm.cores << "</td><td class=\"l files\">"
-      << FileLink(base + "summary.json", "summary.json") << FileLink(base + "timing.json", "timing.json")
-      << FileLink(base + "runs.csv", "runs.csv") << "</td></tr>\n";
+      << Fixed(tm.wall_time_s, 1) << "</td><td>" << tm.jobs << "</td><td>" << tm.cores
+      << "</td><td class=\"l files\">" << FileLink(base + "summary.json", "summary.json")
+      << FileLink(base + "timing.json", "timing.json") << FileLink(base + "runs.csv", "runs.csv")
+      << "</td></tr>\n";
   }
   o << "</tbody></table></div>\n";
 }
@@ -483,7 +516,8 @@ void RenderParameters(std::ostringstream& o, const TableInput& t) {
     for (const auto& k : varying) {
       o << "<tr><td class=\"l mono\">" << E(k) << "</td>";
       for (const auto& r : t.rows) {
-        o << "<td>" << (r.summary.parameters.contains(k) ? E(ValueText(r.summary.parameters.at(k))) : "—") << "</td>";
+        o << "<td>" << (r.summary.parameters.contains(k) ? E(ValueText(r.summary.parameters.at(k))) : "—")
+          << "</td>";
       }
       o << "</tr>\n";
     }
@@ -502,12 +536,14 @@ void RenderParameters(std::ostringstream& o, const TableInput& t) {
   }
 }
 
-void RenderTableSection(std::ostringstream& o, const Context& cx, const TableInput& t, const Pairing& pairing) {
+void RenderTableSection(std::ostringstream& o, const Context& cx, const TableInput& t,
+                        const Pairing& pairing) {
   const PaperTable* paper = PaperFor(cx, t);
   o << "<section class=\"table\" id=\"" << E(cx.table_anchor.at(t.folder + "/" + t.name)) << "\"><h2>"
     << E(TableHeading(cx, t));
-  if (paper) o << " <span class=\"ref\">" << E(paper->ref.substr(std::min(paper->ref.size(), ShortRef(*paper).size() + 2)))
-               << "</span>";
+  if (paper)
+    o << " <span class=\"ref\">"
+      << E(paper->ref.substr(std::min(paper->ref.size(), ShortRef(*paper).size() + 2))) << "</span>";
   o << "</h2>\n";
   o << "<p class=\"files\">Files: " << FileLink(Join(t.folder, "table.json"), "table.json")
     << FileLink(Join(t.folder, "table.csv"), "table.csv");
@@ -560,10 +596,11 @@ void RenderFigures(std::ostringstream& o, const Context& cx) {
     ++n;
     const std::string rel = "figures/" + f.file;
     const std::string src = SourceText(cx, f.source);
-    o << "<figure id=\"fig-" << n << "\"><a href=\"" << Href(rel) << "\"><img src=\"" << Href(rel) << "\" alt=\""
-      << E(f.title) << "\"></a><figcaption><span class=\"t\">Figure " << n << ". " << E(f.title) << "</span> "
-      << E(f.caption) << "<span class=\"src\">" << (src.empty() ? "Source: not recorded" : "Source: " + src)
-      << " · <code>" << E(rel) << "</code></span></figcaption></figure>\n";
+    o << "<figure id=\"fig-" << n << "\"><a href=\"" << Href(rel) << "\"><img src=\"" << Href(rel)
+      << "\" alt=\"" << E(f.title) << "\"></a><figcaption><span class=\"t\">Figure " << n << ". "
+      << E(f.title) << "</span> " << E(f.caption) << "<span class=\"src\">"
+      << (src.empty() ? "Source: not recorded" : "Source: " + src) << " · <code>" << E(rel)
+      << "</code></span></figcaption></figure>\n";
   }
   o << "</div>\n</section>\n";
 }
@@ -581,8 +618,9 @@ void RenderFrames(std::ostringstream& o, const Context& cx) {
     const std::string base = "frames/" + s.dir + "/";
     const std::string src = SourceText(cx, s.source);
     o << "<figure class=\"viewer\" id=\"frames-" << n << "\" data-base=\"" << Href(base) << "\" data-count=\""
-      << s.count << "\" data-fps=\"" << General(s.fps, 6) << "\"><img src=\"" << Href(base + "frame_00000.png")
-      << "\" width=\"" << s.width << "\" height=\"" << s.height << "\" alt=\"" << E(s.title) << "\">"
+      << s.count << "\" data-fps=\"" << General(s.fps, 6) << "\"><img src=\""
+      << Href(base + "frame_00000.png") << "\" width=\"" << s.width << "\" height=\"" << s.height
+      << "\" alt=\"" << E(s.title) << "\">"
       << "<div class=\"fv-controls\">"
          "<button type=\"button\" data-act=\"first\" aria-label=\"first frame\" disabled>«</button>"
          "<button type=\"button\" data-act=\"prev\" aria-label=\"previous frame\" disabled>‹</button>"
@@ -590,18 +628,19 @@ void RenderFrames(std::ostringstream& o, const Context& cx) {
          "<button type=\"button\" data-act=\"next\" aria-label=\"next frame\" disabled>›</button>"
          "<button type=\"button\" data-act=\"last\" aria-label=\"last frame\" disabled>»</button>"
          "<input type=\"range\" min=\"0\" max=\""
-      << (s.count - 1) << "\" value=\"0\" aria-label=\"frame\" disabled><span class=\"fv-pos\">frame 1 / " << s.count
-      << "</span></div>";
+      << (s.count - 1) << "\" value=\"0\" aria-label=\"frame\" disabled><span class=\"fv-pos\">frame 1 / "
+      << s.count << "</span></div>";
     if (!s.video.empty()) {
       // The H.264 video beside the frame-by-frame viewer (same frames, played by the browser).
       o << "<video class=\"fv-video\" controls preload=\"metadata\" width=\"" << s.width << "\" height=\""
-        << s.height << "\" src=\"" << Href(base + s.video) << "\"><a href=\"" << Href(base + s.video)
-        << "\">" << E(s.video) << "</a></video>";
+        << s.height << "\" src=\"" << Href(base + s.video) << "\"><a href=\"" << Href(base + s.video) << "\">"
+        << E(s.video) << "</a></video>";
     }
     o << "<figcaption><span class=\"t\">" << E(s.title) << "</span> " << E(s.caption)
-      << "<span class=\"src\">" << (src.empty() ? "Source: not recorded" : "Source: " + src) << " · " << s.count
-      << " frames at " << General(s.fps, 4) << " fps, " << s.width << "×" << s.height << " · <code>" << E(base)
-      << "</code>" << (s.video.empty() ? std::string() : " · " + FileLink(base + s.video, s.video + " (H.264)"))
+      << "<span class=\"src\">" << (src.empty() ? "Source: not recorded" : "Source: " + src) << " · "
+      << s.count << " frames at " << General(s.fps, 4) << " fps, " << s.width << "×" << s.height
+      << " · <code>" << E(base) << "</code>"
+      << (s.video.empty() ? std::string() : " · " + FileLink(base + s.video, s.video + " (H.264)"))
       << "</span></figcaption></figure>\n";
   }
   o << "</div>\n</section>\n";
@@ -622,21 +661,24 @@ void RenderProvenance(std::ostringstream& o, const Context& cx) {
   kv("fasp version", p->fasp_version);
   kv("Git commit", p->git_commit);
   kv("Date (UTC)", p->date_utc);
-  kv("Machine", (p->hostname.empty() ? std::string() : p->hostname + ", ") + std::to_string(p->cores) + " cores");
+  kv("Machine",
+     (p->hostname.empty() ? std::string() : p->hostname + ", ") + std::to_string(p->cores) + " cores");
   kv("Seed", std::to_string(p->seed));
   kv("Runs per row", std::to_string(p->runs_per_row));
   kv("Solver", p->solver.empty() ? "—" : p->solver);
   kv("Command", p->command.empty() ? "—" : p->command);
   kv("Wall time", Fixed(p->wall_time_s, 1) + " s");
   o << "</tbody></table></div>\n";
-  o << "<h3>Stages</h3><div class=\"scroll\"><table><thead><tr><th class=\"l\">Stage</th><th>Wall time [s]</th>"
+  o << "<h3>Stages</h3><div class=\"scroll\"><table><thead><tr><th class=\"l\">Stage</th><th>Wall time "
+       "[s]</th>"
        "<th>Share of total</th><th>Runs per row</th></tr></thead><tbody>\n";
   for (const auto& s : p->stages) {
     o << "<tr><td class=\"l\">" << E(s.name) << "</td><td>" << Fixed(s.wall_time_s, 1) << "</td><td>"
       << (p->wall_time_s > 0 ? Percent(s.wall_time_s / p->wall_time_s) : std::string("—")) << "</td><td>"
       << (s.runs_per_row > 0 ? std::to_string(s.runs_per_row) : std::string("—")) << "</td></tr>\n";
   }
-  o << "</tbody></table></div>\n<p class=\"files\">" << FileLink("provenance.json", "provenance.json") << "</p>\n";
+  o << "</tbody></table></div>\n<p class=\"files\">" << FileLink("provenance.json", "provenance.json")
+    << "</p>\n";
   o << "</section>\n";
 }
 
@@ -646,14 +688,16 @@ namespace {
 
 PaperTables LoadPaperTables(const ReportOptions& options) {
   return options.paper_tables_file.empty()
-             ? internal::ParsePaperTables(internal::EmbeddedPaperTablesJson(), "assets/paper/tables.json (built in)")
+             ? internal::ParsePaperTables(internal::EmbeddedPaperTablesJson(),
+                                          "assets/paper/tables.json (built in)")
              : internal::ParsePaperTables(internal::ReadTextFile(options.paper_tables_file),
                                           options.paper_tables_file.string());
 }
 
 std::optional<internal::Comparison> CompareIfAsked(const ReportInputs& inputs, const ReportOptions& options) {
   if (options.baseline_dir.empty()) return std::nullopt;
-  return internal::CompareWithBaseline(inputs, ReadReportInputs(options.baseline_dir), options.baseline_z_threshold);
+  return internal::CompareWithBaseline(inputs, ReadReportInputs(options.baseline_dir),
+                                       options.baseline_z_threshold);
 }
 
 std::string ReportTitle(const ReportOptions& options) {
@@ -676,14 +720,16 @@ std::string RenderVerdictMarkdown(const ReportInputs& inputs, const ReportOption
 }
 
 std::string RenderVerdictJunit(const ReportInputs& inputs, const ReportOptions& options) {
-  return internal::VerdictJunit(internal::CollectCiSummaryData(inputs, LoadPaperTables(options)), ReportTitle(options));
+  return internal::VerdictJunit(internal::CollectCiSummaryData(inputs, LoadPaperTables(options)),
+                                ReportTitle(options));
 }
 
 internal::CiSummaryData internal::CollectCiSummaryData(const ReportInputs& inputs, const PaperTables& paper) {
   Context cx{inputs, paper, inputs.warnings, {}};
   CiSummaryData data;
   data.calibration = CalibrationRows(inputs);
-  if (data.calibration.is_array()) data.pools = PoolCalibration(data.calibration, inputs.source_dir / "calibration");
+  if (data.calibration.is_array())
+    data.pools = PoolCalibration(data.calibration, inputs.source_dir / "calibration");
   std::vector<VerdictRow>& out = data.rows;
   for (const auto& t : inputs.tables) {
     const PaperTable* p = PaperFor(cx, t);
@@ -703,11 +749,13 @@ internal::CiSummaryData internal::CollectCiSummaryData(const ReportInputs& input
       v.verdict = RiskVerdict(v.ci, r.summary.risk);
       v.wall_time_s = r.timing.wall_time_s;
       const auto& pk = pairing.paper_of_row[ri];
-      if (p && pk && p->rows[*pk].values.contains("hit_rate") && p->rows[*pk].values.at("hit_rate").is_number() &&
-          p->runs > 0) {
+      if (p && pk && p->rows[*pk].values.contains("hit_rate") &&
+          p->rows[*pk].values.at("hit_rate").is_number() && p->runs > 0) {
         v.paper_rate = p->rows[*pk].values.at("hit_rate").get<double>() / 100.0;
-        const auto hits = static_cast<std::int64_t>(std::llround(*v.paper_rate * static_cast<double>(p->runs)));
-        v.paper_verdict = RiskVerdict(WilsonInterval(std::clamp<std::int64_t>(hits, 0, p->runs), p->runs), v.risk);
+        const auto hits =
+            static_cast<std::int64_t>(std::llround(*v.paper_rate * static_cast<double>(p->runs)));
+        v.paper_verdict =
+            RiskVerdict(WilsonInterval(std::clamp<std::int64_t>(hits, 0, p->runs), p->runs), v.risk);
       }
       out.push_back(std::move(v));
     }
@@ -720,9 +768,9 @@ namespace {
 std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options, const PaperTables& paper,
                        const std::optional<internal::Comparison>& comparison) {
   Context cx{inputs, paper, inputs.warnings, {}};
-  std::set<std::string> used_anchors = {"run",        "verdict",    "checks",      "figures",         "frames",
-                                        "provenance", "img-status", "reduced-run", "baseline-summary", "baseline",
-                                        "table3",     "sensitivity", "rss-reading"};
+  std::set<std::string> used_anchors = {
+      "run",         "verdict",          "checks",   "figures", "frames",      "provenance", "img-status",
+      "reduced-run", "baseline-summary", "baseline", "table3",  "sensitivity", "rss-reading"};
   for (const auto& t : inputs.tables) {
     std::string a = "tab-" + Anchor(t.folder.empty() ? t.name : t.folder);
     while (!used_anchors.insert(a).second) a += "-x";
@@ -734,20 +782,24 @@ std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options,
   const std::string css = internal::EmbeddedReportCss();
   const std::string js = internal::EmbeddedReportJs();
   if (css.find("</") != std::string::npos || js.find("</") != std::string::npos) {
-    throw ReportError("assets/report: the stylesheet or script contains '</', which would end the inline block");
+    throw ReportError(
+        "assets/report: the stylesheet or script contains '</', which would end the inline block");
   }
   const std::string title = ReportTitle(options);
 
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>"
-    << E(title) << "</title>\n<style>\n" << css << "</style>\n</head>\n<body>\n";
-  o << "<header class=\"top\"><div class=\"inner\"><h1>" << E(title) << "</h1>\n<p>Friction-aware speed planning "
-       "with Gaussian-process friction uncertainty and chance-constrained MPC: Monte Carlo validation against the "
+    << E(title) << "</title>\n<style>\n"
+    << css << "</style>\n</head>\n<body>\n";
+  o << "<header class=\"top\"><div class=\"inner\"><h1>" << E(title)
+    << "</h1>\n<p>Friction-aware speed planning "
+       "with Gaussian-process friction uncertainty and chance-constrained MPC: Monte Carlo validation "
+       "against the "
        "paper's Tables I, II and IV.";
   if (inputs.provenance) {
-    o << " fasp " << E(inputs.provenance->fasp_version) << " · commit <code>" << E(inputs.provenance->git_commit)
-      << "</code> · " << E(inputs.provenance->date_utc);
+    o << " fasp " << E(inputs.provenance->fasp_version) << " · commit <code>"
+      << E(inputs.provenance->git_commit) << "</code> · " << E(inputs.provenance->date_utc);
   }
   o << "</p>\n<nav class=\"toc\"><a href=\"#run\">What was run</a><a href=\"#verdict\">Verdict</a>"
        "<a href=\"#checks\">Checks</a>";
@@ -766,7 +818,8 @@ std::string RenderHtml(const ReportInputs& inputs, const ReportOptions& options,
   RenderVerdictSection(o, cx, pairings);
   RenderChecks(o, cx);
   if (comparison) internal::RenderBaselineSection(o, *comparison);
-  for (std::size_t i = 0; i < inputs.tables.size(); ++i) RenderTableSection(o, cx, inputs.tables[i], pairings[i]);
+  for (std::size_t i = 0; i < inputs.tables.size(); ++i)
+    RenderTableSection(o, cx, inputs.tables[i], pairings[i]);
   // Table III from the rows, and the sensitivity to unstated parameters.
   internal::RenderTable3Section(o, inputs,
                                 options.paper_tables_file.empty()
@@ -798,7 +851,8 @@ std::vector<std::string> LinkedFiles(const ReportInputs& in) {
     files.push_back(Join(t.folder, "table.csv"));
     if (!t.scenario_file.empty()) files.push_back(Join(t.folder, t.scenario_file));
     for (const auto& r : t.rows) {
-      for (const char* f : {"summary.json", "timing.json", "runs.csv"}) files.push_back(Join(t.folder, r.dir + "/" + f));
+      for (const char* f : {"summary.json", "timing.json", "runs.csv"})
+        files.push_back(Join(t.folder, r.dir + "/" + f));
     }
   }
   for (const std::string& f : internal::SensitivityFiles(in)) files.push_back(f);
@@ -831,14 +885,16 @@ void BuildReport(const fs::path& in_dir, const fs::path& out_dir, const ReportOp
   if (!options.markdown_file.empty() || !options.junit_file.empty()) {
     const internal::CiSummaryData data = internal::CollectCiSummaryData(inputs, paper);
     if (!options.markdown_file.empty()) {
-      markdown = internal::VerdictMarkdown(inputs, data, comparison ? &*comparison : nullptr, ReportTitle(options));
+      markdown =
+          internal::VerdictMarkdown(inputs, data, comparison ? &*comparison : nullptr, ReportTitle(options));
     }
     if (!options.junit_file.empty()) junit = internal::VerdictJunit(data, ReportTitle(options));
   }
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) {
-    throw ReportError(out_dir.string() + ": cannot create the output folder" + (ec ? ": " + ec.message() : ""));
+    throw ReportError(out_dir.string() + ": cannot create the output folder" +
+                      (ec ? ": " + ec.message() : ""));
   }
   const bool same = fs::equivalent(in_dir, out_dir, ec);
   if (!same) {

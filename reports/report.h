@@ -124,7 +124,7 @@ struct ReportInputs {
   std::optional<Provenance> provenance;  // absent when there is no provenance.json
   std::vector<TableInput> tables;        // sorted by folder name
   std::vector<FigureInput> figures;
-  std::vector<FrameSequence> frames;     // sorted by folder name
+  std::vector<FrameSequence> frames;  // sorted by folder name
   /// Consistency problems found while reading (shown in the report, never hidden).
   std::vector<std::string> warnings;
   /// The folder these inputs were read from (runs.csv files are read from it on demand).

@@ -23,7 +23,9 @@ using internal::Fields;
 using internal::ReadJsonFile;
 using nlohmann::json;
 
-std::string Rel(const fs::path& p) { return p.generic_string(); }
+std::string Rel(const fs::path& p) {
+  return p.generic_string();
+}
 
 using results::CheckedRelativePath;
 
@@ -53,8 +55,8 @@ void RequireFile(const fs::path& file) {
 void CheckSummary(const RowSummary& s, const std::string& where, std::vector<std::string>& warnings) {
   const double rate = static_cast<double>(s.hits) / static_cast<double>(s.runs);
   if (std::abs(rate - s.hit_rate) > 1e-9) {
-    warnings.push_back(where + ": hit_rate " + Format("%.9g", s.hit_rate) + " differs from hits/runs = " +
-                       Format("%.9g", rate));
+    warnings.push_back(where + ": hit_rate " + Format("%.9g", s.hit_rate) +
+                       " differs from hits/runs = " + Format("%.9g", rate));
   }
   const Interval w = WilsonInterval(s.hits, s.runs);
   if (std::abs(w.lo - s.hit_rate_ci95.lo) > 1e-6 || std::abs(w.hi - s.hit_rate_ci95.hi) > 1e-6) {
@@ -104,8 +106,8 @@ TableInput ReadTable(const fs::path& in_dir, const std::string& folder, std::vec
     const std::string where = Rel(row_dir / "summary.json");
     CheckSummary(row.summary, where, warnings);
     if (j.at("rows")[i].contains("summary") && tr.summary != row.summary) {
-      warnings.push_back(Rel(file) + ": rows[" + std::to_string(i) +
-                         "].summary differs from " + where + " (the report shows summary.json)");
+      warnings.push_back(Rel(file) + ": rows[" + std::to_string(i) + "].summary differs from " + where +
+                         " (the report shows summary.json)");
     }
     for (const std::string& key : t.sweep_keys) {
       if (!row.values.contains(key)) {
@@ -135,8 +137,8 @@ Provenance ReadProvenance(const fs::path& file) {
   const json& stages = f.Array("stages");
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const Fields s = f.Element("stages", i);
-    p.stages.push_back({s.String("name"), s.Number("wall_time_s"),
-                        s.Has("runs_per_row") ? s.Integer("runs_per_row") : 0});
+    p.stages.push_back(
+        {s.String("name"), s.Number("wall_time_s"), s.Has("runs_per_row") ? s.Integer("runs_per_row") : 0});
   }
   p.wall_time_s = f.Number("wall_time_s");
   return p;
@@ -167,7 +169,8 @@ std::vector<FigureInput> ReadFigures(const fs::path& in_dir, std::vector<std::st
   std::vector<std::string> unlisted;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && e.path().extension() == ".png" && !listed.count(name)) unlisted.push_back(name);
+    if (e.is_regular_file() && e.path().extension() == ".png" && !listed.count(name))
+      unlisted.push_back(name);
   }
   std::sort(unlisted.begin(), unlisted.end());
   for (const auto& name : unlisted) {
@@ -224,7 +227,9 @@ bool IsTableFolderName(const std::string& name) {
 
 }  // namespace
 
-nlohmann::json SummaryFields(const RowSummary& summary) { return nlohmann::json(results::ToJson(summary)); }
+nlohmann::json SummaryFields(const RowSummary& summary) {
+  return nlohmann::json(results::ToJson(summary));
+}
 
 ReportInputs ReadReportInputs(const fs::path& in_dir) {
   std::error_code ec;
@@ -272,10 +277,10 @@ ReportInputs ReadReportInputs(const fs::path& in_dir) {
       }
       for (const TableRow& r : t.rows) {
         if (r.summary.runs != expected && r.summary.runs != in.provenance->runs_per_row) {
-          in.warnings.push_back(Rel(in_dir / t.folder / r.dir / "summary.json") + ": runs = " +
-                                std::to_string(r.summary.runs) + " but provenance.json says runs_per_row = " +
-                                std::to_string(expected) + (expected != in.provenance->runs_per_row
-                                                                ? " for stage " + t.folder : std::string()));
+          in.warnings.push_back(
+              Rel(in_dir / t.folder / r.dir / "summary.json") + ": runs = " + std::to_string(r.summary.runs) +
+              " but provenance.json says runs_per_row = " + std::to_string(expected) +
+              (expected != in.provenance->runs_per_row ? " for stage " + t.folder : std::string()));
         }
       }
     }

@@ -1,6 +1,4 @@
 // Table III and the sensitivity section of the report (see table3_internal.h).
-#include "reports/table3_internal.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +11,7 @@
 
 #include "reports/html_escape.h"
 #include "reports/paper_tables_internal.h"
+#include "reports/table3_internal.h"
 #include "reports/text_format_internal.h"
 
 namespace fasp::reports::internal {
@@ -62,7 +61,9 @@ double PaperRate(const PaperTables& paper, const std::string& table, const Table
   return v.contains("hit_rate") && v["hit_rate"].is_number() ? v["hit_rate"].get<double>() / 100.0 : NAN;
 }
 
-double Variance(double p, std::int64_t n) { return n > 0 ? p * (1.0 - p) / static_cast<double>(n) : 0.0; }
+double Variance(double p, std::int64_t n) {
+  return n > 0 ? p * (1.0 - p) / static_cast<double>(n) : 0.0;
+}
 
 void Finish(FactorEffect& f) {
   if (f.pairs.empty()) {
@@ -77,8 +78,10 @@ void Finish(FactorEffect& f) {
     const double floor = 0.5 / static_cast<double>(std::max<std::int64_t>(1, p.from_runs + p.to_runs));
     var += Variance(std::clamp(p.from_rate, floor, 1.0 - floor), p.from_runs) +
            Variance(std::clamp(p.to_rate, floor, 1.0 - floor), p.to_runs);
-    if (std::isfinite(p.paper_from) && std::isfinite(p.paper_to)) paper_sum += p.paper_to - p.paper_from;
-    else paper_all = false;
+    if (std::isfinite(p.paper_from) && std::isfinite(p.paper_to))
+      paper_sum += p.paper_to - p.paper_from;
+    else
+      paper_all = false;
   }
   const double n = static_cast<double>(f.pairs.size());
   f.delta = sum / n;
@@ -179,22 +182,29 @@ void RenderTable3Section(std::ostringstream& o, const ReportInputs& in, const st
   const std::vector<FactorEffect> factors = ComputeTable3(in, paper_tables_text, source_name);
   if (factors.empty()) return;
   o << "<section id=\"table3\"><h2>Table III — direction of each factor's effect on the hit rate</h2>\n"
-       "<p>Each factor compares rows of our tables that differ only in that factor. Δ is the mean over the row "
-       "pairs of (hit rate with − hit rate without); z is the two-proportion z score of the summed difference "
-       "(|z| > 1.96: significant at 5 %). The paper's Δ is computed the same way from its Table II/IV numbers. "
+       "<p>Each factor compares rows of our tables that differ only in that factor. Δ is the mean over the "
+       "row "
+       "pairs of (hit rate with − hit rate without); z is the two-proportion z score of the summed "
+       "difference "
+       "(|z| > 1.96: significant at 5 %). The paper's Δ is computed the same way from its Table II/IV "
+       "numbers. "
        "The verdict compares the sign of our Δ with the direction Table III states.</p>\n"
-       "<div class=\"scroll\"><table class=\"num\"><thead><tr><th class=\"l\">Factor</th><th class=\"l\">Paper</th>"
-       "<th>Paper Δ</th><th>Our Δ</th><th>z</th><th class=\"l\">Verdict</th><th class=\"l\">Row pairs (ours, paper)"
+       "<div class=\"scroll\"><table class=\"num\"><thead><tr><th class=\"l\">Factor</th><th "
+       "class=\"l\">Paper</th>"
+       "<th>Paper Δ</th><th>Our Δ</th><th>z</th><th class=\"l\">Verdict</th><th class=\"l\">Row pairs (ours, "
+       "paper)"
        "</th></tr></thead><tbody>\n";
   for (const auto& f : factors) {
     // Badge colours of the report's stylesheet: met (green), exceeded (red), conservative.
-    const char* cls = f.verdict == "agrees" ? "met" : (f.verdict == "disagrees" ? "exceeded" : "conservative");
-    o << "<tr><td class=\"l label\">" << E(f.factor) << "</td><td class=\"l wrap\">" << E(f.paper_effect) << " — "
-      << E(f.paper_text) << "</td><td>" << Pp(f.paper_delta) << "</td><td>" << Pp(f.delta) << "</td><td>";
+    const char* cls =
+        f.verdict == "agrees" ? "met" : (f.verdict == "disagrees" ? "exceeded" : "conservative");
+    o << "<tr><td class=\"l label\">" << E(f.factor) << "</td><td class=\"l wrap\">" << E(f.paper_effect)
+      << " — " << E(f.paper_text) << "</td><td>" << Pp(f.paper_delta) << "</td><td>" << Pp(f.delta)
+      << "</td><td>";
     char z[32];
     std::snprintf(z, sizeof z, "%.1f", f.z);
-    o << (f.pairs.empty() ? "—" : z) << "</td><td class=\"l\"><span class=\"badge " << cls << "\">" << E(f.verdict)
-      << "</span></td><td class=\"l wrap pairs\">";
+    o << (f.pairs.empty() ? "—" : z) << "</td><td class=\"l\"><span class=\"badge " << cls << "\">"
+      << E(f.verdict) << "</span></td><td class=\"l wrap pairs\">";
     for (const auto& p : f.pairs) {
       o << E(p.label) << ": " << PctOrDash(p.from_rate) << " → " << PctOrDash(p.to_rate);
       if (std::isfinite(p.paper_from) && std::isfinite(p.paper_to)) {
@@ -212,16 +222,26 @@ void RenderRssReadingSection(std::ostringstream& o, const ReportInputs& in) {
   const TableInput* table4 = FindTable(in, "table4");
   if (readings == nullptr && table4 == nullptr) return;
   o << "<section id=\"rss-reading\"><h2>Table IV baseline: which reading of (41)-(44)</h2>\n"
-       "<p>Read literally — the PD command of (44) clipped at −m̄_lower·g with m̄_lower averaged over [s, s_lead] — "
-       "the baseline hits in almost every run of the Table IV scenario. Under occlusion the ice is invisible until "
-       "the lead brakes on it from the ≈32 m gap the initial conditions give; the lead then brakes at its true ice "
-       "friction (≈0.2 g) while the averaged clip holds the ego near the ice lower bound (≈0.135 g), which needs "
-       "≈34 m of gap beyond Δd_min; and while the ego is still on snow the average over [s, s_lead] already contains "
-       "the ice, so it cannot use its snow friction to shed speed, while Δs_min, averaged over mostly snow, asks for "
-       "too small a gap for a stop that happens on ice. Table IV therefore uses the reading consistent with the MPC "
-       "it is compared with and with §VIII's \"(41) reduces (29)-(30) under constant friction\": the clip at the lower "
-       "bound where the ego is (−m_lower(s)·g, as (36)/(40e) hold the MPC) and m̄_lower averaged over the ego's "
-       "stopping stretch of (29). The unclipped PD — braking at the tyre limit, which the MPC may not — is the only "
+       "<p>Read literally — the PD command of (44) clipped at −m̄_lower·g with m̄_lower averaged over [s, "
+       "s_lead] — "
+       "the baseline hits in almost every run of the Table IV scenario. Under occlusion the ice is invisible "
+       "until "
+       "the lead brakes on it from the ≈32 m gap the initial conditions give; the lead then brakes at its "
+       "true ice "
+       "friction (≈0.2 g) while the averaged clip holds the ego near the ice lower bound (≈0.135 g), which "
+       "needs "
+       "≈34 m of gap beyond Δd_min; and while the ego is still on snow the average over [s, s_lead] already "
+       "contains "
+       "the ice, so it cannot use its snow friction to shed speed, while Δs_min, averaged over mostly snow, "
+       "asks for "
+       "too small a gap for a stop that happens on ice. Table IV therefore uses the reading consistent with "
+       "the MPC "
+       "it is compared with and with §VIII's \"(41) reduces (29)-(30) under constant friction\": the clip at "
+       "the lower "
+       "bound where the ego is (−m_lower(s)·g, as (36)/(40e) hold the MPC) and m̄_lower averaged over the "
+       "ego's "
+       "stopping stretch of (29). The unclipped PD — braking at the tyre limit, which the MPC may not — is "
+       "the only "
        "reading that reproduces the paper's 0.6 %. Every reading is a row of the table below "
        "(docs/rss_baseline.md).</p>\n";
   if (readings != nullptr) {
@@ -242,7 +262,8 @@ namespace {
 /// "+12.5 pp [+0.8, +25.4]" from {"difference", "ci95"}; "—" when absent.
 std::string PpInterval(const json& d) {
   if (!d.is_object() || !d.contains("difference") || !d["difference"].is_number() || !d.contains("ci95") ||
-      !d["ci95"].is_array() || d["ci95"].size() != 2 || !d["ci95"][0].is_number() || !d["ci95"][1].is_number()) {
+      !d["ci95"].is_array() || d["ci95"].size() != 2 || !d["ci95"][0].is_number() ||
+      !d["ci95"][1].is_number()) {
     return "—";
   }
   char buf[96];
@@ -263,8 +284,9 @@ int Side(const json& d) {
 }
 
 std::string Integer(const json& v, const char* key) {
-  return v.is_object() && v.contains(key) && v[key].is_number_integer() ? std::to_string(v[key].get<long long>())
-                                                                        : std::string("—");
+  return v.is_object() && v.contains(key) && v[key].is_number_integer()
+             ? std::to_string(v[key].get<long long>())
+             : std::string("—");
 }
 
 std::string Value(const json& p, const json& v) {
@@ -289,16 +311,24 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
     o << "<p class=\"warn\">sensitivity/sensitivity.json is corrupt and was skipped.</p></section>\n";
     return;
   }
-  o << "<p>The hit rate of the ACC scenario (" << E(j.value("base_scenario", "")) << ") against each parameter "
-    << "the paper leaves open, with far fewer runs per point than the tables (the count is in each plot's title), "
+  o << "<p>The hit rate of the ACC scenario (" << E(j.value("base_scenario", ""))
+    << ") against each parameter "
+    << "the paper leaves open, with far fewer runs per point than the tables (the count is in each plot's "
+       "title), "
        "Wilson 95 % intervals in (a). The dotted line marks the value the tables use, the dashed line the "
-       "prescribed risk. Every point runs with the tables' seed, so run k of every point drives the same friction "
-       "realisation and noise: the points are compared run by run, which removes the variation they share and "
-       "resolves differences that the separate intervals of (a) cannot. Panel (b) and the tables below give each "
+       "prescribed risk. Every point runs with the tables' seed, so run k of every point drives the same "
+       "friction "
+       "realisation and noise: the points are compared run by run, which removes the variation they share "
+       "and "
+       "resolves differences that the separate intervals of (a) cannot. Panel (b) and the tables below give "
+       "each "
        "point's paired difference from its own series at the tables' value, with Tango's score interval for "
-       "paired proportions (it does not collapse to a point when every pair agrees); impact speeds are compared "
-       "with a paired t interval over the runs that hit at both. The text under each plot also says whether the "
-       "ordering of the rows that carry the paper's conclusions (lead upper vs mean, camera 60 % vs 100 %, buffer "
+       "paired proportions (it does not collapse to a point when every pair agrees); impact speeds are "
+       "compared "
+       "with a paired t interval over the runs that hit at both. The text under each plot also says whether "
+       "the "
+       "ordering of the rows that carry the paper's conclusions (lead upper vs mean, camera 60 % vs 100 %, "
+       "buffer "
        "vs none) holds at every value, from the same paired comparison; a value where the interval of that "
        "difference contains 0 is reported as not resolved.</p>\n"
        "<div class=\"figs\">\n";
@@ -308,20 +338,25 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
     char chosen[32];
     std::snprintf(chosen, sizeof chosen, "%g", p.value("chosen", 0.0));
     o << "<figure><a href=\"" << E(UrlPath(rel)) << "\"><img src=\"" << E(UrlPath(rel)) << "\" alt=\""
-      << E(p.value("name", "")) << "\"></a><figcaption><span class=\"t\">" << E(p.value("name", "")) << "</span> "
-      << "Used: " << chosen << " " << E(p.value("unit", "")) << " (<code>" << E(p.value("key", "")) << "</code>; "
-      << E(p.value("why", "")) << "). " << E(p.value("message", "")) << "</figcaption></figure>\n";
+      << E(p.value("name", "")) << "\"></a><figcaption><span class=\"t\">" << E(p.value("name", ""))
+      << "</span> "
+      << "Used: " << chosen << " " << E(p.value("unit", "")) << " (<code>" << E(p.value("key", ""))
+      << "</code>; " << E(p.value("why", "")) << "). " << E(p.value("message", ""))
+      << "</figcaption></figure>\n";
   }
   o << "</div>\n";
   o << "<p>Full braking below S*_eff: with the paper's 10 m and S = 10 m the in-horizon stop of §VII-D-2 "
-       "(S*_eff ≤ S) can never run, because full braking takes over first; the 2 m and 5 m points let the MPC "
-       "plan the stop inside its horizon (deterministic V(ρ*) ≤ V_f at the nearest node) for the last metres.</p>\n";
+       "(S*_eff ≤ S) can never run, because full braking takes over first; the 2 m and 5 m points let the "
+       "MPC "
+       "plan the stop inside its horizon (deterministic V(ρ*) ≤ V_f at the nearest node) for the last "
+       "metres.</p>\n";
 
   // Every point against its series at the tables' value.
   o << "<h3>Paired differences from the tables' value</h3>\n"
        "<div class=\"scroll\"><table class=\"num\"><thead><tr>"
        "<th class=\"l\">Series</th><th>Value</th><th>Runs</th><th>Hit rate</th><th>Δ hit rate vs the tables' "
-       "value [95 %]</th><th title=\"runs that hit only at this point / only at the tables' value\">Discordant "
+       "value [95 %]</th><th title=\"runs that hit only at this point / only at the tables' "
+       "value\">Discordant "
        "pairs<br>(here / there)</th><th>Δ impact speed [km/h]<br>[95 %] (pairs)</th></tr></thead><tbody>\n";
   for (const json& p : j["parameters"]) {
     if (!p.contains("series") || !p["series"].is_array()) continue;
@@ -340,16 +375,19 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
           if (sp.contains("difference") && sp["difference"].is_number() && sp.contains("ci95") &&
               sp["ci95"].is_array() && sp["ci95"].size() == 2) {
             std::snprintf(buf, sizeof buf, "%+.1f [%+.1f, %+.1f] (%s)", sp["difference"].get<double>(),
-                          sp["ci95"][0].get<double>(), sp["ci95"][1].get<double>(), Integer(sp, "pairs").c_str());
+                          sp["ci95"][0].get<double>(), sp["ci95"][1].get<double>(),
+                          Integer(sp, "pairs").c_str());
             speed = buf;
           }
         }
         const int side = Side(v);
-        o << "<tr><td class=\"l label\">" << E(s.value("label", "")) << "</td><td>" << E(Value(p, pt.value("value", json()))) << (at_chosen ? " (tables)" : "") << "</td><td>"
+        o << "<tr><td class=\"l label\">" << E(s.value("label", "")) << "</td><td>"
+          << E(Value(p, pt.value("value", json()))) << (at_chosen ? " (tables)" : "") << "</td><td>"
           << Integer(pt, "runs") << "</td><td>" << PctOrDash(pt.value("hit_rate", kNaN)) << "</td><td>"
           << (at_chosen ? std::string("0 (the same runs)") : E(PpInterval(v)))
           << (side != 0 ? std::string(" <span class=\"badge conservative\">differs</span>") : std::string())
-          << "</td><td>" << (v.is_object() ? Integer(v, "point_only") + " / " + Integer(v, "chosen_only") : "—")
+          << "</td><td>"
+          << (v.is_object() ? Integer(v, "point_only") + " / " + Integer(v, "chosen_only") : "—")
           << "</td><td>" << E(speed) << "</td></tr>\n";
       }
     }
@@ -360,7 +398,8 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
   o << "<h3>Ordering of the rows that carry the paper's conclusions</h3>\n"
        "<div class=\"scroll\"><table class=\"num\"><thead><tr>"
        "<th class=\"l\">First − second</th><th>Value</th><th>Pairs</th><th>Δ hit rate [95 %]</th>"
-       "<th title=\"runs that hit only in the first row / only in the second\">Discordant pairs<br>(first / second)"
+       "<th title=\"runs that hit only in the first row / only in the second\">Discordant pairs<br>(first / "
+       "second)"
        "</th><th class=\"l\">At this value</th></tr></thead><tbody>\n";
   std::vector<std::string> verdicts;
   for (const json& p : j["parameters"]) {
@@ -372,11 +411,13 @@ void RenderSensitivitySection(std::ostringstream& o, const ReportInputs& in) {
       << Integer(p, "runs_per_point") << " runs per point</th></tr>\n";
     for (const json& x : ord["points"]) {
       const int side = Side(x);
-      o << "<tr><td class=\"l label\">" << E(ord.value("first", ""))
-        << " − " << E(ord.value("second", "")) << "</td><td>" << E(Value(p, x.value("value", json()))) << "</td><td>"
-        << Integer(x, "pairs") << "</td><td>" << E(PpInterval(x)) << "</td><td>" << Integer(x, "first_only") << " / "
+      o << "<tr><td class=\"l label\">" << E(ord.value("first", "")) << " − " << E(ord.value("second", ""))
+        << "</td><td>" << E(Value(p, x.value("value", json()))) << "</td><td>" << Integer(x, "pairs")
+        << "</td><td>" << E(PpInterval(x)) << "</td><td>" << Integer(x, "first_only") << " / "
         << Integer(x, "second_only") << "</td><td class=\"l\">"
-        << (side < 0 ? "below" : side > 0 ? "above" : "<span class=\"muted\">not resolved</span>")
+        << (side < 0   ? "below"
+            : side > 0 ? "above"
+                       : "<span class=\"muted\">not resolved</span>")
         << "</td></tr>\n";
     }
   }

@@ -1,6 +1,6 @@
-#include "reports/text_format_internal.h"
-
 #include <cstdio>
+
+#include "reports/text_format_internal.h"
 
 namespace fasp::reports::internal {
 

@@ -9,7 +9,9 @@
 namespace fasp::reports::internal {
 
 /// Text escaped for HTML element content and attribute values.
-inline std::string E(std::string_view s) { return HtmlEscape(s); }
+inline std::string E(std::string_view s) {
+  return HtmlEscape(s);
+}
 
 /// v with `decimals` digits after the point; a value that rounds to zero prints without a
 /// minus sign ("-0.0" reads like a sign error).

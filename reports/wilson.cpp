@@ -16,9 +16,12 @@ Verdict RiskVerdict(const Interval& ci, double risk) {
 
 std::string_view VerdictName(Verdict v) {
   switch (v) {
-    case Verdict::kConservative: return "conservative";
-    case Verdict::kMet: return "met";
-    case Verdict::kExceeded: return "exceeded";
+    case Verdict::kConservative:
+      return "conservative";
+    case Verdict::kMet:
+      return "met";
+    case Verdict::kExceeded:
+      return "exceeded";
   }
   return "?";
 }

@@ -1,9 +1,6 @@
 // Atomic file writes with the system's reason in every error (see atomic_file.h). POSIX.
 #include "results/atomic_file.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -11,6 +8,9 @@
 #include <iterator>
 #include <stdexcept>
 #include <string>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include "results/error.h"
 
@@ -35,7 +35,8 @@ void SyncDirectory(const fs::path& dir) {
 }  // namespace
 
 fs::path TemporaryPrefixFor(const fs::path& target) {
-  return target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-");
+  return target.parent_path() /
+         ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-");
 }
 
 void WriteFileAtomic(const fs::path& path, std::string_view content,
@@ -125,7 +126,8 @@ void RequireOutputDir(const fs::path& dir, bool create) {
   }
   fs::create_directory(dir, ec);
   // Another process (an MPI rank) may have created it meanwhile.
-  if (ec && !fs::is_directory(dir)) throw std::invalid_argument(dir.string() + ": cannot create: " + ec.message());
+  if (ec && !fs::is_directory(dir))
+    throw std::invalid_argument(dir.string() + ": cannot create: " + ec.message());
 }
 
 }  // namespace fasp::results

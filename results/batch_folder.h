@@ -16,11 +16,13 @@
 namespace fasp::results {
 
 /// DIR/runs.csv, DIR/summary.json and DIR/timing.json.
-void WriteBatchFolder(const std::filesystem::path& dir, const std::vector<RunRecord>& rows, const McSummary& summary,
-                      const McTiming& timing);
+void WriteBatchFolder(const std::filesystem::path& dir, const std::vector<RunRecord>& rows,
+                      const McSummary& summary, const McTiming& timing);
 /// A shard's DIR/records.csv (the records text) and DIR/timing.json.
-void WriteShardBatchFolder(const std::filesystem::path& dir, const std::string& records, const McTiming& timing);
+void WriteShardBatchFolder(const std::filesystem::path& dir, const std::string& records,
+                           const McTiming& timing);
 /// DIR/table.csv, DIR/table.json and DIR/table_timing.json.
-void WriteSweepTableFiles(const std::filesystem::path& dir, const SweepTable& table, const SweepTiming& timing);
+void WriteSweepTableFiles(const std::filesystem::path& dir, const SweepTable& table,
+                          const SweepTiming& timing);
 
 }  // namespace fasp::results

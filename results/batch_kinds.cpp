@@ -3,7 +3,9 @@
 
 namespace fasp::results {
 
-const char* ToString(Mode mode) { return mode == Mode::kAeb ? "aeb" : "acc"; }
+const char* ToString(Mode mode) {
+  return mode == Mode::kAeb ? "aeb" : "acc";
+}
 
 std::optional<Mode> ParseMode(std::string_view text) {
   for (Mode m : kModes) {
@@ -12,7 +14,9 @@ std::optional<Mode> ParseMode(std::string_view text) {
   return std::nullopt;
 }
 
-const char* ToString(ControllerKind kind) { return kind == ControllerKind::kMpc ? "mpc" : "rss_baseline"; }
+const char* ToString(ControllerKind kind) {
+  return kind == ControllerKind::kMpc ? "mpc" : "rss_baseline";
+}
 
 std::optional<ControllerKind> ParseControllerKind(std::string_view text) {
   for (ControllerKind k : kControllerKinds) {

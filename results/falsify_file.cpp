@@ -24,7 +24,8 @@ nlohmann::ordered_json Number(double v) {
 
 }  // namespace
 
-std::string FalsifySearchCsv(const std::vector<std::string>& names, const std::vector<FalsifyCandidateRow>& rows) {
+std::string FalsifySearchCsv(const std::vector<std::string>& names,
+                             const std::vector<FalsifyCandidateRow>& rows) {
   std::string out = "method,iteration,candidate,runs_spent,batch_seed";
   for (const std::string& n : names) out += ',' + n;
   out += ",runs,failed,hits,hit_rate,hit_over_risk,objective,robustness\n";
@@ -33,8 +34,9 @@ std::string FalsifySearchCsv(const std::vector<std::string>& names, const std::v
            std::to_string(r.runs_spent) + ',' + std::to_string(r.batch_seed);
     for (const std::string& p : r.parameters) out += ',' + p;
     const double rate = r.runs > 0 ? static_cast<double>(r.hits) / r.runs : std::nan("");
-    out += ',' + std::to_string(r.runs) + ',' + std::to_string(r.failed) + ',' + std::to_string(r.hits) + ',' +
-           ExactOrEmpty(rate) + ',' + ExactOrEmpty(rate / r.risk) + ',' + ExactOrEmpty(r.objective) + ',' + ExactOrEmpty(r.robustness) + '\n';
+    out += ',' + std::to_string(r.runs) + ',' + std::to_string(r.failed) + ',' + std::to_string(r.hits) +
+           ',' + ExactOrEmpty(rate) + ',' + ExactOrEmpty(rate / r.risk) + ',' + ExactOrEmpty(r.objective) +
+           ',' + ExactOrEmpty(r.robustness) + '\n';
   }
   return out;
 }
@@ -61,10 +63,12 @@ nlohmann::ordered_json ToJson(const FalsifySummary& s) {
   search["elite_fraction"] = s.elite_fraction;
   search["smoothing"] = s.smoothing;
   search["objective"] =
-      "(hits + alpha) / ((runs + 1) alpha): the posterior mean of the hit rate under a Beta(alpha, 1 - alpha) prior, "
+      "(hits + alpha) / ((runs + 1) alpha): the posterior mean of the hit rate under a Beta(alpha, 1 - "
+      "alpha) prior, "
       "over alpha";
   search["tie_break"] =
-      "robustness q_alpha(margin_J_per_kg) / (0.5 V_0^2), the ceil(alpha n)-th smallest margin of the candidate's n "
+      "robustness q_alpha(margin_J_per_kg) / (0.5 V_0^2), the ceil(alpha n)-th smallest margin of the "
+      "candidate's n "
       "runs (<= 0 exactly when at least ceil(alpha n) of them hit); smaller first";
   j["search"] = std::move(search);
   nlohmann::ordered_json searches = nlohmann::ordered_json::array();
@@ -78,8 +82,9 @@ nlohmann::ordered_json ToJson(const FalsifySummary& s) {
     o["best_objective"] = Number(m.best_objective);
     o["runs_to_best"] = m.runs_to_best;
     o["exceedances"] = m.exceedances;
-    o["runs_to_first_exceedance"] =
-        m.runs_to_first_exceedance ? nlohmann::ordered_json(*m.runs_to_first_exceedance) : nlohmann::ordered_json();
+    o["runs_to_first_exceedance"] = m.runs_to_first_exceedance
+                                        ? nlohmann::ordered_json(*m.runs_to_first_exceedance)
+                                        : nlohmann::ordered_json();
     searches.push_back(std::move(o));
   }
   j["searches"] = std::move(searches);
@@ -95,8 +100,10 @@ nlohmann::ordered_json ToJson(const FalsifySummary& s) {
     nlohmann::ordered_json params;
     for (const auto& [k, v] : w.parameters) params[k] = v;
     o["parameters"] = std::move(params);
-    o["search"] = {
-        {"runs", w.runs}, {"hits", w.hits}, {"objective", Number(w.objective)}, {"robustness", Number(w.robustness)}};
+    o["search"] = {{"runs", w.runs},
+                   {"hits", w.hits},
+                   {"objective", Number(w.objective)},
+                   {"robustness", Number(w.robustness)}};
     nlohmann::ordered_json v;
     v["method"] = w.verified.method;
     v["runs"] = w.verified.runs;

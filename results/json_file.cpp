@@ -1,9 +1,9 @@
 // Reading JSON results files with file/key/position in every error (see json_file.h).
+#include "results/json_file.h"
+
 #include <cmath>
 #include <fstream>
 #include <iterator>
-
-#include "results/json_file.h"
 
 #include "results/error.h"
 
@@ -27,8 +27,7 @@ json ParseJson(const std::string& text, const fs::path& file) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
-    throw FileError(file.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " +
-                      e.what());
+    throw FileError(file.string() + ": invalid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
   }
 }
 
@@ -36,8 +35,8 @@ json ReadJsonFile(const fs::path& file, json::value_t kind) {
   json j = ParseJson(ReadTextFile(file), file);
   if (j.type() != kind) {
     throw FileError(file.string() + ": expected a JSON " +
-                      (kind == json::value_t::array ? "array" : "object") + " at the top level, found " +
-                      j.type_name());
+                    (kind == json::value_t::array ? "array" : "object") + " at the top level, found " +
+                    j.type_name());
   }
   return j;
 }
@@ -59,9 +58,10 @@ nlohmann::ordered_json ReadOrderedJsonFile(const fs::path& file) {
 Fields::Fields(const json& obj, fs::path file, std::string prefix)
     : obj_(obj), file_(std::move(file)), prefix_(std::move(prefix)) {
   if (!obj_.is_object()) {
-    throw FileError(file_.string() + ": " + (prefix_.empty() ? std::string("top level") :
-                      "'" + prefix_.substr(0, prefix_.size() - 1) + "'") +
-                      ": expected an object, found " + obj_.type_name());
+    throw FileError(
+        file_.string() + ": " +
+        (prefix_.empty() ? std::string("top level") : "'" + prefix_.substr(0, prefix_.size() - 1) + "'") +
+        ": expected an object, found " + obj_.type_name());
   }
 }
 
@@ -69,7 +69,9 @@ void Fields::Fail(const std::string& key, const std::string& what) const {
   throw FileError(file_.string() + ": key '" + prefix_ + key + "': " + what);
 }
 
-bool Fields::Has(const char* key) const { return obj_.contains(key); }
+bool Fields::Has(const char* key) const {
+  return obj_.contains(key);
+}
 
 const json& Fields::Get(const char* key) const {
   const auto it = obj_.find(key);
@@ -137,7 +139,7 @@ Fields Fields::Element(const char* key, std::size_t index) const {
   if (index >= arr.size()) Fail(key, "index out of range");
   if (!arr[index].is_object()) {
     throw FileError(file_.string() + ": key '" + where + "': expected an object, found " +
-                      arr[index].type_name());
+                    arr[index].type_name());
   }
   return Fields(arr[index], file_, where + ".");
 }

@@ -15,7 +15,9 @@ namespace {
 using OJson = nlohmann::ordered_json;
 constexpr double kKph = 3.6;
 
-OJson OrNull(const std::optional<double>& v) { return v ? OJson(*v) : OJson(nullptr); }
+OJson OrNull(const std::optional<double>& v) {
+  return v ? OJson(*v) : OJson(nullptr);
+}
 
 std::optional<double> MeanOf(const std::vector<double>& v) {
   if (v.empty()) return std::nullopt;
@@ -66,7 +68,8 @@ OJson ToJson(const BatchInfo& b) {
   return j;
 }
 
-BatchInfo BatchInfoFromJson(const OJson& ordered, const std::filesystem::path& file, const std::string& prefix) {
+BatchInfo BatchInfoFromJson(const OJson& ordered, const std::filesystem::path& file,
+                            const std::string& prefix) {
   const nlohmann::json j(ordered);
   const Fields f(j, file, prefix);
   BatchInfo b;
@@ -224,7 +227,8 @@ McSummary McSummaryFromJson(const nlohmann::ordered_json& ordered, const std::fi
   }
   s.hit_rate = f.Number("hit_rate");
   const nlohmann::json& ci = f.Array("hit_rate_ci95");
-  if (ci.size() != 2 || !ci[0].is_number() || !ci[1].is_number()) f.Fail("hit_rate_ci95", "expected [lo, hi], two numbers");
+  if (ci.size() != 2 || !ci[0].is_number() || !ci[1].is_number())
+    f.Fail("hit_rate_ci95", "expected [lo, hi], two numbers");
   s.hit_rate_ci95 = {ci[0].get<double>(), ci[1].get<double>()};
   s.risk = f.Number("risk");
   s.braking_model = f.StringOr("braking_model", "");
@@ -253,7 +257,8 @@ McSummary McSummaryFromJson(const nlohmann::ordered_json& ordered, const std::fi
     const nlohmann::json& list = f.Array("failed_runs");
     for (std::size_t i = 0; i < list.size(); ++i) {
       const Fields e = f.Element("failed_runs", i);
-      s.failed_runs.push_back({static_cast<int>(e.Integer("run_index")), e.Unsigned("seed"), e.String("error")});
+      s.failed_runs.push_back(
+          {static_cast<int>(e.Integer("run_index")), e.Unsigned("seed"), e.String("error")});
     }
   }
   f.Object("parameters");
@@ -267,7 +272,8 @@ McSummary ReadMcSummary(const std::filesystem::path& file) {
 
 std::string McSummary::BriefReport() const {
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%s: %lld runs, %lld hits, hit rate %.2f %% (95 %% CI %.2f–%.2f %%) at risk %.2f %%",
+  std::snprintf(buf, sizeof buf,
+                "%s: %lld runs, %lld hits, hit rate %.2f %% (95 %% CI %.2f–%.2f %%) at risk %.2f %%",
                 name.c_str(), static_cast<long long>(runs), static_cast<long long>(hits), 100 * hit_rate,
                 100 * hit_rate_ci95.lo, 100 * hit_rate_ci95.hi, 100 * risk);
   std::string out = buf;

@@ -26,7 +26,8 @@ OJson ToJson(const McTiming& t) {
   return j;
 }
 
-McTiming McTimingFromJson(const OJson& ordered, const std::filesystem::path& file, const std::string& prefix) {
+McTiming McTimingFromJson(const OJson& ordered, const std::filesystem::path& file,
+                          const std::string& prefix) {
   const nlohmann::json j(ordered);
   const Fields f(j, file, prefix);
   McTiming t;
@@ -45,7 +46,9 @@ McTiming McTimingFromJson(const OJson& ordered, const std::filesystem::path& fil
   return t;
 }
 
-McTiming ReadMcTiming(const std::filesystem::path& file) { return McTimingFromJson(ReadOrderedJsonFile(file), file); }
+McTiming ReadMcTiming(const std::filesystem::path& file) {
+  return McTimingFromJson(ReadOrderedJsonFile(file), file);
+}
 
 std::string McTiming::BriefReport() const {
   char buf[160];

@@ -40,17 +40,18 @@ double BetaContinuedFraction(double a, double b, double x) {
 double RegularizedIncompleteBeta(double a, double b, double x) {
   if (x <= 0.0) return 0.0;
   if (x >= 1.0) return 1.0;
-  const double log_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) +
-                           b * std::log1p(-x);
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   if (x < (a + 1.0) / (a + b + 2.0)) return std::exp(log_front) * BetaContinuedFraction(a, b, x) / a;
   return 1.0 - std::exp(log_front) * BetaContinuedFraction(b, a, 1.0 - x) / b;
 }
 
 void CheckCounts(const PairedCounts& k) {
   if (k.both < 0 || k.first_only < 0 || k.second_only < 0 || k.neither < 0 || k.n() == 0) {
-    throw std::invalid_argument("PairedProportionDifference: counts must be >= 0 with at least one pair, got " +
-                                std::to_string(k.both) + ", " + std::to_string(k.first_only) + ", " +
-                                std::to_string(k.second_only) + ", " + std::to_string(k.neither));
+    throw std::invalid_argument(
+        "PairedProportionDifference: counts must be >= 0 with at least one pair, got " +
+        std::to_string(k.both) + ", " + std::to_string(k.first_only) + ", " + std::to_string(k.second_only) +
+        ", " + std::to_string(k.neither));
   }
 }
 
@@ -76,7 +77,8 @@ double TangoScore(const PairedCounts& counts, double delta) {
 Difference PairedProportionDifference(const PairedCounts& counts, double z) {
   CheckCounts(counts);
   if (!(z > 0.0) || !std::isfinite(z)) {
-    throw std::invalid_argument("PairedProportionDifference: z must be finite and > 0, got " + std::to_string(z));
+    throw std::invalid_argument("PairedProportionDifference: z must be finite and > 0, got " +
+                                std::to_string(z));
   }
   Difference out;
   out.n = counts.n();
@@ -106,7 +108,8 @@ double StudentTCdf(double t, double dof) {
 }
 
 double StudentTQuantile(double p, double dof) {
-  if (!(p > 0.0 && p < 1.0)) throw std::invalid_argument("StudentTQuantile: p must be in (0, 1), got " + std::to_string(p));
+  if (!(p > 0.0 && p < 1.0))
+    throw std::invalid_argument("StudentTQuantile: p must be in (0, 1), got " + std::to_string(p));
   if (!(dof > 0.0) || !std::isfinite(dof)) {
     throw std::invalid_argument("StudentTQuantile: dof must be finite and > 0, got " + std::to_string(dof));
   }
@@ -114,7 +117,9 @@ double StudentTQuantile(double p, double dof) {
   if (p < 0.5) return -StudentTQuantile(1.0 - p, dof);
   // The upper tail from its own side (1 − CDF loses digits as p → 1).
   const double tail = 1.0 - p;
-  auto upper_tail = [&](double t) { return 0.5 * RegularizedIncompleteBeta(0.5 * dof, 0.5, dof / (dof + t * t)); };
+  auto upper_tail = [&](double t) {
+    return 0.5 * RegularizedIncompleteBeta(0.5 * dof, 0.5, dof / (dof + t * t));
+  };
   double lo = 0.0, hi = 1.0;
   while (upper_tail(hi) > tail) {
     lo = hi;
@@ -139,10 +144,10 @@ PairedRuns PairRuns(std::span<const RunRecord> first, std::span<const RunRecord>
     const RunRecord& a = first[i];
     const RunRecord& b = second[i];
     if (a.run_index != b.run_index || a.seed != b.seed) {
-      throw std::invalid_argument("PairRuns: record " + std::to_string(i) + " is run " + std::to_string(a.run_index) +
-                                  " (seed " + std::to_string(a.seed) + ") in one batch and run " +
-                                  std::to_string(b.run_index) + " (seed " + std::to_string(b.seed) +
-                                  ") in the other");
+      throw std::invalid_argument("PairRuns: record " + std::to_string(i) + " is run " +
+                                  std::to_string(a.run_index) + " (seed " + std::to_string(a.seed) +
+                                  ") in one batch and run " + std::to_string(b.run_index) + " (seed " +
+                                  std::to_string(b.seed) + ") in the other");
     }
     if (a.status != RunStatus::kOk || b.status != RunStatus::kOk) continue;
     const bool ha = a.metrics.hit, hb = b.metrics.hit;
@@ -160,7 +165,8 @@ Difference PairedMeanDifference(std::span<const double> differences, double leve
                                 std::to_string(differences.size()));
   }
   if (!(level > 0.0 && level < 1.0)) {
-    throw std::invalid_argument("PairedMeanDifference: level must be in (0, 1), got " + std::to_string(level));
+    throw std::invalid_argument("PairedMeanDifference: level must be in (0, 1), got " +
+                                std::to_string(level));
   }
   double sum = 0.0;
   for (double d : differences) {

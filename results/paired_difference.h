@@ -34,7 +34,7 @@ struct PairedCounts {
 struct Difference {
   double estimate = 0.0;  // first − second
   Interval ci{0.0, 0.0};
-  std::int64_t n = 0;     // pairs
+  std::int64_t n = 0;  // pairs
 };
 
 /// p_first − p_second = (b − c)/n with Tango's score interval at normal quantile z: the set

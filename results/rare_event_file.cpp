@@ -24,7 +24,8 @@ nlohmann::ordered_json ToJson(const ProbabilityEstimate& e) {
   nlohmann::ordered_json j;
   j["p"] = e.p;
   j["ci95"] = {e.lo, e.hi};
-  j["relative_error"] = e.relative_error ? nlohmann::ordered_json(*e.relative_error) : nlohmann::ordered_json();
+  j["relative_error"] =
+      e.relative_error ? nlohmann::ordered_json(*e.relative_error) : nlohmann::ordered_json();
   j["effective_sample_size"] = e.effective_sample_size;
   j["hits"] = e.hits;
   return j;
@@ -37,7 +38,8 @@ nlohmann::ordered_json ToJson(const RareEventSummary& s) {
   j["method"] = s.method;
   j["hit_probability"] = s.hit.p;
   j["ci95"] = {s.hit.lo, s.hit.hi};
-  j["relative_error"] = s.hit.relative_error ? nlohmann::ordered_json(*s.hit.relative_error) : nlohmann::ordered_json();
+  j["relative_error"] =
+      s.hit.relative_error ? nlohmann::ordered_json(*s.hit.relative_error) : nlohmann::ordered_json();
   j["runs"] = s.runs;
   j["effective_sample_size"] = s.hit.effective_sample_size;
   j["hits"] = s.hit.hits;
@@ -56,7 +58,10 @@ nlohmann::ordered_json ToJson(const RareEventSummary& s) {
   proposal["final_shift"] = s.final_shift;
   nlohmann::ordered_json levels = nlohmann::ordered_json::array();
   for (const RareEventLevel& l : s.levels) {
-    levels.push_back({{"level_J_per_kg", l.level_J_per_kg}, {"runs", l.runs}, {"elite", l.elite}, {"hits", l.hits},
+    levels.push_back({{"level_J_per_kg", l.level_J_per_kg},
+                      {"runs", l.runs},
+                      {"elite", l.elite},
+                      {"hits", l.hits},
                       {"shift_after", l.shift_after}});
   }
   proposal["levels"] = std::move(levels);
@@ -65,7 +70,8 @@ nlohmann::ordered_json ToJson(const RareEventSummary& s) {
   return j;
 }
 
-nlohmann::ordered_json RareEventTableJson(const std::string& name, const std::vector<RareEventTableRow>& rows) {
+nlohmann::ordered_json RareEventTableJson(const std::string& name,
+                                          const std::vector<RareEventTableRow>& rows) {
   nlohmann::ordered_json j;
   j["name"] = name;
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
@@ -87,10 +93,11 @@ std::string RareEventTableCsv(const std::vector<RareEventTableRow>& rows) {
       "friction_hit_probability,controller_hit_probability,converged\n";
   for (const RareEventTableRow& r : rows) {
     const RareEventSummary& s = r.summary;
-    out += '"' + r.label + "\"," + Exact(s.batch.risk) + ',' + s.method + ',' + Exact(s.hit.p) + ',' + Exact(s.hit.lo) +
-           ',' + Exact(s.hit.hi) + ',' + (s.hit.relative_error ? Exact(*s.hit.relative_error) : std::string()) + ',' +
-           std::to_string(s.runs) + ',' + Exact(s.hit.effective_sample_size) + ',' + Exact(s.friction_hit.p) + ',' +
-           Exact(s.controller_hit.p) + ',' + (s.converged ? "1" : "0") + '\n';
+    out += '"' + r.label + "\"," + Exact(s.batch.risk) + ',' + s.method + ',' + Exact(s.hit.p) + ',' +
+           Exact(s.hit.lo) + ',' + Exact(s.hit.hi) + ',' +
+           (s.hit.relative_error ? Exact(*s.hit.relative_error) : std::string()) + ',' +
+           std::to_string(s.runs) + ',' + Exact(s.hit.effective_sample_size) + ',' + Exact(s.friction_hit.p) +
+           ',' + Exact(s.controller_hit.p) + ',' + (s.converged ? "1" : "0") + '\n';
   }
   return out;
 }
@@ -101,8 +108,8 @@ std::string RareEventRunsCsv(const std::vector<RareEventRow>& rows) {
     out += r.stage + ',' + std::to_string(r.run_index) + ',' + std::to_string(r.seed) + ',' +
            (r.ok ? "ok" : "failed") + ',';
     if (r.ok) {
-      out += std::string(r.hit ? "1" : "0") + ',' + (r.friction_event ? "1" : "0") + ',' + Exact(r.margin_J_per_kg) + ',' +
-             Exact(r.log_weight) + ',' + Exact(std::exp(r.log_weight));
+      out += std::string(r.hit ? "1" : "0") + ',' + (r.friction_event ? "1" : "0") + ',' +
+             Exact(r.margin_J_per_kg) + ',' + Exact(r.log_weight) + ',' + Exact(std::exp(r.log_weight));
     } else {
       out += ",,,,";
     }
@@ -160,8 +167,10 @@ std::vector<RareEventTableEntry> ReadRareEventTable(const std::filesystem::path&
       e.risk = r.at("risk").get<double>();
       e.runs = r.at("runs").get<int>();
       e.converged = r.at("converged").get<bool>();
-      nlohmann::json hit = {{"p", r.at("hit_probability")}, {"ci95", r.at("ci95")},
-                            {"relative_error", r.at("relative_error")}, {"hits", r.at("hits")}};
+      nlohmann::json hit = {{"p", r.at("hit_probability")},
+                            {"ci95", r.at("ci95")},
+                            {"relative_error", r.at("relative_error")},
+                            {"hits", r.at("hits")}};
       e.hit = EstimateFromJson(hit, file.string() + ": hit_probability");
       e.friction_hit = EstimateFromJson(r.at("friction_hit"), file.string() + ": friction_hit");
       e.controller_hit = EstimateFromJson(r.at("controller_hit"), file.string() + ": controller_hit");

@@ -53,7 +53,8 @@ struct RareEventTableRow {
 
 nlohmann::ordered_json ToJson(const ProbabilityEstimate& e);
 /// table.json: {"name", "rows": [{label, dir, <the row's rare_event.json>}]}.
-nlohmann::ordered_json RareEventTableJson(const std::string& name, const std::vector<RareEventTableRow>& rows);
+nlohmann::ordered_json RareEventTableJson(const std::string& name,
+                                          const std::vector<RareEventTableRow>& rows);
 /// table.csv: one line a row (risk, the estimate, its interval, friction and controller hits).
 std::string RareEventTableCsv(const std::vector<RareEventTableRow>& rows);
 nlohmann::ordered_json ToJson(const RareEventSummary& s);

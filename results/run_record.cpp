@@ -87,7 +87,8 @@ bool ParseCount(const std::string& s, int* out) {
 // Checkpoint extension: the fallback reasons ride as one trailing field "p/i/l/n/o".
 std::string ReasonsField(const FallbackReasons& w) {
   return std::to_string(w.proven_infeasible) + "/" + std::to_string(w.solver_infeasible) + "/" +
-         std::to_string(w.iteration_limit) + "/" + std::to_string(w.non_finite) + "/" + std::to_string(w.other);
+         std::to_string(w.iteration_limit) + "/" + std::to_string(w.non_finite) + "/" +
+         std::to_string(w.other);
 }
 
 std::optional<FallbackReasons> ParseReasonsField(const std::string& f) {
@@ -159,7 +160,9 @@ RunMetrics FailedRunMetrics() {
   return m;
 }
 
-const char* ToString(RunStatus status) { return status == RunStatus::kOk ? "ok" : "failed"; }
+const char* ToString(RunStatus status) {
+  return status == RunStatus::kOk ? "ok" : "failed";
+}
 
 std::optional<RunStatus> ParseRunStatus(std::string_view text) {
   if (text == "ok") return RunStatus::kOk;
@@ -172,7 +175,8 @@ bool SameRecord(const RunRecord& a, const RunRecord& b) {
   const RunMetrics& y = b.metrics;
   return a.run_index == b.run_index && a.seed == b.seed && a.status == b.status && a.error == b.error &&
          x.hit == y.hit && SameDouble(x.pre_braking_speed_mps, y.pre_braking_speed_mps) &&
-         SameDouble(x.impact_speed_mps, y.impact_speed_mps) && SameDouble(x.pre_braking_gap_m, y.pre_braking_gap_m) &&
+         SameDouble(x.impact_speed_mps, y.impact_speed_mps) &&
+         SameDouble(x.pre_braking_gap_m, y.pre_braking_gap_m) &&
          SameDouble(x.friction_bound, y.friction_bound) && SameDouble(x.true_mu_min, y.true_mu_min) &&
          SameDouble(x.true_mu_mean, y.true_mu_mean) && SameDouble(x.rms_jerk_mps3, y.rms_jerk_mps3) &&
          SameDouble(x.p95_abs_jerk_mps3, y.p95_abs_jerk_mps3) && x.solver_failures == y.solver_failures &&
@@ -186,22 +190,32 @@ bool SameRecord(const RunRecord& a, const RunRecord& b) {
 
 const char* ToString(ControlMode mode) {
   switch (mode) {
-    case ControlMode::kTail: return "tail";
-    case ControlMode::kInHorizonStop: return "in_horizon_stop";
-    case ControlMode::kFullBraking: return "full_braking";
-    case ControlMode::kRss: return "rss";
+    case ControlMode::kTail:
+      return "tail";
+    case ControlMode::kInHorizonStop:
+      return "in_horizon_stop";
+    case ControlMode::kFullBraking:
+      return "full_braking";
+    case ControlMode::kRss:
+      return "rss";
   }
   return "tail";
 }
 
 const char* ToString(SolverStatus status) {
   switch (status) {
-    case SolverStatus::kNone: return "none";
-    case SolverStatus::kSolved: return "solved";
-    case SolverStatus::kInfeasible: return "infeasible";
-    case SolverStatus::kIterationLimit: return "iteration_limit";
-    case SolverStatus::kNonFinite: return "non_finite";
-    case SolverStatus::kFailure: return "failure";
+    case SolverStatus::kNone:
+      return "none";
+    case SolverStatus::kSolved:
+      return "solved";
+    case SolverStatus::kInfeasible:
+      return "infeasible";
+    case SolverStatus::kIterationLimit:
+      return "iteration_limit";
+    case SolverStatus::kNonFinite:
+      return "non_finite";
+    case SolverStatus::kFailure:
+      return "failure";
   }
   return "none";
 }
@@ -214,11 +228,12 @@ const char* RunsCsvHeader() {
 
 std::string RunsCsvLine(const RunRecord& r) {
   const RunMetrics& m = r.metrics;
-  std::string o = std::to_string(r.run_index) + ',' + std::to_string(r.seed) + ',' + Fmt(m.true_mu_min) + ',' +
-                  Fmt(m.true_mu_mean) + ',' + (m.hit ? "1" : "0") + ',' + Fmt(m.pre_braking_speed_mps * kKphPerMps) +
-                  ',' + Fmt(m.impact_speed_mps * kKphPerMps) + ',' + Fmt(m.pre_braking_gap_m) + ',' +
-                  Fmt(m.friction_bound) + ',' + Fmt(m.rms_jerk_mps3) + ',' + Fmt(m.p95_abs_jerk_mps3) + ',' +
-                  std::to_string(m.solver_failures) + ',' + std::to_string(m.fallback_steps);
+  std::string o = std::to_string(r.run_index) + ',' + std::to_string(r.seed) + ',' + Fmt(m.true_mu_min) +
+                  ',' + Fmt(m.true_mu_mean) + ',' + (m.hit ? "1" : "0") + ',' +
+                  Fmt(m.pre_braking_speed_mps * kKphPerMps) + ',' + Fmt(m.impact_speed_mps * kKphPerMps) +
+                  ',' + Fmt(m.pre_braking_gap_m) + ',' + Fmt(m.friction_bound) + ',' + Fmt(m.rms_jerk_mps3) +
+                  ',' + Fmt(m.p95_abs_jerk_mps3) + ',' + std::to_string(m.solver_failures) + ',' +
+                  std::to_string(m.fallback_steps);
   o += ',';
   o += ToString(r.status);
   o += ',' + Fmt(m.braking_work_true_J_per_kg, "%.4f") + ',' + Fmt(m.braking_work_quantile_J_per_kg, "%.4f") +
@@ -250,7 +265,8 @@ std::vector<RunRecord> ParseRunsCsv(const std::string& text, const std::filesyst
     pos = end + 1;
     ++line_no;
     if (line_no == 1) {
-      if (line != RunsCsvHeader()) fail("not the runs.csv header of this fasp version: '" + line.substr(0, 200) + "'");
+      if (line != RunsCsvHeader())
+        fail("not the runs.csv header of this fasp version: '" + line.substr(0, 200) + "'");
       continue;
     }
     const std::vector<std::string> f = Split(line);
@@ -262,16 +278,18 @@ std::vector<RunRecord> ParseRunsCsv(const std::string& text, const std::filesyst
     auto status = ParseRunStatus(f[13]);
     if (!ParseInt(f[0], 0, std::numeric_limits<int>::max(), &index)) fail("run_index '" + f[0] + "'");
     if (!ParseU64(f[1], &r.seed)) fail("seed '" + f[1] + "'");
-    if (!ParseDouble(f[2], &m.true_mu_min) || !ParseDouble(f[3], &m.true_mu_mean)) fail("true_mu: not a number");
+    if (!ParseDouble(f[2], &m.true_mu_min) || !ParseDouble(f[3], &m.true_mu_mean))
+      fail("true_mu: not a number");
     if (!ParseFlag(f[4], &m.hit)) fail("hit '" + f[4] + "' is not 0 or 1");
-    if (!ParseDouble(f[5], &pre_kph) || !ParseDouble(f[6], &impact_kph) || !ParseDouble(f[7], &m.pre_braking_gap_m) ||
-        !ParseDouble(f[8], &m.friction_bound) || !ParseDouble(f[9], &m.rms_jerk_mps3) ||
-        !ParseDouble(f[10], &m.p95_abs_jerk_mps3))
+    if (!ParseDouble(f[5], &pre_kph) || !ParseDouble(f[6], &impact_kph) ||
+        !ParseDouble(f[7], &m.pre_braking_gap_m) || !ParseDouble(f[8], &m.friction_bound) ||
+        !ParseDouble(f[9], &m.rms_jerk_mps3) || !ParseDouble(f[10], &m.p95_abs_jerk_mps3))
       fail("a metric (columns 6-11) is not a number");
     if (!ParseCount(f[11], &m.solver_failures) || !ParseCount(f[12], &m.fallback_steps))
       fail("solver_failures/fallback_steps: not a count");
     if (!status) fail("status '" + f[13] + "' is not ok or failed");
-    if (!ParseDouble(f[14], &m.braking_work_true_J_per_kg) || !ParseDouble(f[15], &m.braking_work_quantile_J_per_kg))
+    if (!ParseDouble(f[14], &m.braking_work_true_J_per_kg) ||
+        !ParseDouble(f[15], &m.braking_work_quantile_J_per_kg))
       fail("braking work: not a number");
     if (!ParseFlag(f[16], &m.friction_event)) fail("friction_event '" + f[16] + "' is not 0 or 1");
     r.run_index = static_cast<int>(index);
@@ -288,7 +306,8 @@ std::vector<RunRecord> ParseRunsCsv(const std::string& text, const std::filesyst
 
 std::vector<RunRecord> ReadRunsCsv(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw FileError(file.string() + ": " + (std::filesystem::exists(file) ? "cannot be read" : "missing"));
+  if (!in)
+    throw FileError(file.string() + ": " + (std::filesystem::exists(file) ? "cannot be read" : "missing"));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   return ParseRunsCsv(text, file);
 }
@@ -297,13 +316,14 @@ std::string CheckpointLine(const RunRecord& r) {
   const RunMetrics& m = r.metrics;
   const char* f = "%.17g";
   return std::to_string(r.run_index) + ',' + std::to_string(r.seed) + ',' + (m.hit ? "1" : "0") + ',' +
-         Fmt(m.pre_braking_speed_mps, f) + ',' + Fmt(m.impact_speed_mps, f) + ',' + Fmt(m.pre_braking_gap_m, f) +
-         ',' + Fmt(m.friction_bound, f) + ',' + Fmt(m.true_mu_min, f) + ',' + Fmt(m.true_mu_mean, f) + ',' +
-         Fmt(m.rms_jerk_mps3, f) + ',' + Fmt(m.p95_abs_jerk_mps3, f) + ',' + std::to_string(m.solver_failures) +
-         ',' + std::to_string(m.fallback_steps) + ',' + Fmt(m.solve_time_s_total, f) + ',' +
-         Fmt(m.braking_work_true_J_per_kg, f) + ',' + Fmt(m.braking_work_quantile_J_per_kg, f) + ',' +
-         (m.friction_event ? "1" : "0") + ',' + ReasonsField(m.fallback_reasons) + ',' + Fmt(m.margin_J_per_kg, f) +
-         ',' + Fmt(m.cruise_time_gap_s, f);
+         Fmt(m.pre_braking_speed_mps, f) + ',' + Fmt(m.impact_speed_mps, f) + ',' +
+         Fmt(m.pre_braking_gap_m, f) + ',' + Fmt(m.friction_bound, f) + ',' + Fmt(m.true_mu_min, f) + ',' +
+         Fmt(m.true_mu_mean, f) + ',' + Fmt(m.rms_jerk_mps3, f) + ',' + Fmt(m.p95_abs_jerk_mps3, f) + ',' +
+         std::to_string(m.solver_failures) + ',' + std::to_string(m.fallback_steps) + ',' +
+         Fmt(m.solve_time_s_total, f) + ',' + Fmt(m.braking_work_true_J_per_kg, f) + ',' +
+         Fmt(m.braking_work_quantile_J_per_kg, f) + ',' + (m.friction_event ? "1" : "0") + ',' +
+         ReasonsField(m.fallback_reasons) + ',' + Fmt(m.margin_J_per_kg, f) + ',' +
+         Fmt(m.cruise_time_gap_s, f);
 }
 
 std::optional<RunRecord> ParseCheckpointLine(const std::string& line) {
@@ -319,9 +339,9 @@ std::optional<RunRecord> ParseCheckpointLine(const std::string& line) {
             ParseDouble(f[8], &m.true_mu_mean) && ParseDouble(f[9], &m.rms_jerk_mps3) &&
             ParseDouble(f[10], &m.p95_abs_jerk_mps3) && ParseCount(f[11], &m.solver_failures) &&
             ParseCount(f[12], &m.fallback_steps) && ParseDouble(f[13], &m.solve_time_s_total) &&
-            ParseDouble(f[14], &m.braking_work_true_J_per_kg) && ParseDouble(f[15], &m.braking_work_quantile_J_per_kg) &&
-            ParseFlag(f[16], &m.friction_event) && ParseDouble(f[18], &m.margin_J_per_kg) &&
-            ParseDouble(f[19], &m.cruise_time_gap_s);
+            ParseDouble(f[14], &m.braking_work_true_J_per_kg) &&
+            ParseDouble(f[15], &m.braking_work_quantile_J_per_kg) && ParseFlag(f[16], &m.friction_event) &&
+            ParseDouble(f[18], &m.margin_J_per_kg) && ParseDouble(f[19], &m.cruise_time_gap_s);
   if (!ok) return std::nullopt;
   auto reasons = ParseReasonsField(f[17]);
   if (!reasons) return std::nullopt;

@@ -26,14 +26,14 @@ struct FallbackReasons {
 
 struct RunMetrics {
   bool hit = false;
-  double pre_braking_speed_mps = 0.0;   // AEB: speed at braking start; ACC: NaN
-  double impact_speed_mps = 0.0;        // AEB: speed at the stop point; ACC: relative speed at first violation
-  double pre_braking_gap_m = 0.0;       // ACC: gap when the lead starts braking
+  double pre_braking_speed_mps = 0.0;  // AEB: speed at braking start; ACC: NaN
+  double impact_speed_mps = 0.0;       // AEB: speed at the stop point; ACC: relative speed at first violation
+  double pre_braking_gap_m = 0.0;      // ACC: gap when the lead starts braking
   /// ACC: the time gap at the end of the cruise, gap / ego speed when the lead starts braking
   /// [s]; NaN in AEB, when the lead never brakes or the ego is not faster than V_f. In the checkpoint and
   /// record lines, not a runs.csv column.
   double cruise_time_gap_s = 0.0;
-  double friction_bound = 0.0;          // m_lower used at braking start
+  double friction_bound = 0.0;  // m_lower used at braking start
   double true_mu_min = 0.0, true_mu_mean = 0.0;
   double rms_jerk_mps3 = 0.0, p95_abs_jerk_mps3 = 0.0;
   int solver_failures = 0;

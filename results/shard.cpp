@@ -83,10 +83,11 @@ std::string RecordsText(const BatchInfo& batch, std::uint64_t seed, int runs, in
   return out;
 }
 
-std::vector<RunRecord> ReadRecords(const std::filesystem::path& file, const BatchInfo& batch, std::uint64_t seed,
-                                   int runs, int index, int count) {
+std::vector<RunRecord> ReadRecords(const std::filesystem::path& file, const BatchInfo& batch,
+                                   std::uint64_t seed, int runs, int index, int count) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw FileError(file.string() + ": " + (std::filesystem::exists(file) ? "cannot be read" : "missing"));
+  if (!in)
+    throw FileError(file.string() + ": " + (std::filesystem::exists(file) ? "cannot be read" : "missing"));
   std::string line;
   if (!std::getline(in, line)) throw FileError(file.string() + ":1: empty file (no header)");
   const std::string header = RecordsHeader(batch, seed, runs, index, count);

@@ -53,7 +53,7 @@ std::string RecordsText(const BatchInfo& batch, std::uint64_t seed, int runs, in
                         const std::vector<RunRecord>& records);
 /// Reads records.csv; the header must name this batch and slice. Throws FileError
 /// "<file>:<line>: ..." otherwise.
-std::vector<RunRecord> ReadRecords(const std::filesystem::path& file, const BatchInfo& batch, std::uint64_t seed,
-                                   int runs, int index, int count);
+std::vector<RunRecord> ReadRecords(const std::filesystem::path& file, const BatchInfo& batch,
+                                   std::uint64_t seed, int runs, int index, int count);
 
 }  // namespace fasp::results

@@ -19,7 +19,9 @@ struct Shard {
   ShardManifest manifest;
 };
 
-std::string SliceName(int index, int count) { return std::to_string(index) + "/" + std::to_string(count); }
+std::string SliceName(int index, int count) {
+  return std::to_string(index) + "/" + std::to_string(count);
+}
 
 // What makes two shards parts of the same job (everything but the index); "" when they are.
 std::string Foreign(const ShardManifest& a, const ShardManifest& b) {
@@ -29,7 +31,8 @@ std::string Foreign(const ShardManifest& a, const ShardManifest& b) {
   if (a.sweep != b.sweep) return "a sweep and a single batch";
   if (a.batches.size() != b.batches.size()) return "a different number of batches";
   for (std::size_t k = 0; k < a.batches.size(); ++k) {
-    if (a.batches[k].dir != b.batches[k].dir) return "batch folder '" + b.batches[k].dir + "' vs '" + a.batches[k].dir + "'";
+    if (a.batches[k].dir != b.batches[k].dir)
+      return "batch folder '" + b.batches[k].dir + "' vs '" + a.batches[k].dir + "'";
     if (a.batches[k].batch.scenario_hash != b.batches[k].batch.scenario_hash) {
       return "scenario hash " + b.batches[k].batch.scenario_hash + " vs " + a.batches[k].batch.scenario_hash +
              (a.batches[k].dir.empty() ? "" : " (row " + a.batches[k].dir + ")");
@@ -50,7 +53,8 @@ McTiming MergedTiming(const std::vector<McTiming>& parts) {
     computed += p.runs_per_s * p.wall_time_s;
     t.runs_resumed += p.runs_resumed;
     t.solves += p.solves;
-    if (p.solve_time_ms_max) t.solve_time_ms_max = std::max(t.solve_time_ms_max.value_or(0.0), *p.solve_time_ms_max);
+    if (p.solve_time_ms_max)
+      t.solve_time_ms_max = std::max(t.solve_time_ms_max.value_or(0.0), *p.solve_time_ms_max);
     t.jobs = std::max(t.jobs, p.jobs);
     t.cores = std::max(t.cores, p.cores);
     t.ranks = std::max(t.ranks, p.ranks);
@@ -71,19 +75,21 @@ MergedShards MergeShards(const std::vector<fs::path>& dirs, RunSeedFn run_seed) 
   for (const Shard& s : shards) {
     const std::string why = Foreign(first, s.manifest);
     if (!why.empty()) {
-      throw FileError(s.dir.string() + ": foreign shard: " + why + " (from " + shards.front().dir.string() + ")");
+      throw FileError(s.dir.string() + ": foreign shard: " + why + " (from " + shards.front().dir.string() +
+                      ")");
     }
     const auto [it, fresh] = by_index.emplace(s.manifest.index, &s);
     if (!fresh) {
-      throw FileError("shard " + SliceName(s.manifest.index, first.count) + " given twice: " +
-                      it->second->dir.string() + " and " + s.dir.string());
+      throw FileError("shard " + SliceName(s.manifest.index, first.count) +
+                      " given twice: " + it->second->dir.string() + " and " + s.dir.string());
     }
   }
   std::string missing;
   for (int i = 0; i < first.count; ++i) {
     if (!by_index.count(i)) missing += (missing.empty() ? "" : ", ") + SliceName(i, first.count);
   }
-  if (!missing.empty()) throw FileError("missing shard(s) " + missing + " of the " + std::to_string(first.count));
+  if (!missing.empty())
+    throw FileError("missing shard(s) " + missing + " of the " + std::to_string(first.count));
 
   MergedShards merged;
   merged.manifest = first;
@@ -103,9 +109,11 @@ MergedShards MergeShards(const std::vector<fs::path>& dirs, RunSeedFn run_seed) 
       }
       for (std::size_t r = 0; r < part.size(); ++r) {
         const int want = slice.begin + static_cast<int>(r);
-        if (part[r].run_index != want || part[r].seed != run_seed(first.seed, static_cast<std::uint64_t>(want))) {
-          throw FileError(file.string() + ":" + std::to_string(r + 2) + ": run " + std::to_string(part[r].run_index) +
-                          " is not run " + std::to_string(want) + " of this batch (index or seed)");
+        if (part[r].run_index != want ||
+            part[r].seed != run_seed(first.seed, static_cast<std::uint64_t>(want))) {
+          throw FileError(file.string() + ":" + std::to_string(r + 2) + ": run " +
+                          std::to_string(part[r].run_index) + " is not run " + std::to_string(want) +
+                          " of this batch (index or seed)");
         }
         m.rows.push_back(std::move(part[r]));
       }
@@ -117,12 +125,14 @@ MergedShards MergeShards(const std::vector<fs::path>& dirs, RunSeedFn run_seed) 
   }
   if (first.sweep) {
     merged.scenario_file = shards.front().dir / "scenario.toml";
-    if (!fs::is_regular_file(merged.scenario_file)) throw FileError(merged.scenario_file.string() + ": missing");
+    if (!fs::is_regular_file(merged.scenario_file))
+      throw FileError(merged.scenario_file.string() + ": missing");
     merged.table = first.table;
     merged.table_timing.name = merged.table.name;
     for (std::size_t k = 0; k < first.batches.size(); ++k) {
       merged.table.rows.at(k).summary = merged.batches[k].summary;
-      merged.table_timing.rows.push_back({merged.table.rows[k].label, merged.table.rows[k].dir, merged.batches[k].timing});
+      merged.table_timing.rows.push_back(
+          {merged.table.rows[k].label, merged.table.rows[k].dir, merged.batches[k].timing});
     }
   }
   return merged;

@@ -40,13 +40,13 @@ double Quantile(std::vector<double> values, double q) {
   return v_lo + (h - lo) * (v_hi - v_lo);
 }
 
-
-ProbabilityEstimate WeightedProbabilityEstimate(std::span<const double> log_weights, const std::vector<bool>& event,
-                                                double z) {
+ProbabilityEstimate WeightedProbabilityEstimate(std::span<const double> log_weights,
+                                                const std::vector<bool>& event, double z) {
   ProbabilityEstimate e;
   const std::size_t n = log_weights.size();
   if (n == 0) return e;
-  if (event.size() != n) throw std::invalid_argument("WeightedProbabilityEstimate: weights and events differ in length");
+  if (event.size() != n)
+    throw std::invalid_argument("WeightedProbabilityEstimate: weights and events differ in length");
   double sum = 0.0, sum_sq = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!event[i]) continue;

@@ -40,8 +40,8 @@ struct ProbabilityEstimate {
 };
 /// Importance sampling: p̂ = (1/N) Σ w_i 1{event_i} with w_i = exp(log_weights[i]); the
 /// interval p̂ ± z s/√N from the sample standard deviation s of w 1{event} (clipped at 0).
-ProbabilityEstimate WeightedProbabilityEstimate(std::span<const double> log_weights, const std::vector<bool>& event,
-                                                double z = kZ95);
+ProbabilityEstimate WeightedProbabilityEstimate(std::span<const double> log_weights,
+                                                const std::vector<bool>& event, double z = kZ95);
 /// Plain Monte Carlo: the hit fraction and its Wilson interval.
 ProbabilityEstimate BinomialProbabilityEstimate(std::int64_t hits, std::int64_t runs, double z = kZ95);
 

@@ -17,8 +17,12 @@ std::string G6(double v) {
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
 }
-std::string G6(const std::optional<double>& v) { return v ? G6(*v) : std::string(); }
-std::string I(std::int64_t v) { return std::to_string(v); }
+std::string G6(const std::optional<double>& v) {
+  return v ? G6(*v) : std::string();
+}
+std::string I(std::int64_t v) {
+  return std::to_string(v);
+}
 
 }  // namespace
 
@@ -101,7 +105,8 @@ SweepTable ReadSweepTable(const std::filesystem::path& file) {
 std::string SweepTable::BriefReport() const {
   std::string out;
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%-44s %6s %6s %9s %17s %7s\n", "row", "runs", "hits", "hit rate", "95 % CI", "risk");
+  std::snprintf(buf, sizeof buf, "%-44s %6s %6s %9s %17s %7s\n", "row", "runs", "hits", "hit rate", "95 % CI",
+                "risk");
   out += buf;
   for (const SweepRow& r : rows) {
     const McSummary& s = r.summary;

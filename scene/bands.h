@@ -17,7 +17,8 @@ namespace fasp::scene {
 std::vector<double> Linspace(double a, double b, int n);
 
 /// kEnvelope: μ_envL(s) … μ_envU(s) on s.
-Band EnvelopeBand(const gp::FrictionEnvelope& envelope, const std::vector<double>& s, BandKind kind = BandKind::kEnvelope);
+Band EnvelopeBand(const gp::FrictionEnvelope& envelope, const std::vector<double>& s,
+                  BandKind kind = BandKind::kEnvelope);
 
 /// kPosterior: mean(s) ± z σ(s) with z = Φ⁻¹((1 + level)/2), level in (0, 1). The mean
 /// itself goes into *mean when given.

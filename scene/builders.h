@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "scene/scene.h"
-#include "sim/studies/calibration.h"
-#include "sim/studies/friction_survey.h"
 #include "sim/run/run_log.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/calibration.h"
+#include "sim/studies/friction_survey.h"
 
 namespace fasp::scene {
 

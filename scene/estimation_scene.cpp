@@ -22,7 +22,8 @@ EstimationScene BuildEstimationScene(const sim::RunLog& log, const sim::Scenario
     p.ego_m = b.ego_m;
     p.observation_count = static_cast<int>(b.observations.size());
     p.prior = Band{BandKind::kPriorBounds, scenario.controller.risk, b.s_m, b.prior_lower, b.prior_upper};
-    p.posterior = Band{BandKind::kPosteriorBounds, scenario.controller.risk, b.s_m, b.posterior_lower, b.posterior_upper};
+    p.posterior = Band{BandKind::kPosteriorBounds, scenario.controller.risk, b.s_m, b.posterior_lower,
+                       b.posterior_upper};
     p.posterior_mean = {b.s_m, b.posterior_mean};
     p.truth.x = b.s_m;
     for (double s : b.s_m) p.truth.y.push_back(log.true_friction.mu.empty() ? kNaN : log.true_friction.At(s));
@@ -34,8 +35,10 @@ EstimationScene BuildEstimationScene(const sim::RunLog& log, const sim::Scenario
       m.lower.push_back(o.mu - 2.0 * o.noise_std);
       m.upper.push_back(o.mu + 2.0 * o.noise_std);
     }
-    for (const auto* v : {&b.prior_lower, &b.posterior_lower}) for (double x : *v) lo = std::min(lo, x);
-    for (const auto* v : {&b.prior_upper, &b.posterior_upper}) for (double x : *v) hi = std::max(hi, x);
+    for (const auto* v : {&b.prior_lower, &b.posterior_lower})
+      for (double x : *v) lo = std::min(lo, x);
+    for (const auto* v : {&b.prior_upper, &b.posterior_upper})
+      for (double x : *v) hi = std::max(hi, x);
     for (double x : p.truth.y) {
       if (std::isfinite(x)) {
         lo = std::min(lo, x);

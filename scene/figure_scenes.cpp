@@ -22,7 +22,8 @@ GpRegressionScene BuildGpRegressionScene(const sim::SurveyResult& survey) {
   const gp::FrictionField prior_field(survey.prior);
   const gp::FrictionField field(opt);
   const double s0 = survey.truth.start_m;
-  const double s1 = survey.truth.start_m + survey.truth.step_m * static_cast<double>(survey.truth.mu.size() - 1);
+  const double s1 =
+      survey.truth.start_m + survey.truth.step_m * static_cast<double>(survey.truth.mu.size() - 1);
   // The surveyed stretch: up to 25 m beyond the last bin (the rest is prior only).
   double last_bin = s0;
   for (const auto& b : survey.bins) last_bin = std::max(last_bin, b.at_m);
@@ -74,7 +75,8 @@ AebRunScene BuildAebRunScene(const sim::RunLog& log, const sim::Scenario& scenar
     const double mu = c.plan.front().mu_lower;
     sc.safe_speed.x.push_back(c.position_m);
     sc.safe_speed.lower.push_back(0.0);
-    sc.safe_speed.upper.push_back(std::sqrt(2.0 * g * std::max(0.0, mu) * std::max(0.0, sc.stop_m - c.position_m)));
+    sc.safe_speed.upper.push_back(
+        std::sqrt(2.0 * g * std::max(0.0, mu) * std::max(0.0, sc.stop_m - c.position_m)));
     sc.bound.x.push_back(c.position_m);
     sc.bound.y.push_back(mu);
   }
@@ -101,7 +103,8 @@ AebRunScene BuildAebRunScene(const sim::RunLog& log, const sim::Scenario& scenar
 // ---- Fig. 4 ---------------------------------------------------------------------------------
 
 AccRunScene BuildAccRunScene(const sim::RunLog& log, const sim::Scenario& scenario) {
-  if (log.samples.size() < 5) throw std::invalid_argument("BuildAccRunScene: log has fewer than 5 plant samples");
+  if (log.samples.size() < 5)
+    throw std::invalid_argument("BuildAccRunScene: log has fewer than 5 plant samples");
   const gp::FrictionField field(scenario.friction);
   const double risk = scenario.controller.risk;
   const double view = scenario.friction.camera.view_distance_m;
@@ -130,7 +133,8 @@ AccRunScene BuildAccRunScene(const sim::RunLog& log, const sim::Scenario& scenar
     if (std::isfinite(p->lead_position_m)) s.lead = VehiclePose{p->lead_position_m, p->lead_speed_mps, kNaN};
     s.gap_m = p->gap_m;
     const double ego = p->position_m;
-    s.posterior_bounds = PosteriorBoundsBand(field.Posterior(ego), Linspace(ego, std::min(x1, ego + view), 200), risk);
+    s.posterior_bounds =
+        PosteriorBoundsBand(field.Posterior(ego), Linspace(ego, std::min(x1, ego + view), 200), risk);
     s.camera.x = Linspace(ego, std::min(x1, ego + 1.5 * view), 200);
     for (double x : s.camera.x) s.camera.y.push_back(scenario.friction.camera.At(x - ego));
     sc.snapshots.push_back(std::move(s));
@@ -144,9 +148,15 @@ std::vector<CalibrationSuitePoint> BuildCalibrationSuitePoints(const std::vector
   std::vector<CalibrationSuitePoint> out;
   out.reserve(rows.size());
   for (const auto& r : rows) {
-    out.push_back(CalibrationSuitePoint{.road = r.road, .acc = r.mode == "acc", .risk = r.risk, .hit_rate = r.hit_rate,
-                                        .ci95_low = r.ci95_low, .ci95_high = r.ci95_high, .hits = r.hits,
-                                        .runs = r.runs, .holds = r.holds});
+    out.push_back(CalibrationSuitePoint{.road = r.road,
+                                        .acc = r.mode == "acc",
+                                        .risk = r.risk,
+                                        .hit_rate = r.hit_rate,
+                                        .ci95_low = r.ci95_low,
+                                        .ci95_high = r.ci95_high,
+                                        .hits = r.hits,
+                                        .runs = r.runs,
+                                        .holds = r.holds});
   }
   return out;
 }

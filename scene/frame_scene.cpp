@@ -50,17 +50,25 @@ std::vector<std::string> NoPlanReason(const sim::ControlRecord& c, const sim::Sc
   if (c.mode == ControlMode::kFullBraking) {
     const double below = sc.controller.full_braking_below_m;
     if (c.available_distance_m < below) {
-      return {"no MPC plan: full braking", "(S*_eff " + Metres(c.available_distance_m) + " < " + Metres(below) + ")"};
+      return {"no MPC plan: full braking",
+              "(S*_eff " + Metres(c.available_distance_m) + " < " + Metres(below) + ")"};
     }
     return {"no MPC plan: full braking", "(V below V_min)"};
   }
   if (c.fallback) {
     const char* why = "solver failure";
     switch (c.status) {
-      case SolverStatus::kInfeasible: why = "infeasible"; break;
-      case SolverStatus::kIterationLimit: why = "iteration limit"; break;
-      case SolverStatus::kNonFinite: why = "non-finite values"; break;
-      default: break;
+      case SolverStatus::kInfeasible:
+        why = "infeasible";
+        break;
+      case SolverStatus::kIterationLimit:
+        why = "iteration limit";
+        break;
+      case SolverStatus::kNonFinite:
+        why = "non-finite values";
+        break;
+      default:
+        break;
     }
     return {std::string("no MPC plan: ") + why, "→ full-braking fallback"};
   }
@@ -98,12 +106,14 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   f.cell_mu.resize(static_cast<std::size_t>(n));
   for (int i = 0; i <= n; ++i) f.cell_edges_m[i] = x0 + kCell_m * i;
   for (int i = 0; i < n; ++i) {
-    f.cell_mu[i] = log.true_friction.mu.empty() ? kNaN : log.true_friction.At(f.cell_edges_m[i] + 0.5 * kCell_m);
+    f.cell_mu[i] =
+        log.true_friction.mu.empty() ? kNaN : log.true_friction.At(f.cell_edges_m[i] + 0.5 * kCell_m);
   }
   if (aeb) f.stop_m = sc.aeb.stop_at_m;
   if (c && c->has_tail) f.tail_from_m = c->tail_from_m;
   f.ego = {p.position_m, p.speed_mps, p.accel_mps2};
-  if (!aeb && std::isfinite(p.lead_position_m)) f.lead = VehiclePose{p.lead_position_m, p.lead_speed_mps, kNaN};
+  if (!aeb && std::isfinite(p.lead_position_m))
+    f.lead = VehiclePose{p.lead_position_m, p.lead_speed_mps, kNaN};
 
   // Friction ahead.
   const std::vector<double> s = Linspace(x0, x1, kFrictionSamples);
@@ -189,12 +199,17 @@ FrameScene BuildFrameScene(const sim::RunLog& log, const sim::Scenario& sc, doub
   return f;
 }
 
-RunFrameSource::RunFrameSource(const sim::RunLog& log, const sim::Scenario& scenario) : log_(log), scenario_(scenario) {
+RunFrameSource::RunFrameSource(const sim::RunLog& log, const sim::Scenario& scenario)
+    : log_(log), scenario_(scenario) {
   if (log.samples.empty()) throw std::invalid_argument("RunFrameSource: the log has no plant samples");
 }
 
-double RunFrameSource::end_time_s() const { return log_.samples.back().time_s; }
+double RunFrameSource::end_time_s() const {
+  return log_.samples.back().time_s;
+}
 
-FrameScene RunFrameSource::At(double t_s) const { return BuildFrameScene(log_, scenario_, t_s); }
+FrameScene RunFrameSource::At(double t_s) const {
+  return BuildFrameScene(log_, scenario_, t_s);
+}
 
 }  // namespace fasp::scene

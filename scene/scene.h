@@ -86,7 +86,7 @@ struct AebRunScene {
   double braking_start_m = 0.0, stop_m = 0.0;
   bool hit = false;
   double risk = 0.0;
-  double impact_speed_mps = kNaN;     // NaN: the run stopped before the stop point
+  double impact_speed_mps = kNaN;  // NaN: the run stopped before the stop point
 };
 
 // ---- Fig. 4: one ACC run -------------------------------------------------------------------
@@ -123,10 +123,10 @@ struct FrameScene {
 
   // Road strip: true friction in cells over the road window `road_x`.
   AxisRange road_x;
-  std::vector<double> cell_edges_m;  // n + 1
-  std::vector<double> cell_mu;       // n; NaN when the true friction is not logged
-  std::optional<double> stop_m;      // AEB stop point
-  std::optional<double> tail_from_m; // horizon end / start of the tail of the current plan
+  std::vector<double> cell_edges_m;   // n + 1
+  std::vector<double> cell_mu;        // n; NaN when the true friction is not logged
+  std::optional<double> stop_m;       // AEB stop point
+  std::optional<double> tail_from_m;  // horizon end / start of the tail of the current plan
   VehiclePose ego;
   std::optional<VehiclePose> lead;
 
@@ -177,8 +177,8 @@ struct EstimationPanel {
   double time_s = 0.0;
   double ego_m = 0.0;
   int observation_count = 0;
-  Band prior;       // kPriorBounds: prior m ± z_{1−α} σ
-  Band posterior;   // kPosteriorBounds at risk α
+  Band prior;      // kPriorBounds: prior m ± z_{1−α} σ
+  Band posterior;  // kPosteriorBounds at risk α
   Polyline posterior_mean, truth;
   Markers abs, slip_slope, reports;
 };

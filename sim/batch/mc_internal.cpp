@@ -84,7 +84,8 @@ BatchRows::BatchRows(int runs) : rows(static_cast<std::size_t>(runs)), done(new 
 namespace {
 
 // First line of runs.partial.csv: which batch the rows belong to.
-std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs, int shard_index, int shard_count) {
+std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs, int shard_index,
+                             int shard_count) {
   return "checkpoint v4,scenario_hash=" + ScenarioHash(s) + ",seed=" + std::to_string(seed) +
          ",runs=" + std::to_string(runs) +
          (shard_count > 1 ? ",shard=" + std::to_string(shard_index) + "/" + std::to_string(shard_count)
@@ -93,8 +94,9 @@ std::string CheckpointHeader(const Scenario& s, std::uint64_t seed, int runs, in
 
 }  // namespace
 
-CheckpointFile::CheckpointFile(const std::filesystem::path& out_dir, const Scenario& scenario, std::uint64_t seed,
-                               int runs, const results::ShardSlice& slice, int shard_index, int shard_count)
+CheckpointFile::CheckpointFile(const std::filesystem::path& out_dir, const Scenario& scenario,
+                               std::uint64_t seed, int runs, const results::ShardSlice& slice,
+                               int shard_index, int shard_count)
     : path_(out_dir.empty() ? "" : out_dir / "runs.partial.csv"),
       header_(CheckpointHeader(scenario, seed, runs, shard_index, shard_count)),
       slice_(slice),
@@ -106,9 +108,10 @@ int CheckpointFile::Resume(BatchRows* batch, const std::function<void(const std:
   std::string line;
   std::getline(in, line);
   if (line != header_) {
-    refuse(path_.string() + ":1: checkpoint belongs to another batch (scenario, seed, run count or shard "
-           "differ): '" + line.substr(0, 200) + "', this batch is '" + header_ +
-           "'; remove it or rerun without --resume");
+    refuse(path_.string() +
+           ":1: checkpoint belongs to another batch (scenario, seed, run count or shard "
+           "differ): '" +
+           line.substr(0, 200) + "', this batch is '" + header_ + "'; remove it or rerun without --resume");
   }
   int line_no = 1, resumed = 0;
   while (std::getline(in, line)) {
@@ -173,9 +176,11 @@ std::optional<results::McSummary> FinishedBatch(const Scenario& scenario, std::u
   if (done.scenario_hash != want.scenario_hash || done.name != want.name || done.label != want.label)
     differs("scenario");
   if (done.seed != want.seed) differs("seed (" + std::to_string(done.seed) + ")");
-  if (done.runs + done.runs_failed != runs) differs("run count (" + std::to_string(done.runs + done.runs_failed) + ")");
+  if (done.runs + done.runs_failed != runs)
+    differs("run count (" + std::to_string(done.runs + done.runs_failed) + ")");
   if (done.mode != want.mode || done.controller != want.controller || done.solver != want.solver ||
-      done.risk != want.risk || done.braking_model != want.braking_model || done.parameters != want.parameters)
+      done.risk != want.risk || done.braking_model != want.braking_model ||
+      done.parameters != want.parameters)
     differs("parameter set (an override such as --braking-model or --solver differs)");
   try {
     if (static_cast<int>(results::ReadRunsCsv(runs_file).size()) != runs) differs("run count (runs.csv)");

@@ -16,7 +16,8 @@ bool DecodeWorkerMessage(const std::string& text, WorkerMessage* m) {
   if (eol == std::string::npos) return false;
   std::istringstream head(text.substr(0, eol));
   std::string word, kind, rest;
-  if (!(head >> word >> m->threads >> kind) || (head >> rest) || word != "threads" || m->threads < 1) return false;
+  if (!(head >> word >> m->threads >> kind) || (head >> rest) || word != "threads" || m->threads < 1)
+    return false;
   if (kind != "more" && kind != "final") return false;
   m->final = kind == "final";
   m->records.clear();

@@ -5,8 +5,6 @@
 // local threads, the other ranks, progress, signals, outputs).
 #include "sim/batch/monte_carlo.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,15 +19,17 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "dist/mpi_context.h"
 #include "gp/friction_field.h"
 #include "results/atomic_file.h"
 #include "results/batch_folder.h"
 #include "results/shard.h"
 #include "results/statistics.h"
-#include "sim/run/closed_loop.h"
 #include "sim/batch/mc_internal.h"
 #include "sim/batch/mc_messages.h"
+#include "sim/run/closed_loop.h"
 #include "sim/run/seeding.h"
 
 namespace fasp::sim {
@@ -68,11 +68,14 @@ using internal::kTagWork;
 using internal::ParallelRuns;
 using internal::Scheduler;
 
-double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double SecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 // The shard options, checked before anything runs.
 void ValidateMcOptions(const McOptions& options) {
-  const std::string shard = "--shard " + std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+  const std::string shard =
+      "--shard " + std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
   if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count) {
     throw std::invalid_argument(shard + ": need 0 <= i < n");
   }
@@ -150,7 +153,8 @@ std::optional<McResult> TakeFinishedBatch(const Scenario& scenario, const McOpti
       std::filesystem::exists(out_dir / "runs.partial.csv")) {
     return std::nullopt;
   }
-  std::optional<results::McSummary> done = internal::FinishedBatch(scenario, options.seed, shape.runs, out_dir);
+  std::optional<results::McSummary> done =
+      internal::FinishedBatch(scenario, options.seed, shape.runs, out_dir);
   if (!done) return std::nullopt;
   McResult result;
   result.summary = std::move(*done);
@@ -163,13 +167,15 @@ std::optional<McResult> TakeFinishedBatch(const Scenario& scenario, const McOpti
 std::optional<McResult> TakeReusedBatch(const Scenario& scenario, const McOptions& options,
                                         const std::filesystem::path& out_dir, const BatchShape& shape,
                                         Clock::time_point start) {
-  if (options.reuse == nullptr || options.proposal != nullptr || shape.ranks != 1 || shape.sharded || options.resume) {
+  if (options.reuse == nullptr || options.proposal != nullptr || shape.ranks != 1 || shape.sharded ||
+      options.resume) {
     return std::nullopt;
   }
   const std::vector<RunRow>* earlier = options.reuse->Find(scenario, options.seed, shape.runs);
   if (earlier == nullptr) return std::nullopt;
   McResult result;
-  const std::size_t taken = options.reuse_whole_batch ? earlier->size() : static_cast<std::size_t>(shape.runs);
+  const std::size_t taken =
+      options.reuse_whole_batch ? earlier->size() : static_cast<std::size_t>(shape.runs);
   result.rows.assign(earlier->begin(), earlier->begin() + static_cast<std::ptrdiff_t>(taken));
   result.summary = Summarize(scenario, result.rows, options.seed);
   result.timing = UnrunTiming(shape, start);
@@ -224,7 +230,9 @@ class RankWorkers {
   RankWorkers(const Scenario& scenario, const gp::FrictionField& field, const McOptions& options, int jobs)
       : jobs_(jobs), running_threads_(jobs) {
     for (int w = 0; w < jobs; ++w) {
-      threads_.emplace_back([this, &scenario, &field, &options]() { Serve(Runner{scenario, field, options, {}, {}}); });
+      threads_.emplace_back([this, &scenario, &field, &options]() {
+        Serve(Runner{scenario, field, options, {}, {}});
+      });
     }
   }
   ~RankWorkers() { Stop(); }
@@ -319,7 +327,8 @@ class RankWorkers {
 // back. The next chunk is asked for while fewer runs than threads are still waiting, so
 // the threads never idle between chunks; after "stop" the rank finishes what it holds and
 // sends it with "final".
-void ServeAsWorker(const Scenario& scenario, const gp::FrictionField& field, const McOptions& options, int jobs) {
+void ServeAsWorker(const Scenario& scenario, const gp::FrictionField& field, const McOptions& options,
+                   int jobs) {
   RankWorkers workers(scenario, field, options, jobs);
   bool requested = false;
   while (true) {
@@ -407,7 +416,8 @@ class MpiCoordinator {
       const int i = row.run_index;
       if (i < shape_.slice.begin || i >= shape_.slice.end || batch_->done[i].load()) {
         dist::Abort("failure: rank " + std::to_string(src) + " sent run " + std::to_string(i) +
-                        ", not a pending run of this batch", 1);
+                        ", not a pending run of this batch",
+                    1);
       }
       batch_->rows[i] = std::move(row);
       batch_->done[i].store(true, std::memory_order_release);
@@ -467,8 +477,9 @@ class ProgressMeter {
     const double rate = el > 0 ? (c - resumed_) / el : 0.0;
     const double eta = rate > 0 ? (total_ - c) / rate : 0.0;
     const std::string where = ranks_ > 1 ? "  (" + std::to_string(ranks_) + " ranks)" : "";
-    std::fprintf(stderr, tty_ ? "\r%s runs %d/%d  %.1f runs/s  ETA %s%s   " : "%s runs %d/%d  %.1f runs/s  ETA %s%s\n",
-                 label_.c_str(), c, total_, rate, FormatDuration(eta).c_str(), where.c_str());
+    std::fprintf(
+        stderr, tty_ ? "\r%s runs %d/%d  %.1f runs/s  ETA %s%s   " : "%s runs %d/%d  %.1f runs/s  ETA %s%s\n",
+        label_.c_str(), c, total_, rate, FormatDuration(eta).c_str(), where.c_str());
     if (tty_ && last) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }
@@ -480,7 +491,9 @@ class ProgressMeter {
   Clock::time_point last_{};
 };
 
-void OnSigint(int) { InterruptFlag().store(true); }
+void OnSigint(int) {
+  InterruptFlag().store(true);
+}
 
 // SIGTERM under MPI: the launcher ends the job because a rank died or the job was
 // cancelled; it sends SIGKILL ~1 s later. Rank 0 says what happened and where the finished
@@ -539,7 +552,7 @@ std::string TermMessage(int ranks, const std::filesystem::path& partial, bool re
          (partial.empty() ? std::string("this batch has no checkpoint (no output folder)")
           : resumable     ? "the finished runs are checkpointed in " + partial.string() +
                             ": rerun the same command with --resume"
-                          : "the finished runs of this batch are in " + partial.string()) +
+                      : "the finished runs of this batch are in " + partial.string()) +
          "\n";
 }
 
@@ -690,7 +703,8 @@ class RootBatch {
   McResult Complete(const std::vector<std::unique_ptr<Runner>>& runners, long long remote_solves) {
     McResult result;
     if (shape_.sharded) {
-      for (int i = shape_.slice.begin; i < shape_.slice.end; ++i) result.rows.push_back(std::move(batch_.rows[i]));
+      for (int i = shape_.slice.begin; i < shape_.slice.end; ++i)
+        result.rows.push_back(std::move(batch_.rows[i]));
     } else {
       result.rows = std::move(batch_.rows);
     }
@@ -715,7 +729,8 @@ class RootBatch {
     return result;
   }
 
-  results::McTiming Timing(const std::vector<std::unique_ptr<Runner>>& runners, long long remote_solves) const {
+  results::McTiming Timing(const std::vector<std::unique_ptr<Runner>>& runners,
+                           long long remote_solves) const {
     const double wall = SecondsSince(start_);
     std::vector<double> all_times;
     for (auto& r : runners) all_times.insert(all_times.end(), r->solve_times.begin(), r->solve_times.end());
@@ -770,7 +785,8 @@ McResult RunMonteCarlo(const Scenario& scenario, const McOptions& options,
 std::string RunCache::Key(const Scenario& scenario, std::uint64_t seed) {
   std::string key = "seed=" + std::to_string(seed);
   for (const auto& [name, value] : EffectiveParameters(scenario)) {
-    if (name == "scenario.name" || name == "scenario.description" || name.rfind("monte_carlo.", 0) == 0) continue;
+    if (name == "scenario.name" || name == "scenario.description" || name.rfind("monte_carlo.", 0) == 0)
+      continue;
     key += '\n' + name + '=' + value;
   }
   return key;
@@ -798,7 +814,8 @@ int RunCache::hits() const {
 }
 
 bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::filesystem::path& out_dir,
-              const std::string& table_name, results::SweepTable* table_out, results::SweepTiming* timing_out) {
+              const std::string& table_name, results::SweepTable* table_out,
+              results::SweepTiming* timing_out) {
   // Only rank 0 writes; every rank runs every batch (each is a collective step).
   const bool writes = dist::IsRoot() && !out_dir.empty();
   const bool sharded = options.shard_count > 1;
@@ -858,7 +875,8 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
   return true;
 }
 
-void WriteShardManifest(const Scenario& scenario, const McOptions& options, const std::filesystem::path& out_dir) {
+void WriteShardManifest(const Scenario& scenario, const McOptions& options,
+                        const std::filesystem::path& out_dir) {
   if (!dist::IsRoot() || options.shard_count <= 1) return;
   results::ShardManifest m;
   m.index = options.shard_index;

@@ -151,7 +151,8 @@ bool RunSweep(const ScenarioSet& set, const McOptions& options, const std::files
               results::SweepTiming* timing_out = nullptr);
 
 /// With options.shard_count > 1, writes out_dir/shard.json for a single batch (rank 0).
-void WriteShardManifest(const Scenario& scenario, const McOptions& options, const std::filesystem::path& out_dir);
+void WriteShardManifest(const Scenario& scenario, const McOptions& options,
+                        const std::filesystem::path& out_dir);
 
 /// Set by the SIGINT handler installed during a batch.
 std::atomic<bool>& InterruptFlag();

@@ -34,11 +34,11 @@ double MagicFormulaSlope(const VehicleParams& p, double slip) {
   return (MagicFormula(p, slip + h) - MagicFormula(p, slip - h)) / (2.0 * h);
 }
 
-constexpr int kMinAbsSamples = 20;     // 20 ms: fewer and the bin is dropped (assumption)
-constexpr int kMinSlipBlocks = 12;     // fewer blocks (a window cut short): no regression (assumption)
+constexpr int kMinAbsSamples = 20;  // 20 ms: fewer and the bin is dropped (assumption)
+constexpr int kMinSlipBlocks = 12;  // fewer blocks (a window cut short): no regression (assumption)
 constexpr std::size_t kSlipWindowBlocks = 20;  // a window spans at least 20 blocks (assumption)
-constexpr double kMinSlipSpeed = 3.0;  // slip from wheel speeds is unreliable below (assumption)
-constexpr std::size_t kMaxAxlePositions = 8;  // sub-sampling for the averaging error
+constexpr double kMinSlipSpeed = 3.0;          // slip from wheel speeds is unreliable below (assumption)
+constexpr std::size_t kMaxAxlePositions = 8;   // sub-sampling for the averaging error
 
 }  // namespace
 
@@ -118,13 +118,13 @@ double FrictionEstimator::AveragingVariance(const std::vector<double>& positions
   }
   for (std::size_t i = 0; i < positions.size(); ++i) {
     wk += wa[i] * a_at * K0(lambda, positions[i] - at_m);
-    for (std::size_t j = 0; j < positions.size(); ++j) ww += wa[i] * wa[j] * K0(lambda, positions[i] - positions[j]);
+    for (std::size_t j = 0; j < positions.size(); ++j)
+      ww += wa[i] * wa[j] * K0(lambda, positions[i] - positions[j]);
   }
   return std::max(0.0, ww - 2.0 * wk + a_at * a_at) + mean * mean;
 }
 
-void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
-                             std::vector<EstimatedObservation>* out) {
+void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s, std::vector<EstimatedObservation>* out) {
   const VehicleParams& p = vehicle_;
   const double m = p.mass_kg, g = p.gravity_mps2, L = p.wheelbase_m, h = p.cog_height_m;
   const double lf = p.cog_to_front_axle_m, lr = p.cog_to_rear_axle_m(), r = p.wheel_radius_m;
@@ -135,9 +135,11 @@ void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
   // model (the plant's structure with the car's nominal parameters), driven by the measured
   // tyre force m â + F_drag; semi-implicit Euler as the plant.
   const double k_pitch = 2.0 * (p.spring_rate_front_N_per_m * lf * lf + p.spring_rate_rear_N_per_m * lr * lr);
-  const double c_pitch = 2.0 * (p.damping_rate_front_N_s_per_m * lf * lf + p.damping_rate_rear_N_s_per_m * lr * lr);
+  const double c_pitch =
+      2.0 * (p.damping_rate_front_N_s_per_m * lf * lf + p.damping_rate_rear_N_s_per_m * lr * lr);
   const double tyre_force = m * a + drag;
-  pitch_rate_radps_ += dt_s * (-h * tyre_force - k_pitch * pitch_rad_ - c_pitch * pitch_rate_radps_) / p.pitch_inertia_kg_m2;
+  pitch_rate_radps_ +=
+      dt_s * (-h * tyre_force - k_pitch * pitch_rad_ - c_pitch * pitch_rate_radps_) / p.pitch_inertia_kg_m2;
   pitch_rad_ += dt_s * pitch_rate_radps_;
   const double transfer = (k_pitch * pitch_rad_ + c_pitch * pitch_rate_radps_) / L;
   const double fz_front = std::max(0.0, m * g * lr / L + transfer);
@@ -145,9 +147,8 @@ void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
   const double x_front = s.position_m + lf, x_rear = s.position_m - lr;
 
   // --- ABS: utilised friction at the slip limit --------------------------------------
-  const bool both_abs = options_.abs_observations && s.abs_front && s.abs_rear &&
-                        s.front_torque_N_m < 0.0 && s.rear_torque_N_m < 0.0 &&
-                        V > p.abs_min_speed_mps;
+  const bool both_abs = options_.abs_observations && s.abs_front && s.abs_rear && s.front_torque_N_m < 0.0 &&
+                        s.rear_torque_N_m < 0.0 && V > p.abs_min_speed_mps;
   if (!both_abs) {
     abs_since_s_ = -1.0;
     if (abs_open_) FlushAbs(s.time_s, out);
@@ -180,8 +181,8 @@ void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
 
   // --- slip slope in normal driving ---------------------------------------------------
   const bool driving = options_.slip_slope_observations && s.rear_torque_N_m > 0.0 &&
-                       s.front_torque_N_m >= 0.0 && !s.abs_front && !s.abs_rear &&
-                       V > kMinSlipSpeed && s.wheel_speed_front_radps > 0.0 &&
+                       s.front_torque_N_m >= 0.0 && !s.abs_front && !s.abs_rear && V > kMinSlipSpeed &&
+                       s.wheel_speed_front_radps > 0.0 &&
                        s.wheel_speed_rear_radps / s.wheel_speed_front_radps - 1.0 <= options_.slip_max_slip;
   if (!driving) {
     if (slip_open_) FlushSlip(s.time_s, out);
@@ -206,7 +207,8 @@ void FrictionEstimator::Feed(const VehicleSensors& s, double dt_s,
   slip_.block_df += df * df;
   ++slip_.block_samples;
   if (slip_.block_samples * dt_s >= options_.slip_block_s - 1e-12) CloseBlock();
-  if (x_rear - slip_.start_m >= options_.slip_window_m && slip_.k.size() >= kSlipWindowBlocks) FlushSlip(s.time_s, out);
+  if (x_rear - slip_.start_m >= options_.slip_window_m && slip_.k.size() >= kSlipWindowBlocks)
+    FlushSlip(s.time_s, out);
 }
 
 void FrictionEstimator::FlushAbs(double time_s, std::vector<EstimatedObservation>* out) {
@@ -218,8 +220,8 @@ void FrictionEstimator::FlushAbs(double time_s, std::vector<EstimatedObservation
   const double x = b.sum_x / n;
   const double m = vehicle_.mass_kg;
   // Accelerometer noise through μ̂ = −(m â + drag)/den, averaged over n samples.
-  const double sampling = m * m * options_.accel_noise_mps2 * options_.accel_noise_mps2 *
-                          b.sum_inv_denominator_sq / (n * n);
+  const double sampling =
+      m * m * options_.accel_noise_mps2 * options_.accel_noise_mps2 * b.sum_inv_denominator_sq / (n * n);
   const double wf = b.weight_front / n;
   std::vector<double> positions, weights;
   for (double xf : b.front_m) {

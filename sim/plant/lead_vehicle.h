@@ -1,12 +1,11 @@
 // The lead vehicle of the ACC scenario (paper §X): a particle following the model (3) in
 // time,
 //     ṡ = V,   V̇ = a_v − k_d V|V|,   ȧ_v = (a_vd − a_v)/τ_av,
-// integrated with classical RK4 at the plant step (controller/particle_model.h). Braking logic (§X): it cruises at its
-// initial speed; when its position reaches `brake_at_m` it brakes at its true friction
-// limit a_vd = −g μ_true(s_lead), reading the friction under itself at every RK4 stage
-// (the demand is then a function of the state, so the step stays 4th order on varying
-// friction), until its speed reaches V_f; then it holds V_f. Cruise/hold demands are
-// held over a step.
+// integrated with classical RK4 at the plant step (controller/particle_model.h). Braking logic (§X): it
+// cruises at its initial speed; when its position reaches `brake_at_m` it brakes at its true friction limit
+// a_vd = −g μ_true(s_lead), reading the friction under itself at every RK4 stage (the demand is then a
+// function of the state, so the step stays 4th order on varying friction), until its speed reaches V_f; then
+// it holds V_f. Cruise/hold demands are held over a step.
 //
 // Choices (the paper states only "begins braking at 175 m, and stops at V_f = 5 km/h"):
 //  - Cruise and hold demands are drag compensation plus a weak speed feedback,

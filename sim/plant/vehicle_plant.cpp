@@ -56,9 +56,8 @@ struct WheelStep {
 //   (J/h + r a) Δω = T_d − r F − r b ΔV − T_b sgn(ω'),
 // solved exactly for the set-valued sgn at ΔV = 0 (the wheel/body coupling is weak,
 // J/r² ≪ m, so stick/slip is decided on the wheel alone).
-inline WheelStep SolveWheel(double omega, double inertia, double h, double radius,
-                            double force, double a, double b, double drive_torque,
-                            double brake_torque) {
+inline WheelStep SolveWheel(double omega, double inertia, double h, double radius, double force, double a,
+                            double b, double drive_torque, double brake_torque) {
   const double A = inertia / h + radius * a;
   const double R = drive_torque - radius * force;
   WheelStep w;
@@ -158,8 +157,7 @@ VehiclePlant::VehiclePlant(const VehicleParams& params) : params_(params) {
   const double lf2 = p.cog_to_front_axle_m * p.cog_to_front_axle_m;
   const double lr2 = rear_arm_m_ * rear_arm_m_;
   pitch_stiffness_ = 2.0 * (p.spring_rate_front_N_per_m * lf2 + p.spring_rate_rear_N_per_m * lr2);
-  pitch_damping_ =
-      2.0 * (p.damping_rate_front_N_s_per_m * lf2 + p.damping_rate_rear_N_s_per_m * lr2);
+  pitch_damping_ = 2.0 * (p.damping_rate_front_N_s_per_m * lf2 + p.damping_rate_rear_N_s_per_m * lr2);
   half_rho_cda_ = 0.5 * p.air_density_kg_per_m3 * p.drag_area_m2;
   static_front_load_N_ = p.static_front_load_N();
   static_rear_load_N_ = p.static_rear_load_N();
@@ -205,8 +203,7 @@ void VehiclePlant::UpdateLoads() {
   rear_load_N_ = std::max(0.0, static_rear_load_N_ - transfer);
 }
 
-void VehiclePlant::Step(double accel_command_mps2, double dt_s,
-                        const gp::FrictionProfile& true_mu) {
+void VehiclePlant::Step(double accel_command_mps2, double dt_s, const gp::FrictionProfile& true_mu) {
   if (!(dt_s > 0.0 && dt_s <= kMaxStep_s * (1.0 + 1e-12))) {
     std::ostringstream msg;
     msg.precision(17);
@@ -242,7 +239,8 @@ void VehiclePlant::Step(double accel_command_mps2, double dt_s,
   const double slip_r = rear_slip_;
   const TireEval tire_f = EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_f);
   // Equal slips (both wheels rolling freely or locked) give the same tyre curve value.
-  const TireEval tire_r = slip_r == slip_f ? tire_f : EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_r);
+  const TireEval tire_r =
+      slip_r == slip_f ? tire_f : EvalTire(p.tire_B, p.tire_C, p.tire_D, p.tire_E, slip_r);
   const double grip_f = mu_front * front_load_N_;
   const double grip_r = mu_rear * rear_load_N_;
   const double force_f = grip_f * tire_f.force;
@@ -288,8 +286,8 @@ void VehiclePlant::Step(double accel_command_mps2, double dt_s,
   // --- ABS / TCS: limit the torque so that dκ/dt = (±κ* − κ)/τ_κ ---------------------
   const double a_prev = accel_mps2_;
   const bool limiter_on = V > p.abs_min_speed_mps;
-  auto limit = [&](double torque, double slip, double force, double inertia, double& drive,
-                   double& brake, bool& active) {
+  auto limit = [&](double torque, double slip, double force, double inertia, double& drive, double& brake,
+                   bool& active) {
     drive = std::max(torque, 0.0);
     brake = std::max(-torque, 0.0);
     active = false;
@@ -323,10 +321,10 @@ void VehiclePlant::Step(double accel_command_mps2, double dt_s,
   const double a_r = c_r * r * inv_v_den;
   const double b_f = -c_f * (1.0 + slip_f * dv_den_dv) * inv_v_den;
   const double b_r = -c_r * (1.0 + slip_r * dv_den_dv) * inv_v_den;
-  const WheelStep wf = SolveWheel(omega_front_radps_, axle_inertia_front_, h, r, force_f, a_f,
-                                  b_f, drive_f, brake_f);
-  const WheelStep wr = SolveWheel(omega_rear_radps_, axle_inertia_rear_, h, r, force_r, a_r,
-                                  b_r, drive_r, brake_r);
+  const WheelStep wf =
+      SolveWheel(omega_front_radps_, axle_inertia_front_, h, r, force_f, a_f, b_f, drive_f, brake_f);
+  const WheelStep wr =
+      SolveWheel(omega_rear_radps_, axle_inertia_rear_, h, r, force_r, a_r, b_r, drive_r, brake_r);
   const double drag = half_rho_cda_ * V * std::abs(V);
   const double drag_slope = 2.0 * half_rho_cda_ * std::abs(V);
   const double lhs = p.mass_kg - h * (b_f + b_r - drag_slope) - h * (a_f * wf.q + a_r * wr.q);

@@ -225,12 +225,12 @@ class VehiclePlant {
 
   VehicleParams params_;
   // Derived constants.
-  double rear_arm_m_ = 0.0;            // l_r
-  double axle_inertia_front_ = 0.0;    // 2 J_w
+  double rear_arm_m_ = 0.0;          // l_r
+  double axle_inertia_front_ = 0.0;  // 2 J_w
   double axle_inertia_rear_ = 0.0;
-  double equivalent_mass_kg_ = 0.0;    // m + 4 J_w / r²
-  double pitch_stiffness_ = 0.0;       // k_f l_f² + k_r l_r² (axle rates) [N m/rad]
-  double pitch_damping_ = 0.0;         // c_f l_f² + c_r l_r² [N m s/rad]
+  double equivalent_mass_kg_ = 0.0;  // m + 4 J_w / r²
+  double pitch_stiffness_ = 0.0;     // k_f l_f² + k_r l_r² (axle rates) [N m/rad]
+  double pitch_damping_ = 0.0;       // c_f l_f² + c_r l_r² [N m s/rad]
   double half_rho_cda_ = 0.0;
   double static_front_load_N_ = 0.0, static_rear_load_N_ = 0.0;
   double cached_dt_s_ = -1.0, actuator_alpha_ = 0.0;

@@ -16,36 +16,46 @@
 #include "gp/friction_mixture.h"
 #include "gp/friction_sampler.h"
 #include "gp/normal_rng.h"
+#include "results/statistics.h"
 #include "sim/plant/friction_estimator.h"
 #include "sim/plant/lead_vehicle.h"
-#include "sim/run/truth_innovations.h"
-#include "results/statistics.h"
-#include "sim/run/seeding.h"
 #include "sim/plant/vehicle_plant.h"
+#include "sim/run/seeding.h"
+#include "sim/run/truth_innovations.h"
 
 namespace fasp::sim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double Lerp(double a, double b, double t) { return a + (b - a) * t; }
+double Lerp(double a, double b, double t) {
+  return a + (b - a) * t;
+}
 
 results::ControlMode ToResults(controller::ControlMode mode) {
   switch (mode) {
-    case controller::ControlMode::kTail: return results::ControlMode::kTail;
-    case controller::ControlMode::kInHorizonStop: return results::ControlMode::kInHorizonStop;
-    case controller::ControlMode::kFullBraking: return results::ControlMode::kFullBraking;
+    case controller::ControlMode::kTail:
+      return results::ControlMode::kTail;
+    case controller::ControlMode::kInHorizonStop:
+      return results::ControlMode::kInHorizonStop;
+    case controller::ControlMode::kFullBraking:
+      return results::ControlMode::kFullBraking;
   }
   return results::ControlMode::kTail;
 }
 
 results::SolverStatus ToResults(controller::SolveStatus status) {
   switch (status) {
-    case controller::SolveStatus::kSuccess: return results::SolverStatus::kSolved;
-    case controller::SolveStatus::kInfeasible: return results::SolverStatus::kInfeasible;
-    case controller::SolveStatus::kIterationLimit: return results::SolverStatus::kIterationLimit;
-    case controller::SolveStatus::kNonFinite: return results::SolverStatus::kNonFinite;
-    case controller::SolveStatus::kFailure: return results::SolverStatus::kFailure;
+    case controller::SolveStatus::kSuccess:
+      return results::SolverStatus::kSolved;
+    case controller::SolveStatus::kInfeasible:
+      return results::SolverStatus::kInfeasible;
+    case controller::SolveStatus::kIterationLimit:
+      return results::SolverStatus::kIterationLimit;
+    case controller::SolveStatus::kNonFinite:
+      return results::SolverStatus::kNonFinite;
+    case controller::SolveStatus::kFailure:
+      return results::SolverStatus::kFailure;
   }
   return results::SolverStatus::kFailure;
 }
@@ -86,8 +96,8 @@ double TrueWork(const gp::FrictionProfile& truth, double from_m, double to_m) {
 }
 
 // W_q (25) over [from, to] as the planner sees it from ego_m.
-double PlannedWorkQuantile(const gp::FrictionField& field, double from_m, double to_m,
-                           double ego_m, double hold_m, double risk) {
+double PlannedWorkQuantile(const gp::FrictionField& field, double from_m, double to_m, double ego_m,
+                           double hold_m, double risk) {
   return controller::WorkQuantile(field.Work(from_m, to_m, ego_m, hold_m), risk);
 }
 
@@ -131,7 +141,8 @@ controller::StoppingRequirement LeadRequirement(const LeadVehicle& lead) {
 }
 
 // The log of a run before its first step: its identity and the metrics not yet known (NaN).
-RunLog StartLog(const RunContext& c, const gp::FrictionProfile& truth, std::uint64_t run_seed, int run_index) {
+RunLog StartLog(const RunContext& c, const gp::FrictionProfile& truth, std::uint64_t run_seed,
+                int run_index) {
   RunLog log;
   log.stop_time_s = kNaN;
   log.scenario_name = c.sc.name;
@@ -171,7 +182,8 @@ struct OwnEstimation {
   std::optional<FrictionEstimator> estimator;
   std::vector<EstimatedObservation> observations;
 
-  void Start(const Scenario& sc, std::uint64_t run_seed, const VehiclePlant& plant, const gp::FrictionField& prior) {
+  void Start(const Scenario& sc, std::uint64_t run_seed, const VehiclePlant& plant,
+             const gp::FrictionField& prior) {
     sensors.emplace(sc.estimation, MixSeed(run_seed, 0x53454E534F52ull));  // "SENSOR"
     estimator.emplace(sc.estimation, plant.params(), prior);
   }
@@ -221,7 +233,8 @@ class PlanningFieldUpdater {
       }
     }
     for (const gp::FrictionObservation& o : prior.options().observations) pending_.push_back({o, -1});
-    for (std::size_t i = 0; i < reports_mu.size(); ++i) pending_.push_back({reports_mu[i], static_cast<int>(i)});
+    for (std::size_t i = 0; i < reports_mu.size(); ++i)
+      pending_.push_back({reports_mu[i], static_cast<int>(i)});
     if (on()) filter_.emplace(prior);
   }
 
@@ -364,12 +377,14 @@ class ControlStep {
 
   void Mpc(const VehiclePlant& plant, const LeadVehicle& lead, RunMetrics* m, ControlRecord* rec) {
     const double s = plant.position_m();
-    controller::EgoState ego{s, plant.speed_mps(), plant.tangential_accel_mps2(), plant.abs_active()};  // a_v = dV/dt + k_d V² (3)
+    controller::EgoState ego{s, plant.speed_mps(), plant.tangential_accel_mps2(),
+                             plant.abs_active()};  // a_v = dV/dt + k_d V² (3)
     const controller::ControlOutput& out = supervisor_->Update(ego, Requirement(s, lead));
     command_ = out.command_mps2;
     mu_lower0_ = supervisor_->problem().mu_lower.empty() ? kNaN : supervisor_->problem().mu_lower[0];
     if (out.fallback) CountFallback(out, m);
-    if (out.solved && options_.solve_times_s) options_.solve_times_s->push_back(supervisor_->plan().solve_time_s);
+    if (out.solved && options_.solve_times_s)
+      options_.solve_times_s->push_back(supervisor_->plan().solve_time_s);
     if (out.solved) m->solve_time_s_total += supervisor_->plan().solve_time_s;
     if (options_.keep_log) RecordSolve(out, s, rec);
   }
@@ -392,7 +407,8 @@ class ControlStep {
 
   void RecordSolve(const controller::ControlOutput& out, double s, ControlRecord* rec) const {
     rec->mode = ToResults(out.mode);
-    rec->status = (out.solved || out.skipped_infeasible) ? ToResults(out.status) : results::SolverStatus::kNone;
+    rec->status =
+        (out.solved || out.skipped_infeasible) ? ToResults(out.status) : results::SolverStatus::kNone;
     rec->fallback = out.fallback;
     rec->iterations = out.solved ? supervisor_->plan().iterations : 0;
     rec->solve_time_s = out.solved ? supervisor_->plan().solve_time_s : 0.0;
@@ -427,8 +443,8 @@ class ControlStep {
     in.ego_speed_mps = v;
     in.lead_position_m = lead.position_m();
     in.lead_speed_mps = lead.speed_mps();
-    controller::RssOutput out =
-        controller::RssBaselineCommand(c_.co, c_.sc.rss.k1, c_.sc.rss.k2, planning_.field(), in, c_.sc.rss.reading);
+    controller::RssOutput out = controller::RssBaselineCommand(c_.co, c_.sc.rss.k1, c_.sc.rss.k2,
+                                                               planning_.field(), in, c_.sc.rss.reading);
     command_ = out.command_mps2;
     mu_lower0_ = out.mean_lower_bound;
     if (options_.keep_log) {
@@ -440,7 +456,8 @@ class ControlStep {
 
   // The posterior's bounds on [s − 20 m, s + 100 m] (the frames' road).
   void RecordPosterior(double t, double s, const LeadVehicle& lead, ControlRecord* rec) const {
-    const double hold = c_.mpc && !c_.aeb ? controller::OcclusionHold(c_.co, LeadRequirement(lead)) : gp::kNoHold;
+    const double hold =
+        c_.mpc && !c_.aeb ? controller::OcclusionHold(c_.co, LeadRequirement(lead)) : gp::kNoHold;
     const gp::FrictionField everything = planning_.FullPosterior(t);
     const gp::PlanningPosterior post = everything.Posterior(s, hold);
     for (int i = 0; i <= 60; ++i) {
@@ -497,8 +514,9 @@ class AebEvents {
   }
 
   // After the plant step from (s, v) at time t to (s1, v1); true when the run ends.
-  bool Step(double t, double s, double v, double s1, double v1, double mu_lower0, PlanningFieldUpdater* planning,
-            const std::vector<EstimatedObservation>& own, RunMetrics* m, RunLog* log) {
+  bool Step(double t, double s, double v, double s1, double v1, double mu_lower0,
+            PlanningFieldUpdater* planning, const std::vector<EstimatedObservation>& own, RunMetrics* m,
+            RunLog* log) {
     const AebOptions& a = c_.sc.aeb;
     if (s < a.braking_start_m && s1 >= a.braking_start_m) {
       m->pre_braking_speed_mps = Lerp(v, v1, (a.braking_start_m - s) / std::max(s1 - s, 1e-12));
@@ -527,8 +545,8 @@ class AebEvents {
  private:
   void Attribute(const gp::FrictionField& field, RunMetrics* m) const {
     const AebOptions& a = c_.sc.aeb;
-    m->braking_work_quantile_J_per_kg =
-        PlannedWorkQuantile(field, a.braking_start_m, a.stop_at_m, a.braking_start_m, gp::kNoHold, c_.co.risk);
+    m->braking_work_quantile_J_per_kg = PlannedWorkQuantile(field, a.braking_start_m, a.stop_at_m,
+                                                            a.braking_start_m, gp::kNoHold, c_.co.risk);
     m->friction_event = m->braking_work_true_J_per_kg < m->braking_work_quantile_J_per_kg;
   }
 
@@ -622,7 +640,8 @@ class AccEvents {
 // segment, W_true − ½(V_start² − V_f²); an AEB run that ended before its segment (V_f reached
 // already) keeps the whole segment's work plus what its speed is below V_f. ACC under
 // shared_road: F_true − ½(V_start² − V_lead,start²), the reserve of (S1).
-double SafeMargin(const RunContext& c, const RunMetrics& m, double v_start, double v_end, double v_lead_start) {
+double SafeMargin(const RunContext& c, const RunMetrics& m, double v_start, double v_end,
+                  double v_lead_start) {
   if (c.aeb && std::isnan(v_start)) v_start = v_end;
   const double v_to =
       !c.aeb && c.co.lead_friction == controller::LeadFriction::kSharedRoad ? v_lead_start : c.vf;
@@ -635,9 +654,10 @@ double SafeMargin(const RunContext& c, const RunMetrics& m, double v_start, doub
 // at least estimation.freeze_margin_m behind the ego; the newest ones count once they are
 // folded). Logged per update with keep_log.
 void UpdateClasses(double t, double ego_m, const std::vector<EstimatedObservation>& own,
-                   const PlanningFieldUpdater& stated, std::vector<std::unique_ptr<PlanningFieldUpdater>>& classes,
-                   const std::vector<double>& prior_weights, controller::Supervisor* supervisor, bool keep_log,
-                   RunLog* log) {
+                   const PlanningFieldUpdater& stated,
+                   std::vector<std::unique_ptr<PlanningFieldUpdater>>& classes,
+                   const std::vector<double>& prior_weights, controller::Supervisor* supervisor,
+                   bool keep_log, RunLog* log) {
   for (auto& u : classes) u->Update(t, ego_m, own);
   if (stated.on()) {
     std::vector<double> log_likelihood = {stated.log_likelihood()};
@@ -657,8 +677,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
     controller::SupervisorOptions options = scenario.controller;
     const double dt = scenario.sim.plant_step_s;
     options.control_period_s = static_cast<double>(ControlEvery(scenario)) * dt;
-    supervisor_ = std::make_unique<controller::Supervisor>(options, field,
-                                                           controller::MakeSolver(scenario.solver));
+    supervisor_ =
+        std::make_unique<controller::Supervisor>(options, field, controller::MakeSolver(scenario.solver));
   }
   if (scenario.estimation.enabled || !scenario.reports.empty()) {
     planning_field_ = std::make_unique<gp::FrictionField>(field);
@@ -672,7 +692,8 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
       o.envelope.lower = a.lower;
       o.envelope.upper = a.upper;
       class_priors_.push_back(std::make_unique<gp::FrictionField>(o));
-      if (planning_field_) class_planning_fields_.push_back(std::make_unique<gp::FrictionField>(*class_priors_.back()));
+      if (planning_field_)
+        class_planning_fields_.push_back(std::make_unique<gp::FrictionField>(*class_priors_.back()));
       class_prior_weights_.push_back(a.probability);
     }
   }
@@ -680,17 +701,20 @@ ClosedLoop::ClosedLoop(const Scenario& scenario, const gp::FrictionField& field)
 
 ClosedLoop::~ClosedLoop() = default;
 
-gp::FrictionProfile ClosedLoop::SampleTruth(std::uint64_t run_seed, const InnovationProposal* proposal) const {
+gp::FrictionProfile ClosedLoop::SampleTruth(std::uint64_t run_seed,
+                                            const InnovationProposal* proposal) const {
   const TruthGrid truth = TruthGridOf(scenario_, TrueClassOf(scenario_, run_seed));
   if (proposal != nullptr) return truth.Realise(proposal->Draw(truth.innovations(), run_seed));
   return gp::SampleTrueFriction(truth.options, truth.start_m, truth.end_m, truth.step_m, run_seed);
 }
 
-gp::FrictionProfile ClosedLoop::TruthOf(std::uint64_t run_seed, int run_index, const InnovationProposal* proposal) const {
+gp::FrictionProfile ClosedLoop::TruthOf(std::uint64_t run_seed, int run_index,
+                                        const InnovationProposal* proposal) const {
   if (!scenario_.MeasuredTruth()) return SampleTruth(run_seed, proposal);
   if (proposal != nullptr) {
-    throw std::invalid_argument("a measured truth (truth.profile_csv, truth.profiles_dir) has no random road inputs to "
-                                "importance-sample");
+    throw std::invalid_argument(
+        "a measured truth (truth.profile_csv, truth.profiles_dir) has no random road inputs to "
+        "importance-sample");
   }
   const auto& roads = *scenario_.measured_truth;
   const auto n = static_cast<long long>(roads.size());
@@ -731,7 +755,8 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
     std::vector<const gp::FrictionField*> fields = {&planning.field()};
     for (std::size_t k = 0; k < class_priors_.size(); ++k) {
       gp::FrictionField* plan = class_planning_fields_.empty() ? nullptr : class_planning_fields_[k].get();
-      classes.push_back(std::make_unique<PlanningFieldUpdater>(scenario_, *class_priors_[k], plan, truth, run_seed, &unused));
+      classes.push_back(std::make_unique<PlanningFieldUpdater>(scenario_, *class_priors_[k], plan, truth,
+                                                               run_seed, &unused));
       fields.push_back(&classes.back()->field());
     }
     supervisor_->SetClasses(std::move(fields), class_prior_weights_);
@@ -754,7 +779,8 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
     }
     if (k % c.log_every == 0) {
       accel_series.push_back(plant.accel_mps2());
-      if (options.keep_log) log.samples.push_back(SampleOf(t, s, v, plant, lead, truth, control.command(), c.aeb));
+      if (options.keep_log)
+        log.samples.push_back(SampleOf(t, s, v, plant, lead, truth, control.command(), c.aeb));
     }
 
     plant.Step(control.command(), c.dt, truth);
@@ -771,7 +797,8 @@ RunLog ClosedLoop::RunOn(const gp::FrictionProfile& truth, std::uint64_t run_see
 
   if (!m.hit) {
     const double v_start = c.aeb ? m.pre_braking_speed_mps : acc_events.segment_start_speed_mps();
-    m.margin_J_per_kg = SafeMargin(c, m, v_start, plant.speed_mps(), acc_events.segment_start_lead_speed_mps());
+    m.margin_J_per_kg =
+        SafeMargin(c, m, v_start, plant.speed_mps(), acc_events.segment_start_lead_speed_mps());
   }
   JerkMetrics(accel_series, c.log_every * c.dt, &m);
   m.solver_failures = supervisor_ ? supervisor_->solver_failures() - failures_before : 0;

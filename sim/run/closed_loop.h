@@ -50,7 +50,8 @@ class ClosedLoop {
   /// The truth run `run_index` drives: the measured road run_index mod n when the scenario has
   /// measured roads (Scenario::measured_truth), else SampleTruth(run_seed, proposal). Throws
   /// std::invalid_argument for a proposal with measured roads (they have no random inputs).
-  gp::FrictionProfile TruthOf(std::uint64_t run_seed, int run_index, const InnovationProposal* proposal = nullptr) const;
+  gp::FrictionProfile TruthOf(std::uint64_t run_seed, int run_index,
+                              const InnovationProposal* proposal = nullptr) const;
 
  private:
   const Scenario& scenario_;

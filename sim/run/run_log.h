@@ -17,16 +17,16 @@ namespace fasp::sim {
 /// Plant state sample (decimated; default every 10 ms).
 struct PlantSample {
   double time_s = 0.0;
-  double position_m = 0.0;       // ego front-axle-independent body position s
+  double position_m = 0.0;  // ego front-axle-independent body position s
   double speed_mps = 0.0;
-  double accel_mps2 = 0.0;       // actual longitudinal acceleration
-  double command_mps2 = 0.0;     // acceleration demand held from the controller
+  double accel_mps2 = 0.0;    // actual longitudinal acceleration
+  double command_mps2 = 0.0;  // acceleration demand held from the controller
   double pitch_rad = 0.0;
   double front_load_N = 0.0;
   double rear_load_N = 0.0;
   double front_slip = 0.0;
   double rear_slip = 0.0;
-  double true_mu_front = 0.0;    // true friction under the front axle
+  double true_mu_front = 0.0;  // true friction under the front axle
   double true_mu_rear = 0.0;
   bool abs_active = false;
   // ACC only (NaN otherwise).
@@ -60,7 +60,7 @@ struct ControlRecord {
   double tail_from_m = 0.0, tail_to_m = 0.0;
   double tail_work_mean_J_per_kg = 0.0, tail_work_std_J_per_kg = 0.0;
   double terminal_speed_bound_mps = 0.0;
-  std::vector<PlanNode> plan;     // empty for full braking / baseline
+  std::vector<PlanNode> plan;  // empty for full braking / baseline
   /// Closed-loop estimation only (empty otherwise): the planning posterior's bounds
   /// m_lower (37) and m_upper (38) at this update on [s − 20 m, s + 100 m] (the frames' road).
   std::vector<double> posterior_s_m, posterior_lower, posterior_upper;
@@ -74,11 +74,11 @@ using results::RunMetrics;
 
 /// A friction observation that conditioned the planning posterior (issue 17).
 struct ObservationRecord {
-  double time_s = 0.0;    // when it became available (reports: 0)
+  double time_s = 0.0;  // when it became available (reports: 0)
   double at_m = 0.0;
   double mu = 0.0;
-  double noise_std = 0.0; // as stated when it became available
-  std::string source;     // "abs", "slip_slope", "report"
+  double noise_std = 0.0;  // as stated when it became available
+  std::string source;      // "abs", "slip_slope", "report"
 };
 
 struct RunLog {

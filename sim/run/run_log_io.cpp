@@ -28,8 +28,9 @@ std::string PlantLogCsv(const RunLog& log) {
       "time_s,position_m,speed_mps,accel_mps2,command_mps2,pitch_rad,front_load_N,rear_load_N,front_slip,"
       "rear_slip,true_mu_front,true_mu_rear,abs_active,lead_position_m,lead_speed_mps,gap_m\n";
   for (const PlantSample& p : log.samples) {
-    for (double v : {p.time_s, p.position_m, p.speed_mps, p.accel_mps2, p.command_mps2, p.pitch_rad, p.front_load_N,
-                     p.rear_load_N, p.front_slip, p.rear_slip, p.true_mu_front, p.true_mu_rear}) {
+    for (double v :
+         {p.time_s, p.position_m, p.speed_mps, p.accel_mps2, p.command_mps2, p.pitch_rad, p.front_load_N,
+          p.rear_load_N, p.front_slip, p.rear_slip, p.true_mu_front, p.true_mu_rear}) {
       Num(out, v);
       out += ',';
     }
@@ -54,7 +55,8 @@ std::string ControlLogCsv(const RunLog& log) {
       Num(out, v);
       out += ',';
     }
-    out += std::string(results::ToString(c.mode)) + "," + results::ToString(c.status) + "," + (c.fallback ? "1" : "0") + "," + std::to_string(c.iterations) + ",";
+    out += std::string(results::ToString(c.mode)) + "," + results::ToString(c.status) + "," +
+           (c.fallback ? "1" : "0") + "," + std::to_string(c.iterations) + ",";
     Num(out, c.solve_time_s * 1e3, "%.4f");
     out += ',';
     Num(out, c.available_distance_m);

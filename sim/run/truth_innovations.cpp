@@ -6,8 +6,8 @@
 #include <string>
 
 #include "gp/normal_rng.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::sim {
 namespace {
@@ -61,7 +61,9 @@ double InnovationProposal::LogWeight(std::span<const double> z) const {
   return -ProposalLogAddExp(std::log(defensive), std::log1p(-defensive) + log_ratio);
 }
 
-std::size_t TruthGrid::innovations() const { return gp::TruthInnovationCount(options, start_m, end_m, step_m); }
+std::size_t TruthGrid::innovations() const {
+  return gp::TruthInnovationCount(options, start_m, end_m, step_m);
+}
 
 gp::FrictionProfile TruthGrid::Realise(std::span<const double> z) const {
   return gp::TrueFrictionFromInnovations(options, start_m, end_m, step_m, z);

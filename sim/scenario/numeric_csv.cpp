@@ -10,7 +10,9 @@
 namespace fasp::sim {
 namespace {
 
-bool Blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+bool Blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r';
+}
 
 /// One comma-separated field of a line: its text (blanks trimmed) and 1-based column.
 struct Cell {
@@ -68,7 +70,8 @@ double ToNumber(std::string_view t, bool* ok) {
 
 }  // namespace
 
-std::string CsvRows::Where(const std::string& file, size_t row, size_t k, const std::vector<CsvColumn>& columns) const {
+std::string CsvRows::Where(const std::string& file, size_t row, size_t k,
+                           const std::vector<CsvColumn>& columns) const {
   return At(file, lines[row], value_columns[row][k]) + ": column '" + columns[k].name + "': ";
 }
 
@@ -84,7 +87,8 @@ std::string CsvHeaderText(const std::vector<CsvColumn>& columns) {
   return o;
 }
 
-CsvRows ParseNumericCsv(const std::string& text, const std::string& file, const std::vector<CsvColumn>& columns) {
+CsvRows ParseNumericCsv(const std::string& text, const std::string& file,
+                        const std::vector<CsvColumn>& columns) {
   CsvRows out;
   out.present.assign(columns.size(), false);
   std::vector<int> of_cell;  // header position -> column asked for
@@ -118,15 +122,16 @@ CsvRows ParseNumericCsv(const std::string& text, const std::string& file, const 
       }
       for (size_t k = 0; k < columns.size(); ++k) {
         if (columns[k].required && !out.present[k]) {
-          throw ScenarioError(At(file, line_no, 1) + ": the header has no column '" + columns[k].name + "' (expected " +
-                              CsvHeaderText(columns) + ")");
+          throw ScenarioError(At(file, line_no, 1) + ": the header has no column '" + columns[k].name +
+                              "' (expected " + CsvHeaderText(columns) + ")");
         }
       }
       continue;
     }
     if (cells.size() != of_cell.size()) {
       throw ScenarioError(At(file, line_no, 1) + ": expected " + std::to_string(of_cell.size()) +
-                          " comma-separated values (as the header names), got " + std::to_string(cells.size()));
+                          " comma-separated values (as the header names), got " +
+                          std::to_string(cells.size()));
     }
     std::vector<double> row(columns.size(), std::numeric_limits<double>::quiet_NaN());
     std::vector<int> at(columns.size(), 0);

@@ -38,13 +38,15 @@ struct CsvRows {
   std::vector<int> lines;
   std::vector<std::vector<int>> value_columns;
   /// "file:line:column: column 'name': " of value k of row i.
-  std::string Where(const std::string& file, size_t row, size_t k, const std::vector<CsvColumn>& columns) const;
+  std::string Where(const std::string& file, size_t row, size_t k,
+                    const std::vector<CsvColumn>& columns) const;
 };
 
 /// Reads `text` (the file `file`, as named in messages). Throws ScenarioError for a missing,
 /// unknown or repeated column in the header, a row with the wrong number of values, a value
 /// that is not a number or is out of its column's range.
-CsvRows ParseNumericCsv(const std::string& text, const std::string& file, const std::vector<CsvColumn>& columns);
+CsvRows ParseNumericCsv(const std::string& text, const std::string& file,
+                        const std::vector<CsvColumn>& columns);
 
 /// "at_m,mu,noise_std[,age_s]": the header the columns describe (optional ones in brackets).
 std::string CsvHeaderText(const std::vector<CsvColumn>& columns);

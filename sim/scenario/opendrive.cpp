@@ -69,7 +69,8 @@ struct Reader {
   int Integer(const pugi::xml_node& n, const char* name) const {
     const double d = Number(n, name, true);
     if (d != std::floor(d) || std::abs(d) > 1e9) {
-      Fail(n, std::string("attribute ") + name + " = \"" + n.attribute(name).value() + "\" is not an integer");
+      Fail(n,
+           std::string("attribute ") + name + " = \"" + n.attribute(name).value() + "\" is not an integer");
     }
     return static_cast<int>(d);
   }
@@ -102,7 +103,8 @@ pugi::xml_node LaneOf(const pugi::xml_node& section, int id) {
 std::string LaneIdsOf(const pugi::xml_node& section) {
   std::vector<int> ids;
   for (const char* side : {"left", "center", "right"}) {
-    for (const pugi::xml_node& lane : section.child(side).children("lane")) ids.push_back(lane.attribute("id").as_int());
+    for (const pugi::xml_node& lane : section.child(side).children("lane"))
+      ids.push_back(lane.attribute("id").as_int());
   }
   std::sort(ids.begin(), ids.end());
   std::string t;
@@ -133,8 +135,8 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
   const pugi::xml_parse_result parsed =
       doc.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_utf8);
   if (!parsed) {
-    throw ScenarioError(file + ":" + std::to_string(rd.lines.Of(parsed.offset)) + ": not a valid XML file: " +
-                        parsed.description());
+    throw ScenarioError(file + ":" + std::to_string(rd.lines.Of(parsed.offset)) +
+                        ": not a valid XML file: " + parsed.description());
   }
   const pugi::xml_node root = doc.child("OpenDRIVE");
   if (!root) {
@@ -158,11 +160,13 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
     }
     if (!road) {
       const std::string roads = IdsOf(root, "road");
-      if (link_from) rd.Fail(link_from, "the successor road \"" + id + "\" does not exist (roads: " + roads + ")");
-      throw ScenarioError(file + ":" + std::to_string(rd.LineOf(root)) + ": <OpenDRIVE>: no <road id=\"" + id +
-                          "\"> (roads: " + roads + ")");
+      if (link_from)
+        rd.Fail(link_from, "the successor road \"" + id + "\" does not exist (roads: " + roads + ")");
+      throw ScenarioError(file + ":" + std::to_string(rd.LineOf(root)) + ": <OpenDRIVE>: no <road id=\"" +
+                          id + "\"> (roads: " + roads + ")");
     }
-    if (!driven.insert(id).second) rd.Fail(link_from, "the successor road \"" + id + "\" was driven already (a loop)");
+    if (!driven.insert(id).second)
+      rd.Fail(link_from, "the successor road \"" + id + "\" was driven already (a loop)");
     const double length = rd.Number(road, "length", true);
     if (!(length > 0.0)) rd.Fail(road, "attribute length = " + FormatNumber(length) + " must be positive");
     const double offset = out.length_m;
@@ -175,18 +179,20 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
       const pugi::xml_node& sec = sections[i];
       const double s = rd.Number(sec, "s", true);
       const double next = i + 1 < sections.size() ? rd.Number(sections[i + 1], "s", true) : length;
-      if (i == 0 && s != 0.0) rd.Fail(sec, "the first laneSection must start at s = 0, not " + FormatNumber(s));
+      if (i == 0 && s != 0.0)
+        rd.Fail(sec, "the first laneSection must start at s = 0, not " + FormatNumber(s));
       if (!(next > s)) {
         rd.Fail(i + 1 < sections.size() ? sections[i + 1] : road,
-                i + 1 < sections.size()
-                    ? "laneSection s = " + FormatNumber(next) + " is not greater than the previous one's " + FormatNumber(s)
-                    : "the road's length " + FormatNumber(length) + " is not beyond its last laneSection's s = " +
-                          FormatNumber(s));
+                i + 1 < sections.size() ? "laneSection s = " + FormatNumber(next) +
+                                              " is not greater than the previous one's " + FormatNumber(s)
+                                        : "the road's length " + FormatNumber(length) +
+                                              " is not beyond its last laneSection's s = " + FormatNumber(s));
       }
       const pugi::xml_node ln = LaneOf(sec, lane);
       if (!ln) {
-        rd.Fail(sec, "road \"" + id + "\" has no lane " + std::to_string(lane) + " in its laneSection at s = " +
-                         FormatNumber(s) + " (lanes: " + LaneIdsOf(sec) + ")");
+        rd.Fail(sec, "road \"" + id + "\" has no lane " + std::to_string(lane) +
+                         " in its laneSection at s = " + FormatNumber(s) + " (lanes: " + LaneIdsOf(sec) +
+                         ")");
       }
       LaneSectionSpan span;
       span.start_m = offset + s;
@@ -196,10 +202,12 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
       for (const pugi::xml_node& m : ln.children("material")) {
         const double so = rd.Number(m, "sOffset", true);
         if (!(so >= 0.0) || !(s + so < next)) {
-          rd.Fail(m, "sOffset = " + FormatNumber(so) + " is outside its laneSection [0, " + FormatNumber(next - s) + ")");
+          rd.Fail(m, "sOffset = " + FormatNumber(so) + " is outside its laneSection [0, " +
+                         FormatNumber(next - s) + ")");
         }
         if (!(so > prev)) {
-          rd.Fail(m, "sOffset = " + FormatNumber(so) + " is not greater than the previous material's " + FormatNumber(prev));
+          rd.Fail(m, "sOffset = " + FormatNumber(so) + " is not greater than the previous material's " +
+                         FormatNumber(prev));
         }
         prev = so;
         LaneMaterial mat;
@@ -208,7 +216,8 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
         if (m.attribute("friction")) {
           mat.friction = rd.Number(m, "friction", true);
           mat.has_friction = true;
-          if (mat.friction < 0.0) rd.Fail(m, "attribute friction = " + FormatNumber(mat.friction) + " is negative");
+          if (mat.friction < 0.0)
+            rd.Fail(m, "attribute friction = " + FormatNumber(mat.friction) + " is negative");
         }
         mat.surface = m.attribute("surface").value();
         span.materials.push_back(mat);
@@ -228,7 +237,8 @@ OpenDriveLane ReadOpenDriveLane(const std::string& text, const std::string& file
     }
     const std::string type = succ.attribute("elementType").value();
     if (type != "road") {
-      rd.Fail(succ, "the successor is a " + (type.empty() ? std::string("element without elementType") : type) +
+      rd.Fail(succ, "the successor is a " +
+                        (type.empty() ? std::string("element without elementType") : type) +
                         ", not a road (junctions are not followed; lower road.follow_successors to " +
                         std::to_string(k) + ")");
     }
@@ -265,7 +275,8 @@ gp::FrictionEnvelope LaneEnvelope(const OpenDriveLane& lane, const MaterialMappi
                                     [&](const SurfaceClass& sc) { return sc.code == m.surface; });
         if (c == mapping.classes.end()) {
           std::string known;
-          for (const SurfaceClass& sc : mapping.classes) known += (known.empty() ? "\"" : ", \"") + sc.code + "\"";
+          for (const SurfaceClass& sc : mapping.classes)
+            known += (known.empty() ? "\"" : ", \"") + sc.code + "\"";
           fail(m, "surface = \"" + m.surface + "\" is not in the class table (codes: " + known + ")");
         }
         l.lower = c->lower;
@@ -276,8 +287,8 @@ gp::FrictionEnvelope LaneEnvelope(const OpenDriveLane& lane, const MaterialMappi
         l.upper = m.friction + mapping.half_width;
         if (!(l.lower > 0.0) || !(l.upper < 10.0)) {
           fail(m, "friction = " + FormatNumber(m.friction) + " ± road.friction_half_width " +
-                      FormatNumber(mapping.half_width) + " gives the envelope [" + G6(l.lower) + ", " + G6(l.upper) +
-                      "], outside (0, 10)");
+                      FormatNumber(mapping.half_width) + " gives the envelope [" + G6(l.lower) + ", " +
+                      G6(l.upper) + "], outside (0, 10)");
         }
       }
       levels.push_back(l);

@@ -1,9 +1,9 @@
 // Text forms of the field-list values (see options_schema.h).
 #include "sim/scenario/options_schema.h"
 
-#include <cstdio>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -63,11 +63,13 @@ std::string FormatScaled(double stored, double scale) {
 }
 
 std::string Range::Text() const {
-  return std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) + (hi_open ? ")" : "]");
+  return std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) +
+         (hi_open ? ")" : "]");
 }
 
 std::string IntegerRangeText(const Range& r) {
-  return "[" + std::to_string(static_cast<long long>(r.lo)) + ", " + std::to_string(static_cast<long long>(r.hi)) + "]";
+  return "[" + std::to_string(static_cast<long long>(r.lo)) + ", " +
+         std::to_string(static_cast<long long>(r.hi)) + "]";
 }
 
 std::string ValueText(const Value& v) {

@@ -45,15 +45,29 @@ struct Range {
   /// "(0, inf)", "[1e-12, 1)" (numbers as the shortest text that reads back).
   std::string Text() const;
 };
-inline Range Open(double lo, double hi) { return {lo, hi, true, true}; }
-inline Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
-inline Range OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
-inline Range ClosedOpen(double lo, double hi) { return {lo, hi, false, true}; }
-inline Range Positive() { return {0.0, kInf, true, true}; }
-inline Range NonNegative() { return {0.0, kInf, false, true}; }
+inline Range Open(double lo, double hi) {
+  return {lo, hi, true, true};
+}
+inline Range Closed(double lo, double hi) {
+  return {lo, hi, false, false};
+}
+inline Range OpenClosed(double lo, double hi) {
+  return {lo, hi, true, false};
+}
+inline Range ClosedOpen(double lo, double hi) {
+  return {lo, hi, false, true};
+}
+inline Range Positive() {
+  return {0.0, kInf, true, true};
+}
+inline Range NonNegative() {
+  return {0.0, kInf, false, true};
+}
 /// Road positions [m]. Assumption (issue 13): within ±1000 km, where double precision still
 /// resolves 1e-10 m and the GP integrals stay bounded; 1e300 made runs hang.
-inline Range Position() { return Closed(-1e6, 1e6); }
+inline Range Position() {
+  return Closed(-1e6, 1e6);
+}
 
 /// Shortest decimal text of v that reads back to v ("0.1", "2.46e-4", "1000").
 std::string FormatNumber(double v);
@@ -110,18 +124,39 @@ struct Field {
 
   bool required() const { return !default_value && !default_of; }
 
-  Field&& Scale(double s) && { scale = s; return std::move(*this); }
-  Field&& Default(Value v) && { default_value = std::move(v); return std::move(*this); }
+  Field&& Scale(double s) && {
+    scale = s;
+    return std::move(*this);
+  }
+  Field&& Default(Value v) && {
+    default_value = std::move(v);
+    return std::move(*this);
+  }
   Field&& DefaultOf(std::function<Value(const Owner&)> f, std::string note) && {
     default_of = std::move(f);
     default_note = std::move(note);
     return std::move(*this);
   }
-  Field&& DefaultNote(std::string note) && { default_note = std::move(note); return std::move(*this); }
-  Field&& RangeNote(std::string note) && { range_note = std::move(note); return std::move(*this); }
-  Field&& RangeOf(std::function<Range(const Owner&)> f) && { range_of = std::move(f); return std::move(*this); }
-  Field&& RangeText(std::string t) && { range_text = std::move(t); return std::move(*this); }
-  Field&& ListedWhen(std::function<bool(const Owner&)> f) && { listed = std::move(f); return std::move(*this); }
+  Field&& DefaultNote(std::string note) && {
+    default_note = std::move(note);
+    return std::move(*this);
+  }
+  Field&& RangeNote(std::string note) && {
+    range_note = std::move(note);
+    return std::move(*this);
+  }
+  Field&& RangeOf(std::function<Range(const Owner&)> f) && {
+    range_of = std::move(f);
+    return std::move(*this);
+  }
+  Field&& RangeText(std::string t) && {
+    range_text = std::move(t);
+    return std::move(*this);
+  }
+  Field&& ListedWhen(std::function<bool(const Owner&)> f) && {
+    listed = std::move(f);
+    return std::move(*this);
+  }
   Field&& StructDefaultDiffers(std::string why) && {
     struct_default_differs = std::move(why);
     return std::move(*this);
@@ -219,10 +254,18 @@ template <class Owner>
 std::string RangeDoc(const Field<Owner>& f) {
   std::string t;
   switch (f.type) {
-    case Type::kNumber: t = f.range.Text(); break;
-    case Type::kInteger: t = IntegerRangeText(f.range); break;
-    case Type::kBoolean: t = "`true`, `false`"; break;
-    case Type::kString: t = f.range_note.empty() ? "any string" : ""; break;
+    case Type::kNumber:
+      t = f.range.Text();
+      break;
+    case Type::kInteger:
+      t = IntegerRangeText(f.range);
+      break;
+    case Type::kBoolean:
+      t = "`true`, `false`";
+      break;
+    case Type::kString:
+      t = f.range_note.empty() ? "any string" : "";
+      break;
     case Type::kChoice:
       for (size_t i = 0; i < f.choices.size(); ++i) t += (i ? ", `\"" : "`\"") + f.choices[i].name + "\"`";
       break;
@@ -241,17 +284,19 @@ std::string DefaultDoc(const Field<Owner>& f) {
   if (!f.default_note.empty()) return f.default_note;
   if (f.required()) return "*required*";
   const Value& v = *f.default_value;
-  if (std::holds_alternative<std::string>(v) || std::holds_alternative<bool>(v)) return "`" + ValueText(v) + "`";
+  if (std::holds_alternative<std::string>(v) || std::holds_alternative<bool>(v))
+    return "`" + ValueText(v) + "`";
   return ValueText(v);
 }
 
 /// One Markdown table row per field: | `key` | meaning | unit | default | range | paper |.
 template <class Owner>
 std::string MarkdownTable(const std::vector<Field<Owner>>& fields) {
-  std::string o = "| key | meaning | unit | default | allowed range | paper reference |\n|---|---|---|---|---|---|\n";
+  std::string o =
+      "| key | meaning | unit | default | allowed range | paper reference |\n|---|---|---|---|---|---|\n";
   for (const Field<Owner>& f : fields) {
-    o += "| `" + f.key + "` | " + f.meaning + " | " + f.unit + " | " + DefaultDoc(f) + " | " + RangeDoc(f) + " | " +
-         f.paper + " |\n";
+    o += "| `" + f.key + "` | " + f.meaning + " | " + f.unit + " | " + DefaultDoc(f) + " | " + RangeDoc(f) +
+         " | " + f.paper + " |\n";
   }
   return o;
 }

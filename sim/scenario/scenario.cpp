@@ -60,13 +60,20 @@ std::string Repr(const toml::node& n) {
 
 std::string TypeName(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    default: return "a date/time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    default:
+      return "a date/time";
   }
 }
 
@@ -111,7 +118,9 @@ struct SourceTable {
   }
 };
 
-const toml::source_region& SourceNode::region() const { return table ? table->region : value->source(); }
+const toml::source_region& SourceNode::region() const {
+  return table ? table->region : value->source();
+}
 
 std::shared_ptr<SourceTable> Build(const toml::table& t) {
   auto out = std::make_shared<SourceTable>();
@@ -213,15 +222,18 @@ std::string ReadReferencedFile(const fs::path& path, const std::string& at, cons
                                const std::string& written, std::uintmax_t limit = kTomlFileLimit) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
-    throw ScenarioError(at + ": key '" + key + "': no such file \"" + written + "\" (looked for " + path.string() + ")");
+    throw ScenarioError(at + ": key '" + key + "': no such file \"" + written + "\" (looked for " +
+                        path.string() + ")");
   }
   if (!fs::is_regular_file(path, ec)) {
-    throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" (" + path.string() + ") is not a regular file");
+    throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" (" + path.string() +
+                        ") is not a regular file");
   }
   if (const auto size = fs::file_size(path, ec); !ec && size > limit) {
     throw ScenarioError(at + ": key '" + key + "': \"" + written + "\" is " + std::to_string(size) +
-                        (limit == kTomlFileLimit ? " bytes, larger than the 1 MB a scenario or vehicle file may have"
-                                                 : " bytes, larger than the 256 MB a data file may have"));
+                        (limit == kTomlFileLimit
+                             ? " bytes, larger than the 1 MB a scenario or vehicle file may have"
+                             : " bytes, larger than the 256 MB a data file may have"));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(at + ": key '" + key + "': " + path.string() + " cannot be read");
@@ -240,8 +252,9 @@ std::shared_ptr<SourceTable> ResolveExtends(LoadState& st, const toml::table& ro
   const std::string at = Where(ext->region(), name);
   const toml::node* v = ext->value;
   if (!v || !v->as_string()) {
-    throw ScenarioError(at + ": key 'extends': expected a string naming the base file (relative to this file), got " +
-                        (v ? TypeName(*v) : std::string("a table")));
+    throw ScenarioError(
+        at + ": key 'extends': expected a string naming the base file (relative to this file), got " +
+        (v ? TypeName(*v) : std::string("a table")));
   }
   const std::string written = v->as_string()->get();
   const fs::path base_path = (fs::path(name).parent_path() / written).lexically_normal();
@@ -254,7 +267,8 @@ std::shared_ptr<SourceTable> ResolveExtends(LoadState& st, const toml::table& ro
     throw ScenarioError(at + ": key 'extends': extends cycle: " + text + key);
   }
   if (static_cast<int>(chain.size()) > kMaxExtendsDepth) {
-    throw ScenarioError(at + ": key 'extends': the chain is longer than " + std::to_string(kMaxExtendsDepth) + " files");
+    throw ScenarioError(at + ": key 'extends': the chain is longer than " + std::to_string(kMaxExtendsDepth) +
+                        " files");
   }
   const std::string text = ReadReferencedFile(base_path, at, "extends", written);
   const toml::table& base_root = ParseText(st, text, base_name, what);
@@ -273,7 +287,8 @@ struct Context {
   /// dotted key -> where a sweep set it (rules between keys point there).
   std::map<std::string, toml::source_region> overridden;
   std::string At(const toml::source_region& r) const { return Where(r, file); }
-  [[noreturn]] void Fail(const std::string& key, const toml::source_region& r, const std::string& what) const {
+  [[noreturn]] void Fail(const std::string& key, const toml::source_region& r,
+                         const std::string& what) const {
     throw ScenarioError(At(r) + ": key '" + key + "': " + what);
   }
 };
@@ -308,7 +323,8 @@ class TableReader {
   const SourceTable* SubTable(const std::string& k) {
     const SourceNode* n = Get(k);
     if (!n) return nullptr;
-    if (!n->table) ctx_.Fail(Key(k), n->region(), "expected a table [" + Key(k) + "], got " + TypeName(*n->value));
+    if (!n->table)
+      ctx_.Fail(Key(k), n->region(), "expected a table [" + Key(k) + "], got " + TypeName(*n->value));
     return n->table.get();
   }
 
@@ -317,9 +333,12 @@ class TableReader {
     const SourceNode* n = Get(k);
     std::vector<const toml::table*> out;
     if (!n) return out;
-    if (n->table) ctx_.Fail(Key(k), n->region(), "expected an array of tables ([[" + Key(k) + "]]), got a table");
+    if (n->table)
+      ctx_.Fail(Key(k), n->region(), "expected an array of tables ([[" + Key(k) + "]]), got a table");
     auto arr = n->value->as_array();
-    if (!arr) ctx_.Fail(Key(k), n->region(), "expected an array of tables ([[" + Key(k) + "]]), got " + TypeName(*n->value));
+    if (!arr)
+      ctx_.Fail(Key(k), n->region(),
+                "expected an array of tables ([[" + Key(k) + "]]), got " + TypeName(*n->value));
     for (const toml::node& e : *arr) {
       auto t = e.as_table();
       if (!t) ctx_.Fail(Key(k), e.source(), "expected a table in [[" + Key(k) + "]], got " + TypeName(e));
@@ -353,14 +372,17 @@ class TableReader {
       const Range r = f.range_of ? f.range_of(owner) : f.range;
       if (!r.Contains(d)) {
         // A range that depends on other keys says so ("(0, 2.702), and `< wheelbase_m`").
-        ctx_.Fail(key, where, "value " + FormatNumber(d) + " is out of range; allowed " + r.Text() +
-                                  (f.range_of && f.range_text.empty() ? f.range_note : std::string()));
+        ctx_.Fail(key, where,
+                  "value " + FormatNumber(d) + " is out of range; allowed " + r.Text() +
+                      (f.range_of && f.range_text.empty() ? f.range_note : std::string()));
       }
       v = d * f.scale;
     } else if (f.type == Type::kInteger) {
       const long long i = std::get<long long>(v);
       if (!(static_cast<double>(i) >= f.range.lo && static_cast<double>(i) <= f.range.hi)) {
-        ctx_.Fail(key, where, "value " + std::to_string(i) + " is out of range; allowed " + schema::IntegerRangeText(f.range));
+        ctx_.Fail(
+            key, where,
+            "value " + std::to_string(i) + " is out of range; allowed " + schema::IntegerRangeText(f.range));
       }
     } else if (f.type == Type::kChoice) {
       const std::string& s = std::get<std::string>(v);
@@ -387,17 +409,23 @@ class TableReader {
   template <class Owner>
   std::string Expected(const Field<Owner>& f, const Owner& owner) const {
     switch (f.type) {
-      case Type::kNumber: return "a number in " + (f.range_of ? f.range_of(owner) : f.range).Text();
-      case Type::kInteger: return "an integer in " + schema::IntegerRangeText(f.range);
-      case Type::kBoolean: return "true or false";
-      case Type::kString: return "a string";
-      case Type::kChoice: return "a string: one of " + QuotedList(f.choices);
+      case Type::kNumber:
+        return "a number in " + (f.range_of ? f.range_of(owner) : f.range).Text();
+      case Type::kInteger:
+        return "an integer in " + schema::IntegerRangeText(f.range);
+      case Type::kBoolean:
+        return "true or false";
+      case Type::kString:
+        return "a string";
+      case Type::kChoice:
+        return "a string: one of " + QuotedList(f.choices);
     }
     return "";
   }
 
   template <class Owner>
-  Value FromNode(const Field<Owner>& f, const Owner& owner, const toml::node& n, const std::string& key) const {
+  Value FromNode(const Field<Owner>& f, const Owner& owner, const toml::node& n,
+                 const std::string& key) const {
     const std::string got = TypeName(n) + " (" + Repr(n) + ")";
     switch (f.type) {
       case Type::kNumber:
@@ -563,13 +591,15 @@ std::shared_ptr<SourceTable> VehicleFileTable(LoadState& st, const Context& ctx,
       if (path.empty() && fs::is_regular_file(p, ec)) path = p;
     }
     if (path.empty()) {
-      throw ScenarioError(at + ": key 'scenario.vehicle': no vehicle \"" + written + "\" (looked for " + looked + ")");
+      throw ScenarioError(at + ": key 'scenario.vehicle': no vehicle \"" + written + "\" (looked for " +
+                          looked + ")");
     }
   } else if (written.size() > 5 && written.substr(written.size() - 5) == ".toml") {
     path = (dir / written).lexically_normal();
   } else {
-    throw ScenarioError(at + ": key 'scenario.vehicle': \"" + written +
-                        "\" is neither a vehicle name (letters, digits, _ and -, e.g. \"suv\") nor a path ending in .toml");
+    throw ScenarioError(
+        at + ": key 'scenario.vehicle': \"" + written +
+        "\" is neither a vehicle name (letters, digits, _ and -, e.g. \"suv\") nor a path ending in .toml");
   }
   const std::string key = Normal(path);
   if (auto it = st.chains.find(key); it != st.chains.end()) return it->second;
@@ -599,8 +629,8 @@ fs::path FolderOf(const toml::source_region& r, const Context& ctx) {
 /// A data file a scenario names: read once per load; its text joins the files whose content
 /// hashes make the scenario's identity (a changed CSV is another scenario, as a changed
 /// vehicle file is).
-const std::string& DataFile(LoadState& st, const fs::path& path, const std::string& at, const std::string& key,
-                            const std::string& written) {
+const std::string& DataFile(LoadState& st, const fs::path& path, const std::string& at,
+                            const std::string& key, const std::string& written) {
   const std::string norm = Normal(path);
   if (auto it = st.data_files.find(norm); it != st.data_files.end()) return it->second;
   std::string text = ReadReferencedFile(path, at, key, written, kDataFileLimit);
@@ -622,7 +652,8 @@ void ReadObservationFile(LoadState& st, const Context& ctx, const SourceTable& f
   if (s.observations_csv.empty()) return;
   const SourceNode& ref = *friction.Find("observations_csv");
   const fs::path path = (FolderOf(ref.region(), ctx) / s.observations_csv).lexically_normal();
-  const std::string& text = DataFile(st, path, ctx.At(ref.region()), "friction.observations_csv", s.observations_csv);
+  const std::string& text =
+      DataFile(st, path, ctx.At(ref.region()), "friction.observations_csv", s.observations_csv);
   const auto& obs = schema::ObservationFields();
   const auto& rep = schema::ReportFields();
   const std::vector<CsvColumn> columns = {{"at_m", true, RangeOfKey(obs, "at_m"), ""},
@@ -663,7 +694,8 @@ MeasuredRoad ReadProfile(const std::string& text, const std::string& file, const
   const std::vector<CsvColumn> columns = {{"s_m", true, schema::Position(), ""},
                                           {"mu", true, schema::ClosedOpen(0.0, 10.0), ""}};
   const CsvRows rows = ParseNumericCsv(text, file, columns);
-  if (rows.rows.empty()) throw ScenarioError(file + ": no points after the header (expected one `s_m,mu` per line)");
+  if (rows.rows.empty())
+    throw ScenarioError(file + ": no points after the header (expected one `s_m,mu` per line)");
   std::vector<double> at, mu;
   for (size_t i = 0; i < rows.rows.size(); ++i) {
     const double x = rows.rows[i][0];
@@ -677,10 +709,11 @@ MeasuredRoad ReadProfile(const std::string& text, const std::string& file, const
   }
   const double from = s.initial_position_m, to = s.initial_position_m + s.sim.road_length_m;
   if (!(at.front() <= from && at.back() >= to)) {
-    throw ScenarioError(file + ": the profile covers s in [" + FormatNumber(at.front()) + ", " + FormatNumber(at.back()) +
-                        "] m; the runs need [" + FormatNumber(from) + ", " + FormatNumber(to) +
-                        "] m (scenario.initial_position_m to + sim.road_length_m): extend the profile or shorten "
-                        "sim.road_length_m");
+    throw ScenarioError(
+        file + ": the profile covers s in [" + FormatNumber(at.front()) + ", " + FormatNumber(at.back()) +
+        "] m; the runs need [" + FormatNumber(from) + ", " + FormatNumber(to) +
+        "] m (scenario.initial_position_m to + sim.road_length_m): extend the profile or shorten "
+        "sim.road_length_m");
   }
   return {file, gp::ProfileOnGrid(at, mu, from - 10.0, to, s.sim.friction_grid_step_m)};
 }
@@ -692,7 +725,8 @@ void ReadTruthProfiles(LoadState& st, const Context& ctx, const SourceTable* tru
   if (!s.truth_profile_csv.empty()) {
     const SourceNode& ref = *truth->Find("profile_csv");
     const fs::path path = (FolderOf(ref.region(), ctx) / s.truth_profile_csv).lexically_normal();
-    const std::string& text = DataFile(st, path, ctx.At(ref.region()), "truth.profile_csv", s.truth_profile_csv);
+    const std::string& text =
+        DataFile(st, path, ctx.At(ref.region()), "truth.profile_csv", s.truth_profile_csv);
     roads->push_back(ReadProfile(text, path.string(), s));
     s.data_hashes["truth.profile_csv"] = ContentHash(text);
   } else {
@@ -706,7 +740,8 @@ void ReadTruthProfiles(LoadState& st, const Context& ctx, const SourceTable* tru
     }
     std::vector<std::string> names;
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file(ec) && e.path().extension() == ".csv") names.push_back(e.path().filename().string());
+      if (e.is_regular_file(ec) && e.path().extension() == ".csv")
+        names.push_back(e.path().filename().string());
     }
     if (ec) ctx.Fail("truth.profiles_dir", ref.region(), dir.string() + " cannot be read: " + ec.message());
     std::sort(names.begin(), names.end());
@@ -714,7 +749,8 @@ void ReadTruthProfiles(LoadState& st, const Context& ctx, const SourceTable* tru
     std::string identity;
     for (const std::string& name : names) {
       const fs::path path = dir / name;
-      const std::string& text = DataFile(st, path, at, "truth.profiles_dir", (fs::path(s.truth_profiles_dir) / name).string());
+      const std::string& text =
+          DataFile(st, path, at, "truth.profiles_dir", (fs::path(s.truth_profiles_dir) / name).string());
       roads->push_back(ReadProfile(text, path.string(), s));
       identity += name + " " + ContentHash(text) + "\n";
     }
@@ -743,7 +779,9 @@ std::vector<SurfaceClass> ReadSurfaceClasses(LoadState& st, const fs::path& path
   for (auto&& [code, node] : *root) {
     const std::string key(code.str());
     const toml::table* t = node.as_table();
-    if (!t) cctx.Fail(key, node.source(), "expected a table [" + key + "] with lower and upper, got " + TypeName(node));
+    if (!t)
+      cctx.Fail(key, node.source(),
+                "expected a table [" + key + "] with lower and upper, got " + TypeName(node));
     SurfaceClass c;
     c.code = key;
     for (auto&& [k, v] : *t) {
@@ -756,9 +794,11 @@ std::vector<SurfaceClass> ReadSurfaceClasses(LoadState& st, const fs::path& path
         cctx.Fail(key + "." + kk, k.source(), "unknown key (known keys here: description, lower, upper)");
       }
       const std::optional<double> d = v.value<double>();
-      if (!d || !v.is_number()) cctx.Fail(key + "." + kk, v.source(), "expected a number in (0, 10), got " + TypeName(v));
+      if (!d || !v.is_number())
+        cctx.Fail(key + "." + kk, v.source(), "expected a number in (0, 10), got " + TypeName(v));
       if (!schema::Open(0.0, 10.0).Contains(*d)) {
-        cctx.Fail(key + "." + kk, v.source(), "value " + FormatNumber(*d) + " is out of range; allowed (0, 10)");
+        cctx.Fail(key + "." + kk, v.source(),
+                  "value " + FormatNumber(*d) + " is out of range; allowed (0, 10)");
       }
       (kk == "lower" ? c.lower : c.upper) = *d;
     }
@@ -786,7 +826,8 @@ void ReadOpenDrive(LoadState& st, const Context& ctx, const std::map<std::string
     return;
   }
   const SourceNode& ref = *road->Find("opendrive");
-  if (o.road_id.empty()) ctx.Fail("road.road_id", road->region, "missing key (with road.opendrive: the <road id> driven)");
+  if (o.road_id.empty())
+    ctx.Fail("road.road_id", road->region, "missing key (with road.opendrive: the <road id> driven)");
   const fs::path path = (FolderOf(ref.region(), ctx) / o.opendrive).lexically_normal();
   const std::string& text = DataFile(st, path, ctx.At(ref.region()), "road.opendrive", o.opendrive);
   const std::string file = path.string();
@@ -797,15 +838,15 @@ void ReadOpenDrive(LoadState& st, const Context& ctx, const std::map<std::string
   // The road length is the file's.
   if (const SourceTable* sim = trees.at("sim"); sim && sim->Find("road_length_m")) {
     ctx.Fail("sim.road_length_m", sim->Find("road_length_m")->region(),
-             "the road length comes from road.opendrive (" + FormatNumber(lane.length_m) + " m in " + o.opendrive +
-                 "); remove this key");
+             "the road length comes from road.opendrive (" + FormatNumber(lane.length_m) + " m in " +
+                 o.opendrive + "); remove this key");
   }
   if (!(s.initial_position_m >= 0.0 && s.initial_position_m < lane.length_m)) {
     const SourceTable* sc = trees.at("scenario");
     const SourceNode* n = sc ? sc->Find("initial_position_m") : nullptr;
     ctx.Fail("scenario.initial_position_m", n ? n->region() : sc->region,
-             "initial_position_m " + FormatNumber(s.initial_position_m) + " is not on the OpenDRIVE road [0, " +
-                 FormatNumber(lane.length_m) + ") m");
+             "initial_position_m " + FormatNumber(s.initial_position_m) +
+                 " is not on the OpenDRIVE road [0, " + FormatNumber(lane.length_m) + ") m");
   }
   s.sim.road_length_m = lane.length_m - s.initial_position_m;
   if (!lane.HasMaterials()) return;  // [friction] as written
@@ -814,7 +855,8 @@ void ReadOpenDrive(LoadState& st, const Context& ctx, const std::map<std::string
     const SourceNode* tr = trees.at("friction")->Find("transitions");
     ctx.Fail("friction.transitions", tr->region(),
              "the envelopes come from the <material> records of " + o.opendrive +
-                 "; [[friction.transitions]] would be overwritten (remove them, or drive a lane without materials)");
+                 "; [[friction.transitions]] would be overwritten (remove them, or drive a lane without "
+                 "materials)");
   }
   MaterialMapping mapping;
   mapping.by_surface = o.by_surface;
@@ -833,9 +875,11 @@ void ReadOpenDrive(LoadState& st, const Context& ctx, const std::map<std::string
                  "\"surface\" needs a class table: give road.surface_classes (the shipped one is "
                  "assets/roads/surface_classes.toml)");
       }
-      mapping.classes = ReadSurfaceClasses(st, st.options.surface_classes, ctx.At(mref ? mref->region() : road->region),
-                                           st.options.surface_classes.string());
-      s.data_hashes["road.surface_classes"] = ContentHash(st.data_files.at(Normal(st.options.surface_classes)));
+      mapping.classes =
+          ReadSurfaceClasses(st, st.options.surface_classes, ctx.At(mref ? mref->region() : road->region),
+                             st.options.surface_classes.string());
+      s.data_hashes["road.surface_classes"] =
+          ContentHash(st.data_files.at(Normal(st.options.surface_classes)));
     }
   }
   s.friction.envelope = LaneEnvelope(lane, mapping, s.friction.envelope, file);
@@ -847,7 +891,8 @@ Scenario ReadScenario(LoadState& st, const Context& ctx, const SourceTable& root
   std::map<std::string, const SourceTable*> trees;
   for (const TableSchema& t : schema::ScenarioTables()) trees[t.name] = root.SubTable(t.name);
   if (!trees["scenario"]) {
-    throw ScenarioError(ctx.file + ":1:1: missing required table [scenario] (keys name, mode, initial_speed_kph)");
+    throw ScenarioError(ctx.file +
+                        ":1:1: missing required table [scenario] (keys name, mode, initial_speed_kph)");
   }
   if (!trees["friction"]) {
     throw ScenarioError(ctx.file + ":1:1: missing required table [friction] (keys lower, upper, ...)");
@@ -994,7 +1039,8 @@ std::string Slug(const std::string& label) {
   return out.empty() ? "default" : out;
 }
 
-ScenarioSet ParseScenario(const std::string& text, const std::string& source_name, const ReadOptions& options) {
+ScenarioSet ParseScenario(const std::string& text, const std::string& source_name,
+                          const ReadOptions& options) {
   LoadState st;
   st.options = options;
   const std::string what = "a TOML scenario with [scenario] and [friction]";
@@ -1013,9 +1059,12 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
   };
   std::vector<Axis> axes;
   if (const SourceNode* sn = tree->Find("sweep")) {
-    if (sn->table) base_ctx.Fail("sweep", sn->region(), "expected an array of tables ([[sweep]]), got a table");
+    if (sn->table)
+      base_ctx.Fail("sweep", sn->region(), "expected an array of tables ([[sweep]]), got a table");
     auto arr = sn->value->as_array();
-    if (!arr) base_ctx.Fail("sweep", sn->region(), "expected an array of tables ([[sweep]]), got " + TypeName(*sn->value));
+    if (!arr)
+      base_ctx.Fail("sweep", sn->region(),
+                    "expected an array of tables ([[sweep]]), got " + TypeName(*sn->value));
     int i = 0;
     for (const toml::node& e : *arr) {
       std::string prefix = "sweep[" + std::to_string(i++) + "]";
@@ -1051,11 +1100,13 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
       if (const toml::node* labels = t->get("labels")) {
         auto la = labels->as_array();
         if (!la || la->size() != axis.values.size()) {
-          base_ctx.Fail(prefix + ".labels", labels->source(),
-                        "expected an array of " + std::to_string(axis.values.size()) + " strings, one per value");
+          base_ctx.Fail(
+              prefix + ".labels", labels->source(),
+              "expected an array of " + std::to_string(axis.values.size()) + " strings, one per value");
         }
         for (const toml::node& l : *la) {
-          if (!l.as_string()) base_ctx.Fail(prefix + ".labels", l.source(), "expected a string, got " + TypeName(l));
+          if (!l.as_string())
+            base_ctx.Fail(prefix + ".labels", l.source(), "expected a string, got " + TypeName(l));
           axis.labels.push_back(l.as_string()->get());
         }
       } else {
@@ -1063,11 +1114,13 @@ ScenarioSet ParseScenario(const std::string& text, const std::string& source_nam
       }
       auto parts = SplitDots(axis.key);
       if (parts.size() != 2 || parts[0] == "sweep" || parts[0].empty() || parts[1].empty()) {
-        base_ctx.Fail(prefix + ".key", key->source(),
-                      "'" + axis.key + "' is not a sweepable key; use <table>.<key>, e.g. \"controller.risk\"");
+        base_ctx.Fail(
+            prefix + ".key", key->source(),
+            "'" + axis.key + "' is not a sweepable key; use <table>.<key>, e.g. \"controller.risk\"");
       }
       for (const Axis& other : axes) {
-        if (other.key == axis.key) base_ctx.Fail(prefix + ".key", key->source(), "'" + axis.key + "' is swept twice");
+        if (other.key == axis.key)
+          base_ctx.Fail(prefix + ".key", key->source(), "'" + axis.key + "' is swept twice");
       }
       axes.push_back(std::move(axis));
     }
@@ -1184,7 +1237,8 @@ std::vector<std::pair<std::string, std::string>> EffectiveParameters(const Scena
                            schema::FileValueText(f, s.friction.envelope.steps[i]));
         }
       }
-      const size_t observations_in_toml = s.friction.observations.size() - std::min(s.observations_from_csv, s.friction.observations.size());
+      const size_t observations_in_toml =
+          s.friction.observations.size() - std::min(s.observations_from_csv, s.friction.observations.size());
       for (size_t i = 0; i < observations_in_toml; ++i) {
         for (const auto& f : schema::ObservationFields()) {
           out.emplace_back("friction.observations[" + std::to_string(i) + "]." + f.key,

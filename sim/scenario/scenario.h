@@ -19,8 +19,8 @@
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
 #include "results/batch_kinds.h"
-#include "sim/plant/vehicle_plant.h"
 #include "sim/plant/friction_estimator.h"
+#include "sim/plant/vehicle_plant.h"
 
 namespace fasp::sim {
 

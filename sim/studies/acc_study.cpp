@@ -46,9 +46,12 @@ double FiniteMean(const std::vector<RunRow>& rows, Get get) {
 
 std::string LeadFrictionName(controller::LeadFriction model) {
   switch (model) {
-    case controller::LeadFriction::kUpper: return "upper";
-    case controller::LeadFriction::kMean: return "mean";
-    case controller::LeadFriction::kSharedRoad: return "shared_road";
+    case controller::LeadFriction::kUpper:
+      return "upper";
+    case controller::LeadFriction::kMean:
+      return "mean";
+    case controller::LeadFriction::kSharedRoad:
+      return "shared_road";
   }
   return "upper";
 }
@@ -80,8 +83,10 @@ AccStudyRow AccStudyRowFrom(const std::string& road, const Scenario& s, const Mc
   r.friction_events = sm.friction_events;
   r.hits_friction = sm.hits_friction;
   r.hits_controller = sm.hits_controller;
-  r.pre_braking_gap_m = FiniteMean(batch.rows, [](const results::RunMetrics& m) { return m.pre_braking_gap_m; });
-  r.cruise_time_gap_s = FiniteMean(batch.rows, [](const results::RunMetrics& m) { return m.cruise_time_gap_s; });
+  r.pre_braking_gap_m =
+      FiniteMean(batch.rows, [](const results::RunMetrics& m) { return m.pre_braking_gap_m; });
+  r.cruise_time_gap_s =
+      FiniteMean(batch.rows, [](const results::RunMetrics& m) { return m.cruise_time_gap_s; });
   return r;
 }
 
@@ -94,7 +99,8 @@ std::vector<AccStudyRow> RunAccStudy(const std::vector<std::filesystem::path>& f
   for (const std::filesystem::path& file : AccFiles(files)) {
     const ScenarioSet set = LoadScenarioFile(file);
     const std::string road = file.stem().string();
-    const std::vector<Scenario> combos = set.axes.empty() ? std::vector<Scenario>{set.base} : set.combinations;
+    const std::vector<Scenario> combos =
+        set.axes.empty() ? std::vector<Scenario>{set.base} : set.combinations;
     for (controller::LeadFriction model : options.lead_models) {
       for (Scenario c : combos) {
         c.controller.lead_friction = model;
@@ -103,7 +109,8 @@ std::vector<AccStudyRow> RunAccStudy(const std::vector<std::filesystem::path>& f
         McOptions mc = options.mc;
         mc.progress_label = road + " · " + name + " · " + c.label;
         const std::filesystem::path dir =
-            writes ? out_dir / road / name / Slug(c.label.empty() ? "batch" : c.label) : std::filesystem::path();
+            writes ? out_dir / road / name / Slug(c.label.empty() ? "batch" : c.label)
+                   : std::filesystem::path();
         if (writes) std::filesystem::create_directories(dir);
         const McResult r = RunMonteCarlo(c, mc, dir);
         if (r.interrupted) {
@@ -124,15 +131,16 @@ std::vector<AccStudyRow> RunAccStudy(const std::vector<std::filesystem::path>& f
 std::string AccStudyCsv(const std::vector<AccStudyRow>& rows) {
   std::string out =
       "road,label,lead_friction,risk,runs,hits,hit_rate,ci95_low,ci95_high,upper_tolerance,holds,"
-      "at_least_0_3_alpha,friction_events,hits_friction,hits_controller,pre_braking_gap_m,cruise_time_gap_s\n";
+      "at_least_0_3_alpha,friction_events,hits_friction,hits_controller,pre_braking_gap_m,cruise_time_gap_"
+      "s\n";
   for (const AccStudyRow& r : rows) {
     out += r.road + ',' + r.label + ',' + r.lead_friction + ',' + StudyNum(r.risk, "%.4f") + ',' +
            std::to_string(r.runs) + ',' + std::to_string(r.hits) + ',' + StudyNum(r.hit_rate, "%.6f") + ',' +
-           StudyNum(r.ci95_low, "%.6f") + ',' + StudyNum(r.ci95_high, "%.6f") + ',' + StudyNum(r.upper_tolerance, "%.6f") + ',' +
-           (r.holds ? "1" : "0") + ',' + (r.at_least_0_3_alpha ? "1" : "0") + ',' +
-           std::to_string(r.friction_events) + ',' + std::to_string(r.hits_friction) + ',' +
-           std::to_string(r.hits_controller) + ',' + StudyNum(r.pre_braking_gap_m, "%.4f") + ',' +
-           StudyNum(r.cruise_time_gap_s, "%.4f") + '\n';
+           StudyNum(r.ci95_low, "%.6f") + ',' + StudyNum(r.ci95_high, "%.6f") + ',' +
+           StudyNum(r.upper_tolerance, "%.6f") + ',' + (r.holds ? "1" : "0") + ',' +
+           (r.at_least_0_3_alpha ? "1" : "0") + ',' + std::to_string(r.friction_events) + ',' +
+           std::to_string(r.hits_friction) + ',' + std::to_string(r.hits_controller) + ',' +
+           StudyNum(r.pre_braking_gap_m, "%.4f") + ',' + StudyNum(r.cruise_time_gap_s, "%.4f") + '\n';
   }
   return out;
 }
@@ -185,8 +193,10 @@ std::vector<AccStudyRow> AccStudyRowsFromJson(const nlohmann::json& j) {
       r.friction_events = o.at("friction_events").get<long>();
       r.hits_friction = o.at("hits_friction").get<long>();
       r.hits_controller = o.at("hits_controller").get<long>();
-      r.pre_braking_gap_m = o.at("pre_braking_gap_m").is_number() ? o.at("pre_braking_gap_m").get<double>() : kMissing;
-      r.cruise_time_gap_s = o.at("cruise_time_gap_s").is_number() ? o.at("cruise_time_gap_s").get<double>() : kMissing;
+      r.pre_braking_gap_m =
+          o.at("pre_braking_gap_m").is_number() ? o.at("pre_braking_gap_m").get<double>() : kMissing;
+      r.cruise_time_gap_s =
+          o.at("cruise_time_gap_s").is_number() ? o.at("cruise_time_gap_s").get<double>() : kMissing;
       rows.push_back(std::move(r));
     }
   } catch (const nlohmann::json::exception& e) {

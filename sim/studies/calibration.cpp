@@ -8,12 +8,12 @@
 #include <cstdio>
 #include <set>
 
+#include "dist/mpi_context.h"
 #include "results/atomic_file.h"
 #include "results/error.h"
 #include "results/json_file.h"
-#include "sim/scenario/scenario.h"
-#include "dist/mpi_context.h"
 #include "results/statistics.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::sim {
 namespace {
@@ -66,13 +66,15 @@ CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& s, co
   r.runs = sm.runs;
   r.hits = sm.hits;
   r.hit_rate = r.runs > 0 ? static_cast<double>(r.hits) / r.runs : 0.0;
-  const results::Interval ci = r.runs > 0 ? results::WilsonInterval(r.hits, r.runs) : results::Interval{0.0, 1.0};
+  const results::Interval ci =
+      r.runs > 0 ? results::WilsonInterval(r.hits, r.runs) : results::Interval{0.0, 1.0};
   r.ci95_low = ci.lo;
   r.ci95_high = ci.hi;
   r.friction_events = sm.friction_events;
   r.hits_friction = sm.hits_friction;
   r.hits_controller = sm.hits_controller;
-  r.pre_braking = (s.mode == Mode::kAeb ? sm.pre_braking_speed_kph_mean : sm.pre_braking_gap_m_mean).value_or(NAN);
+  r.pre_braking =
+      (s.mode == Mode::kAeb ? sm.pre_braking_speed_kph_mean : sm.pre_braking_gap_m_mean).value_or(NAN);
   r.solver_failures = sm.solver_failures;
   r.fallback_steps = sm.fallback_steps;
   const double sigma = r.runs > 0 ? std::sqrt(r.risk * (1.0 - r.risk) / r.runs) : 0.0;
@@ -83,8 +85,7 @@ CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& s, co
 }
 
 CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files,
-                                 const CalibrationOptions& options,
-                                 const std::filesystem::path& out_dir) {
+                                 const CalibrationOptions& options, const std::filesystem::path& out_dir) {
   const auto t0 = std::chrono::steady_clock::now();
   CalibrationResult result;
   const bool writes = dist::IsRoot();  // under MPI every rank runs every batch, rank 0 writes
@@ -99,14 +100,17 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
   if (writes) {
     if (options.mc.resume) {
       if (!std::filesystem::exists(marker)) {
-        throw std::invalid_argument(marker.string() + ": missing: there is no interrupted fasp calibrate to resume in " +
-                                    out_dir.string() + " (the file is written when a suite starts and removed when "
+        throw std::invalid_argument(marker.string() +
+                                    ": missing: there is no interrupted fasp calibrate to resume in " +
+                                    out_dir.string() +
+                                    " (the file is written when a suite starts and removed when "
                                     "it ends); rerun without --resume");
       }
       try {
         record = results::ReadOrderedJsonFile(marker);
         if (record.at("identity").get<std::string>() != options.resume_identity) {
-          throw std::invalid_argument(marker.string() + ": the interrupted suite was another command or build ('" +
+          throw std::invalid_argument(marker.string() +
+                                      ": the interrupted suite was another command or build ('" +
                                       record.at("identity").get<std::string>() + "', this one is '" +
                                       options.resume_identity + "'); rerun without --resume");
         }
@@ -160,8 +164,7 @@ CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files
         return result;
       }
       for (std::size_t k = 0; k < set.combinations.size(); ++k) {
-        result.rows.push_back(
-            CalibrationRowFrom(road, set.combinations[k], table.rows[k].summary));
+        result.rows.push_back(CalibrationRowFrom(road, set.combinations[k], table.rows[k].summary));
       }
     }
     timing["roads"].push_back(
@@ -188,12 +191,12 @@ std::string CalibrationCsv(const std::vector<CalibrationRow>& rows) {
   for (const CalibrationRow& r : rows) {
     out += r.road + ',' + r.label + ',' + r.mode + ',' + (r.spatially_uniform ? "1" : "0") + ',' +
            r.braking_model + ',' + Num(r.risk, "%.4f") + ',' + std::to_string(r.runs) + ',' +
-           std::to_string(r.hits) + ',' + Num(r.hit_rate, "%.6f") + ',' + Num(r.ci95_low, "%.6f") +
-           ',' + Num(r.ci95_high, "%.6f") + ',' + Num(r.upper_tolerance, "%.6f") + ',' +
-           (r.holds ? "1" : "0") + ',' + (r.too_conservative ? "1" : "0") + ',' +
-           std::to_string(r.friction_events) + ',' + std::to_string(r.hits_friction) + ',' +
-           std::to_string(r.hits_controller) + ',' + Num(r.pre_braking, "%.4f") + ',' +
-           std::to_string(r.solver_failures) + ',' + std::to_string(r.fallback_steps) + '\n';
+           std::to_string(r.hits) + ',' + Num(r.hit_rate, "%.6f") + ',' + Num(r.ci95_low, "%.6f") + ',' +
+           Num(r.ci95_high, "%.6f") + ',' + Num(r.upper_tolerance, "%.6f") + ',' + (r.holds ? "1" : "0") +
+           ',' + (r.too_conservative ? "1" : "0") + ',' + std::to_string(r.friction_events) + ',' +
+           std::to_string(r.hits_friction) + ',' + std::to_string(r.hits_controller) + ',' +
+           Num(r.pre_braking, "%.4f") + ',' + std::to_string(r.solver_failures) + ',' +
+           std::to_string(r.fallback_steps) + '\n';
   }
   return out;
 }

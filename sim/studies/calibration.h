@@ -62,14 +62,14 @@ struct CalibrationResult {
 /// with_regression, those of its `regression/` subfolder (roads where a braking model was
 /// once measured above α, kept so that it stays fixed), sorted by name. Throws
 /// ScenarioError when the folder is missing or holds none.
-std::vector<std::filesystem::path> SuiteFiles(const std::filesystem::path& suite_dir, bool with_regression = true);
+std::vector<std::filesystem::path> SuiteFiles(const std::filesystem::path& suite_dir,
+                                              bool with_regression = true);
 
 /// Runs every file into out_dir/<stem>/ (RunSweep, or RunMonteCarlo for a file without
 /// sweeps) and writes out_dir/calibration.csv and calibration.json (results only) and
 /// calibration_timing.json.
 CalibrationResult RunCalibration(const std::vector<std::filesystem::path>& files,
-                                 const CalibrationOptions& options,
-                                 const std::filesystem::path& out_dir);
+                                 const CalibrationOptions& options, const std::filesystem::path& out_dir);
 
 /// The row of one batch summary (summary.json of RunMonteCarlo).
 CalibrationRow CalibrationRowFrom(const std::string& road, const Scenario& scenario,

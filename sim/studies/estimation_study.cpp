@@ -44,7 +44,8 @@ std::vector<gp::FrictionObservation> ObservationsAt(const Scenario& scenario, co
     if (o.time_s > t) continue;
     double noise = o.noise_std;
     if (o.source == "report" && report_index < scenario.reports.size()) {
-      noise = ReportNoiseStd(scenario.reports[report_index++], scenario.estimation.report_drift_per_sqrt_s, t);
+      noise =
+          ReportNoiseStd(scenario.reports[report_index++], scenario.estimation.report_drift_per_sqrt_s, t);
     }
     obs.push_back({o.at_m, o.mu, noise});
     if (shown) {
@@ -59,7 +60,8 @@ std::vector<gp::FrictionObservation> ObservationsAt(const Scenario& scenario, co
 // Scores a run logged with estimation on (TruthScore) into r. `prior` is the field of the
 // file's observations; `post` a scratch field of the same prior.
 void ScoreRun(const Scenario& scenario, const RunLog& log, const gp::FrictionProfile& truth,
-              const TruthScoreOptions& o, const gp::FrictionField& prior, gp::FrictionField* post, RunResult* r) {
+              const TruthScoreOptions& o, const gp::FrictionField& prior, gp::FrictionField* post,
+              RunResult* r) {
   if (log.samples.empty()) return;
   const double s0 = log.samples.front().position_m;
   const double end = log.samples.back().position_m;
@@ -195,22 +197,28 @@ void PairedDiff(const std::vector<double>& on, const std::vector<double>& off, d
 }  // namespace
 
 std::string EstimationBrakingCaveat(const Scenario& scenario) {
-  if (!scenario.estimation.enabled || scenario.controller.braking_model != controller::BrakingModel::kPaper) return "";
+  if (!scenario.estimation.enabled || scenario.controller.braking_model != controller::BrakingModel::kPaper)
+    return "";
   return "estimation is on with controller.braking_model = \"paper\": its full braking u = -g m_lower "
-         "(paper §VII-D-2) brakes less once an ABS observation of a low patch lowers m_lower, and with it the hit "
-         "rate can rise above the risk (Table II, docs/estimation.md); braking_model = \"abs\" does not have this "
+         "(paper §VII-D-2) brakes less once an ABS observation of a low patch lowers m_lower, and with it "
+         "the hit "
+         "rate can rise above the risk (Table II, docs/estimation.md); braking_model = \"abs\" does not have "
+         "this "
          "flaw";
 }
 
 void TruthScoreOptions::Validate() const {
   if (!(ahead_m >= 1.0) || !std::isfinite(ahead_m)) {
-    throw std::invalid_argument("truth score: ahead_m = " + std::to_string(ahead_m) + " must be finite and >= 1 m");
+    throw std::invalid_argument("truth score: ahead_m = " + std::to_string(ahead_m) +
+                                " must be finite and >= 1 m");
   }
   if (!(step_m > 0.0) || !std::isfinite(step_m)) {
-    throw std::invalid_argument("truth score: step_m = " + std::to_string(step_m) + " must be finite and > 0");
+    throw std::invalid_argument("truth score: step_m = " + std::to_string(step_m) +
+                                " must be finite and > 0");
   }
   if (!(threshold > 0.0) || !std::isfinite(threshold)) {
-    throw std::invalid_argument("truth score: threshold = " + std::to_string(threshold) + " must be finite and > 0");
+    throw std::invalid_argument("truth score: threshold = " + std::to_string(threshold) +
+                                " must be finite and > 0");
   }
 }
 
@@ -253,10 +261,9 @@ StudyRow RunEstimationStudy(const Scenario& scenario, int runs, std::uint64_t se
   StudyRow row;
   row.label = scenario.label.empty() ? scenario.name : scenario.label;
   row.risk = scenario.controller.risk;
-  row.truth = scenario.MeasuredTruth()
-                  ? "measured (" + std::to_string(scenario.measured_truth->size()) + " profile" +
-                        (scenario.measured_truth->size() == 1 ? ")" : "s)")
-                  : "sampled";
+  row.truth = scenario.MeasuredTruth() ? "measured (" + std::to_string(scenario.measured_truth->size()) +
+                                             " profile" + (scenario.measured_truth->size() == 1 ? ")" : "s)")
+                                       : "sampled";
   row.off = Aggregate(r_off);
   row.on = Aggregate(r_on);
   {
@@ -277,7 +284,8 @@ StudyRow RunEstimationStudy(const Scenario& scenario, int runs, std::uint64_t se
     t.prior_rmse = t.points ? std::sqrt(prior_ee / t.points) : kNoValue;
     t.posterior_rmse = t.points ? std::sqrt(post_ee / t.points) : kNoValue;
     t.z_mean = z_points ? z / z_points : kNoValue;
-    t.z_std = z_points > 1 ? std::sqrt(std::max(0.0, (zz - z_points * t.z_mean * t.z_mean) / (z_points - 1))) : kNoValue;
+    t.z_std = z_points > 1 ? std::sqrt(std::max(0.0, (zz - z_points * t.z_mean * t.z_mean) / (z_points - 1)))
+                           : kNoValue;
     t.settled_runs = static_cast<int>(settle.size());
     t.settle_distance_median_m = settle.empty() ? kNoValue : results::Quantile(settle, 0.5);
   }
@@ -312,8 +320,10 @@ std::vector<BandSnapshot> PosteriorSnapshots(const Scenario& scenario, const Run
   for (const ObservationRecord& o : log.observations) t_first = std::min(t_first, o.time_s);
   for (int j = 0; j < count; ++j) {
     double t = t_end;
-    if (count >= 3) t = j == 0 ? 0.0 : t_first + (t_end - t_first) * (j - 1) / (count - 2);
-    else if (count == 2) t = j == 0 ? 0.0 : t_end;
+    if (count >= 3)
+      t = j == 0 ? 0.0 : t_first + (t_end - t_first) * (j - 1) / (count - 2);
+    else if (count == 2)
+      t = j == 0 ? 0.0 : t_end;
     BandSnapshot b;
     b.time_s = t;
     // Ego position at t from the plant samples.

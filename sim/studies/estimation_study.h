@@ -115,8 +115,8 @@ struct BandSnapshot {
 };
 
 /// The bands m ± z_{1−α} σ (37)-(38) of the prior and of the posterior at `count` moments:
-/// the start, then evenly spread from the first observation to the end of the run, on [from_m, to_m] with 241 points,
-/// from a log recorded with estimation on (log.observations).
+/// the start, then evenly spread from the first observation to the end of the run, on [from_m, to_m] with 241
+/// points, from a log recorded with estimation on (log.observations).
 std::vector<BandSnapshot> PosteriorSnapshots(const Scenario& scenario, const RunLog& log, int count,
                                              double from_m, double to_m);
 

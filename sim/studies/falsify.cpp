@@ -7,8 +7,8 @@
 #include <set>
 #include <sstream>
 
-#include "sim/studies/rare_event.h"
 #include "sim/run/seeding.h"
+#include "sim/studies/rare_event.h"
 
 namespace fasp::sim {
 namespace {
@@ -21,7 +21,9 @@ constexpr std::uint64_t kTagDraw = 0x4641'4C53'4452'4157ull;    // "FALSDRAW"
 constexpr std::uint64_t kTagBatch = 0x4641'4C53'4241'5443ull;   // "FALSBATC"
 constexpr std::uint64_t kTagVerify = 0x4641'4C53'5645'5249ull;  // "FALSVERI"
 
-std::uint64_t MethodTag(FalsifyMethod m) { return m == FalsifyMethod::kCrossEntropy ? 1 : 2; }
+std::uint64_t MethodTag(FalsifyMethod m) {
+  return m == FalsifyMethod::kCrossEntropy ? 1 : 2;
+}
 
 // SplitMix64 stream; uniforms from the top 53 bits, normals by Box–Muller (both exact
 // functions of the seed, independent of the standard library).
@@ -56,7 +58,8 @@ Distribution UniformMoments(const FalsifySpace& space) {
   d.probability.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const SpaceDimension& dim = space.dimensions[i];
-    if (dim.choice) d.probability[i].assign(dim.choices.size(), 1.0 / static_cast<double>(dim.choices.size()));
+    if (dim.choice)
+      d.probability[i].assign(dim.choices.size(), 1.0 / static_cast<double>(dim.choices.size()));
   }
   return d;
 }
@@ -87,7 +90,8 @@ SpacePoint DrawPoint(const FalsifySpace& space, const Distribution* d, Stream& s
       // Truncated to [0, 1] by rejection; a distribution that has all but left the box
       // (tries exhausted) puts the point on its nearest face.
       double x = d->mean[k] + d->std[k] * s.Normal();
-      for (int tries = 0; tries < 64 && !(x >= 0.0 && x <= 1.0); ++tries) x = d->mean[k] + d->std[k] * s.Normal();
+      for (int tries = 0; tries < 64 && !(x >= 0.0 && x <= 1.0); ++tries)
+        x = d->mean[k] + d->std[k] * s.Normal();
       p.u[k] = std::clamp(x, 0.0, 1.0);
     }
   }
@@ -98,8 +102,8 @@ bool Better(const FalsifyCandidate& a, const FalsifyCandidate& b) {
   return WorseRoad(a.outcome, a.index, b.outcome, b.index);
 }
 
-void Update(const FalsifySpace& space, const FalsifyOptions& o, const std::vector<const FalsifyCandidate*>& elite,
-            Distribution* d) {
+void Update(const FalsifySpace& space, const FalsifyOptions& o,
+            const std::vector<const FalsifyCandidate*>& elite, Distribution* d) {
   const double beta = o.smoothing;
   const auto m = static_cast<double>(elite.size());
   for (int i : space.Free()) {
@@ -138,7 +142,9 @@ std::string Text(double v) {
 
 }  // namespace
 
-const char* ToString(FalsifyMethod m) { return m == FalsifyMethod::kCrossEntropy ? "ce" : "random"; }
+const char* ToString(FalsifyMethod m) {
+  return m == FalsifyMethod::kCrossEntropy ? "ce" : "random";
+}
 
 std::optional<FalsifyMethod> ParseFalsifyMethod(std::string_view t) {
   if (t == "ce") return FalsifyMethod::kCrossEntropy;
@@ -146,7 +152,9 @@ std::optional<FalsifyMethod> ParseFalsifyMethod(std::string_view t) {
   return std::nullopt;
 }
 
-std::vector<std::string> FalsifyMethodNames() { return {"ce", "random"}; }
+std::vector<std::string> FalsifyMethodNames() {
+  return {"ce", "random"};
+}
 
 void FalsifyOptions::Validate() const {
   Require(runs_per_candidate >= 10 && runs_per_candidate <= 100000, "runs_per_candidate",
@@ -155,7 +163,8 @@ void FalsifyOptions::Validate() const {
           ">= runs_per_candidate (" + std::to_string(runs_per_candidate) + ")");
   Require(budget_runs <= 1'000'000'000LL, "budget_runs", std::to_string(budget_runs), "<= 1e9");
   Require(population >= 4 && population <= 10000, "population", std::to_string(population), "in [4, 10000]");
-  Require(elite_fraction > 0.0 && elite_fraction <= 0.5, "elite_fraction", Text(elite_fraction), "in (0, 0.5]");
+  Require(elite_fraction > 0.0 && elite_fraction <= 0.5, "elite_fraction", Text(elite_fraction),
+          "in (0, 0.5]");
   Require(smoothing > 0.0 && smoothing <= 1.0, "smoothing", Text(smoothing), "in (0, 1]");
   Require(std_smoothing > 0.0 && std_smoothing <= 1.0, "std_smoothing", Text(std_smoothing), "in (0, 1]");
   Require(min_std > 0.0 && min_std <= 0.5, "min_std", Text(min_std), "in (0, 0.5]");
@@ -164,7 +173,8 @@ void FalsifyOptions::Validate() const {
 }
 
 CandidateOutcome ScoreCandidate(std::span<const double> margins, int failed, double risk, double v0) {
-  if (!(risk > 0.0 && risk < 1.0)) throw std::invalid_argument("ScoreCandidate: risk " + Text(risk) + " not in (0, 1)");
+  if (!(risk > 0.0 && risk < 1.0))
+    throw std::invalid_argument("ScoreCandidate: risk " + Text(risk) + " not in (0, 1)");
   if (!(v0 > 0.0)) throw std::invalid_argument("ScoreCandidate: initial speed " + Text(v0) + " m/s not > 0");
   CandidateOutcome o;
   o.runs = static_cast<int>(margins.size());
@@ -247,7 +257,8 @@ FalsifySearch RunFalsifySearch(const FalsifySpace& space, FalsifyMethod method, 
     std::vector<const FalsifyCandidate*> ranked;
     for (std::size_t k = first; k < out.candidates.size(); ++k) ranked.push_back(&out.candidates[k]);
     std::sort(ranked.begin(), ranked.end(), [](const auto* a, const auto* b) { return Better(*a, *b); });
-    const auto share = static_cast<std::size_t>(std::ceil(o.elite_fraction * static_cast<double>(ranked.size())));
+    const auto share =
+        static_cast<std::size_t>(std::ceil(o.elite_fraction * static_cast<double>(ranked.size())));
     ranked.resize(std::min(ranked.size(), std::max<std::size_t>(2, share)));
     Update(space, o, ranked, &dist);
   }
@@ -271,10 +282,11 @@ std::vector<FalsifyPick> WorstCandidates(const std::vector<FalsifySearch>& searc
   return out;
 }
 
-std::string FalsifyRoadToml(const FalsifyRoad& road, const std::string& stem, const std::string& header, int runs,
-                            std::uint64_t seed) {
+std::string FalsifyRoadToml(const FalsifyRoad& road, const std::string& stem, const std::string& header,
+                            int runs, std::uint64_t seed) {
   std::string text = RoadScenarioToml(BuildFalsifyRoad(road, stem), header);
-  if (runs > 0) text += "\n[monte_carlo]\nruns = " + std::to_string(runs) + "\nseed = " + std::to_string(seed) + "\n";
+  if (runs > 0)
+    text += "\n[monte_carlo]\nruns = " + std::to_string(runs) + "\nseed = " + std::to_string(seed) + "\n";
   return text;
 }
 
@@ -284,7 +296,8 @@ Scenario FalsifyScenario(const FalsifyRoad& road, const std::string& stem, const
   if (options.test_optimism) {
     const double factor = options.test_optimism(road);
     if (!(factor >= 1.0 && std::isfinite(factor))) {
-      throw std::invalid_argument("falsify: test optimism factor " + Text(factor) + " must be >= 1 and finite");
+      throw std::invalid_argument("falsify: test optimism factor " + Text(factor) +
+                                  " must be >= 1 and finite");
     }
     sc.truth_envelope.lower = sc.friction.envelope.lower;
     sc.truth_envelope.upper = sc.friction.envelope.upper;

@@ -53,9 +53,9 @@
 
 #include "results/falsify_file.h"
 #include "results/statistics.h"
-#include "sim/studies/falsify_space.h"
 #include "sim/batch/monte_carlo.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/falsify_space.h"
 
 namespace fasp::sim {
 
@@ -141,7 +141,8 @@ struct FalsifyPick {
 std::vector<FalsifyPick> WorstCandidates(const std::vector<FalsifySearch>& searches, int top);
 
 /// Runs `runs` runs of the road with base seed `batch_seed`.
-using CandidateEvaluator = std::function<CandidateOutcome(const FalsifyRoad& road, std::uint64_t batch_seed, int runs)>;
+using CandidateEvaluator =
+    std::function<CandidateOutcome(const FalsifyRoad& road, std::uint64_t batch_seed, int runs)>;
 
 /// The search over any evaluator (the closed loop, or an analytic objective in tests).
 FalsifySearch RunFalsifySearch(const FalsifySpace& space, FalsifyMethod method, const FalsifyOptions& options,
@@ -173,8 +174,8 @@ struct FalsifyRunOptions {
 
 /// The road's scenario file: `header` (comment lines), the road (one controller.risk), and
 /// [monte_carlo] with `runs` and `seed` when runs > 0 (the verification it was checked with).
-std::string FalsifyRoadToml(const FalsifyRoad& road, const std::string& stem, const std::string& header, int runs = 0,
-                            std::uint64_t seed = 0);
+std::string FalsifyRoadToml(const FalsifyRoad& road, const std::string& stem, const std::string& header,
+                            int runs = 0, std::uint64_t seed = 0);
 /// The scenario the closed loop runs for the road (read from FalsifyRoadToml, with the
 /// test-only optimism applied).
 Scenario FalsifyScenario(const FalsifyRoad& road, const std::string& stem, const FalsifyRunOptions& options);

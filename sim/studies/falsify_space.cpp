@@ -53,7 +53,8 @@ Spec Boolean(const char* name, int modes, const char* def, bool FalsifyRoad::*me
 
 Spec Name(const char* name, int modes, const char* def, std::vector<std::string> names,
           std::string FalsifyRoad::*member, const char* meaning) {
-  return Spec{name, "–", modes, Kind::kName, 0.0, 0.0, 0.0, def, std::move(names), nullptr, nullptr, member, meaning};
+  return Spec{name,    "–",     modes,  Kind::kName, 0.0, 0.0, 0.0, def, std::move(names),
+              nullptr, nullptr, member, meaning};
 }
 
 const std::vector<Spec>& Specs() {
@@ -64,48 +65,58 @@ const std::vector<Spec>& Specs() {
       Number("initial_speed_kph", "km/h", kAebOnly, 10.0, 150.0, 60.0, &R::initial_speed_kph,
              "AEB: V_0, the ego's initial speed"),
       Number("ref_speed_ratio", "–", kAebOnly, 1.0, 2.0, 1.2, &R::ref_speed_ratio,
-             "AEB: the reference speed over V_0 (controller.ref_speed_kph = ratio × V_0, at most 150 km/h or V_0)"),
+             "AEB: the reference speed over V_0 (controller.ref_speed_kph = ratio × V_0, at most 150 km/h or "
+             "V_0)"),
       Number("stop_distance_m", "m", kAebOnly, 5.0, 200.0, 30.0, &R::stop_distance_m,
              "AEB: stop_at_m − braking_start_m (also the cruise stopping distance); the braking point leaves "
              "room to shed the reference speed at half the lowest lower bound"),
-      Number("initial_speed_kph", "km/h", kAccOnly, 20.0, 130.0, 70.0, &R::initial_speed_kph,
-             "ACC: the ego's initial (and reference) speed, capped at √(2 g μ_min · 120 m) (the gap the chance "
-             "constraint needs stays within a 120 m drop-back)"),
+      Number(
+          "initial_speed_kph", "km/h", kAccOnly, 20.0, 130.0, 70.0, &R::initial_speed_kph,
+          "ACC: the ego's initial (and reference) speed, capped at √(2 g μ_min · 120 m) (the gap the chance "
+          "constraint needs stays within a 120 m drop-back)"),
       Number("lead_speed_drop_kph", "km/h", kAccOnly, 0.0, 60.0, 10.0, &R::lead_speed_drop_kph,
              "ACC: the lead's speed below the ego's (lead speed at least 15 km/h)"),
       Number("initial_gap_m", "m", kAccOnly, 10.0, 200.0, 50.0, &R::initial_gap_m, "ACC: acc.initial_gap_m"),
       Number("lead_brake_at_m", "m", kAccOnly, 50.0, 500.0, 175.0, &R::lead_brake_at_m,
              "ACC: acc.lead_brake_at_m, where the lead starts braking"),
-      Number("lower", "–", kBoth, 0.05, 1.2, 0.6, &R::lower, "μ_envL, the envelope's lower bound (friction.lower)"),
+      Number("lower", "–", kBoth, 0.05, 1.2, 0.6, &R::lower,
+             "μ_envL, the envelope's lower bound (friction.lower)"),
       Number("friction_width", "–", kBoth, 0.01, 0.8, 0.4, &R::friction_width,
              "μ_envU − μ_envL (friction.upper = lower + width)"),
       Boolean("spatially_uniform", kBoth, "false", &R::spatially_uniform,
               "one friction value per road (friction.spatially_uniform); such a road has no transitions"),
       Number("length_scale_m", "m", kBoth, 1.0, 500.0, 15.0, &R::length_scale_m,
              "ℓ, the Matérn-3/2 length scale (friction.length_scale_m)"),
-      Name("transitions", kBoth, "none", {"none", "step", "patch"}, &R::transitions,
-           "\"none\"; \"step\": one sigmoid transition to the second envelope; \"patch\": the second envelope "
-           "between two transitions"),
+      Name(
+          "transitions", kBoth, "none", {"none", "step", "patch"}, &R::transitions,
+          "\"none\"; \"step\": one sigmoid transition to the second envelope; \"patch\": the second envelope "
+          "between two transitions"),
       Number("second_lower", "–", kBoth, 0.05, 1.2, 0.2, &R::second_lower,
              "the second envelope's lower bound (after the step, inside the patch)"),
-      Number("second_width", "–", kBoth, 0.01, 0.8, 0.2, &R::second_width, "the second envelope's upper − lower"),
+      Number("second_width", "–", kBoth, 0.01, 0.8, 0.2, &R::second_width,
+             "the second envelope's upper − lower"),
       Number("transition_at_m", "m", kBoth, -100.0, 100.0, 0.0, &R::transition_at_m,
-             "where the (first) transition is, from the event: the AEB braking point, the ACC lead's braking point"),
+             "where the (first) transition is, from the event: the AEB braking point, the ACC lead's braking "
+             "point"),
       Number("transition_width_m", "m", kBoth, 0.0, 20.0, 2.0, &R::transition_width_m,
              "the sigmoid's width (friction.transitions.width_m)"),
       Number("patch_length_m", "m", kBoth, 1.0, 200.0, 10.0, &R::patch_length_m,
              "a patch's length (from the first transition to the second)"),
       Boolean("camera", kBoth, "false", &R::camera, "a forward camera ([camera])"),
       Number("camera_view_m", "m", kBoth, 5.0, 300.0, 100.0, &R::camera_view_m, "camera.view_distance_m"),
-      Number("camera_confidence", "–", kBoth, 0.01, 1.0, 0.8, &R::camera_confidence, "camera.confidence_at_view"),
-      Name("vehicle", kBoth, "builtin", {}, &R::vehicle,
-           "\"builtin\" (no scenario.vehicle: the built-in SUV) or a vehicle file's name (\"sedan\", \"suv\", "
-           "\"van\": assets/vehicles)"),
+      Number("camera_confidence", "–", kBoth, 0.01, 1.0, 0.8, &R::camera_confidence,
+             "camera.confidence_at_view"),
+      Name(
+          "vehicle", kBoth, "builtin", {}, &R::vehicle,
+          "\"builtin\" (no scenario.vehicle: the built-in SUV) or a vehicle file's name (\"sedan\", \"suv\", "
+          "\"van\": assets/vehicles)"),
   };
   return kSpecs;
 }
 
-int MaskOf(Mode m) { return m == Mode::kAeb ? kAebOnly : kAccOnly; }
+int MaskOf(Mode m) {
+  return m == Mode::kAeb ? kAebOnly : kAccOnly;
+}
 
 std::vector<const Spec*> SpecsOf(Mode mode) {
   std::vector<const Spec*> out;
@@ -115,7 +126,9 @@ std::vector<const Spec*> SpecsOf(Mode mode) {
   return out;
 }
 
-std::string Num(double v) { return schema::FormatNumber(v); }
+std::string Num(double v) {
+  return schema::FormatNumber(v);
+}
 
 /// v with 4 significant digits, for descriptions.
 std::string G4(double v) {
@@ -181,7 +194,9 @@ std::string Expected(const Spec& s) {
   return "";
 }
 
-std::string AllowedText(const Spec& s) { return "[" + Num(s.min) + ", " + Num(s.max) + "]"; }
+std::string AllowedText(const Spec& s) {
+  return "[" + Num(s.min) + ", " + Num(s.max) + "]";
+}
 
 bool IsSpaceVehicleName(const std::string& s) {
   if (s.empty()) return false;
@@ -206,7 +221,8 @@ void CheckVehicle(const std::string& name, const ReadOptions& read, const std::s
     looked += (looked.empty() ? "" : ", ") + p.string();
   }
   Fail(file, r, key,
-       "no vehicle \"" + name + "\" (looked for " + (looked.empty() ? "nothing: no vehicle folder" : looked) + ")");
+       "no vehicle \"" + name + "\" (looked for " + (looked.empty() ? "nothing: no vehicle folder" : looked) +
+           ")");
 }
 
 // A number parameter: a number, [lo, hi], or { range = [lo, hi], scale = "..." }.
@@ -320,7 +336,8 @@ SpaceDimension DefaultDimension(const Spec& s) {
 
 std::string ReadText(const fs::path& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw ScenarioError(path.string() + ": no such file (expected a falsify space file)");
+  if (!fs::exists(path, ec))
+    throw ScenarioError(path.string() + ": no such file (expected a falsify space file)");
   if (fs::is_directory(path, ec)) throw ScenarioError(path.string() + ": is a directory, not a space file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path.string() + ": cannot be read");
@@ -368,21 +385,23 @@ std::vector<std::string> FalsifyParameterDocRows() {
       if (allowed.empty()) allowed = "vehicle names";
       def = std::string("\"") + s.default_name + "\"";
     }
-    rows.push_back("| `" + std::string(s.name) + "` | " + modes + " | " + s.unit + " | " + allowed + " | " + def +
-                   " | " + s.meaning + " |");
+    rows.push_back("| `" + std::string(s.name) + "` | " + modes + " | " + s.unit + " | " + allowed + " | " +
+                   def + " | " + s.meaning + " |");
   }
   return rows;
 }
 
 FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& file, const ReadOptions& read) {
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) {
-    throw ScenarioError(file + ": the file is empty (expected a falsify space file with [space] and [parameters])");
+    throw ScenarioError(file +
+                        ": the file is empty (expected a falsify space file with [space] and [parameters])");
   }
   toml::table root;
   try {
     root = toml::parse(text, file);
   } catch (const toml::parse_error& e) {
-    throw ScenarioError(SpaceWhere(e.source(), file) + ": not a valid TOML file: " + std::string(e.description()));
+    throw ScenarioError(SpaceWhere(e.source(), file) +
+                        ": not a valid TOML file: " + std::string(e.description()));
   }
   FalsifySpace space;
   space.source_path = file;
@@ -402,7 +421,8 @@ FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& file,
       Fail(file, k.source(), key, "unknown key (known tables: space, parameters)");
     }
   }
-  if (!head) throw ScenarioError(file + ":1:1: missing required table [space] (keys mode, name, description)");
+  if (!head)
+    throw ScenarioError(file + ":1:1: missing required table [space] (keys mode, name, description)");
   bool have_mode = false;
   for (const auto& [k, v] : *head) {
     const std::string key = "space." + std::string(k.str());
@@ -542,7 +562,8 @@ RandomRoad BuildFalsifyRoad(const FalsifyRoad& p, const std::string& stem) {
     const double v0 = p.initial_speed_kph / 3.6;
     r.initial_speed_kph = p.initial_speed_kph;
     // As the random roads: the reference at most 150 km/h (and never below V_0).
-    r.ref_speed_kph = std::max(p.initial_speed_kph, std::min(150.0, Round4(p.initial_speed_kph * p.ref_speed_ratio)));
+    r.ref_speed_kph =
+        std::max(p.initial_speed_kph, std::min(150.0, Round4(p.initial_speed_kph * p.ref_speed_ratio)));
     const double v_ref = r.ref_speed_kph / 3.6;
     // Room to reach the stop's entry speed before it at half the lowest lower bound.
     r.braking_start_m = round(30.0 + v_ref * v_ref / (kG * mu_min), 1.0);
@@ -564,8 +585,8 @@ RandomRoad BuildFalsifyRoad(const FalsifyRoad& p, const std::string& stem) {
     r.road_length_m = round(r.lead_brake_at_m + r.gap_m + vl * vl / (2.0 * kG * mu_min) + 100.0, 1.0);
     r.max_time_s = std::min(120.0, round(20.0 + 2.0 * r.road_length_m / vl, 1.0));
     event_m = r.lead_brake_at_m;
-    what << "ACC, ego " << Num(r.initial_speed_kph) << " km/h behind a " << Num(r.lead_speed_kph) << " km/h lead "
-         << Num(r.gap_m) << " m ahead braking at " << Num(r.lead_brake_at_m) << " m";
+    what << "ACC, ego " << Num(r.initial_speed_kph) << " km/h behind a " << Num(r.lead_speed_kph)
+         << " km/h lead " << Num(r.gap_m) << " m ahead braking at " << Num(r.lead_brake_at_m) << " m";
   }
   if (n_transitions > 0) {
     const double at = round(event_m + p.transition_at_m, 0.01);
@@ -582,14 +603,15 @@ RandomRoad BuildFalsifyRoad(const FalsifyRoad& p, const std::string& stem) {
     d << ", Matérn ℓ = " << Num(r.length_scale_m) << " m";
   }
   if (n_transitions == 1) {
-    d << ", step to " << Num(p.second_lower) << "–" << Num(second_upper) << " at " << Num(r.transitions[0].at_m)
-      << " m";
+    d << ", step to " << Num(p.second_lower) << "–" << Num(second_upper) << " at "
+      << Num(r.transitions[0].at_m) << " m";
   }
   if (n_transitions == 2) {
-    d << ", " << Num(p.second_lower) << "–" << Num(second_upper) << " patch " << Num(r.transitions[0].at_m) << "–"
-      << Num(r.transitions[1].at_m) << " m";
+    d << ", " << Num(p.second_lower) << "–" << Num(second_upper) << " patch " << Num(r.transitions[0].at_m)
+      << "–" << Num(r.transitions[1].at_m) << " m";
   }
-  if (r.camera) d << ", camera " << G4(100.0 * r.camera_confidence) << " % at " << Num(r.camera_view_m) << " m";
+  if (r.camera)
+    d << ", camera " << G4(100.0 * r.camera_confidence) << " % at " << Num(r.camera_view_m) << " m";
   if (!r.vehicle.empty()) d << ", " << r.vehicle;
   d << "; risk " << G4(100.0 * r.risk) << " %";
   r.description = d.str();

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/studies/random_roads.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/random_roads.h"
 
 namespace fasp::sim {
 
@@ -92,7 +92,8 @@ std::vector<std::string> FalsifyParameterDocRows();
 /// (lo >= hi), a range outside the parameter's allowed range, an empty or repeated choice
 /// list, a vehicle that cannot be found (looked up as scenario files do, with `read`).
 FalsifySpace LoadFalsifySpace(const std::filesystem::path& path, const ReadOptions& read = {});
-FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& source_name, const ReadOptions& read = {});
+FalsifySpace ParseFalsifySpace(const std::string& text, const std::string& source_name,
+                               const ReadOptions& read = {});
 
 /// The value of dimension `i` at `point`: the number (number dimensions) or the choice index.
 double DimensionValue(const SpaceDimension& d, double u);

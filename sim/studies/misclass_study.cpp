@@ -12,8 +12,8 @@
 #include "gp/friction_field.h"
 #include "results/statistics.h"
 #include "sim/run/closed_loop.h"
-#include "sim/studies/rare_event.h"
 #include "sim/run/seeding.h"
+#include "sim/studies/rare_event.h"
 
 namespace fasp::sim {
 namespace {
@@ -42,7 +42,8 @@ double MeanOf(const std::vector<double>& v) {
 }  // namespace
 
 MisclassArm RunMisclassArm(const Scenario& scenario, int runs, std::uint64_t seed, int jobs) {
-  if (scenario.mode != Mode::kAeb) throw std::invalid_argument("the misclassification study runs AEB scenarios only");
+  if (scenario.mode != Mode::kAeb)
+    throw std::invalid_argument("the misclassification study runs AEB scenarios only");
   if (runs < 1) throw std::invalid_argument("the misclassification study needs runs >= 1");
   std::vector<RunOutcome> out(static_cast<std::size_t>(runs));
   int threads = jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -94,7 +95,8 @@ MisclassArm RunMisclassArm(const Scenario& scenario, int runs, std::uint64_t see
   return a;
 }
 
-std::vector<ClassTrace> ClassTraces(const Scenario& scenario, std::uint64_t seed, int per_class, int max_runs) {
+std::vector<ClassTrace> ClassTraces(const Scenario& scenario, std::uint64_t seed, int per_class,
+                                    int max_runs) {
   std::vector<ClassTrace> traces;
   const gp::FrictionField field(scenario.friction);
   ClosedLoop loop(scenario, field);

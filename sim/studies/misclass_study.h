@@ -45,6 +45,7 @@ struct ClassTrace {
 
 /// The traces of the first `per_class` runs of each true class among the first `max_runs`
 /// runs (a mixture planner; without estimation the probabilities stay the prior's).
-std::vector<ClassTrace> ClassTraces(const Scenario& scenario, std::uint64_t seed, int per_class, int max_runs);
+std::vector<ClassTrace> ClassTraces(const Scenario& scenario, std::uint64_t seed, int per_class,
+                                    int max_runs);
 
 }  // namespace fasp::sim

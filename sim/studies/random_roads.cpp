@@ -36,15 +36,17 @@ struct Envelope {
 
 // Ice, snow, wet, damp, dry (the paper's §IX–§X and the suite's envelopes), plus a random one.
 Envelope DrawEnvelope(RoadStream& s) {
-  static constexpr Envelope kNamed[] = {{"ice", 0.1, 0.3},  {"snow", 0.2, 0.4}, {"packed snow", 0.3, 0.5},
-                                        {"wet", 0.4, 0.7},  {"damp", 0.6, 1.0}, {"dry", 0.8, 1.1}};
+  static constexpr Envelope kNamed[] = {{"ice", 0.1, 0.3}, {"snow", 0.2, 0.4}, {"packed snow", 0.3, 0.5},
+                                        {"wet", 0.4, 0.7}, {"damp", 0.6, 1.0}, {"dry", 0.8, 1.1}};
   const int k = s.Index(7);
   if (k < 6) return kNamed[k];
   const double lower = s.Uniform(0.15, 0.9);
   return {"random", lower, lower + s.Uniform(0.1, 0.4)};
 }
 
-double Round(double x, double step) { return std::round(x / step) * step; }
+double Round(double x, double step) {
+  return std::round(x / step) * step;
+}
 
 RandomRoad DrawRoad(std::uint64_t seed, int index) {
   RoadStream s(MixSeed(seed, static_cast<std::uint64_t>(index)));
@@ -82,8 +84,8 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
     // The reference speed: mostly above what the stop allows at the upper bound, so that the
     // chance constraint, not the reference, sets the pre-braking speed (the case under test).
     const double v_stop_upper = std::sqrt(2.0 * kG_mps2 * r.upper * stop_m);
-    const double ref_kph = s.Chance(0.7) ? 3.6 * v_stop_upper * s.Uniform(1.0, 1.5)
-                                         : r.initial_speed_kph + s.Uniform(0.0, 25.0);
+    const double ref_kph =
+        s.Chance(0.7) ? 3.6 * v_stop_upper * s.Uniform(1.0, 1.5) : r.initial_speed_kph + s.Uniform(0.0, 25.0);
     r.ref_speed_kph = Round(std::clamp(ref_kph, r.initial_speed_kph, 150.0), 1.0);
     // Room to reach the stop's entry speed before it at half the lower bound.
     const double v_ref = r.ref_speed_kph / 3.6;
@@ -92,7 +94,8 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
     r.road_length_m = r.stop_at_m + 60.0;
     r.max_time_s = std::min(120.0, Round(20.0 + 3.0 * r.stop_at_m / v0, 1.0));
     event_m = r.braking_start_m;
-    what << "AEB, " << r.initial_speed_kph << " km/h (ref " << r.ref_speed_kph << "), " << stop_m << " m stop";
+    what << "AEB, " << r.initial_speed_kph << " km/h (ref " << r.ref_speed_kph << "), " << stop_m
+         << " m stop";
   } else {
     // ACC: ego speed limited so that the gap the chance constraint needs at the lower bound
     // (v²/2gμ) stays within reach of a 40–120 m drop-back.
@@ -107,8 +110,8 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
     r.road_length_m = Round(r.lead_brake_at_m + r.gap_m + vl * vl / (2.0 * kG_mps2 * mu_min) + 100.0, 1.0);
     r.max_time_s = std::min(120.0, Round(20.0 + 2.0 * r.road_length_m / vl, 1.0));
     event_m = r.lead_brake_at_m;
-    what << "ACC, ego " << r.initial_speed_kph << " km/h behind a " << r.lead_speed_kph << " km/h lead " << r.gap_m
-         << " m ahead braking at " << r.lead_brake_at_m << " m";
+    what << "ACC, ego " << r.initial_speed_kph << " km/h behind a " << r.lead_speed_kph << " km/h lead "
+         << r.gap_m << " m ahead braking at " << r.lead_brake_at_m << " m";
   }
 
   if (n_transitions > 0) {
@@ -122,8 +125,7 @@ RandomRoad DrawRoad(std::uint64_t seed, int index) {
 
   char buf[64];
   const char* mode = results::ToString(r.acc ? results::Mode::kAcc : results::Mode::kAeb);
-  std::snprintf(buf, sizeof buf, "road_%03d_%s_%s", index, mode,
-                r.spatially_uniform ? "uniform" : "matern");
+  std::snprintf(buf, sizeof buf, "road_%03d_%s_%s", index, mode, r.spatially_uniform ? "uniform" : "matern");
   r.stem = buf;
   std::ostringstream d;
   d << what.str() << "; " << env.name << ' ' << r.lower << "–" << r.upper;
@@ -154,7 +156,8 @@ std::string RandomRoadToml(const RandomRoad& r, std::uint64_t seed) {
   std::ostringstream h;
   h << "# Random road " << r.stem << " (fasp calibrate --random-roads, road seed " << seed << "):\n"
     << "# " << r.description << ".\n"
-    << "# Every value below is drawn by sim/studies/random_roads.cpp: assumptions of a test road, not of the\n"
+    << "# Every value below is drawn by sim/studies/random_roads.cpp: assumptions of a test road, not of "
+       "the\n"
     << "# paper (whose parameters are the defaults of the keys not written here).\n";
   return RoadScenarioToml(r, h.str());
 }
@@ -177,12 +180,12 @@ std::string RoadScenarioToml(const RandomRoad& r, const std::string& header) {
     o << "length_scale_m = " << r.length_scale_m << "\n";
   }
   for (const RandomRoadTransition& t : r.transitions) {
-    o << "[[friction.transitions]]\nat_m = " << t.at_m << "\nwidth_m = " << t.width_m << "\nlower = " << t.lower
-      << "\nupper = " << t.upper << "\n";
+    o << "[[friction.transitions]]\nat_m = " << t.at_m << "\nwidth_m = " << t.width_m
+      << "\nlower = " << t.lower << "\nupper = " << t.upper << "\n";
   }
   if (r.camera) {
-    o << "\n[camera]\nview_distance_m = " << r.camera_view_m << "\nconfidence_at_view = " << r.camera_confidence
-      << "\n";
+    o << "\n[camera]\nview_distance_m = " << r.camera_view_m
+      << "\nconfidence_at_view = " << r.camera_confidence << "\n";
   }
   o << "\n[controller]\nref_speed_kph = " << r.ref_speed_kph << "\n";
   if (r.vehicle.empty()) {

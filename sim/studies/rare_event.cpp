@@ -3,17 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <sstream>
-#include <cstdio>
 #include <stdexcept>
 
+#include "dist/mpi_context.h"
 #include "gp/normal_rng.h"
 #include "results/statistics.h"
-#include "dist/mpi_context.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace fasp::sim {
 namespace {
@@ -46,7 +46,8 @@ std::vector<std::vector<double>> WorkWindowBasis(const TruthGrid& truth, double 
     const double b = from_m + (to_m - from_m) * (w + 1) / windows;
     std::vector<double> v = gp::NodeIntegralWeights(truth.start_m, truth.step_m, n, a, b);
     for (double& c : v) c *= gp::kGravity_mps2;
-    std::vector<double> d = gp::TruthFunctionalGradient(truth.options, truth.start_m, truth.end_m, truth.step_m, v);
+    std::vector<double> d =
+        gp::TruthFunctionalGradient(truth.options, truth.start_m, truth.end_m, truth.step_m, v);
     const double norm0 = std::sqrt(Dot(d, d));
     for (const auto& e : basis) {
       const double c = Dot(d, e);
@@ -65,7 +66,8 @@ std::pair<double, double> CriticalStretch(const Scenario& s) {
   const double from = s.acc.lead_brake_at_m - s.acc.initial_gap_m;
   const gp::FrictionField prior(s.friction);
   const double mu = std::max(0.05, prior.PriorMean(s.acc.lead_brake_at_m));
-  const double stop = s.acc.lead_brake_at_m + 0.5 * s.acc.lead_speed_mps * s.acc.lead_speed_mps / (gp::kGravity_mps2 * mu);
+  const double stop =
+      s.acc.lead_brake_at_m + 0.5 * s.acc.lead_speed_mps * s.acc.lead_speed_mps / (gp::kGravity_mps2 * mu);
   return {from, stop + s.controller.standstill_gap_m};
 }
 
@@ -87,7 +89,8 @@ std::vector<std::string> RareEventMethodNames() {
 void RareEventOptions::Validate() const {
   if (runs < 1) BadOption("runs", runs, "[1, inf)");
   if (level_runs < 10) BadOption("level_runs", level_runs, "[10, inf)");
-  if (!(elite_fraction > 0.0 && elite_fraction <= 0.5)) BadOption("elite_fraction", elite_fraction, "(0, 0.5]");
+  if (!(elite_fraction > 0.0 && elite_fraction <= 0.5))
+    BadOption("elite_fraction", elite_fraction, "(0, 0.5]");
   if (max_levels < 1) BadOption("max_levels", max_levels, "[1, inf)");
   if (windows < 1 || windows > 16) BadOption("windows", windows, "[1, 16]");
   if (!(defensive >= 0.0 && defensive < 1.0)) BadOption("defensive", defensive, "[0, 1)");
@@ -131,7 +134,8 @@ CeLevel CrossEntropyStep(const Weighted& stage, double rho, std::size_t dims) {
     margins.push_back(s.margin_J_per_kg);
     if (s.hit) ++level.hits;
   }
-  const std::size_t k = std::min(margins.size() - 1, static_cast<std::size_t>(std::floor(rho * margins.size())));
+  const std::size_t k =
+      std::min(margins.size() - 1, static_cast<std::size_t>(std::floor(rho * margins.size())));
   const bool last = level.hits >= static_cast<int>(std::ceil(rho * static_cast<double>(margins.size())));
   std::nth_element(margins.begin(), margins.begin() + static_cast<std::ptrdiff_t>(k), margins.end());
   level.level_J_per_kg = last ? 0.0 : margins[k];
@@ -156,7 +160,8 @@ CeLevel CrossEntropyStep(const Weighted& stage, double rho, std::size_t dims) {
 }  // namespace
 
 RareEventResult EstimateRareEvent(const RareEventOptions& options, std::size_t innovation_count,
-                                  const std::vector<std::vector<double>>& basis, const StageRunner& run_stage) {
+                                  const std::vector<std::vector<double>>& basis,
+                                  const StageRunner& run_stage) {
   options.Validate();
   RareEventResult r;
   r.method = options.method;
@@ -200,7 +205,9 @@ RareEventResult EstimateRareEvent(const RareEventOptions& options, std::size_t i
     r.controller_hit = results::WeightedProbabilityEstimate(fin.log_w, controller_hit);
     r.friction_event = results::WeightedProbabilityEstimate(fin.log_w, friction_event);
   } else {
-    auto count = [](const std::vector<bool>& v) { return static_cast<std::int64_t>(std::count(v.begin(), v.end(), true)); };
+    auto count = [](const std::vector<bool>& v) {
+      return static_cast<std::int64_t>(std::count(v.begin(), v.end(), true));
+    };
     const auto n = static_cast<std::int64_t>(fin.samples.size());
     r.hit = results::BinomialProbabilityEstimate(count(hit), n);
     r.friction_hit = results::BinomialProbabilityEstimate(count(friction_hit), n);
@@ -245,7 +252,8 @@ std::vector<StageSample> DecodeSamples(const std::string& text) {
 RareEventRun RunRareEvent(const Scenario& scenario, const RareEventOptions& options, const McOptions& batch) {
   options.Validate();
   if (scenario.MeasuredTruth()) {
-    throw std::invalid_argument(scenario.source_path + ": the truth is measured (truth.profile_csv or "
+    throw std::invalid_argument(scenario.source_path +
+                                ": the truth is measured (truth.profile_csv or "
                                 "truth.profiles_dir): the road has no random inputs to importance-sample");
   }
   const TruthGrid truth = TruthGridOf(scenario);
@@ -290,7 +298,8 @@ RareEventRun RunRareEvent(const Scenario& scenario, const RareEventOptions& opti
         out.rows.push_back(std::move(csv));
       }
     }
-    if (dist::Size() > 1) samples = DecodeSamples(dist::BroadcastText(root ? EncodeSamples(samples) : std::string()));
+    if (dist::Size() > 1)
+      samples = DecodeSamples(dist::BroadcastText(root ? EncodeSamples(samples) : std::string()));
     if (!final_stage) ++levels_run;
     return samples;
   };
@@ -312,7 +321,8 @@ RareEventRun RunRareEvent(const Scenario& scenario, const RareEventOptions& opti
   s.elite_fraction = options.elite_fraction;
   s.defensive = r.proposal.shifted() ? r.proposal.defensive : 0.0;
   s.stretch_m = {from_m, to_m};
-  for (const CeLevel& l : r.levels) s.levels.push_back({l.level_J_per_kg, l.runs, l.elite, l.hits, l.shift_after});
+  for (const CeLevel& l : r.levels)
+    s.levels.push_back({l.level_J_per_kg, l.runs, l.elite, l.hits, l.shift_after});
   s.final_shift = r.proposal.shift;
   return out;
 }

@@ -14,18 +14,18 @@
 // vehicles", 2017) lowers a level γ_j (the ρ-quantile of the stage's margins) stage by
 // stage and moves t to the weighted mean of the elite runs' projections Dᵀz; once ρN runs of
 // a level hit, t is fitted to the hits and a fresh final stage gives the unbiased estimate
-// p̂ = (1/N) Σ w_i 1{hit_i} and its CLT interval. Subset simulation would avoid choosing a subspace, but its Markov chains
-// make the runs of a level sequential (no longer a batch of independent runs), and
-// its intervals need the chains' correlation; with the road's work functionals the hit is
-// close to a half-space in z, where a mean shift is near optimal.
+// p̂ = (1/N) Σ w_i 1{hit_i} and its CLT interval. Subset simulation would avoid choosing a subspace, but its
+// Markov chains make the runs of a level sequential (no longer a batch of independent runs), and its
+// intervals need the chains' correlation; with the road's work functionals the hit is close to a half-space
+// in z, where a mean shift is near optimal.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
-#include <stdexcept>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -53,10 +53,10 @@ std::pair<double, double> CriticalStretch(const Scenario& scenario);
 
 /// One run of a stage, as the estimator needs it.
 struct StageSample {
-  bool ok = true;          // false: the run failed (left out, as in fasp mc)
+  bool ok = true;  // false: the run failed (left out, as in fasp mc)
   bool hit = false;
   bool friction_event = false;
-  double margin_J_per_kg = 0.0;   // > 0 safe, <= 0 hit (RunMetrics::margin_J_per_kg)
+  double margin_J_per_kg = 0.0;  // > 0 safe, <= 0 hit (RunMetrics::margin_J_per_kg)
 };
 
 /// Runs `runs` runs, run i with seed MixSeed(stage_seed, i) and innovations
@@ -93,7 +93,7 @@ struct RareEventOptions {
 using results::ProbabilityEstimate;
 
 struct CeLevel {
-  double level_J_per_kg = 0.0;             // γ_j
+  double level_J_per_kg = 0.0;  // γ_j
   int runs = 0, elite = 0, hits = 0;
   std::vector<double> shift_after;  // t_{j+1}
 };
@@ -112,7 +112,8 @@ struct RareEventResult {
 
 /// The estimator over any stage runner (the closed loop, or an idealised event in tests).
 RareEventResult EstimateRareEvent(const RareEventOptions& options, std::size_t innovation_count,
-                                  const std::vector<std::vector<double>>& basis, const StageRunner& run_stage);
+                                  const std::vector<std::vector<double>>& basis,
+                                  const StageRunner& run_stage);
 
 /// A batch that SIGINT interrupted (exit 130).
 struct RareEventInterrupted : std::runtime_error {

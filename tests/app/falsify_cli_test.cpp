@@ -1,11 +1,10 @@
 // fasp falsify and fasp rare-event end to end: bad input is exit 2 with the key; a small
 // search writes its files, the same bytes for any --jobs, and each worst road's file repeats
 // its verification under fasp mc.
-#include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <string>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_harness.h"
@@ -42,17 +41,23 @@ TEST_CASE("fasp falsify: bad input is exit 2 naming the option or the key") {
     std::string args;
     std::vector<std::string> expect;
   };
-  const std::string empty_range = dir.Write("empty.toml", std::string(kSpace) + "lower = [0.7, 0.3]\n").string();
-  const std::string unknown_key = dir.Write("unknown.toml", std::string(kSpace) + "speed = [40, 70]\n").string();
+  const std::string empty_range =
+      dir.Write("empty.toml", std::string(kSpace) + "lower = [0.7, 0.3]\n").string();
+  const std::string unknown_key =
+      dir.Write("unknown.toml", std::string(kSpace) + "speed = [40, 70]\n").string();
   const std::vector<Case> cases = {
       {"unknown method", Falsify(space, out, "--method cma"), {"--method", "cma"}},
       {"budget 0", Falsify(space, out, "--budget 0"), {"--budget", "0"}},
-      {"budget below one candidate", Falsify(space, out, "--budget 50 --runs-per-candidate 100"),
+      {"budget below one candidate",
+       Falsify(space, out, "--budget 50 --runs-per-candidate 100"),
        {"--budget 50", "--runs-per-candidate 100"}},
-      {"empty range", Falsify(empty_range, out, ""),
+      {"empty range",
+       Falsify(empty_range, out, ""),
        {"empty.toml:9:9", "parameters.lower", "empty range [0.7, 0.3]"}},
       {"unknown key", Falsify(unknown_key, out, ""), {"unknown.toml:9:1", "parameters.speed", "unknown key"}},
-      {"missing space file", Falsify((dir.path() / "none.toml").string(), out, ""), {"none.toml", "no such file"}},
+      {"missing space file",
+       Falsify((dir.path() / "none.toml").string(), out, ""),
+       {"none.toml", "no such file"}},
       {"elite fraction 0.9", Falsify(space, out, "--elite-fraction 0.9"), {"--elite-fraction", "0.9"}},
   };
   for (const Case& c : cases) {
@@ -70,9 +75,11 @@ TEST_CASE("fasp rare-event: bad input is exit 2 naming the option") {
   TempDir dir;
   const std::string scenario = dir.Write("s.toml", fasp::testing::TinyRiskBatch()).string();
   const std::string out = (dir.path() / "out").string();
-  const std::vector<std::pair<std::string, std::string>> cases = {
-      {"--method subset", "--method"}, {"--runs 0", "--runs"}, {"--level-runs 0", "--level-runs"},
-      {"--windows 0", "--windows"},    {"--risk 1.5", "--risk"}};
+  const std::vector<std::pair<std::string, std::string>> cases = {{"--method subset", "--method"},
+                                                                  {"--runs 0", "--runs"},
+                                                                  {"--level-runs 0", "--level-runs"},
+                                                                  {"--windows 0", "--windows"},
+                                                                  {"--risk 1.5", "--risk"}};
   for (const auto& [args, key] : cases) {
     SECTION(args) {
       const auto r = RunFasp("rare-event --scenario " + scenario + " --out " + out + " " + args);
@@ -86,7 +93,8 @@ TEST_CASE("fasp rare-event: bad input is exit 2 naming the option") {
 TEST_CASE("fasp falsify writes the same files for any --jobs, and fasp mc repeats each verification") {
   TempDir dir;
   const std::string space = dir.Write("space.toml", kSpace).string();
-  const std::string args = "--budget 80 --runs-per-candidate 10 --population 4 --top 2 --verify-runs 50 --compare";
+  const std::string args =
+      "--budget 80 --runs-per-candidate 10 --population 4 --top 2 --verify-runs 50 --compare";
   const auto one = RunFasp(Falsify(space, (dir.path() / "j1").string(), args + " --jobs 1"));
   INFO(one.err);
   REQUIRE(one.status == 0);

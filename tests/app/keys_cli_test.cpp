@@ -1,9 +1,9 @@
 // `fasp keys`: the key listing, the Markdown tables of docs/scenarios.md, --update-doc, and a
 // scenario naming a shipped vehicle from outside the source tree.
-#include <catch2/catch.hpp>
-
 #include <fstream>
 #include <sstream>
+
+#include <catch2/catch.hpp>
 
 #include "sim/scenario/scenario_schema.h"
 #include "tests/support/cli_harness.h"
@@ -14,8 +14,7 @@ using fasp::testing::TempDir;
 
 using fasp::testing::ReadFile;
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 TEST_CASE("fasp keys lists every key, --markdown prints the documented tables") {
   auto r = RunFasp("keys");

@@ -1,9 +1,9 @@
 // `fasp mc`, `fasp run` and `fasp report` end to end: a tiny batch, its replay, bad sweeps
 // and bad report inputs (exit 2 naming the file).
+#include <fstream>
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
-
-#include <fstream>
 
 #include "tests/support/cli_harness.h"
 
@@ -13,7 +13,8 @@ using fasp::testing::TempDir;
 
 namespace {
 
-const std::string kAeb = fasp::testing::TinyAebText("tiny aeb", "0.5", "\n[monte_carlo]\nruns = 3\nseed = 9\n");
+const std::string kAeb =
+    fasp::testing::TinyAebText("tiny aeb", "0.5", "\n[monte_carlo]\nruns = 3\nseed = 9\n");
 
 }  // namespace
 
@@ -28,7 +29,8 @@ TEST_CASE("fasp mc writes the batch and fasp run replays one of its rows") {
   CHECK(summary["runs"] == 3);
   CHECK(summary["hit_rate_ci95"].size() == 2);
   const std::string runs = ReadFile(out / "runs.csv");
-  const std::string row2 = runs.substr(runs.find("\n2,") + 1, runs.find('\n', runs.find("\n2,") + 1) - runs.find("\n2,") - 1);
+  const std::string row2 =
+      runs.substr(runs.find("\n2,") + 1, runs.find('\n', runs.find("\n2,") + 1) - runs.find("\n2,") - 1);
   auto replay = RunFasp("run --scenario " + f.string() + " --run-index 2");
   REQUIRE(replay.status == 0);
   CHECK(replay.out.find("runs.csv row     " + row2) != std::string::npos);
@@ -53,7 +55,9 @@ TEST_CASE("fasp mc: a bad sweep exits 2 with a clear message") {
 
 TEST_CASE("fasp report: a corrupt or missing summary.json exits 2 naming the file") {
   TempDir dir;
-  auto f = dir.Write("aeb.toml", kAeb + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = [0.5]\nlabels = [\"risk 50 %\"]\n");
+  auto f =
+      dir.Write("aeb.toml",
+                kAeb + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = [0.5]\nlabels = [\"risk 50 %\"]\n");
   auto out = dir.path() / "table1";
   REQUIRE(RunFasp("mc --scenario " + f.string() + " --out " + out.string()).status == 0);
   auto ok = RunFasp("report --in " + dir.path().string() + " --out " + dir.path().string());

@@ -1,11 +1,10 @@
 // fasp misclass end to end: a file without live alternatives is exit 2; a small study writes
 // its table, JSON and figure, and the mixture planner's rows are safer than the stated
 // planner's on the shipped 20 % ice file (the rows' independence of --jobs: tests/sim).
-#include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <string>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli_harness.h"
@@ -22,12 +21,13 @@ std::string Shipped(const std::string& name) {
 
 TEST_CASE("fasp misclass: a file without alternatives is exit 2, a small study writes its files") {
   TempDir dir;
-  const auto none = RunFasp("misclass --scenario " + fasp::testing::Asset("aeb_damp_asphalt.toml") + " --runs 2 --out " +
-                            (dir.path() / "a").string());
+  const auto none = RunFasp("misclass --scenario " + fasp::testing::Asset("aeb_damp_asphalt.toml") +
+                            " --runs 2 --out " + (dir.path() / "a").string());
   CHECK(none.status == 2);
   CHECK_THAT(none.err, Catch::Contains("no [[friction.alternatives]] of nonzero probability"));
-  const auto run = RunFasp("misclass --scenario " + Shipped("ice20_behind_damp.toml") +
-                           " --runs 16 --risks 0.1 --figure-runs 1 --jobs 2 --out " + (dir.path() / "j2").string());
+  const auto run =
+      RunFasp("misclass --scenario " + Shipped("ice20_behind_damp.toml") +
+              " --runs 16 --risks 0.1 --figure-runs 1 --jobs 2 --out " + (dir.path() / "j2").string());
   REQUIRE(run.status == 0);
   CHECK(std::filesystem::file_size(dir.path() / "j2" / "class_posterior.png") > 10000);
   CHECK_THAT(ReadFile(dir.path() / "j2" / "misclass.md"), Catch::Contains("| mixture | on, 40 km/h | 16 |"));

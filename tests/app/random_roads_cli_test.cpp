@@ -1,13 +1,13 @@
 // `fasp calibrate --random-roads`: the generated roads are written where the table says and
 // rerun as a suite give the same table; the option is refused with a suite folder or out of
 // range (exit 2).
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "tests/support/cli_harness.h"
 
@@ -25,7 +25,8 @@ TEST_CASE("fasp calibrate --random-roads writes its roads and runs them as a sui
   INFO(r.err);
   REQUIRE(r.status == 0);
   int files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(a / "roads")) files += e.path().extension() == ".toml";
+  for (const auto& e : std::filesystem::directory_iterator(a / "roads"))
+    files += e.path().extension() == ".toml";
   CHECK(files == 2);
   const std::string table = ReadFile(a / "calibration.csv");
   CHECK(std::count(table.begin(), table.end(), '\n') == 1 + 2 * 4);  // header + 2 roads x 4 risks
@@ -35,7 +36,8 @@ TEST_CASE("fasp calibrate --random-roads writes its roads and runs them as a sui
   CHECK(ReadFile(b / "calibration.csv") == table);
 }
 
-TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out of range", "[app][random_roads]") {
+TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out of range",
+          "[app][random_roads]") {
   TempDir dir;
   auto r = RunFasp("calibrate --random-roads 2 --suite " + dir.path().string() + " --out " +
                    (dir.path() / "o").string());
@@ -49,7 +51,8 @@ TEST_CASE("fasp calibrate --random-roads refuses a suite folder and a count out 
 
 }  // namespace
 
-TEST_CASE("fasp calibrate --resume continues an interrupted suite to the bytes of an uninterrupted one", "[app][resume]") {
+TEST_CASE("fasp calibrate --resume continues an interrupted suite to the bytes of an uninterrupted one",
+          "[app][resume]") {
   TempDir dir;
   const auto a = dir.path() / "a";
   const auto b = dir.path() / "b";

@@ -1,11 +1,11 @@
 // `fasp rare-event` end to end: the output files and their fields, a risk list's table,
 // bad input (exit 2 with the option), and the report's "Risk at low levels" section built
 // from the command's folder.
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
-
 #include <filesystem>
 #include <fstream>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "tests/support/cli_harness.h"
 
@@ -14,7 +14,8 @@ using fasp::testing::ReadFile;
 using fasp::testing::RunFasp;
 using fasp::testing::TempDir;
 
-TEST_CASE("fasp rare-event writes rare_event.json and runs.csv with the estimate, its interval and the weights") {
+TEST_CASE(
+    "fasp rare-event writes rare_event.json and runs.csv with the estimate, its interval and the weights") {
   TempDir dir;
   const std::string out = (dir.path() / "re").string();
   auto r = RunFasp("rare-event --scenario " + Asset("aeb_damp_asphalt.toml") + " --risk 1e-3 --runs 200 " +
@@ -23,7 +24,8 @@ TEST_CASE("fasp rare-event writes rare_event.json and runs.csv with the estimate
   REQUIRE(r.status == 0);
   CHECK(r.out.find("hit probability") != std::string::npos);
   const auto j = nlohmann::json::parse(ReadFile(out + "/rare_event.json"));
-  for (const char* k : {"risk", "hit_probability", "ci95", "relative_error", "runs", "effective_sample_size", "method"}) {
+  for (const char* k :
+       {"risk", "hit_probability", "ci95", "relative_error", "runs", "effective_sample_size", "method"}) {
     CHECK(j.contains(k));
   }
   CHECK(j["risk"].get<double>() == 1e-3);
@@ -33,7 +35,8 @@ TEST_CASE("fasp rare-event writes rare_event.json and runs.csv with the estimate
   CHECK(p <= j["ci95"][1].get<double>());
   // runs.csv: one line per run of every stage, the final stage's weights below 1/λ = 20.
   const std::string csv = ReadFile(out + "/runs.csv");
-  CHECK(csv.rfind("stage,run_index,seed,status,hit,friction_event,margin_J_per_kg,log_weight,weight\n", 0) == 0);
+  CHECK(csv.rfind("stage,run_index,seed,status,hit,friction_event,margin_J_per_kg,log_weight,weight\n", 0) ==
+        0);
   long lines = 0, final_lines = 0;
   for (std::size_t at = csv.find('\n') + 1; at < csv.size(); at = csv.find('\n', at) + 1) {
     ++lines;
@@ -50,8 +53,8 @@ TEST_CASE("fasp rare-event --risk LIST writes one folder per risk and a table, a
   REQUIRE(RunFasp("mc --scenario " + Asset("table1_aeb_risk.toml") + " --runs 2 --out " + run).status == 0);
   std::filesystem::create_directories(run + "/rare_event");
   const std::string out = run + "/rare_event/road";
-  auto r = RunFasp("rare-event --scenario " + Asset("aeb_damp_asphalt.toml") + " --risk 1e-2,1e-4 --runs 100 " +
-                   "--level-runs 60 --method ce-is --out " + out);
+  auto r = RunFasp("rare-event --scenario " + Asset("aeb_damp_asphalt.toml") +
+                   " --risk 1e-2,1e-4 --runs 100 " + "--level-runs 60 --method ce-is --out " + out);
   INFO(r.err);
   REQUIRE(r.status == 0);
   CHECK(std::filesystem::exists(out + "/risk-1e-02/rare_event.json"));

@@ -1,8 +1,8 @@
 // `fasp risk` and `fasp gp` end to end on the paper's scenarios, and bad input.
+#include <cmath>
+
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
-
-#include <cmath>
 
 #include "gp/normal.h"
 #include "tests/support/cli_harness.h"
@@ -49,8 +49,9 @@ TEST_CASE("fasp risk: the risk at the safe speed returns ε (round trip)") {
 TEST_CASE("fasp risk: infeasible safe speed is null") {
   // m − z_{1−ε} a0 < 0 (envelope 0.01–1.0 at ε = 0.1 %): no speed meets the risk.
   TempDir dir;
-  auto f = dir.Write("wide.toml", "[scenario]\nname = \"wide\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
-                                  "[friction]\nlower = 0.01\nupper = 1.0\nspatially_uniform = true\n");
+  auto f = dir.Write("wide.toml",
+                     "[scenario]\nname = \"wide\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
+                     "[friction]\nlower = 0.01\nupper = 1.0\nspatially_uniform = true\n");
   auto r = RunFasp("risk --scenario " + f.string() + " --speed-kph 60 --distance-m 30 --risk 0.001 --json");
   INFO(r.err);
   REQUIRE(r.status == 0);
@@ -70,8 +71,8 @@ TEST_CASE("fasp risk: table output names the quantities") {
 TEST_CASE("fasp gp writes the friction field as CSV") {
   TempDir dir;
   auto csv = dir.path() / "field.csv";
-  auto r = RunFasp("gp --scenario " + Asset("acc_snow_ice.toml") + " --ego-m 50 --to-m 250 --step-m 0.5 --csv " +
-                   csv.string());
+  auto r = RunFasp("gp --scenario " + Asset("acc_snow_ice.toml") +
+                   " --ego-m 50 --to-m 250 --step-m 0.5 --csv " + csv.string());
   INFO(r.err);
   REQUIRE(r.status == 0);
   std::string text = fasp::testing::ReadFile(csv);
@@ -106,9 +107,10 @@ TEST_CASE("fasp risk: the paper's 3 % example (70 km/h over 30 m) on a Matérn s
   // §IX: ~3 % stopping risk at 70 km/h over 30 m; reproduced with the Matérn-3/2 kernel
   // (ℓ = 15 m), not with the spatially uniform one (~5.7 %). See gp/stopping_risk_test.cpp.
   TempDir dir;
-  auto f = dir.Write("matern.toml", "[scenario]\nname = \"damp asphalt, Matérn\"\nmode = \"aeb\"\n"
-                                    "initial_speed_kph = 60\n[friction]\nlower = 0.6\nupper = 1.0\n"
-                                    "length_scale_m = 15.0\nspatially_uniform = false\n");
+  auto f = dir.Write("matern.toml",
+                     "[scenario]\nname = \"damp asphalt, Matérn\"\nmode = \"aeb\"\n"
+                     "initial_speed_kph = 60\n[friction]\nlower = 0.6\nupper = 1.0\n"
+                     "length_scale_m = 15.0\nspatially_uniform = false\n");
   auto r = RunFasp("risk --scenario " + f.string() + " --speed-kph 70 --distance-m 30 --json");
   INFO(r.err);
   REQUIRE(r.status == 0);

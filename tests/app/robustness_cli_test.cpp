@@ -2,16 +2,15 @@
 // bad input (exit 2, naming the key), `kill -9` of a batch loses at most the last
 // checkpoint interval and --resume completes it byte-identically, a full disk names
 // its cause and leaves nothing half-written.
-#include <catch2/catch.hpp>
-#include <nlohmann/json.hpp>
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
+#include <sys/wait.h>
 #include <thread>
+
+#include <catch2/catch.hpp>
+#include <fcntl.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <unistd.h>
 
 #include "tests/support/cli_harness.h"
 
@@ -35,7 +34,8 @@ int CountLines(const std::string& text) {
 std::vector<std::string> Listing(const std::filesystem::path& dir) {
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -46,8 +46,8 @@ TEST_CASE("controller.risk = 1e-320 exits 2 naming the key and the range, 1e-12 
   TempDir dir;
   auto bad = dir.Write("tiny_risk.toml", WithRisk("1e-320"));
   for (const std::string& cmd : {"run --scenario " + bad.string(),
-                                "risk --scenario " + bad.string() + " --speed-kph 50 --distance-m 30",
-                                "mc --scenario " + bad.string() + " --out " + (dir.path() / "o").string()}) {
+                                 "risk --scenario " + bad.string() + " --speed-kph 50 --distance-m 30",
+                                 "mc --scenario " + bad.string() + " --out " + (dir.path() / "o").string()}) {
     auto r = RunFasp(cmd);
     INFO(cmd << "\n" << r.err);
     CHECK(r.status == 2);
@@ -84,9 +84,10 @@ TEST_CASE("values that used to hang or exhaust memory exit 2 naming the key (fuz
 TEST_CASE("a risk of 1e-320 on the command line (--risk) exits 2 naming the option") {
   TempDir dir;
   const std::string f = Asset("aeb_damp_asphalt.toml");
-  for (const std::string& cmd : {"risk --scenario " + f + " --speed-kph 50 --distance-m 30 --risk 1e-320",
-                                "gp --scenario " + f + " --risk 1e-320 --csv " + (dir.path() / "gp.csv").string(),
-                                "mpc --scenario " + f + " --ego-m 0 --speed-kph 50 --risk 1e-320"}) {
+  for (const std::string& cmd :
+       {"risk --scenario " + f + " --speed-kph 50 --distance-m 30 --risk 1e-320",
+        "gp --scenario " + f + " --risk 1e-320 --csv " + (dir.path() / "gp.csv").string(),
+        "mpc --scenario " + f + " --ego-m 0 --speed-kph 50 --risk 1e-320"}) {
     auto r = RunFasp(cmd);
     INFO(cmd << "\n" << r.err);
     CHECK(r.status == 2);
@@ -112,8 +113,8 @@ TEST_CASE("kill -9 of fasp mc keeps a whole checkpoint and --resume finishes byt
     ::dup2(null, 1);
     ::dup2(null, 2);
     const std::string runs_text = std::to_string(runs);
-    ::execl(FASP_BINARY, FASP_BINARY, "mc", "--scenario", scenario.c_str(), "--runs", runs_text.c_str(), "--seed",
-            "77", "--jobs", "1", "--out", killed.c_str(), static_cast<char*>(nullptr));
+    ::execl(FASP_BINARY, FASP_BINARY, "mc", "--scenario", scenario.c_str(), "--runs", runs_text.c_str(),
+            "--seed", "77", "--jobs", "1", "--out", killed.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   // Kill as soon as a checkpoint with some rows exists.
@@ -160,11 +161,11 @@ TEST_CASE("a full disk names its cause (No space left on device) and leaves noth
   auto f = dir.Write("aeb.toml", WithRisk("0.2"));
   auto err = dir.path() / "err.txt";
   auto listing = dir.path() / "listing.txt";
-  const std::string script =
-      "mount -t tmpfs -o size=64k tmpfs " + mnt.string() + " && mkdir " + mnt.string() + "/out && (dd if=/dev/zero of=" +
-      mnt.string() + "/fill bs=4k 2>/dev/null; true) && " + FASP_BINARY + " mc --scenario " + f.string() +
-      " --runs 40 --out " + mnt.string() + "/out 2>" + err.string() + "; rc=$?; ls -A " + mnt.string() + "/out >" +
-      listing.string() + "; exit $rc";
+  const std::string script = "mount -t tmpfs -o size=64k tmpfs " + mnt.string() + " && mkdir " +
+                             mnt.string() + "/out && (dd if=/dev/zero of=" + mnt.string() +
+                             "/fill bs=4k 2>/dev/null; true) && " + FASP_BINARY + " mc --scenario " +
+                             f.string() + " --runs 40 --out " + mnt.string() + "/out 2>" + err.string() +
+                             "; rc=$?; ls -A " + mnt.string() + "/out >" + listing.string() + "; exit $rc";
   const int raw = std::system(("unshare --user --map-root-user --mount sh -c '" + script + "'").c_str());
   REQUIRE(WIFEXITED(raw));
   const std::string message = ReadFile(err);
@@ -172,5 +173,5 @@ TEST_CASE("a full disk names its cause (No space left on device) and leaves noth
   CHECK(WEXITSTATUS(raw) == 1);
   CHECK(message.find("No space left on device") != std::string::npos);
   CHECK(message.find("/out/") != std::string::npos);  // names the file
-  CHECK(ReadFile(listing).empty());                    // no partial outputs, no temporaries
+  CHECK(ReadFile(listing).empty());                   // no partial outputs, no temporaries
 }

@@ -1,11 +1,10 @@
 // Mutation test of the scenario reader end to end: a few hundred mutated
 // copies of the shipped scenario files through `fasp run`; each must exit 0 or 2 (never
 // a signal, never exit 1, never past the time limit). Deterministic: a fixed seed.
-#include <catch2/catch.hpp>
-
+#include <random>
 #include <sys/wait.h>
 
-#include <random>
+#include <catch2/catch.hpp>
 
 #include "sim/scenario/scenario.h"
 #include "tests/support/cli_harness.h"
@@ -15,9 +14,9 @@ using fasp::testing::TempDir;
 
 namespace {
 
-const char* const kEdgeValues[] = {"0",     "-1",    "1e-320", "1e308", "-1e308", "nan", "inf",    "-inf",
-                                   "1e-12", "1e9",   "-0.0",   "0.00015", "2147483648", "\"x\"", "[]", "{}",
-                                   "true",  "1e-7",  "400",    "3"};
+const char* const kEdgeValues[] = {"0",    "-1",    "1e-320", "1e308", "-1e308",  "nan",        "inf",
+                                   "-inf", "1e-12", "1e9",    "-0.0",  "0.00015", "2147483648", "\"x\"",
+                                   "[]",   "{}",    "true",   "1e-7",  "400",     "3"};
 
 // One mutation of a TOML text: replace a number with an edge value, drop, duplicate or
 // swap lines, flip, insert or delete bytes, or truncate.
@@ -90,13 +89,15 @@ TEST_CASE("mutated scenario files exit 0 or 2 from fasp run, never a signal, nev
     for (int r = 0; r < rounds; ++r) text = Mutate(text, rng);
     // Sweep files are rejected by `fasp run`; strip their [[sweep]] part so the mutation
     // reaches the run (the sweep reader is fuzzed in-process by the fuzz target).
-    if (const auto sweep = text.find("[[sweep]]"); sweep != std::string::npos && k % 2 == 0) text.resize(sweep);
+    if (const auto sweep = text.find("[[sweep]]"); sweep != std::string::npos && k % 2 == 0)
+      text.resize(sweep);
     const auto file = dir.Write("m" + std::to_string(k) + ".toml", text);
     const auto err = dir.path() / ("m" + std::to_string(k) + ".err");
-    const std::string cmd = "timeout -s KILL 60 " + std::string(FASP_BINARY) + " run --scenario " + file.string() +
-                            " >/dev/null 2>" + err.string();
+    const std::string cmd = "timeout -s KILL 60 " + std::string(FASP_BINARY) + " run --scenario " +
+                            file.string() + " >/dev/null 2>" + err.string();
     const int raw = std::system(cmd.c_str());
-    INFO("mutant " << k << " (" << file.string() << "):\n" << text.substr(0, 3000) << "\nstderr: " << ReadFile(err));
+    INFO("mutant " << k << " (" << file.string() << "):\n"
+                   << text.substr(0, 3000) << "\nstderr: " << ReadFile(err));
     REQUIRE(WIFEXITED(raw));
     const int status = WEXITSTATUS(raw);
     CHECK(status != 137);  // killed by the time limit

@@ -1,10 +1,10 @@
 // Shards and merge: `fasp mc --shard i/n` for i = 0, 1, 2 merged by `fasp
 // merge` give exactly the files of one run; a missing, duplicated or foreign shard, or a
 // shard with a tampered record, is refused with exit 2 and a message naming it.
-#include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <fstream>
+
+#include <catch2/catch.hpp>
 
 #include "tests/support/cli_harness.h"
 
@@ -22,8 +22,8 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   auto ref = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 1 --out " + p("ref"));
   REQUIRE(ref.status == 0);
   for (int i = 0; i < 3; ++i) {
-    auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 2 --shard " + std::to_string(i) +
-                     "/3 --out " + p(("s" + std::to_string(i)).c_str()));
+    auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 2 --shard " +
+                     std::to_string(i) + "/3 --out " + p(("s" + std::to_string(i)).c_str()));
     INFO(r.err);
     REQUIRE(r.status == 0);
     // A shard folder holds the slice's records, not a results table.
@@ -51,13 +51,15 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   }
   {
     INFO("a duplicated shard");
-    auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s1") + " " + p("s2") + " --out " + p("m_dup"));
+    auto r =
+        RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s1") + " " + p("s2") + " --out " + p("m_dup"));
     CHECK(r.status == 2);
     CHECK(r.err.find("shard 1/3 given twice") != std::string::npos);
   }
   {
     INFO("a foreign shard (another seed)");
-    auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 5 --jobs 1 --shard 1/3 --out " + p("x1"));
+    auto r =
+        RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 5 --jobs 1 --shard 1/3 --out " + p("x1"));
     REQUIRE(r.status == 0);
     r = RunFasp("merge " + p("s0") + " " + p("x1") + " " + p("s2") + " --out " + p("m_seed"));
     CHECK(r.status == 2);
@@ -68,7 +70,8 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
     std::string other = kTinyRiskSweep;
     other.replace(other.find("initial_speed_kph = 60"), 22, "initial_speed_kph = 61");
     const auto g = dir.Write("other.toml", other);
-    auto r = RunFasp("mc --scenario " + g.string() + " --runs 7 --seed 4 --jobs 1 --shard 2/3 --out " + p("y2"));
+    auto r =
+        RunFasp("mc --scenario " + g.string() + " --runs 7 --seed 4 --jobs 1 --shard 2/3 --out " + p("y2"));
     REQUIRE(r.status == 0);
     r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("y2") + " --out " + p("m_scenario"));
     CHECK(r.status == 2);
@@ -76,7 +79,8 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
   }
   {
     INFO("a shard of another split (other shard count)");
-    auto r = RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 1 --shard 1/2 --out " + p("z1"));
+    auto r =
+        RunFasp("mc --scenario " + f.string() + " --runs 7 --seed 4 --jobs 1 --shard 1/2 --out " + p("z1"));
     REQUIRE(r.status == 0);
     r = RunFasp("merge " + p("s0") + " " + p("z1") + " " + p("s2") + " --out " + p("m_count"));
     CHECK(r.status == 2);
@@ -104,21 +108,27 @@ TEST_CASE("shards 0/3, 1/3, 2/3 of a sweep merged are byte-identical to the sing
     std::filesystem::remove(dir.path() / "s2" / "risk-10" / "records.csv");
     auto r = RunFasp("merge " + p("s0") + " " + p("s1") + " " + p("s2") + " --out " + p("m_unfinished"));
     CHECK(r.status == 2);
-    CHECK(r.err.find((dir.path() / "s2" / "risk-10" / "records.csv").string() + ": missing") != std::string::npos);
+    CHECK(r.err.find((dir.path() / "s2" / "risk-10" / "records.csv").string() + ": missing") !=
+          std::string::npos);
   }
-  for (const char* out : {"m_missing", "m_dup", "m_seed", "m_scenario", "m_count", "m_ref", "m_tampered", "m_unfinished"}) {
+  for (const char* out :
+       {"m_missing", "m_dup", "m_seed", "m_scenario", "m_count", "m_ref", "m_tampered", "m_unfinished"}) {
     INFO(out);
     CHECK_FALSE(std::filesystem::exists(dir.path() / out));
   }
 }
 
-TEST_CASE("a single batch sharded in two and merged equals the unsharded batch, and a bad --shard is refused") {
+TEST_CASE(
+    "a single batch sharded in two and merged equals the unsharded batch, and a bad --shard is refused") {
   TempDir dir;
   const auto f = dir.Write("one.toml", TinyRiskBatch());
   const auto p = [&](const char* name) { return (dir.path() / name).string(); };
-  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --jobs 1 --out " + p("ref")).status == 0);
-  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --shard 0/2 --out " + p("a")).status == 0);
-  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --shard 1/2 --out " + p("b")).status == 0);
+  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --jobs 1 --out " + p("ref")).status ==
+          0);
+  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --shard 0/2 --out " + p("a")).status ==
+          0);
+  REQUIRE(RunFasp("mc --scenario " + f.string() + " --runs 5 --seed 2 --shard 1/2 --out " + p("b")).status ==
+          0);
   auto m = RunFasp("merge " + p("a") + " " + p("b") + " --out " + p("m"));
   INFO(m.err);
   REQUIRE(m.status == 0);

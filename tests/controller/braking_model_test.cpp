@@ -157,7 +157,9 @@ TEST_CASE("abs_tight: the lag loss equals the integral of the first-order lag (3
         Approx(LagLossByOde(20.0, 2.0, 12.0 - 1e-9, 12.0, 0.15)).epsilon(1e-3));
 }
 
-TEST_CASE("abs_tight: full braking latches where the stop's chance constraint over the remaining distance is tight") {
+TEST_CASE(
+    "abs_tight: full braking latches where the stop's chance constraint over the remaining distance is "
+    "tight") {
   const fg::FrictionField field(MaternDamp());
   fc::SupervisorOptions o = With(fc::BrakingModel::kAbsTight);
   const double s = 100.0, stop = 150.0, a = -kG * 0.9;  // braking beyond the limit: no lag loss
@@ -216,7 +218,8 @@ TEST_CASE("abs_tight: the lag and the next update move the latch earlier, and cr
   CHECK(sup.tight_latches() == 0);
 }
 
-TEST_CASE("abs_full: a required stop before an obstacle is braked fully from its first update, cruising plans") {
+TEST_CASE(
+    "abs_full: a required stop before an obstacle is braked fully from its first update, cruising plans") {
   const fg::FrictionField field(MaternDamp());
   fc::SupervisorOptions o = With(fc::BrakingModel::kAbsFull);
   fc::Supervisor full(o, field, fc::MakeSolver("fast"));
@@ -247,20 +250,24 @@ namespace {
 // the condition itself (the supervisor solves the quadratic in closed form), d the stop's
 // first metres' deceleration on the design point W = W_q, here by the conditional mean from
 // the joint law of the two windows' works (the covariance from a third window, the union).
-double FullStopBisection(const fg::FrictionField& f, const fc::SupervisorOptions& o, double ego,
-                         double from, double to, double cap) {
+double FullStopBisection(const fg::FrictionField& f, const fc::SupervisorOptions& o, double ego, double from,
+                         double to, double cap) {
   const double q = Quantile(f, from, to, ego, o.risk);
   const double dq = std::clamp(q / (to - from), 0.0, o.abs_demand_mps2);
-  const double rise = o.lag_s * std::log((o.abs_demand_mps2 + o.comfort_accel_mps2) / (o.abs_demand_mps2 - dq));
+  const double rise =
+      o.lag_s * std::log((o.abs_demand_mps2 + o.comfort_accel_mps2) / (o.abs_demand_mps2 - dq));
   const double r = std::min(to - from, cap * (o.control_period_s + rise));
-  const fg::WorkStats a = f.Work(from, from + r, ego), b = f.Work(from + r, to, ego), w = f.Work(from, to, ego);
+  const fg::WorkStats a = f.Work(from, from + r, ego), b = f.Work(from + r, to, ego),
+                      w = f.Work(from, to, ego);
   const double cov_ab = 0.5 * (w.std_J_per_kg * w.std_J_per_kg - a.std_J_per_kg * a.std_J_per_kg -
                                b.std_J_per_kg * b.std_J_per_kg);
   const double var_a = a.std_J_per_kg * a.std_J_per_kg;
-  const double cond = a.mean_J_per_kg + (var_a + cov_ab) / (w.std_J_per_kg * w.std_J_per_kg) * (q - w.mean_J_per_kg);
+  const double cond =
+      a.mean_J_per_kg + (var_a + cov_ab) / (w.std_J_per_kg * w.std_J_per_kg) * (q - w.mean_J_per_kg);
   const double limit = std::clamp(cond / r, 0.0, o.abs_demand_mps2);
   auto ok = [&](double v) {
-    return 0.5 * (v * v - kVf * kVf) + fc::StopLagLoss(v, o.comfort_accel_mps2, limit, o.abs_demand_mps2, o.lag_s) +
+    return 0.5 * (v * v - kVf * kVf) +
+               fc::StopLagLoss(v, o.comfort_accel_mps2, limit, o.abs_demand_mps2, o.lag_s) +
                v * o.control_period_s * limit <=
            q;
   };
@@ -274,7 +281,9 @@ double FullStopBisection(const fg::FrictionField& f, const fc::SupervisorOptions
 
 }  // namespace
 
-TEST_CASE("full_stop: cruise nodes are capped at the speed the full stop from each node allows, and the plan keeps it") {
+TEST_CASE(
+    "full_stop: cruise nodes are capped at the speed the full stop from each node allows, and the plan keeps "
+    "it") {
   const fg::FrictionField field(MaternDamp());
   fc::SupervisorOptions o = With(fc::BrakingModel::kFullStop);
   o.ref_speed_mps = 90.0 / 3.6;  // above what a 30 m stop allows on damp at 10 %: the risk limits

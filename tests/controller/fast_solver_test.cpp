@@ -5,6 +5,8 @@
 // small unconstrained case against a dense Newton solve of the full KKT system, statuses
 // for infeasible and non-finite data, no allocation in a steady-state solve — then
 // against the Ipopt backend on a few hundred closed-loop AEB/ACC problems.
+#include "controller/fast_solver.h"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -15,7 +17,6 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
-#include "controller/fast_solver.h"
 #include "controller/fast_solver_internal.h"
 #include "controller/ipopt_solver.h"
 #include "controller/rk4_internal.h"
@@ -35,8 +36,12 @@ void* operator new(std::size_t size) {
 }
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 // The nothrow pair too (Catch allocates with it): left to the library, its allocation came
 // from AddressSanitizer's operator new and went back through the free() above, which ASan
 // reports as an alloc-dealloc mismatch at the exit of every test of this executable.
@@ -44,7 +49,9 @@ void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return std::malloc(size == 0 ? 1 : size);
 }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
 #pragma GCC diagnostic pop
 
 namespace fc = fasp::controller;
@@ -94,8 +101,8 @@ struct Lagrangian {
     }
     for (int i = 0; i < n; ++i) {
       l -= m.accel_upper[i] * (m.accel_bound[i] - a[i]) + m.accel_lower[i] * (a[i] + m.accel_bound[i]);
-      l -= m.command_lower[i] * (u[i] + gm * p.mu_lower[i]) +
-           m.command_upper[i] * (gm * p.mu_lower[i] - u[i]);
+      l -=
+          m.command_lower[i] * (u[i] + gm * p.mu_lower[i]) + m.command_upper[i] * (gm * p.mu_lower[i] - u[i]);
     }
     return l;
   }
@@ -140,7 +147,9 @@ double MaxMultiplier(const fc::FastSolverMultipliers& m) {
 TEST_CASE("fast solver: RK4 value, Jacobian and λ-Hessian match the jets and finite differences") {
   // Uniform draws through NormalRng::Uniform (the same points with every standard library).
   fasp::gp::NormalRng rng(11);
-  auto uniform = [&rng](double lo, double hi) { return [&rng, lo, hi] { return lo + (hi - lo) * rng.Uniform(); }; };
+  auto uniform = [&rng](double lo, double hi) {
+    return [&rng, lo, hi] { return lo + (hi - lo) * rng.Uniform(); };
+  };
   auto vs = uniform(1.0, 30.0), as = uniform(-8.0, 3.0), us = uniform(-9.0, 4.0), ls = uniform(-50.0, 50.0);
   auto vs_fd = uniform(4.0, 30.0);
   const double kd = 2.3e-4, lag = 0.2, h = 0.5;
@@ -442,8 +451,7 @@ TEST_CASE("fast solver: warm start reproduces the optimum and a steady-state sol
   warm = cold;
   solver.Solve(p, &warm, &warm_sol);
   REQUIRE(warm_sol.ok());
-  for (int i = 0; i <= p.intervals; ++i)
-    CHECK(std::abs(warm_sol.speed_mps[i] - cold.speed_mps[i]) <= 1e-7);
+  for (int i = 0; i <= p.intervals; ++i) CHECK(std::abs(warm_sol.speed_mps[i] - cold.speed_mps[i]) <= 1e-7);
   CHECK(warm_sol.iterations <= cold.iterations);
   // Shifted warm start at the next state of a closed loop.
   auto next = p;
@@ -486,15 +494,13 @@ TEST_CASE("fast solver: agrees with Ipopt on closed-loop AEB/ACC problems") {
         continue;
       }
       ++compared;
-      INFO("sequence mode " << static_cast<int>(spec.mode) << " risk " << spec.risk << " k " << k
-                            << " v0 " << p.initial_speed_mps << " terminal "
-                            << static_cast<int>(p.terminal));
+      INFO("sequence mode " << static_cast<int>(spec.mode) << " risk " << spec.risk << " k " << k << " v0 "
+                            << p.initial_speed_mps << " terminal " << static_cast<int>(p.terminal));
       CHECK(fc::ToString(sf.status) == fc::ToString(si.status));
       if (sf.ok() && si.ok()) {
         ++solved;
         double dv = 0.0, du = 0.0;
-        for (int i = 0; i <= p.intervals; ++i)
-          dv = std::max(dv, std::abs(sf.speed_mps[i] - si.speed_mps[i]));
+        for (int i = 0; i <= p.intervals; ++i) dv = std::max(dv, std::abs(sf.speed_mps[i] - si.speed_mps[i]));
         for (int i = 0; i < p.intervals; ++i)
           du = std::max(du, std::abs(sf.command_mps2[i] - si.command_mps2[i]));
         const double dj = std::abs(sf.objective - si.objective) / std::max(1.0, std::abs(si.objective));
@@ -510,8 +516,8 @@ TEST_CASE("fast solver: agrees with Ipopt on closed-loop AEB/ACC problems") {
     }
   }
   WARN("compared " << compared << " (solved " << solved << ", infeasible " << infeasible
-                   << ", Ipopt-undecided skipped " << skipped << "); max |dV| " << max_dv
-                   << " max |du| " << max_du << " max rel dJ " << max_dj);
+                   << ", Ipopt-undecided skipped " << skipped << "); max |dV| " << max_dv << " max |du| "
+                   << max_du << " max rel dJ " << max_dj);
   CHECK(compared >= 250);
   CHECK(infeasible >= 5);
 }
@@ -533,7 +539,8 @@ TEST_CASE("fast solver: a solve depends only on its inputs (byte-identical after
   CHECK(a.command_mps2 == b.command_mps2);
 }
 
-TEST_CASE("fast solver: dual warm start — multipliers returned, shifted with the nodes, foreign ones ignored") {
+TEST_CASE(
+    "fast solver: dual warm start — multipliers returned, shifted with the nodes, foreign ones ignored") {
   fc::FastSolver solver;
   const auto p = TailProblem(0.6, 60.0 / 3.6, -0.5, 210.0);
   fc::MpcSolution cold;

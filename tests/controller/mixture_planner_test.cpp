@@ -37,15 +37,17 @@ fc::StoppingRequirement Cruise() {
 }
 
 // Mixture CDF of normals, written out here (not gp's).
-double Cdf(const std::vector<double>& w, const std::vector<double>& m, const std::vector<double>& sd, double x) {
+double Cdf(const std::vector<double>& w, const std::vector<double>& m, const std::vector<double>& sd,
+           double x) {
   double f = 0.0;
-  for (std::size_t k = 0; k < w.size(); ++k) f += w[k] * 0.5 * std::erfc(-(x - m[k]) / (sd[k] * std::sqrt(2.0)));
+  for (std::size_t k = 0; k < w.size(); ++k)
+    f += w[k] * 0.5 * std::erfc(-(x - m[k]) / (sd[k] * std::sqrt(2.0)));
   return f;
 }
 
 // The largest x with Cdf <= p by bisection on [a, b].
-double QuantileByBisection(const std::vector<double>& w, const std::vector<double>& m, const std::vector<double>& sd,
-                           double p, double a, double b) {
+double QuantileByBisection(const std::vector<double>& w, const std::vector<double>& m,
+                           const std::vector<double>& sd, double p, double a, double b) {
   for (int k = 0; k < 200; ++k) {
     const double mid = 0.5 * (a + b);
     (Cdf(w, m, sd, mid) <= p ? a : b) = mid;
@@ -75,9 +77,10 @@ TEST_CASE("mixture planner: node bounds are the mixture's pointwise quantile, th
     CHECK(p.mu_lower[i] == Approx(std::max(0.0, expect)).margin(1e-9));
     CHECK(p.mu_lower[i] < damp.Lower(x, s0, o.risk));  // the stated bound is far higher
   }
-  const fg::WorkStats wd = damp.Work(out.tail.from_m, out.tail.to_m, s0), wi = ice.Work(out.tail.from_m, out.tail.to_m, s0);
-  const double k = QuantileByBisection(w, {wd.mean_J_per_kg, wi.mean_J_per_kg}, {wd.std_J_per_kg, wi.std_J_per_kg},
-                                       o.risk, -500.0, 1000.0);
+  const fg::WorkStats wd = damp.Work(out.tail.from_m, out.tail.to_m, s0),
+                      wi = ice.Work(out.tail.from_m, out.tail.to_m, s0);
+  const double k = QuantileByBisection(w, {wd.mean_J_per_kg, wi.mean_J_per_kg},
+                                       {wd.std_J_per_kg, wi.std_J_per_kg}, o.risk, -500.0, 1000.0);
   CHECK(out.tail.terminal_speed_sq_bound == Approx(kVf * kVf + 2.0 * k).epsilon(1e-9));
   CHECK(out.tail.work.mean_J_per_kg == Approx(wd.mean_J_per_kg).epsilon(1e-12));  // the logged work: stated
 }
@@ -137,31 +140,41 @@ TEST_CASE("mixture planner: full_stop caps meet the stop condition at the mixtur
   REQUIRE(out.mode == fc::ControlMode::kTail);
   const fc::MpcProblem& p = sup.problem();
   const double cap = o.ref_speed_mps + o.max_speed_offset_mps;
-  fc::Supervisor stated_sup([&] { fc::SupervisorOptions x = o; x.prior_model = fc::PriorModel::kStated; return x; }(),
-                            damp, fc::MakeSolver("fast"));
+  fc::Supervisor stated_sup(
+      [&] {
+        fc::SupervisorOptions x = o;
+        x.prior_model = fc::PriorModel::kStated;
+        return x;
+      }(),
+      damp, fc::MakeSolver("fast"));
   stated_sup.Update({s0, 10.0, 0.0, false}, Cruise());
   for (int i = 1; i <= p.intervals; i += 4) {
     const double from = s0 + i * p.step_m, to = from + 30.0;
     const fg::WorkStats wd = damp.Work(from, to, s0), wi = ice.Work(from, to, s0);
-    const std::vector<double> m = {wd.mean_J_per_kg, wi.mean_J_per_kg}, sd = {wd.std_J_per_kg, wi.std_J_per_kg};
+    const std::vector<double> m = {wd.mean_J_per_kg, wi.mean_J_per_kg},
+                              sd = {wd.std_J_per_kg, wi.std_J_per_kg};
     const double k = QuantileByBisection(w, m, sd, o.risk, -500.0, 1000.0);
     // The design point's deceleration over the stop's first metres, per class, conditioned on
     // W = K; the largest among the classes that carry >= 1 % of the tail at K.
     const double dq = std::clamp(k / 30.0, 0.0, o.abs_demand_mps2);
-    const double rise = o.lag_s * std::log((o.abs_demand_mps2 + o.comfort_accel_mps2) / (o.abs_demand_mps2 - dq));
+    const double rise =
+        o.lag_s * std::log((o.abs_demand_mps2 + o.comfort_accel_mps2) / (o.abs_demand_mps2 - dq));
     const double r = std::min(30.0, cap * (o.control_period_s + rise));
     double d = -1.0;
     for (int c = 0; c < 2; ++c) {
       const fg::FrictionField& f = c == 0 ? damp : ice;
       if (w[c] * 0.5 * std::erfc(-(k - m[c]) / (sd[c] * std::sqrt(2.0))) < 0.01 * o.risk) continue;
       const fg::WorkStats a = f.Work(from, from + r, s0), b = f.Work(from + r, to, s0);
-      const double cov_ab = 0.5 * (sd[c] * sd[c] - a.std_J_per_kg * a.std_J_per_kg - b.std_J_per_kg * b.std_J_per_kg);
-      const double cond = a.mean_J_per_kg + (a.std_J_per_kg * a.std_J_per_kg + cov_ab) / (sd[c] * sd[c]) * (k - m[c]);
+      const double cov_ab =
+          0.5 * (sd[c] * sd[c] - a.std_J_per_kg * a.std_J_per_kg - b.std_J_per_kg * b.std_J_per_kg);
+      const double cond =
+          a.mean_J_per_kg + (a.std_J_per_kg * a.std_J_per_kg + cov_ab) / (sd[c] * sd[c]) * (k - m[c]);
       d = std::max(d, std::clamp(cond / r, 0.0, o.abs_demand_mps2));
     }
     REQUIRE(d >= 0.0);
     auto ok = [&](double v) {
-      return 0.5 * (v * v - kVf * kVf) + fc::StopLagLoss(v, o.comfort_accel_mps2, d, o.abs_demand_mps2, o.lag_s) +
+      return 0.5 * (v * v - kVf * kVf) +
+                 fc::StopLagLoss(v, o.comfort_accel_mps2, d, o.abs_demand_mps2, o.lag_s) +
                  v * o.control_period_s * d <=
              k;
     };
@@ -179,8 +192,8 @@ namespace {
 
 // S_lead of (28) with m_lead from a mixture, integrated here on the same grid by the
 // trapezoid rule, with the mixture's upper quantile by bisection or its mean.
-double LeadStopByHand(const std::vector<const fg::FrictionField*>& f, const std::vector<double>& w, bool upper,
-                      double risk, double ego, double lead_m, double v_lead, double step) {
+double LeadStopByHand(const std::vector<const fg::FrictionField*>& f, const std::vector<double>& w,
+                      bool upper, double risk, double ego, double lead_m, double v_lead, double step) {
   auto mu = [&](double s) {
     std::vector<double> m, sd;
     double mean = 0.0;
@@ -212,7 +225,8 @@ TEST_CASE("mixture planner in ACC: m_lead and the shared-road gap constraint are
   lead.kind = fc::StoppingRequirement::Kind::kLead;
   lead.lead_position_m = 60.0;
   lead.lead_speed_mps = 15.0;
-  for (fc::LeadFriction model : {fc::LeadFriction::kUpper, fc::LeadFriction::kMean, fc::LeadFriction::kSharedRoad}) {
+  for (fc::LeadFriction model :
+       {fc::LeadFriction::kUpper, fc::LeadFriction::kMean, fc::LeadFriction::kSharedRoad}) {
     INFO("lead model " << static_cast<int>(model));
     fc::SupervisorOptions o;
     o.braking_model = fc::BrakingModel::kAbs;
@@ -222,8 +236,8 @@ TEST_CASE("mixture planner in ACC: m_lead and the shared-road gap constraint are
     fc::Supervisor sup(o, damp, fc::MakeSolver("fast"));
     sup.SetClasses({&damp, &ice}, w);
     const auto& out = sup.Update({10.0, 15.0, 0.0, false}, lead);
-    const double expect = LeadStopByHand({&damp, &ice}, w, model == fc::LeadFriction::kUpper, o.risk, 10.0, 60.0, 15.0,
-                                         o.lead_grid_step_m);
+    const double expect = LeadStopByHand({&damp, &ice}, w, model == fc::LeadFriction::kUpper, o.risk, 10.0,
+                                         60.0, 15.0, o.lead_grid_step_m);
     CHECK(out.lead_stopping_m == Approx(expect).epsilon(1e-9));
     fc::SupervisorOptions os = o;
     os.prior_model = fc::PriorModel::kStated;
@@ -237,10 +251,12 @@ TEST_CASE("mixture planner in ACC: m_lead and the shared-road gap constraint are
     if (model == fc::LeadFriction::kSharedRoad) {
       REQUIRE(out.tail.active);
       const double stop = 60.0 + out.lead_stopping_m;
-      const fg::WorkStats a = fc::SharedRoadGapWork(damp, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
-      const fg::WorkStats b = fc::SharedRoadGapWork(ice, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
-      const double k = QuantileByBisection(w, {a.mean_J_per_kg, b.mean_J_per_kg}, {a.std_J_per_kg, b.std_J_per_kg},
-                                           o.risk, -2000.0, 2000.0);
+      const fg::WorkStats a =
+          fc::SharedRoadGapWork(damp, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
+      const fg::WorkStats b =
+          fc::SharedRoadGapWork(ice, 10.0, out.tail.from_m, out.tail.to_m, stop, 2.0, fg::kNoHold).total;
+      const double k = QuantileByBisection(w, {a.mean_J_per_kg, b.mean_J_per_kg},
+                                           {a.std_J_per_kg, b.std_J_per_kg}, o.risk, -2000.0, 2000.0);
       CHECK(out.tail.terminal_speed_sq_bound == Approx(15.0 * 15.0 + 2.0 * k).epsilon(1e-9));
     }
   }

@@ -117,8 +117,7 @@ TEST_CASE("conformance: higher risk gives a higher planned cruising speed") {
   INFO("backend " << name);
   auto solver = fc::MakeSolver(name);
   // z_{1−α} for α = 1, 5, 10, 50, 99 %.
-  const double zs[] = {fc::testing::kZ99, fc::testing::kZ95, fc::testing::kZ90, 0.0,
-                       -fc::testing::kZ99};
+  const double zs[] = {fc::testing::kZ99, fc::testing::kZ95, fc::testing::kZ90, 0.0, -fc::testing::kZ99};
   double previous = 0.0;
   for (double z : zs) {
     // Cruise phase of §IX with S* = 30 m held constant: closed loop on the prediction
@@ -291,8 +290,8 @@ namespace {
 // ACC road with its snow→ice step made hard (0.335 → 0.135 from node 18), lead braking.
 // Data as the supervisor built them (bench/solver_failures_bench --dump), rounded to 17
 // significant digits.
-fc::MpcProblem SteepStepProblem(double v0, double a0, double mu_before, int nodes_before,
-                                double mu_after, double terminal_bound) {
+fc::MpcProblem SteepStepProblem(double v0, double a0, double mu_before, int nodes_before, double mu_after,
+                                double terminal_bound) {
   fc::MpcProblem p;
   p.Resize(20);
   p.step_m = 0.5;
@@ -348,7 +347,8 @@ double ProjectedFullBrakingSq(const fc::MpcProblem& p) {
 
 }  // namespace
 
-TEST_CASE("conformance: a steep friction step entering the horizon is infeasible for every backend (issue 11)") {
+TEST_CASE(
+    "conformance: a steep friction step entering the horizon is infeasible for every backend (issue 11)") {
   // Root cause of the closed-loop "solver failures" on steep steps: (40) itself has no
   // feasible point. (40d) caps |a_v| at max(a_cmax, g m_lower) node by node, so at the step
   // the acceleration state must already have risen to −max(a_cmax, g m_low); with the lag

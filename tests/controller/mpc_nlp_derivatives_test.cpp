@@ -38,8 +38,7 @@ fc::MpcProblem RandomProblem(std::mt19937_64& rng, fc::TerminalKind kind) {
 }
 
 std::vector<double> RandomPoint(std::mt19937_64& rng, int n) {
-  std::uniform_real_distribution<double> v(6.0, 25.0), a(-5.0, 2.0), u(-6.0, 6.0),
-      e(0.0, 1.0);
+  std::uniform_real_distribution<double> v(6.0, 25.0), a(-5.0, 2.0), u(-6.0, 6.0), e(0.0, 1.0);
   std::vector<double> x(4 * n);
   for (int i = 0; i < n; ++i) {
     x[fi::MpcNlp::U(i)] = u(rng);
@@ -54,8 +53,8 @@ std::vector<double> RandomPoint(std::mt19937_64& rng, int n) {
 
 TEST_CASE("NLP Jacobian and Lagrangian Hessian match finite differences entry by entry") {
   std::mt19937_64 rng(20240611);
-  for (auto kind : {fc::TerminalKind::kNone, fc::TerminalKind::kTailBound,
-                    fc::TerminalKind::kInHorizonStop}) {
+  for (auto kind :
+       {fc::TerminalKind::kNone, fc::TerminalKind::kTailBound, fc::TerminalKind::kInHorizonStop}) {
     for (int trial = 0; trial < 4; ++trial) {
       const auto p = RandomProblem(rng, kind);
       fi::MpcNlp nlp;
@@ -134,8 +133,8 @@ TEST_CASE("Jet2 second derivatives of the RK4 step match finite differences") {
   const auto p = fc::testing::UniformProblem(0.6, 14.0);
   const double x0[3] = {11.0, -2.5, -4.0};
   fi::Jet2 jv, ja;
-  fi::Rk4(p.drag_per_m, p.lag_s, p.step_m, fi::Jet2::Variable(x0[0], 0),
-          fi::Jet2::Variable(x0[1], 1), fi::Jet2::Variable(x0[2], 2), &jv, &ja);
+  fi::Rk4(p.drag_per_m, p.lag_s, p.step_m, fi::Jet2::Variable(x0[0], 0), fi::Jet2::Variable(x0[1], 1),
+          fi::Jet2::Variable(x0[2], 2), &jv, &ja);
   auto value = [&](const double* y, int out) {
     double vn, an;
     fi::Rk4(p.drag_per_m, p.lag_s, p.step_m, y[0], y[1], y[2], &vn, &an);
@@ -149,13 +148,16 @@ TEST_CASE("Jet2 second derivatives of the RK4 step match finite differences") {
         double y[4][3];
         for (auto& row : y)
           for (int c = 0; c < 3; ++c) row[c] = x0[c];
-        y[0][i] += h; y[0][j] += h;
-        y[1][i] += h; y[1][j] -= h;
-        y[2][i] -= h; y[2][j] += h;
-        y[3][i] -= h; y[3][j] -= h;
+        y[0][i] += h;
+        y[0][j] += h;
+        y[1][i] += h;
+        y[1][j] -= h;
+        y[2][i] -= h;
+        y[2][j] += h;
+        y[3][i] -= h;
+        y[3][j] -= h;
         const double fd =
-            (value(y[0], out) - value(y[1], out) - value(y[2], out) + value(y[3], out)) /
-            (4.0 * h * h);
+            (value(y[0], out) - value(y[1], out) - value(y[2], out) + value(y[3], out)) / (4.0 * h * h);
         const double an = out == 0 ? jv.h[k] : ja.h[k];
         INFO("out " << out << " h(" << i << "," << j << ")");
         CHECK(an == Approx(fd).epsilon(1e-5).margin(1e-7));

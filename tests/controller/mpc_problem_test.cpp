@@ -1,10 +1,11 @@
 // MpcProblem (40): sizing, validation, the RK4 step of (6) and the objective (40a).
+#include "controller/mpc_problem.h"
+
 #include <cmath>
 #include <stdexcept>
 
 #include <catch2/catch.hpp>
 
-#include "controller/mpc_problem.h"
 #include "controller/mpc_solver.h"
 #include "controller/particle_model.h"
 #include "controller/rk4_internal.h"
@@ -89,8 +90,8 @@ TEST_CASE("Jet2 RK4 values equal the double RK4") {
   double vn, an;
   fc::Rk4Step(p, 14.0, -3.0, -6.0, &vn, &an);
   fi::Jet2 jv, ja;
-  fi::Rk4(p.drag_per_m, p.lag_s, p.step_m, fi::Jet2::Variable(14.0, 0),
-          fi::Jet2::Variable(-3.0, 1), fi::Jet2::Variable(-6.0, 2), &jv, &ja);
+  fi::Rk4(p.drag_per_m, p.lag_s, p.step_m, fi::Jet2::Variable(14.0, 0), fi::Jet2::Variable(-3.0, 1),
+          fi::Jet2::Variable(-6.0, 2), &jv, &ja);
   CHECK(jv.v == vn);
   CHECK(ja.v == an);
 }

@@ -16,10 +16,10 @@
 namespace fasp::controller::testing {
 
 /// Standard-normal quantiles (reference values, 10 significant digits).
-inline constexpr double kZ90 = 1.2815515655446004;   // z_{0.90}
-inline constexpr double kZ95 = 1.6448536269514722;   // z_{0.95}
-inline constexpr double kZ975 = 1.959963984540054;   // z_{0.975}
-inline constexpr double kZ99 = 2.3263478740408408;   // z_{0.99}
+inline constexpr double kZ90 = 1.2815515655446004;  // z_{0.90}
+inline constexpr double kZ95 = 1.6448536269514722;  // z_{0.95}
+inline constexpr double kZ975 = 1.959963984540054;  // z_{0.975}
+inline constexpr double kZ99 = 2.3263478740408408;  // z_{0.99}
 
 /// The §IX damp-road problem at one state: uniform m_lower, V_ref = 70 km/h.
 inline MpcProblem UniformProblem(double mu_lower, double v0_mps, double a0_mps2 = 0.0) {
@@ -59,8 +59,7 @@ inline void CheckPlan(const MpcProblem& p, const MpcSolution& s, double dyn_tol 
     CHECK(std::abs(s.command_mps2[i]) <= g * p.mu_lower[i] + bound_tol);
     CHECK(s.slack[i] >= -bound_tol);
     CHECK(s.slack[i] <= 1.0 + bound_tol);
-    const double comfort =
-        p.comfort_accel_mps2 + (g * p.mu_lower[i] - p.comfort_accel_mps2) * s.slack[i];
+    const double comfort = p.comfort_accel_mps2 + (g * p.mu_lower[i] - p.comfort_accel_mps2) * s.slack[i];
     CHECK(std::abs(s.accel_mps2[i]) <= comfort + bound_tol);
   }
   for (int k = 1; k <= n; ++k) {
@@ -83,7 +82,8 @@ struct CruiseResult {
 
 /// Closed loop on the MPC's own prediction model (3) in time at 20 Hz: each update
 /// re-solves `problem` (same per-node data, new x_init), applies u_0 for 0.05 s (RK4 of (3)
-/// in time, controller/particle_model.h, 10 substeps) and warm-starts from the previous plan. Returns the final speed.
+/// in time, controller/particle_model.h, 10 substeps) and warm-starts from the previous plan. Returns the
+/// final speed.
 inline CruiseResult Cruise(MpcSolver& solver, MpcProblem problem, int updates) {
   CruiseResult r;
   MpcSolution plan, warm;
@@ -101,8 +101,7 @@ inline CruiseResult Cruise(MpcSolver& solver, MpcProblem problem, int updates) {
     }
     const double u = plan.command_mps2[0];
     ParticleState x{0.0, v, a};
-    for (int j = 0; j < 10; ++j)
-      x = ParticleRk4Step(problem.drag_per_m, problem.lag_s, dt, x, u);
+    for (int j = 0; j < 10; ++j) x = ParticleRk4Step(problem.drag_per_m, problem.lag_s, dt, x, u);
     v = x.speed_mps;
     a = x.accel_mps2;
     warm = plan;

@@ -1,10 +1,11 @@
 // RSS-like baseline (41)-(44) against a hand computation.
+#include "controller/rss_baseline.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include <catch2/catch.hpp>
 
-#include "controller/rss_baseline.h"
 #include "gp/friction_field.h"
 #include "gp/normal.h"
 
@@ -152,8 +153,8 @@ TEST_CASE("baseline readings across a snow → ice step equal a hand computation
 
   // Window to the ego's stopping point of (29): [s, s_lead + V_L²/(2 g m_lead) − Δd_min],
   // which reaches onto the ice: a smaller m̄_lower and a larger Δs_min.
-  const auto stop = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
-                                           fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
+  const auto stop = fc::RssBaselineCommand(
+      o, 15.0, 0.2, field, in, fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
   const double end = 140.0 + vl * vl / (2 * kG * m_lead) - 2.0;
   CHECK(stop.window_end_m == Approx(end).epsilon(1e-12));
   CHECK(stop.mean_lower_bound == Approx(average(100.0, end)).epsilon(1e-4));
@@ -162,8 +163,8 @@ TEST_CASE("baseline readings across a snow → ice step equal a hand computation
   CHECK(stop.min_distance_m > lit.min_distance_m);
 
   // Clip at the ego's own lower bound (snow): brakes harder than the averaged clip.
-  const auto ego = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
-                                          fc::RssReading{fc::RssClip::kLowerBoundAtEgo, fc::RssWindow::kToLead});
+  const auto ego = fc::RssBaselineCommand(
+      o, 15.0, 0.2, field, in, fc::RssReading{fc::RssClip::kLowerBoundAtEgo, fc::RssWindow::kToLead});
   CHECK(ego.clip_friction == Approx(lower(100.0)).epsilon(1e-12));
   CHECK(ego.min_distance_m == Approx(lit.min_distance_m).epsilon(1e-12));
   CHECK(ego.command_mps2 == Approx(-lower(100.0) * kG).epsilon(1e-12));
@@ -188,8 +189,8 @@ TEST_CASE("baseline m̄_lower under occlusion equals the trapezoid rule on the p
     o.occlusion = occluded;
     for (double lead : {120.0, 147.0, 160.0}) {
       const fc::RssInputs in{100.0, 20.0, lead, 15.0};
-      const auto out = fc::RssBaselineCommand(o, 15.0, 0.2, field, in,
-                                              fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
+      const auto out = fc::RssBaselineCommand(
+          o, 15.0, 0.2, field, in, fc::RssReading{fc::RssClip::kMeanLowerBound, fc::RssWindow::kToStop});
       const double hold = occluded ? lead : fg::kNoHold;
       const double a = in.ego_position_m, b = out.window_end_m;
       REQUIRE(b > lead);

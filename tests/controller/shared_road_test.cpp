@@ -2,6 +2,8 @@
 // dense quadrature of the posterior and against GP draws, the idealised two-car stop against
 // a direct time simulation of two friction-limited point masses on sampled roads, and the
 // terminal bound the supervisor hands the MPC.
+#include "controller/shared_road.h"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -10,7 +12,6 @@
 #include <catch2/catch.hpp>
 
 #include "controller/rss_baseline.h"
-#include "controller/shared_road.h"
 #include "controller/solver_factory.h"
 #include "controller/stopping_distance.h"
 #include "controller/supervisor.h"
@@ -190,7 +191,8 @@ TEST_CASE("two friction-limited point masses on sampled roads: the gap inequalit
       const TwoCarOutcome out = SimulateTwoCars(mu, ego_m, ego_v, lead_m, lead_v);
       // (S1): g ∫_{s_E}^{s_L} μ >= ½ V_E² − ½ V_L² + g ∫_{x_L − Δd}^{x_L} μ.
       const double lhs = TrueWork(mu, ego_m, lead_m);
-      const double rhs = 0.5 * (ego_v * ego_v - lead_v * lead_v) + TrueWork(mu, out.lead_stop_m - gap_min, out.lead_stop_m);
+      const double rhs =
+          0.5 * (ego_v * ego_v - lead_v * lead_v) + TrueWork(mu, out.lead_stop_m - gap_min, out.lead_stop_m);
       const bool predicted_safe = lhs >= rhs;
       const bool stopped_behind = out.final_gap_m >= gap_min;
       if (predicted_safe == stopped_behind) {
@@ -228,14 +230,14 @@ TEST_CASE("with Δd_min > 0 the minimum gap can come before standstill when the 
   // Stop point of the lead (integrate the deceleration), then the speed V_E that leaves 1 J/kg.
   const TwoCarOutcome probe = SimulateTwoCars(mu, ego_m, 0.0, lead_m, lead_v);
   const double window = TrueWork(mu, probe.lead_stop_m - gap_min, probe.lead_stop_m);
-  const double ego_v =
-      std::sqrt(2.0 * (TrueWork(mu, ego_m, lead_m) - window - 1.0) + lead_v * lead_v);
+  const double ego_v = std::sqrt(2.0 * (TrueWork(mu, ego_m, lead_m) - window - 1.0) + lead_v * lead_v);
   const TwoCarOutcome out = SimulateTwoCars(mu, ego_m, ego_v, lead_m, lead_v);
   CHECK(out.final_gap_m >= gap_min);  // the standstill inequality holds ...
   CHECK(out.min_gap_m < gap_min);     // ... and still the gap closed below Δd_min on the way
   // The sufficient form with the largest window on the lead's path says "unsafe".
   double max_window = 0.0;
-  for (double y = lead_m; y + gap_min <= out.lead_stop_m; y += 0.25) max_window = std::max(max_window, TrueWork(mu, y, y + gap_min));
+  for (double y = lead_m; y + gap_min <= out.lead_stop_m; y += 0.25)
+    max_window = std::max(max_window, TrueWork(mu, y, y + gap_min));
   CHECK(TrueWork(mu, ego_m, lead_m) < 0.5 * (ego_v * ego_v - lead_v * lead_v) + max_window);
 }
 
@@ -284,7 +286,8 @@ TEST_CASE("shared_road does not depend on the friction under the lead's braking"
     o.lead_friction = lf;
     o.standstill_gap_m = 0.0;
     const fg::FrictionField fa(a), fb(b);
-    fc::Supervisor sa(o, fa, fc::MakeSolver(fc::SolverBackend::kFast)), sb(o, fb, fc::MakeSolver(fc::SolverBackend::kFast));
+    fc::Supervisor sa(o, fa, fc::MakeSolver(fc::SolverBackend::kFast)),
+        sb(o, fb, fc::MakeSolver(fc::SolverBackend::kFast));
     fc::StoppingRequirement req;
     req.kind = fc::StoppingRequirement::Kind::kLead;
     req.lead_position_m = 50.0;
@@ -326,6 +329,7 @@ TEST_CASE("shared_road RSS baseline: (41) with one friction, the gap's mean lowe
     CHECK(out.min_distance_m == Approx((v * v - vl * vl) / (2 * kG * lower) + v * 0.2 + 2.0).epsilon(1e-12));
   }
   // A slower ego: the speed term turns negative, Δs_min falls below V τ_av + Δd_min.
-  const auto slow = fc::RssBaselineCommand(o, 15.0, 0.2, field, fc::RssInputs{100.0, 40.0 / 3.6, 130.0, 50.0 / 3.6});
+  const auto slow =
+      fc::RssBaselineCommand(o, 15.0, 0.2, field, fc::RssInputs{100.0, 40.0 / 3.6, 130.0, 50.0 / 3.6});
   CHECK(slow.min_distance_m < 40.0 / 3.6 * 0.2 + 2.0);
 }

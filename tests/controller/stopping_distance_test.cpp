@@ -1,9 +1,10 @@
 // Available stopping distance (27)-(30) and the tail bound (32) helpers.
+#include "controller/stopping_distance.h"
+
 #include <cmath>
 
 #include <catch2/catch.hpp>
 
-#include "controller/stopping_distance.h"
 #include "controller/tail_constraint.h"
 #include "gp/friction_field.h"
 #include "gp/normal.h"
@@ -49,8 +50,7 @@ TEST_CASE("lead stopping distance on constant friction is (V_L^2 - V_f^2) / (2 g
       o.lead_friction = lf;
       for (double vl : {8.0, 60.0 / 3.6, 30.0}) {
         const double expect = (vl * vl - kVf * kVf) / (2.0 * kG * mu);
-        CHECK(fc::LeadStoppingDistance(o, field, 0.0, 40.0, vl, fg::kNoHold) ==
-              Approx(expect).epsilon(1e-9));
+        CHECK(fc::LeadStoppingDistance(o, field, 0.0, 40.0, vl, fg::kNoHold) == Approx(expect).epsilon(1e-9));
       }
       CHECK(fc::LeadStoppingDistance(o, field, 0.0, 40.0, kVf * 0.5, fg::kNoHold) == 0.0);
     }
@@ -185,8 +185,7 @@ TEST_CASE("tail (31)-(34) and bound (32) on uniform friction match the closed fo
   REQUIRE(t.active);
   CHECK(t.from_m == 60.0);
   CHECK(t.to_m == 80.0);
-  CHECK(t.terminal_speed_sq_bound ==
-        Approx(kVf * kVf + 2 * kG * 20 * (0.8 - z * a0)).epsilon(1e-9));
+  CHECK(t.terminal_speed_sq_bound == Approx(kVf * kVf + 2 * kG * 20 * (0.8 - z * a0)).epsilon(1e-9));
   CHECK(t.terminal_speed_bound_mps == Approx(std::sqrt(t.terminal_speed_sq_bound)));
   CHECK_FALSE(fc::ComputeTail(field, 50.0, 10.0, 10.0, kVf, 0.1, fg::kNoHold).active);
 }

@@ -1,6 +1,8 @@
 // Supervisor (§VII-D-2) with the GP friction field: tail bound (32) against the
 // uniform-friction closed form, mode switching (tail / in-horizon stop / full braking),
 // fallback on solver failure, occlusion and warm starts; run for every backend.
+#include "controller/supervisor.h"
+
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -9,7 +11,6 @@
 
 #include "backends.h"
 #include "controller/fast_solver.h"
-#include "controller/supervisor.h"
 #include "controller/tail_constraint.h"
 #include "gp/friction_field.h"
 #include "gp/normal.h"
@@ -42,8 +43,7 @@ fg::FrictionModelOptions SnowToIce() {
 }
 
 std::string_view Backend() {
-  return GENERATE(from_range(std::begin(fc::testing::kBackends),
-                             std::end(fc::testing::kBackends)));
+  return GENERATE(from_range(std::begin(fc::testing::kBackends), std::end(fc::testing::kBackends)));
 }
 
 fc::StoppingRequirement Constant(double distance_m) {
@@ -263,8 +263,7 @@ TEST_CASE("supervisor: occlusion holds friction beyond the lead for the tail and
   CHECK(b.lead_stopping_m < a.lead_stopping_m);
   const double mu_lead = field.Upper(140.0, 120.0, 0.10, 140.0);
   CHECK(b.lead_stopping_m ==
-        Approx((lead.lead_speed_mps * lead.lead_speed_mps - kVf * kVf) / (2 * kG * mu_lead))
-            .epsilon(1e-9));
+        Approx((lead.lead_speed_mps * lead.lead_speed_mps - kVf * kVf) / (2 * kG * mu_lead)).epsilon(1e-9));
   const auto wb = field.Work(b.tail.from_m, b.tail.to_m, 120.0, 140.0);
   CHECK(b.tail.work.mean_J_per_kg == Approx(wb.mean_J_per_kg).epsilon(1e-12));
   CHECK(b.tail.work.std_J_per_kg == Approx(wb.std_J_per_kg).epsilon(1e-12));
@@ -307,7 +306,8 @@ class RecordingSolver final : public fc::MpcSolver {
 
 }  // namespace
 
-TEST_CASE("supervisor: the warm start carries the fast backend's multipliers, shifted by the distance travelled") {
+TEST_CASE(
+    "supervisor: the warm start carries the fast backend's multipliers, shifted by the distance travelled") {
   const fg::FrictionField field(UniformRoad());
   auto recording = std::make_unique<RecordingSolver>();
   RecordingSolver* rec = recording.get();

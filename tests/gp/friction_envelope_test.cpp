@@ -1,12 +1,12 @@
 // Tests of the perception envelopes with sigmoid steps (gp/friction_envelope.h, §V-A,
 // (8)-(9)) and their validation.
-#include <catch2/catch.hpp>
+#include "gp/friction_envelope.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "gp/friction_envelope.h"
+#include <catch2/catch.hpp>
 
 namespace gp = fasp::gp;
 
@@ -23,7 +23,9 @@ gp::FrictionEnvelope SnowToIce() {
 
 }  // namespace
 
-TEST_CASE("default envelope is valid") { CHECK_NOTHROW(gp::FrictionEnvelope{}.Validate()); }
+TEST_CASE("default envelope is valid") {
+  CHECK_NOTHROW(gp::FrictionEnvelope{}.Validate());
+}
 
 TEST_CASE("envelopes follow the sigmoid formula and hard steps take the new value at at_m") {
   const gp::FrictionEnvelope env = SnowToIce();
@@ -43,8 +45,8 @@ TEST_CASE("envelopes follow the sigmoid formula and hard steps take the new valu
 
 TEST_CASE("closed-form integral of the mean matches fine quadrature") {
   const gp::FrictionEnvelope env = SnowToIce();
-  for (auto [a, b] : {std::pair{0.0, 100.0}, {150.0, 260.0}, {190.0, 330.0}, {305.0, 310.0},
-                      {-50.0, 600.0}}) {
+  for (auto [a, b] :
+       {std::pair{0.0, 100.0}, {150.0, 260.0}, {190.0, 330.0}, {305.0, 310.0}, {-50.0, 600.0}}) {
     // Midpoint rule on each side of the hard step at 300 m (smooth there, O(h²)).
     auto midpoint = [&](double lo, double hi) {
       if (!(hi > lo)) return 0.0;
@@ -66,8 +68,7 @@ TEST_CASE("closed-form integral of the mean matches fine quadrature") {
 TEST_CASE("envelope validation names the field, its value and the range") {
   gp::FrictionEnvelope env = SnowToIce();
   env.steps[1].at_m = 150.0;
-  CHECK_THROWS_WITH(env.Validate(),
-                    "steps[1].at_m must be greater than steps[0].at_m (150 <= 200)");
+  CHECK_THROWS_WITH(env.Validate(), "steps[1].at_m must be greater than steps[0].at_m (150 <= 200)");
   env = SnowToIce();
   env.lower = 0.0;
   CHECK_THROWS_WITH(env.Validate(), Catch::Contains("lower = 0") && Catch::Contains("> 0"));
@@ -79,8 +80,7 @@ TEST_CASE("envelope validation names the field, its value and the range") {
   CHECK_THROWS_WITH(env.Validate(), Catch::Contains("steps[0].width_m = -1"));
   env = SnowToIce();
   env.steps[1].upper = 0.4;
-  CHECK_THROWS_WITH(env.Validate(),
-                    Catch::Contains("steps[1].lower must be <= steps[1].upper (0.5 > 0.4)"));
+  CHECK_THROWS_WITH(env.Validate(), Catch::Contains("steps[1].lower must be <= steps[1].upper (0.5 > 0.4)"));
   env = SnowToIce();
   env.upper = std::nan("");
   CHECK_THROWS_AS(env.Validate(), std::invalid_argument);

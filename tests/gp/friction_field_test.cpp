@@ -1,11 +1,12 @@
 // Tests of the GP prior (8)-(12), (14)-(15), the bounds (37)-(38) and the camera effect
 // (gp/friction_field.h), plus option validation.
-#include <catch2/catch.hpp>
+#include "gp/friction_field.h"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "gp/friction_field.h"
+#include <catch2/catch.hpp>
+
 #include "gp/normal.h"
 
 namespace gp = fasp::gp;
@@ -39,13 +40,11 @@ TEST_CASE("prior mean, amplitude (10) and kernel (15) follow the envelopes") {
   CHECK(field.PlanningAmplitude(50.0, 0.0) == Approx(0.1 / kZ975).epsilon(1e-14));
   const double a = 0.1 / kZ975;
   CHECK(field.PriorCovariance(10.0, 25.0, 0.0) ==
-        Approx(a * a * (1 + std::sqrt(3.0)) * std::exp(-std::sqrt(3.0)))
-            .epsilon(1e-13));
+        Approx(a * a * (1 + std::sqrt(3.0)) * std::exp(-std::sqrt(3.0))).epsilon(1e-13));
   // Bounds (37)-(38) with no observations: m ∓ z_{1−α} a.
   CHECK(field.Lower(50.0, 0.0, 0.025) == Approx(0.3).epsilon(1e-13));
   CHECK(field.Upper(50.0, 0.0, 0.025) == Approx(0.5).epsilon(1e-13));
-  CHECK(field.Lower(50.0, 0.0, 0.1) ==
-        Approx(0.4 - gp::NormalQuantile(0.9) * a).epsilon(1e-13));
+  CHECK(field.Lower(50.0, 0.0, 0.1) == Approx(0.4 - gp::NormalQuantile(0.9) * a).epsilon(1e-13));
 }
 
 TEST_CASE("other confidence levels generalise (10) to z_{(1+c)/2}") {
@@ -79,8 +78,7 @@ TEST_CASE("camera confidence (11)-(12) inflates the planning std ahead only") {
     const double s = ego + ahead;
     INFO("s = " << s);
     CHECK(blurred.PosteriorStd(s, ego) > sharp.PosteriorStd(s, ego));
-    CHECK(blurred.PosteriorStd(s, ego) ==
-          Approx(sharp.PosteriorStd(s, ego) / cam.At(ahead)).epsilon(1e-13));
+    CHECK(blurred.PosteriorStd(s, ego) == Approx(sharp.PosteriorStd(s, ego) / cam.At(ahead)).epsilon(1e-13));
     CHECK(blurred.Lower(s, ego, 0.1) < sharp.Lower(s, ego, 0.1));
     CHECK(blurred.Upper(s, ego, 0.1) > sharp.Upper(s, ego, 0.1));
     CHECK(blurred.PosteriorMean(s, ego) == sharp.PosteriorMean(s, ego));
@@ -106,13 +104,12 @@ TEST_CASE("occlusion holds mean and amplitude at the lead and keeps the Matérn 
   const double lambda = std::sqrt(3.0) / 15.0;
   const double r = lambda * (400.0 - 170.0);
   CHECK(field.PosteriorCovariance(170.0, 400.0, ego, hold) ==
-        Approx(field.PlanningAmplitude(170.0, ego) * field.PlanningAmplitude(hold, ego) *
-               (1.0 + r) * std::exp(-r))
+        Approx(field.PlanningAmplitude(170.0, ego) * field.PlanningAmplitude(hold, ego) * (1.0 + r) *
+               std::exp(-r))
             .epsilon(1e-13));
   const double r2 = lambda * (260.0 - 230.0);
   CHECK(field.PosteriorCovariance(230.0, 260.0, ego, hold) ==
-        Approx(field.PosteriorStd(hold, ego) * field.PosteriorStd(hold, ego) * (1.0 + r2) *
-               std::exp(-r2))
+        Approx(field.PosteriorStd(hold, ego) * field.PosteriorStd(hold, ego) * (1.0 + r2) * std::exp(-r2))
             .epsilon(1e-13));
 }
 
@@ -134,8 +131,9 @@ TEST_CASE("option validation names the bad field") {
   CHECK_THROWS_WITH(o.Validate(), Catch::Contains("observations[0].noise_std = 0"));
   o = Acc(1.0);
   o.envelope.steps.push_back({100.0, 1.0, 0.2, 0.4});
-  CHECK_THROWS_WITH(o.Validate(), "envelope.steps[1].at_m must be greater than "
-                                  "steps[0].at_m (100 <= 200)");
+  CHECK_THROWS_WITH(o.Validate(),
+                    "envelope.steps[1].at_m must be greater than "
+                    "steps[0].at_m (100 <= 200)");
   CHECK_THROWS_AS(gp::FrictionField(o), std::invalid_argument);
   const gp::FrictionField field(Acc(1.0));
   CHECK_THROWS_WITH(field.Lower(0.0, 0.0, 1.5), Catch::Contains("risk = 1.5"));

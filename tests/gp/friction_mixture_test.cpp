@@ -2,7 +2,7 @@
 // scan of its CDF and against Monte Carlo of the mixture's friction work, the class posterior
 // from the Kalman filter's innovations against the dense multivariate normal density of each
 // class's GP.
-#include <catch2/catch.hpp>
+#include "gp/friction_mixture.h"
 
 #include <cmath>
 #include <random>
@@ -11,9 +11,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
-#include "gp/friction_mixture.h"
 #include "gp/friction_sampler.h"
 #include "gp/normal.h"
 #include "gp/normal_rng.h"
@@ -44,7 +44,8 @@ gp::FrictionModelOptions ClassOptions(double lower, double upper, bool uniform) 
 double ProfileWork(const gp::FrictionProfile& p, double from_m, double to_m) {
   double sum = 0.0;
   const double h = 0.05;
-  for (double s = from_m; s < to_m - 1e-12; s += h) sum += 0.5 * (p.At(s) + p.At(std::min(s + h, to_m))) * std::min(h, to_m - s);
+  for (double s = from_m; s < to_m - 1e-12; s += h)
+    sum += 0.5 * (p.At(s) + p.At(std::min(s + h, to_m))) * std::min(h, to_m - s);
   return gp::kGravity_mps2 * sum;
 }
 
@@ -107,7 +108,8 @@ TEST_CASE("mixture chance constraint against Monte Carlo of the mixture's fricti
   // A damp label (0.6-1.0) with a 20 % chance of ice (0.1-0.3): the work over a 30 m stop.
   for (bool uniform : {true, false}) {
     INFO("uniform = " << uniform);
-    const gp::FrictionModelOptions damp = ClassOptions(0.6, 1.0, uniform), ice = ClassOptions(0.1, 0.3, uniform);
+    const gp::FrictionModelOptions damp = ClassOptions(0.6, 1.0, uniform),
+                                   ice = ClassOptions(0.1, 0.3, uniform);
     const gp::WorkStats wd = gp::FrictionField(damp).Work(50.0, 80.0, 50.0);
     const gp::WorkStats wi = gp::FrictionField(ice).Work(50.0, 80.0, 50.0);
     const double p_ice = 0.2, alpha = 0.05;
@@ -133,8 +135,8 @@ TEST_CASE("mixture chance constraint against Monte Carlo of the mixture's fricti
 }
 
 TEST_CASE("class posterior from the filter's innovations equals the dense GP marginal likelihood") {
-  const std::vector<gp::FrictionObservation> obs = {
-      {2.0, 0.71, 0.03}, {5.5, 0.66, 0.05}, {9.0, 0.74, 0.02}, {9.0, 0.69, 0.04}, {21.0, 0.58, 0.03}, {40.0, 0.8, 0.06}};
+  const std::vector<gp::FrictionObservation> obs = {{2.0, 0.71, 0.03}, {5.5, 0.66, 0.05},  {9.0, 0.74, 0.02},
+                                                    {9.0, 0.69, 0.04}, {21.0, 0.58, 0.03}, {40.0, 0.8, 0.06}};
   for (bool uniform : {true, false}) {
     INFO("uniform = " << uniform);
     gp::FrictionModelOptions damp = ClassOptions(0.6, 1.0, uniform), wet = ClassOptions(0.4, 0.7, uniform),
@@ -160,10 +162,12 @@ TEST_CASE("class posterior from the filter's innovations equals the dense GP mar
 }
 
 TEST_CASE("class posterior and mixture arguments are checked") {
-  CHECK_THROWS_AS(gp::ClassPosterior(std::vector<double>{0.5}, std::vector<double>{0.0, 1.0}), std::invalid_argument);
+  CHECK_THROWS_AS(gp::ClassPosterior(std::vector<double>{0.5}, std::vector<double>{0.0, 1.0}),
+                  std::invalid_argument);
   CHECK_THROWS_AS(gp::ClassPosterior(std::vector<double>{-0.1, 1.0}, std::vector<double>{0.0, 1.0}),
                   std::invalid_argument);
-  const std::vector<double> zero_prior = gp::ClassPosterior(std::vector<double>{0.0, 1.0}, std::vector<double>{50.0, -50.0});
+  const std::vector<double> zero_prior =
+      gp::ClassPosterior(std::vector<double>{0.0, 1.0}, std::vector<double>{50.0, -50.0});
   CHECK(zero_prior[0] == 0.0);
   CHECK(zero_prior[1] == 1.0);
   const std::vector<gp::MixtureComponent> bad = {{-1.0, 0.0, 1.0}};

@@ -1,14 +1,15 @@
 // Tests of the true-friction sampler (gp/friction_sampler.h): sampled friction work
 // W_f(L) statistics against the analytic m_W, σ_W of the physical prior (22)-(23), the
 // discrete covariance of the state-space recursion, determinism and interpolation.
-#include <catch2/catch.hpp>
+#include "gp/friction_sampler.h"
 
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
-#include "gp/friction_sampler.h"
 #include "gp/matern_kernel.h"
 
 namespace gp = fasp::gp;
@@ -23,8 +24,7 @@ struct Stats {
 };
 
 // Empirical mean and std of g·∫μ (trapezoid over the grid) over `runs` realisations.
-Stats SampledWork(const gp::FrictionModelOptions& o, double from, double to, double step,
-                  int runs) {
+Stats SampledWork(const gp::FrictionModelOptions& o, double from, double to, double step, int runs) {
   double s1 = 0.0, s2 = 0.0;
   for (int k = 0; k < runs; ++k) {
     const gp::FrictionProfile p = gp::SampleTrueFriction(o, from, to, step, 1000 + k);
@@ -45,15 +45,14 @@ gp::WorkStats PhysicalWork(gp::FrictionModelOptions o, double from, double to) {
   return gp::FrictionField(o).Work(from, to, from);
 }
 
-void CheckWithinThreeStandardErrors(const gp::FrictionModelOptions& o, double from,
-                                    double to) {
+void CheckWithinThreeStandardErrors(const gp::FrictionModelOptions& o, double from, double to) {
   const int runs = 20000;
   const Stats s = SampledWork(o, from, to, 0.5, runs);
   const gp::WorkStats w = PhysicalWork(o, from, to);
   const double se_mean = w.std_J_per_kg / std::sqrt(runs);
   const double se_std = w.std_J_per_kg / std::sqrt(2.0 * (runs - 1));
-  INFO("sampled mean " << s.mean << " std " << s.std << "; analytic " << w.mean_J_per_kg
-                       << " / " << w.std_J_per_kg);
+  INFO("sampled mean " << s.mean << " std " << s.std << "; analytic " << w.mean_J_per_kg << " / "
+                       << w.std_J_per_kg);
   CHECK(std::fabs(s.mean - w.mean_J_per_kg) < 3.0 * se_mean);
   CHECK(std::fabs(s.std - w.std_J_per_kg) < 3.0 * se_std);
 }
@@ -155,8 +154,8 @@ TEST_CASE("the truth is clipped at zero friction: E[max(0, m + a0 ξ)] in closed
   const double pdf = std::exp(-0.5 * r * r) / std::sqrt(2.0 * M_PI);
   const double cdf = 0.5 * std::erfc(-r / std::sqrt(2.0));
   const double p_zero = 1.0 - cdf;
-  const double mean = m * cdf + a0 * pdf;                                  // E[max(0, X)]
-  const double second = (m * m + a0 * a0) * cdf + m * a0 * pdf;            // E[max(0, X)²]
+  const double mean = m * cdf + a0 * pdf;                        // E[max(0, X)]
+  const double second = (m * m + a0 * a0) * cdf + m * a0 * pdf;  // E[max(0, X)²]
   const double sd = std::sqrt(second - mean * mean);
   CHECK(std::fabs(zeros / runs - p_zero) < 4.0 * std::sqrt(p_zero * (1.0 - p_zero) / runs));
   CHECK(std::fabs(s1 / runs - mean) < 4.0 * sd / std::sqrt(runs));

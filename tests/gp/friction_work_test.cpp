@@ -2,10 +2,10 @@
 // against the closed form (47), the nonstationary quadrature against an independent
 // brute-force double sum, the occlusion hold (held mean and amplitude, Matérn correlation
 // kept), and the spatially uniform case.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "gp/matern_kernel.h"
@@ -33,8 +33,8 @@ gp::FrictionModelOptions Nonstationary() {
   return o;
 }
 
-void CheckAgainstBruteForce(const gp::FrictionModelOptions& o, double ego, double from,
-                            double to, double hold, double h, double rel_tol) {
+void CheckAgainstBruteForce(const gp::FrictionModelOptions& o, double ego, double from, double to,
+                            double hold, double h, double rel_tol) {
   const gp::FrictionField field(o);
   const gp::WorkStats w = field.Work(from, to, ego, hold);
   const ref::Field rf{o, kZ975, ego};
@@ -53,8 +53,7 @@ TEST_CASE("numerical sweep of (23) equals the closed form (47) for several L") {
   constant.base = a;
   for (double length : {0.3, 5.0, 10.0, 30.0, 80.0, 400.0}) {
     INFO("L = " << length);
-    const auto r = gp::internal::MaternSweep(constant, 3.0, 3.0 + length, lambda, +1, {}, {},
-                                             nullptr);
+    const auto r = gp::internal::MaternSweep(constant, 3.0, 3.0 + length, lambda, +1, {}, {}, nullptr);
     const double closed = gp::StationaryWorkVariance(length, a, ell);
     CHECK(kG * kG * r.double_integral == Approx(closed).epsilon(1e-10));
     // Carried moments at the end: P = a(1 − e^{−λL})/λ, Q = a[1 − (1 + λL)e^{−λL}]/λ².
@@ -122,7 +121,8 @@ TEST_CASE("occlusion with a constant envelope ahead leaves the tail work unchang
   }
 }
 
-TEST_CASE("beyond a step the held tail has the Matérn std with the held amplitude, not the fully correlated one") {
+TEST_CASE(
+    "beyond a step the held tail has the Matérn std with the held amplitude, not the fully correlated one") {
   // Snow → ice at 175 m (5 m sigmoid), lead (hold) at 150 m still on snow; the tail lies
   // wholly beyond the lead.
   gp::FrictionModelOptions o;

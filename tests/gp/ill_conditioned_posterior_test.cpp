@@ -7,12 +7,12 @@
 // relative, far below the tolerances. Checked: mean, std and covariance of the explicit
 // posterior and of the Kalman-filtered one (ObservationFilter + ReplaceObservations), and the
 // friction work of the tail; a noise so small that its square underflows.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 
@@ -91,10 +91,12 @@ struct DenseQuad {
   Quad K(Quad s, Quad t) const { return amp * amp * K0(s, t); }
   std::vector<Quad> Solve(std::vector<Quad> b) const {
     for (int i = 0; i < n; ++i)
-      for (int k = 0; k < i; ++k) b[static_cast<std::size_t>(i)] -= chol[Idx(i, k)] * b[static_cast<std::size_t>(k)];
+      for (int k = 0; k < i; ++k)
+        b[static_cast<std::size_t>(i)] -= chol[Idx(i, k)] * b[static_cast<std::size_t>(k)];
     for (int i = 0; i < n; ++i) b[static_cast<std::size_t>(i)] /= chol[Idx(i, i)];
     for (int i = n; i-- > 0;)
-      for (int k = i + 1; k < n; ++k) b[static_cast<std::size_t>(i)] -= chol[Idx(k, i)] * b[static_cast<std::size_t>(k)];
+      for (int k = i + 1; k < n; ++k)
+        b[static_cast<std::size_t>(i)] -= chol[Idx(k, i)] * b[static_cast<std::size_t>(k)];
     return b;
   }
   std::vector<Quad> Cross(Quad s) const {
@@ -142,7 +144,9 @@ struct DenseQuad {
 };
 
 // Absolute tolerance only (Approx's default relative one, ~1e-5, would hide differences).
-Approx Near(double v, double margin) { return Approx(v).epsilon(0.0).margin(margin); }
+Approx Near(double v, double margin) {
+  return Approx(v).epsilon(0.0).margin(margin);
+}
 
 gp::FrictionModelOptions Prior(bool uniform) {
   gp::FrictionModelOptions o;
@@ -161,10 +165,10 @@ std::vector<gp::FrictionObservation> IllConditioned(std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_int_distribution<int> cell(-40, 300);
   std::uniform_real_distribution<double> mu(0.5, 1.0), noise(0.01, 0.08);
-  std::vector<gp::FrictionObservation> obs = {
-      {-15.0, 0.75, 1e-12}, {-15.0, 0.85, 1e-12}, {48.5, 1.96, 1e-12}, {48.5, 0.70, 1e-12}, {48.5, 0.80, 0.03},
-      {20.0, 0.90, 1e-12},  {20.0, 0.90, 1e-12},  {75.0, 0.70, 1e-12}, {75.0, 0.90, 3e-12}, {100.0, 0.65, 1e-12},
-      {130.0, 0.95, 1e-12}};
+  std::vector<gp::FrictionObservation> obs = {{-15.0, 0.75, 1e-12}, {-15.0, 0.85, 1e-12}, {48.5, 1.96, 1e-12},
+                                              {48.5, 0.70, 1e-12},  {48.5, 0.80, 0.03},   {20.0, 0.90, 1e-12},
+                                              {20.0, 0.90, 1e-12},  {75.0, 0.70, 1e-12},  {75.0, 0.90, 3e-12},
+                                              {100.0, 0.65, 1e-12}, {130.0, 0.95, 1e-12}};
   for (int i = 0; i < 40; ++i) obs.push_back({0.5 * cell(rng), mu(rng), noise(rng)});
   std::stable_sort(obs.begin(), obs.end(), [](const auto& a, const auto& b) { return a.at_m < b.at_m; });
   return obs;
@@ -275,8 +279,8 @@ TEST_CASE("a noise whose square underflows is an exact observation, not a failur
   // two such observations at one place in conflict.
   for (bool uniform : {false, true}) {
     INFO("uniform " << uniform);
-    std::vector<gp::FrictionObservation> tiny = {{10.0, 0.7, 0.02}, {30.0, 0.9, 1e-200}, {30.0, 0.6, 1e-200},
-                                                 {45.0, 0.8, 0.05}};
+    std::vector<gp::FrictionObservation> tiny = {
+        {10.0, 0.7, 0.02}, {30.0, 0.9, 1e-200}, {30.0, 0.6, 1e-200}, {45.0, 0.8, 0.05}};
     std::vector<gp::FrictionObservation> small = tiny;
     for (auto& o : small) o.noise_std = o.noise_std < 1e-100 ? 1e-100 : o.noise_std;
     gp::FrictionModelOptions a = Prior(uniform), b = Prior(uniform);
@@ -314,7 +318,8 @@ TEST_CASE("random near-exact, repeated and almost repeated observations always g
   for (int round = 0; round < 60; ++round) {
     const bool uniform = round % 4 == 3;
     std::vector<gp::FrictionObservation> obs;
-    for (int i = 0; i < 12; ++i) obs.push_back({sites[site(rng)] + jitters[jitter(rng)], mu(rng), noises[kind(rng)]});
+    for (int i = 0; i < 12; ++i)
+      obs.push_back({sites[site(rng)] + jitters[jitter(rng)], mu(rng), noises[kind(rng)]});
     std::stable_sort(obs.begin(), obs.end(), [](const auto& a, const auto& b) { return a.at_m < b.at_m; });
     INFO("round " << round << ", uniform " << uniform);
     gp::FrictionModelOptions o = Prior(uniform);

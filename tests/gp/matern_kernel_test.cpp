@@ -1,11 +1,12 @@
 // Tests of the Matérn-3/2 kernel (14), its interval integrals and the Appendix closed
 // form (45)-(47), and of the Gauss–Legendre panel rule used by the work quadrature.
-#include <catch2/catch.hpp>
+#include "gp/matern_kernel.h"
 
 #include <cmath>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
-#include "gp/matern_kernel.h"
 #include "gp/work_integrals_internal.h"
 
 namespace gp = fasp::gp;
@@ -38,13 +39,15 @@ TEST_CASE("closed form (47) equals the convolution integral (46) for several L")
     // (46): g² · 2 ∫_0^L (L − φ) κ(φ) dφ, κ = σ²(1 + ιφ)e^{−ιφ}; smooth integrand.
     const double convolution =
         gp::kGravity_mps2 * gp::kGravity_mps2 * 2.0 *
-        Simpson([&](double phi) { return (length - phi) * sigma * sigma * (1 + iota * phi) *
-                                         std::exp(-iota * phi); },
-                length, 40000);
+        Simpson(
+            [&](double phi) {
+              return (length - phi) * sigma * sigma * (1 + iota * phi) * std::exp(-iota * phi);
+            },
+            length, 40000);
     // (47) as printed in the Appendix.
     const double x = iota * length;
-    const double printed = gp::kGravity_mps2 * gp::kGravity_mps2 * 2.0 * sigma * sigma /
-                           (iota * iota) * (2 * x - 3 + (x + 3) * std::exp(-x));
+    const double printed = gp::kGravity_mps2 * gp::kGravity_mps2 * 2.0 * sigma * sigma / (iota * iota) *
+                           (2 * x - 3 + (x + 3) * std::exp(-x));
     CHECK(gp::StationaryWorkVariance(length, sigma, ell) == Approx(convolution).epsilon(1e-11));
     CHECK(gp::StationaryWorkVariance(length, sigma, ell) == Approx(printed).epsilon(1e-12));
   }
@@ -71,8 +74,7 @@ TEST_CASE("interval integrals of the kernel are stable on both sides of the seri
   CHECK(gp::internal::MaternPsi(0.0) == 1.0);
   // Single integral against Simpson.
   CHECK(gp::Matern32Integral(20.0, 15.0) ==
-        Approx(Simpson([](double r) { return gp::Matern32(r, 15.0); }, 20.0, 2000))
-            .epsilon(1e-12));
+        Approx(Simpson([](double r) { return gp::Matern32(r, 15.0); }, 20.0, 2000)).epsilon(1e-12));
 }
 
 TEST_CASE("panel rule integrates polynomials exactly, cumulatively up to degree n-1") {

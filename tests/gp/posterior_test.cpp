@@ -1,13 +1,13 @@
 // Tests of the GP posterior (16) from noisy point observations (gp::PlanningPosterior):
 // prior far from the data, shrinkage toward the data, agreement with an independent
 // dense computation (explicit matrix inverse), and the posterior friction work.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <random>
 #include <thread>
 #include <utility>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "reference_field.h"
@@ -28,8 +28,8 @@ gp::FrictionModelOptions WithObservations() {
   o.envelope.steps.push_back({100.0, 0.0, 0.5, 0.9});
   o.camera.view_distance_m = 60.0;
   o.camera.confidence_at_view = 0.6;
-  o.observations = {{-5.0, 0.7, 0.03}, {20.0, 0.9, 0.02}, {47.3, 0.85, 0.05},
-                    {52.0, 0.8, 0.01}, {140.0, 0.6, 0.02}};
+  o.observations = {
+      {-5.0, 0.7, 0.03}, {20.0, 0.9, 0.02}, {47.3, 0.85, 0.05}, {52.0, 0.8, 0.01}, {140.0, 0.6, 0.02}};
   return o;
 }
 
@@ -71,8 +71,8 @@ TEST_CASE("posterior shrinks toward the data near an observation") {
 
 TEST_CASE("posterior matches an independent dense computation at random points") {
   const gp::FrictionModelOptions o = WithObservations();
-  for (const auto& [ego, hold] : {std::pair{0.0, gp::kNoHold}, std::pair{30.0, gp::kNoHold},
-                                  std::pair{30.0, 50.0}}) {
+  for (const auto& [ego, hold] :
+       {std::pair{0.0, gp::kNoHold}, std::pair{30.0, gp::kNoHold}, std::pair{30.0, 50.0}}) {
     const gp::FrictionField field(o);
     const gp::PlanningPosterior post = field.Posterior(ego, hold);
     ref::Field rf{o, kZ975, ego};
@@ -91,18 +91,18 @@ TEST_CASE("posterior matches an independent dense computation at random points")
   }
 }
 
-TEST_CASE("posterior friction work matches brute force with observations before and inside and after the interval") {
+TEST_CASE(
+    "posterior friction work matches brute force with observations before and inside and after the "
+    "interval") {
   struct Case {
     double ego, from, to, hold;
     bool uniform;
     bool stationary;
   };
-  for (const Case& c : {Case{10.0, 5.0, 130.0, gp::kNoHold, false, false},
-                        Case{10.0, 5.0, 130.0, 80.0, false, false},
-                        Case{10.0, 5.0, 130.0, gp::kNoHold, true, false},
-                        Case{10.0, 5.0, 130.0, 45.0, true, false},
-                        Case{10.0, 5.0, 130.0, gp::kNoHold, false, true},
-                        Case{10.0, 25.0, 90.0, 60.0, false, true}}) {
+  for (const Case& c :
+       {Case{10.0, 5.0, 130.0, gp::kNoHold, false, false}, Case{10.0, 5.0, 130.0, 80.0, false, false},
+        Case{10.0, 5.0, 130.0, gp::kNoHold, true, false}, Case{10.0, 5.0, 130.0, 45.0, true, false},
+        Case{10.0, 5.0, 130.0, gp::kNoHold, false, true}, Case{10.0, 25.0, 90.0, 60.0, false, true}}) {
     gp::FrictionModelOptions o = WithObservations();
     o.spatially_uniform = c.uniform;
     if (c.stationary) {
@@ -111,8 +111,7 @@ TEST_CASE("posterior friction work matches brute force with observations before 
     }
     const gp::FrictionField field(o);
     const gp::WorkStats w = field.Work(c.from, c.to, c.ego, c.hold);
-    const ref::BruteWork b = ref::BruteForce(ref::Field{o, kZ975, c.ego}, c.from, c.to, c.hold,
-                                             {}, 0.1);
+    const ref::BruteWork b = ref::BruteForce(ref::Field{o, kZ975, c.ego}, c.from, c.to, c.hold, {}, 0.1);
     INFO("uniform " << c.uniform << ", stationary " << c.stationary << ", hold " << c.hold);
     CHECK(w.mean_J_per_kg == Approx(kG * b.mean).epsilon(1e-9));
     CHECK(w.std_J_per_kg == Approx(kG * std::sqrt(b.var)).epsilon(1e-9));

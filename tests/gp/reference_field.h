@@ -7,12 +7,12 @@
 // only observations at x_i <= hold.
 #pragma once
 
-#include <Eigen/Dense>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#include <Eigen/Dense>
 
 #include "gp/friction_field.h"
 
@@ -77,8 +77,7 @@ struct Field {
     Eigen::MatrixXd k(n, n);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j)
-        k(i, j) = K(obs[i].at_m, obs[j].at_m) +
-                  (i == j ? obs[i].noise_std * obs[i].noise_std : 0.0);
+        k(i, j) = K(obs[i].at_m, obs[j].at_m) + (i == j ? obs[i].noise_std * obs[i].noise_std : 0.0);
     return k.inverse();
   }
   Eigen::VectorXd Cross(double s) const {
@@ -132,8 +131,8 @@ struct BruteWork {
 };
 
 // Work functional over [from, to] of the (held) field, one grid size.
-inline BruteWork BruteForceOnce(const Field& f, double from, double to,
-                                const std::vector<double>& cuts, double h, int refine) {
+inline BruteWork BruteForceOnce(const Field& f, double from, double to, const std::vector<double>& cuts,
+                                double h, int refine) {
   std::vector<double> x, w;
   std::vector<double> all = cuts;
   if (f.hold > from && f.hold < to) all.push_back(f.hold);
@@ -162,8 +161,8 @@ inline BruteWork BruteForceOnce(const Field& f, double from, double to,
 
 // Richardson-extrapolated midpoint sums (h and h/2): error O(h⁴) on the cut pieces.
 // `hold` (occlusion, §X-A) replaces f.hold when smaller.
-inline BruteWork BruteForce(const Field& field, double from, double to, double hold,
-                            std::vector<double> cuts, double h) {
+inline BruteWork BruteForce(const Field& field, double from, double to, double hold, std::vector<double> cuts,
+                            double h) {
   Field f = field;
   f.hold = std::min(f.hold, hold);
   for (const auto& ob : f.o.observations) cuts.push_back(ob.at_m);

@@ -2,12 +2,12 @@
 // observations behind the ego folded one by one into gp::ObservationFilter, the rest (fleet
 // reports ahead, the newest own observations) given explicitly, answer every query at or
 // ahead of the filtered state exactly as the dense posterior (16) on all observations.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "tests/gp/reference_field.h"
@@ -21,16 +21,17 @@ constexpr double kZ975 = 1.959963984540054;
 constexpr double kG = 9.81;
 
 struct Split {
-  gp::FrictionModelOptions all;   // every observation (dense reference)
-  gp::FrictionField filtered;     // prefix filtered, the rest explicit
-  double x0 = 0.0;                // last filtered position
+  gp::FrictionModelOptions all;  // every observation (dense reference)
+  gp::FrictionField filtered;    // prefix filtered, the rest explicit
+  double x0 = 0.0;               // last filtered position
 };
 
 // 80 own observations on [-20, 60) (sorted: they arrive along the road), 10 fleet reports on
 // [70, 160]; those at <= cut are filtered.
 Split Make(bool uniform, double cut, bool camera, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> own(-20.0, 60.0), ahead(70.0, 160.0), mu(0.5, 1.0), noise(0.01, 0.08);
+  std::uniform_real_distribution<double> own(-20.0, 60.0), ahead(70.0, 160.0), mu(0.5, 1.0),
+      noise(0.01, 0.08);
   gp::FrictionModelOptions o;
   o.envelope.lower = 0.6;
   o.envelope.upper = 1.0;
@@ -82,7 +83,8 @@ TEST_CASE("filtered observations behind the ego give the dense posterior ahead o
         std::uniform_real_distribution<double> q(sp.x0, 220.0);
         for (int k = 0; k < 30; ++k) {
           const double s = k == 0 ? sp.x0 : q(rng), t = q(rng);
-          INFO("uniform " << uniform << ", camera " << camera << ", hold " << hold << ", s = " << s << ", t = " << t);
+          INFO("uniform " << uniform << ", camera " << camera << ", hold " << hold << ", s = " << s
+                          << ", t = " << t);
           const Eigen::VectorXd cs = rf.Cross(s), ct = rf.Cross(t);
           CHECK(post.Mean(s) == Approx(rf.Mean(s) + cs.dot(alpha)).margin(1e-9));
           CHECK(post.Std(s) == Approx(std::sqrt(std::max(0.0, rf.K(s, s) - cs.dot(inv * cs)))).margin(1e-9));
@@ -93,8 +95,8 @@ TEST_CASE("filtered observations behind the ego give the dense posterior ahead o
         const gp::FrictionField full(sp.all);
         for (auto [from, to] : {std::pair{ego, 110.0}, std::pair{sp.x0, 60.0}, std::pair{70.0, 200.0}}) {
           const gp::WorkStats a = post.Work(from, to), b = full.Work(from, to, ego, hold);
-          INFO("work on [" << from << ", " << to << "], uniform " << uniform << ", camera " << camera << ", hold "
-                           << hold);
+          INFO("work on [" << from << ", " << to << "], uniform " << uniform << ", camera " << camera
+                           << ", hold " << hold);
           CHECK(a.mean_J_per_kg == Approx(b.mean_J_per_kg).epsilon(1e-9));
           CHECK(a.std_J_per_kg == Approx(b.std_J_per_kg).epsilon(1e-9));
           const ref::BruteWork bf = ref::BruteForce(rf, from, to, hold, {}, 0.5);

@@ -1,12 +1,13 @@
 // Tests of the stopping risk and safe speed (19)-(26) (gp/stopping_risk.h).
-#include <catch2/catch.hpp>
+#include "gp/stopping_risk.h"
 
 #include <cmath>
 #include <stdexcept>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
 #include "gp/normal.h"
-#include "gp/stopping_risk.h"
 
 namespace gp = fasp::gp;
 
@@ -25,16 +26,14 @@ TEST_CASE("risk at the safe speed returns the risk level (round trip) for severa
     REQUIRE(v.has_value());
     CHECK(gp::StoppingRisk(w, *v, vf) == Approx(eps).epsilon(1e-12));
     // (26) holds with equality.
-    CHECK(*v * *v ==
-          Approx(vf * vf + 2 * (w.mean_J_per_kg - gp::NormalQuantile(1 - eps) * w.std_J_per_kg))
-              .epsilon(1e-14));
+    CHECK(*v * *v == Approx(vf * vf + 2 * (w.mean_J_per_kg - gp::NormalQuantile(1 - eps) * w.std_J_per_kg))
+                         .epsilon(1e-14));
     // Faster is riskier, slower is safer.
     CHECK(gp::StoppingRisk(w, *v + 0.1, vf) > eps);
     CHECK(gp::StoppingRisk(w, *v - 0.1, vf) < eps);
   }
   // ε = 50 %: the mean friction decides, V0² = Vf² + 2 g μ̄ L.
-  CHECK(*gp::MaxSafeSpeed(w, vf, 0.5) ==
-        Approx(std::sqrt(vf * vf + 2 * 9.81 * 0.8 * 30.0)).epsilon(1e-14));
+  CHECK(*gp::MaxSafeSpeed(w, vf, 0.5) == Approx(std::sqrt(vf * vf + 2 * 9.81 * 0.8 * 30.0)).epsilon(1e-14));
 }
 
 TEST_CASE("infeasible when the quantile work is not positive") {
@@ -81,8 +80,8 @@ TEST_CASE("the paper's 3 % example: 70 km/h over 30 m on damp asphalt is ~3 % wi
   CHECK(w.std_J_per_kg == Approx(sigma).epsilon(1e-9));
   CHECK(w.std_J_per_kg == Approx(24.9).margin(0.05));
   const double risk = gp::StoppingRisk(w, v0, vf);
-  const double by_hand = 0.5 * std::erfc(-((0.5 * (v0 * v0 - vf * vf) - g * 0.8 * length) / sigma) /
-                                         std::sqrt(2.0));
+  const double by_hand =
+      0.5 * std::erfc(-((0.5 * (v0 * v0 - vf * vf) - g * 0.8 * length) / sigma) / std::sqrt(2.0));
   CHECK(risk == Approx(by_hand).epsilon(1e-9));
   CHECK(risk == Approx(0.029).margin(0.001));
   // The uniform reading does not reproduce the paper's number.

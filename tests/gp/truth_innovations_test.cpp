@@ -2,10 +2,10 @@
 // innovations, the node weights equal the piecewise-linear integral, and the functional
 // gradient (the adjoint of the state-space recursion) equals the exact differences of the
 // affine map.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
@@ -40,7 +40,8 @@ TEST_CASE("the sampler's realisation is its drawn innovations' realisation, bit 
     const std::size_t n = gp::TruthInnovationCount(o, -10.0, 120.0, 0.5);
     CHECK(n == (uniform ? 1u : 2u * 261u));
     const gp::FrictionProfile a = gp::SampleTrueFriction(o, -10.0, 120.0, 0.5, 77);
-    const gp::FrictionProfile b = gp::TrueFrictionFromInnovations(o, -10.0, 120.0, 0.5, gp::DrawInnovations(n, 77));
+    const gp::FrictionProfile b =
+        gp::TrueFrictionFromInnovations(o, -10.0, 120.0, 0.5, gp::DrawInnovations(n, 77));
     REQUIRE(a.mu.size() == b.mu.size());
     for (std::size_t i = 0; i < a.mu.size(); ++i) CHECK(a.mu[i] == b.mu[i]);
     CHECK_THROWS_AS(gp::TrueFrictionFromInnovations(o, -10.0, 120.0, 0.5, std::vector<double>(n + 1, 0.0)),
@@ -48,10 +49,11 @@ TEST_CASE("the sampler's realisation is its drawn innovations' realisation, bit 
   }
 }
 
-TEST_CASE("node integral weights integrate the piecewise-linear profile exactly, inside and beyond the grid") {
+TEST_CASE(
+    "node integral weights integrate the piecewise-linear profile exactly, inside and beyond the grid") {
   const gp::FrictionProfile p = gp::SampleTrueFriction(Damp(false), 0.0, 50.0, 0.5, 5);
-  for (auto [a, b] : {std::pair{3.2, 17.9}, std::pair{-4.0, 10.25}, std::pair{44.0, 61.0}, std::pair{0.0, 50.0},
-                      std::pair{7.1, 7.3}}) {
+  for (auto [a, b] : {std::pair{3.2, 17.9}, std::pair{-4.0, 10.25}, std::pair{44.0, 61.0},
+                      std::pair{0.0, 50.0}, std::pair{7.1, 7.3}}) {
     const std::vector<double> c = gp::NodeIntegralWeights(p.start_m, p.step_m, p.mu.size(), a, b);
     double sum = 0.0;
     for (std::size_t i = 0; i < c.size(); ++i) sum += c[i] * p.mu[i];

@@ -5,16 +5,16 @@
 // another library's stand-in is stopped in dist::Init. Built and registered (CTest label
 // `mpi`) only when fasp is built with MPI. mpirun runs with --oversubscribe (more ranks
 // than cores) and --allow-run-as-root (containers).
-#include <catch2/catch.hpp>
-
 #include <cstdlib>
 #include <filesystem>
 #include <utility>
 
+#include <catch2/catch.hpp>
+
 #include "tests/support/cli_harness.h"
 
-using fasp::testing::CommandResult;
 using fasp::testing::Asset;
+using fasp::testing::CommandResult;
 using fasp::testing::kTinyRiskSweep;
 using fasp::testing::kTinyRiskSweepFiles;
 using fasp::testing::ReadFile;
@@ -23,7 +23,6 @@ using fasp::testing::TempDir;
 using fasp::testing::TinyRiskBatch;
 
 namespace {
-
 
 CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, const std::string& env = "") {
   static int n = 0;
@@ -38,10 +37,12 @@ CommandResult MpiRun(const TempDir& dir, int ranks, const std::string& args, con
   // compiles (__register_frame), and GCC 12's unwinder then allocates while it holds its
   // lock, which an unwinding malloc re-enters, so a rank that draws a figure (calibrate's
   // rank 0) would wait on itself for ever. DEVELOPERS.md "Sanitizers".
-  sanitizer_env = "LSAN_OPTIONS=\"${LSAN_OPTIONS:+$LSAN_OPTIONS:}fast_unwind_on_malloc=0\" GALLIUM_DRIVER=softpipe ";
+  sanitizer_env =
+      "LSAN_OPTIONS=\"${LSAN_OPTIONS:+$LSAN_OPTIONS:}fast_unwind_on_malloc=0\" GALLIUM_DRIVER=softpipe ";
 #endif
-  const std::string cmd = sanitizer_env + env + " " MPIEXEC " --oversubscribe --allow-run-as-root -n " + std::to_string(ranks) + " " +
-                          FASP_BINARY + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = sanitizer_env + env + " " MPIEXEC " --oversubscribe --allow-run-as-root -n " +
+                          std::to_string(ranks) + " " + FASP_BINARY + " " + args + " >" + out.string() +
+                          " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   CommandResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
@@ -79,7 +80,9 @@ TEST_CASE("mpirun -n 1/2/3 with --jobs 1/2: results byte-identical to one proces
   }
 }
 
-TEST_CASE("under mpirun a rank that dies ends the job with a message, the checkpoint survives and --resume completes it identically") {
+TEST_CASE(
+    "under mpirun a rank that dies ends the job with a message, the checkpoint survives and --resume "
+    "completes it identically") {
   TempDir dir;
   const auto f = dir.Write("one.toml", TinyRiskBatch());
   const auto p = [&](const std::string& name) { return (dir.path() / name).string(); };
@@ -112,13 +115,15 @@ TEST_CASE("under mpirun refusals end every rank with exit 2 and one message") {
   const auto f = dir.Write("one.toml", TinyRiskBatch());
   std::filesystem::create_directories(dir.path() / "o");
   dir.Write("o/runs.partial.csv", "checkpoint v4,scenario_hash=0,seed=1,runs=3\n");
-  auto r = MpiRun(dir, 2, "mc --scenario " + f.string() + " --runs 4 --resume --out " + (dir.path() / "o").string());
+  auto r = MpiRun(dir, 2,
+                  "mc --scenario " + f.string() + " --runs 4 --resume --out " + (dir.path() / "o").string());
   CHECK(r.status == 2);
   CHECK(r.err.find("checkpoint belongs to another batch") != std::string::npos);
 
   // Bad input that every rank meets: said once, by rank 0.
-  r = MpiRun(dir, 2, "mc --scenario " + (dir.path() / "missing.toml").string() + " --runs 4 --out " +
-                         (dir.path() / "o2").string());
+  r = MpiRun(dir, 2,
+             "mc --scenario " + (dir.path() / "missing.toml").string() + " --runs 4 --out " +
+                 (dir.path() / "o2").string());
   CHECK(r.status == 2);
   CHECK(r.err.find("missing.toml") != std::string::npos);
   CHECK(r.err.find("missing.toml") == r.err.rfind("missing.toml"));
@@ -139,7 +144,8 @@ TEST_CASE("mpirun -n 2 fasp calibrate writes the same calibration table as one p
   auto r = MpiRun(dir, 2, common + " --jobs 1 --out " + (dir.path() / "n2").string());
   INFO(r.err);
   REQUIRE(r.status == 0);
-  for (const char* file : {"calibration.csv", "calibration.json", "road/table.json", "road/risk-10/runs.csv"}) {
+  for (const char* file :
+       {"calibration.csv", "calibration.json", "road/table.json", "road/risk-10/runs.csv"}) {
     INFO(file);
     const std::string want = ReadFile(dir.path() / "ref" / file);
     REQUIRE_FALSE(want.empty());
@@ -148,10 +154,13 @@ TEST_CASE("mpirun -n 2 fasp calibrate writes the same calibration table as one p
 }
 
 #ifdef FASP_SHADOWED_RANK_BINARY
-TEST_CASE("under mpirun a binary whose MPI_Comm_rank is sequential MUMPS's stand-in ends the job naming the cause") {
+TEST_CASE(
+    "under mpirun a binary whose MPI_Comm_rank is sequential MUMPS's stand-in ends the job naming the "
+    "cause") {
   TempDir dir;
   const std::filesystem::path out = dir.path() / "out", err = dir.path() / "err";
-  const std::string cmd = MPIEXEC " --oversubscribe --allow-run-as-root -n 2 " FASP_SHADOWED_RANK_BINARY " >" +
+  const std::string cmd = MPIEXEC " --oversubscribe --allow-run-as-root -n 2 " FASP_SHADOWED_RANK_BINARY
+                                  " >" +
                           out.string() + " 2>" + err.string();
   const int raw = std::system(cmd.c_str());
   const std::string e = ReadFile(err);

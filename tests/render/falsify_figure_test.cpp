@@ -2,15 +2,14 @@
 // size with both series drawn in their colours, and bad input refused.
 #include "render/falsify_figure.h"
 
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "render/color.h"
 #include "render/image.h"

@@ -1,15 +1,14 @@
 // A video frame drawn from a hand-written scene (render/video_frames.h FrameFigure; no sim,
 // no gp): the ego is drawn where its pose says, and a second friction band (a posterior, as a
 // friction estimator would add) appears in the friction-ahead panel without other changes.
-#include "render/video_frames.h"
-
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdlib>
 
+#include <catch2/catch.hpp>
+
 #include "render/color.h"
 #include "render/renderer.h"
+#include "render/video_frames.h"
 
 using namespace fasp;
 
@@ -65,7 +64,8 @@ TEST_CASE("a frame draws the ego at its pose and a second friction band only in 
   CHECK(Near(a.Pixel(static_cast<int>(body.x), static_cast<int>(body.y)), render::palette::kBlue, 40));
   // 3 m ahead of the front bumper is road, not vehicle.
   const render::PixelPoint ahead = road.ToPixel(sc.ego.s_m + 3.0, -1.8);
-  CHECK_FALSE(Near(a.Pixel(static_cast<int>(ahead.x), static_cast<int>(ahead.y)), render::palette::kBlue, 40));
+  CHECK_FALSE(
+      Near(a.Pixel(static_cast<int>(ahead.x), static_cast<int>(ahead.y)), render::palette::kBlue, 40));
 
   // Add a posterior band (95 %) between 0.4 and 0.6 over 80 .. 140 m.
   scene::Band post;
@@ -120,7 +120,9 @@ TEST_CASE("a frame without a plan draws the tail bound and the reason in the spe
       const std::uint8_t* pa = a.Pixel(x, y);
       const std::uint8_t* pb = b.Pixel(x, y);
       if (pa[0] == pb[0] && pa[1] == pb[1] && pa[2] == pb[2]) continue;
-      auto inside = [&](const render::PixelRect& r) { return x >= r.x0 - 1 && x <= r.x1 + 1 && y >= r.y0 - 1 && y <= r.y1 + 1; };
+      auto inside = [&](const render::PixelRect& r) {
+        return x >= r.x0 - 1 && x <= r.x1 + 1 && y >= r.y0 - 1 && y <= r.y1 + 1;
+      };
       (inside(speed) ? in_speed : inside(road) ? in_road : elsewhere) += 1;
     }
   }

@@ -3,10 +3,6 @@
 // FASP_RENDER_TEST_OUT=DIR to keep the images for inspection.
 #include "render/paper_figures.h"
 
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,13 +10,16 @@
 #include <string>
 #include <vector>
 
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include "gp/friction_field.h"
 #include "render/image.h"
 #include "render/video_frames.h"
 #include "scene/builders.h"
 #include "sim/run/closed_loop.h"
-#include "sim/studies/friction_survey.h"
 #include "sim/scenario/scenario.h"
+#include "sim/studies/friction_survey.h"
 
 namespace fs = std::filesystem;
 using namespace fasp;
@@ -32,7 +31,8 @@ fs::path OutDir(const std::string& name) {
   if (const char* keep = std::getenv("FASP_RENDER_TEST_OUT"); keep != nullptr && *keep != '\0') {
     dir = fs::path(keep) / name;
   } else {
-    dir = fs::temp_directory_path() / ("fasp_figures_test_" + std::to_string(static_cast<long>(::getpid()))) / name;
+    dir = fs::temp_directory_path() / ("fasp_figures_test_" + std::to_string(static_cast<long>(::getpid()))) /
+          name;
   }
   fs::create_directories(dir);
   return dir;
@@ -41,7 +41,8 @@ fs::path OutDir(const std::string& name) {
 void CleanUp() {
   if (const char* keep = std::getenv("FASP_RENDER_TEST_OUT"); keep != nullptr && *keep != '\0') return;
   std::error_code ec;
-  fs::remove_all(fs::temp_directory_path() / ("fasp_figures_test_" + std::to_string(static_cast<long>(::getpid()))), ec);
+  fs::remove_all(
+      fs::temp_directory_path() / ("fasp_figures_test_" + std::to_string(static_cast<long>(::getpid()))), ec);
 }
 
 // Decodes and checks size and that a reasonable share of pixels is ink.
@@ -82,7 +83,8 @@ TEST_CASE("the paper figures render from closed-loop runs and a friction survey"
   const fs::path dir = OutDir("figures");
   {
     sim::SurveyOptions so;
-    render::DrawGpRegressionFigure(scene::BuildGpRegressionScene(sim::RunFrictionSurvey(so)), dir / "fig2_gp_regression.png");
+    render::DrawGpRegressionFigure(scene::BuildGpRegressionScene(sim::RunFrictionSurvey(so)),
+                                   dir / "fig2_gp_regression.png");
     CheckPng(dir / "fig2_gp_regression.png", 1600, 900);
   }
   sim::Scenario aeb;

@@ -2,12 +2,6 @@
 // (render/async_png_writer.h): every filter round-trips through an independent decoder
 // (stb_image), every chunk's CRC-32 matches a bitwise reference, output is the same on
 // any thread, and the pipeline writes exactly WritePng's bytes and reports its errors.
-#include "render/image.h"
-
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -16,7 +10,11 @@
 #include <thread>
 #include <vector>
 
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include "render/async_png_writer.h"
+#include "render/image.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;
@@ -76,7 +74,8 @@ TEST_CASE("every PNG filter and level round-trips losslessly through stb_image")
   for (int filter = -1; filter <= 4; ++filter) {
     for (int level : {0, 1, 6, 12}) {
       INFO("filter " << filter << ", level " << level);
-      const std::vector<std::uint8_t> png = EncodePng(img, PngOptions{.deflate_level = level, .filter = filter});
+      const std::vector<std::uint8_t> png =
+          EncodePng(img, PngOptions{.deflate_level = level, .filter = filter});
       const Image back = DecodePng(png);
       CHECK(back.width == 97);
       CHECK(back.height == 41);
@@ -89,7 +88,8 @@ TEST_CASE("the run-length deflate round-trips through stb_image for every filter
   // Sizes: 1×1 (shorter than one match distance), odd widths, a wide image with runs far
   // longer than the 258-byte maximum match; contents: the mixed test image, flat colour,
   // a two-colour stripe (runs ending at every offset), pure noise (no matches at all).
-  std::vector<Image> images = {TestImage(1, 1, 0), TestImage(2, 3, 1), TestImage(97, 41, 2), TestImage(1280, 40, 3)};
+  std::vector<Image> images = {TestImage(1, 1, 0), TestImage(2, 3, 1), TestImage(97, 41, 2),
+                               TestImage(1280, 40, 3)};
   Image flat{300, 7, std::vector<std::uint8_t>(300 * 7 * 3, 200)};
   images.push_back(flat);
   Image stripes{257, 5, std::vector<std::uint8_t>(257 * 5 * 3)};
@@ -113,7 +113,8 @@ TEST_CASE("the run-length deflate round-trips through stb_image for every filter
   // the fixed codes' worst case (9 bits per byte) plus the container.
   const std::size_t flat_raw = flat.rgb.size() + flat.height;
   CHECK(EncodePng(flat, PngOptions{.run_length = true}).size() * 10 < flat_raw);
-  CHECK(EncodePng(noise, PngOptions{.filter = 0, .run_length = true}).size() <= (noise.rgb.size() + 64) * 9 / 8 + 64);
+  CHECK(EncodePng(noise, PngOptions{.filter = 0, .run_length = true}).size() <=
+        (noise.rgb.size() + 64) * 9 / 8 + 64);
   // Deterministic and independent of libdeflate's level.
   const Image mixed = TestImage(320, 30, 5);
   CHECK(EncodePng(mixed, PngOptions{.deflate_level = 1, .run_length = true}) ==
@@ -177,7 +178,8 @@ TEST_CASE("the pipelined writer writes exactly WritePng's bytes, in any order of
   }
   for (int k = 0; k < 6; ++k) {
     WritePng(dir / ("b" + std::to_string(k) + ".png"), TestImage(200, 50, k));
-    CHECK(PngBytes(dir / ("a" + std::to_string(k) + ".png")) == PngBytes(dir / ("b" + std::to_string(k) + ".png")));
+    CHECK(PngBytes(dir / ("a" + std::to_string(k) + ".png")) ==
+          PngBytes(dir / ("b" + std::to_string(k) + ".png")));
   }
 }
 

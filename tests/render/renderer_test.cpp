@@ -2,11 +2,6 @@
 // content, data→pixel mapping checked on rendered pixels, determinism, validation.
 #include "render/renderer.h"
 
-#include <catch2/catch.hpp>
-
-#include <GL/gl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -15,8 +10,11 @@
 #include <thread>
 #include <vector>
 
+#include <GL/gl.h>
 #include <backends/imgui_impl_opengl2.h>
+#include <catch2/catch.hpp>
 #include <imgui.h>
+#include <unistd.h>
 
 #include "render/color.h"
 #include "render/figure.h"
@@ -38,7 +36,9 @@ int ColorDistance(const std::uint8_t* p, Color c) {
   return std::abs(p[0] - c.r) + std::abs(p[1] - c.g) + std::abs(p[2] - c.b);
 }
 
-bool IsWhite(const std::uint8_t* p) { return p[0] > 250 && p[1] > 250 && p[2] > 250; }
+bool IsWhite(const std::uint8_t* p) {
+  return p[0] > 250 && p[1] > 250 && p[2] > 250;
+}
 
 // A figure with a bit of everything, built the same way every time.
 Figure DemoFigure(int supersample) {
@@ -91,9 +91,9 @@ TEST_CASE("a rendered PNG decodes to the requested size and is not blank") {
       }
     }
     INFO("supersample " << ss << ": " << ink << " non-white, " << blue << " line-blue pixels");
-    CHECK(ink > 10000);                    // axes, text, data
-    CHECK(ink < 640u * 400u / 2);          // still a white-background figure
-    CHECK(blue > 300);                     // the sine curve
+    CHECK(ink > 10000);            // axes, text, data
+    CHECK(ink < 640u * 400u / 2);  // still a white-background figure
+    CHECK(blue > 300);             // the sine curve
   }
 }
 
@@ -241,7 +241,7 @@ TEST_CASE("subplot grids align their plot boxes") {
   CHECK(ax[0]->plot_box().x0 == ax[2]->plot_box().x0);  // same column
   CHECK(ax[0]->plot_box().y0 == ax[1]->plot_box().y0);  // same row
   CHECK(ax[2]->plot_box().y1 == ax[3]->plot_box().y1);
-  CHECK(ax[0]->plot_box().x1 < ax[1]->plot_box().x0);   // no overlap
+  CHECK(ax[0]->plot_box().x1 < ax[1]->plot_box().x0);  // no overlap
   CHECK(ax[0]->plot_box().y1 < ax[2]->plot_box().y0);
 }
 
@@ -368,9 +368,12 @@ TEST_CASE("drawing each command in its pass gives the pixels of drawing everythi
   for (int ss : {1, 2}) {
     Figure f = DemoFigure(ss);
     f.Rect(PixelRect{20, 20, 200, 60}, palette::kRed.WithAlpha(0.5));  // translucent over the title
-    f.Rect(PixelRect{300, 10, 340, 30}, palette::kGreen);               // opaque
-    f.Text(320, 20, "H 8", TextStyle{.size_px = 18.0f, .color = palette::kBlack, .h_align = HAlign::kCenter,
-                                      .v_align = VAlign::kMiddle});      // text over an opaque fill
+    f.Rect(PixelRect{300, 10, 340, 30}, palette::kGreen);              // opaque
+    f.Text(320, 20, "H 8",
+           TextStyle{.size_px = 18.0f,
+                     .color = palette::kBlack,
+                     .h_align = HAlign::kCenter,
+                     .v_align = VAlign::kMiddle});  // text over an opaque fill
     TestRenderer().Render(f);  // leaves its context current, holding the supersampled frame
     const int w = f.width_px() * ss, h = f.height_px() * ss;
     std::vector<std::uint8_t> passes(static_cast<std::size_t>(w) * h * 4), reference(passes.size());

@@ -2,15 +2,14 @@
 // size with content, the paired differences in their own panel, and bad input refused.
 #include "render/sensitivity_figure.h"
 
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "render/color.h"
 #include "render/image.h"
@@ -27,10 +26,22 @@ fr::SensitivityPlot Plot() {
   plot.x_label = "snow → ice position [m]";
   plot.chosen = 175.0;
   plot.risk = 0.1;
-  plot.series.push_back({"lead upper", {150, 175, 200}, {0.2, 0.09, 0.03}, {0.1, 0.04, 0.0}, {0.35, 0.2, 0.12},
-                         {0.11, 0.0, -0.06}, {0.02, 0.0, -0.15}, {0.22, 0.0, 0.01}});
-  plot.series.push_back({"lead mean", {150, 175, 200}, {0.9, 0.84, 0.6}, {0.8, 0.7, 0.45}, {0.96, 0.93, 0.75},
-                         {0.06, 0.0, -0.24}, {-0.03, 0.0, -0.36}, {0.16, 0.0, -0.12}});
+  plot.series.push_back({"lead upper",
+                         {150, 175, 200},
+                         {0.2, 0.09, 0.03},
+                         {0.1, 0.04, 0.0},
+                         {0.35, 0.2, 0.12},
+                         {0.11, 0.0, -0.06},
+                         {0.02, 0.0, -0.15},
+                         {0.22, 0.0, 0.01}});
+  plot.series.push_back({"lead mean",
+                         {150, 175, 200},
+                         {0.9, 0.84, 0.6},
+                         {0.8, 0.7, 0.45},
+                         {0.96, 0.93, 0.75},
+                         {0.06, 0.0, -0.24},
+                         {-0.03, 0.0, -0.36},
+                         {0.16, 0.0, -0.12}});
   return plot;
 }
 
@@ -38,7 +49,8 @@ fr::SensitivityPlot Plot() {
 
 TEST_CASE("sensitivity figure: hit rate against a parameter, two series, chosen value and risk marked") {
   const fr::SensitivityPlot plot = Plot();
-  const fs::path png = fs::temp_directory_path() / ("fasp_sensitivity_" + std::to_string(::getpid()) + ".png");
+  const fs::path png =
+      fs::temp_directory_path() / ("fasp_sensitivity_" + std::to_string(::getpid()) + ".png");
   fr::DrawSensitivityFigure(plot, png);
   const fr::Image img = fr::ReadPng(png);
   CHECK(img.width == 1200);
@@ -46,7 +58,8 @@ TEST_CASE("sensitivity figure: hit rate against a parameter, two series, chosen 
   fs::remove(png);
 }
 
-TEST_CASE("sensitivity figure: the paired differences are drawn in the lower panel, whose range covers them") {
+TEST_CASE(
+    "sensitivity figure: the paired differences are drawn in the lower panel, whose range covers them") {
   fr::SensitivityPlot plot = Plot();
   fr::Figure f = fr::SensitivityFigure(plot);
   fr::Renderer renderer;

@@ -1,11 +1,11 @@
 // Nice ticks (render/ticks.h): 1-2-5 steps, ranges tiny, huge, negative and degenerate.
 #include "render/ticks.h"
 
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <set>
 #include <stdexcept>
+
+#include <catch2/catch.hpp>
 
 using fasp::render::FormatTickValue;
 using fasp::render::MultiplierLabel;
@@ -59,10 +59,9 @@ TEST_CASE("nice ticks on the unit range are 0, 0.2, ..., 1") {
 }
 
 TEST_CASE("nice ticks are sensible for ordinary, tiny, huge and negative ranges") {
-  const double ranges[][2] = {{0.0, 1.0},   {0.0, 100.0},   {-3.0, 7.0},   {0.13, 0.97},
-                              {0.0, 1e-9},  {-5e-10, 5e-10}, {0.0, 1e9},   {-2e5, 7e5},
-                              {-7.3, -2.1}, {-50.0, -10.0}, {12.0, 12.5}, {0.0, 3.0e9},
-                              {1e-3, 2e-3}, {-1e6, -9.9e5}};
+  const double ranges[][2] = {{0.0, 1.0},      {0.0, 100.0}, {-3.0, 7.0},  {0.13, 0.97},  {0.0, 1e-9},
+                              {-5e-10, 5e-10}, {0.0, 1e9},   {-2e5, 7e5},  {-7.3, -2.1},  {-50.0, -10.0},
+                              {12.0, 12.5},    {0.0, 3.0e9}, {1e-3, 2e-3}, {-1e6, -9.9e5}};
   for (const auto& r : ranges) {
     for (int target : {3, 6, 10}) {
       CheckSensible(NiceTicks(r[0], r[1], target), r[0], r[1], target);
@@ -79,8 +78,12 @@ TEST_CASE("tiny and huge ranges use a common power-of-ten multiplier") {
   CHECK(huge.labels.back() == "1.0");
   const TickSet mid = NiceTicks(0.0, 700.0, 6);
   CHECK(mid.exponent == 0);
-  CHECK(MultiplierLabel(-9) == "\xC3\x97" "10\xE2\x81\xBB\xE2\x81\xB9");  // ×10⁻⁹
-  CHECK(MultiplierLabel(3) == "\xC3\x97" "10\xC2\xB3");                   // ×10³
+  CHECK(MultiplierLabel(-9) ==
+        "\xC3\x97"
+        "10\xE2\x81\xBB\xE2\x81\xB9");  // ×10⁻⁹
+  CHECK(MultiplierLabel(3) ==
+        "\xC3\x97"
+        "10\xC2\xB3");  // ×10³
 }
 
 TEST_CASE("negative tick labels use a minus sign and zero is never negative") {
@@ -95,7 +98,9 @@ TEST_CASE("negative tick labels use a minus sign and zero is never negative") {
   }
   CHECK(saw_zero);
   CHECK(FormatTickValue(-1e-17, 2) == "0.00");
-  CHECK(FormatTickValue(-2.5, 1) == "\xE2\x88\x92" "2.5");
+  CHECK(FormatTickValue(-2.5, 1) ==
+        "\xE2\x88\x92"
+        "2.5");
 }
 
 TEST_CASE("a zero-width range is widened around its value") {

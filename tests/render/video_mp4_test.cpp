@@ -5,21 +5,20 @@
 // (SKIP_REGULAR_EXPRESSION in tests/render/CMakeLists.txt), never as passed.
 #include "render/video_mp4.h"
 
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "gp/friction_field.h"
 #include "render/image.h"
@@ -82,15 +81,18 @@ std::vector<char> FileBytes(const fs::path& p) {
 Image Bar(int w, int h, int k) {
   Image img{w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w) * h * 3, 255)};
   for (int y = h / 4; y < h / 2; ++y) {
-    for (int x = (k * 5) % w; x < std::min(w, (k * 5) % w + 16); ++x) img.rgb[3 * (static_cast<std::size_t>(y) * w + x)] = 0;
+    for (int x = (k * 5) % w; x < std::min(w, (k * 5) % w + 16); ++x)
+      img.rgb[3 * (static_cast<std::size_t>(y) * w + x)] = 0;
   }
   return img;
 }
 
 std::map<std::string, std::string> Probe(const fs::path& mp4) {
-  const std::string cmd = "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
-                          "stream=codec_name,width,height,nb_read_frames,duration,pix_fmt,r_frame_rate "
-                          "-of default=noprint_wrappers=1 '" + mp4.string() + "' 2>&1";
+  const std::string cmd =
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+      "stream=codec_name,width,height,nb_read_frames,duration,pix_fmt,r_frame_rate "
+      "-of default=noprint_wrappers=1 '" +
+      mp4.string() + "' 2>&1";
   std::unique_ptr<FILE, int (*)(FILE*)> p(popen(cmd.c_str(), "r"), pclose);
   std::map<std::string, std::string> kv;
   REQUIRE(p);
@@ -187,7 +189,8 @@ TEST_CASE("frames streamed from memory make the same kind of MP4, with the count
 TEST_CASE("a run's video from WriteRunFrames has one frame per PNG and the same bytes for any job count") {
   if (!HaveFfmpegAndFfprobe()) return;
   using namespace fasp;
-  sim::ScenarioSet set = sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "aeb_damp_asphalt.toml");
+  sim::ScenarioSet set =
+      sim::LoadScenarioFile(fs::path(FASP_SOURCE_DIR) / "assets" / "scenarios" / "aeb_damp_asphalt.toml");
   sim::Scenario sc = set.base;
   sc.solver = "fast";
   gp::FrictionField field(sc.friction);

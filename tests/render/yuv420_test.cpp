@@ -1,15 +1,15 @@
 // RGB → yuv420p (render/yuv420_internal.h) against the BT.709 equations evaluated in double
 // precision, pixel by pixel and per 2×2 block, the primaries' textbook values, and the
 // black padding of odd sizes.
-#include "render/yuv420_internal.h"
-
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <utility>
 #include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "render/yuv420_internal.h"
 
 namespace {
 
@@ -32,8 +32,10 @@ TEST_CASE("yuv420p of pure colours has BT.709's limited-range values") {
     int y, cb, cr;
   };
   // Y = 16 + 219 l, Cb = 128 + 112 (B − l)/(1 − Kb), Cr = 128 + 112 (R − l)/(1 − Kr).
-  const Case cases[] = {{0, 0, 0, 16, 128, 128},     {255, 255, 255, 235, 128, 128},
-                        {255, 0, 0, 63, 102, 240},   {0, 255, 0, 173, 42, 26},
+  const Case cases[] = {{0, 0, 0, 16, 128, 128},
+                        {255, 255, 255, 235, 128, 128},
+                        {255, 0, 0, 63, 102, 240},
+                        {0, 255, 0, 173, 42, 26},
                         {0, 0, 255, 32, 240, 118}};
   for (const Case& c : cases) {
     std::vector<std::uint8_t> rgb;
@@ -83,7 +85,8 @@ TEST_CASE("yuv420p of a random frame is within rounding of the double-precision 
         }
       double y, cb, cr;
       Reference(R, G, B, &y, &cb, &cr);
-      worst_c = std::max({worst_c, std::fabs(cbp[r * (W / 2) + c] - cb), std::fabs(crp[r * (W / 2) + c] - cr)});
+      worst_c =
+          std::max({worst_c, std::fabs(cbp[r * (W / 2) + c] - cb), std::fabs(crp[r * (W / 2) + c] - cr)});
     }
   }
   CHECK(worst_c <= 0.51);

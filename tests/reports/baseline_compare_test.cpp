@@ -2,13 +2,12 @@
 // against hand-computed values, an unchanged run shows no change at all, a shifted hit
 // rate or mean beyond MC error is flagged (and one within it is not), rows on one side
 // only are listed, and the first screen of a reduced run says so with its intervals.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <string>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "report_fixture.h"
@@ -40,8 +39,8 @@ void SetRow(const fs::path& dir, const std::string& table, const std::string& ro
     sum_speed += v;
     if (hit) sum_impact += imp;
     char line[256];
-    std::snprintf(line, sizeof line, "%d,%d,0.6,0.62,%d,%.6f,%s,,0.67,0.95,2.7,0,0\n", k, 1000 + k, hit ? 1 : 0, v,
-                  hit ? std::to_string(imp).c_str() : "");
+    std::snprintf(line, sizeof line, "%d,%d,0.6,0.62,%d,%.6f,%s,,0.67,0.95,2.7,0,0\n", k, 1000 + k,
+                  hit ? 1 : 0, v, hit ? std::to_string(imp).c_str() : "");
     csv += line;
   }
   WriteFile(dir / table / row_dir / "runs.csv", csv);
@@ -67,9 +66,15 @@ void SetRow(const fs::path& dir, const std::string& table, const std::string& ro
   WriteFile(tf, t.dump(2) + "\n");
 }
 
-double Speed60(int k) { return 60.0 + 0.5 * ((k * 7) % 11 - 5); }  // mean 60, sd ≈ 1.6
-double Speed60b(int k) { return 60.0 + 0.5 * ((k * 3) % 11 - 5); }  // same values, other order
-double Speed62(int k) { return 62.0 + 0.5 * ((k * 7) % 11 - 5); }
+double Speed60(int k) {
+  return 60.0 + 0.5 * ((k * 7) % 11 - 5);
+}  // mean 60, sd ≈ 1.6
+double Speed60b(int k) {
+  return 60.0 + 0.5 * ((k * 3) % 11 - 5);
+}  // same values, other order
+double Speed62(int k) {
+  return 62.0 + 0.5 * ((k * 7) % 11 - 5);
+}
 
 /// Fixture with 100 runs per row and full runs.csv files for table1.
 void WriteFullFixture(const fs::path& dir) {
@@ -104,8 +109,8 @@ TEST_CASE("two-proportion z and difference-of-means z equal hand-computed values
   // p1 = 0.3, p2 = 0.5, pooled 0.4: se = sqrt(0.4·0.6·(1/100 + 1/100)) = 0.0692820.
   CHECK(TwoProportionZ(30, 100, 50, 100) == Approx(-0.2 / std::sqrt(0.24 * 0.02)).epsilon(1e-12));
   CHECK(TwoProportionZ(50, 100, 30, 100) == Approx(2.886751345948129).epsilon(1e-12));
-  CHECK(TwoProportionZ(0, 50, 0, 1000) == 0.0);   // equal rates: no change
-  CHECK(TwoProportionZ(7, 70, 10, 100) == 0.0);   // equal rates at other n
+  CHECK(TwoProportionZ(0, 50, 0, 1000) == 0.0);  // equal rates: no change
+  CHECK(TwoProportionZ(7, 70, 10, 100) == 0.0);  // equal rates at other n
   CHECK_THROWS_AS(TwoProportionZ(5, 4, 0, 1), std::invalid_argument);
   // Means: (10 − 9)/sqrt(4/100 + 9/400) = 1/0.25 = 4.
   const SampleStats a{100, 10.0, 2.0}, b{400, 9.0, 3.0};
@@ -138,8 +143,8 @@ TEST_CASE("runs.csv samples: mean and sample standard deviation per metric, impa
   CHECK(acc.at("pre_braking_gap_m_mean").n == 0);  // empty cells: not applicable
   CHECK(acc.at("relative_impact_speed_kph_mean").mean == Approx(12.0));
   WriteFile(tmp.path() / "bad.csv", std::string(kHeader) + "0,1,0.6,0.6,1,fast,10,,0.6,1,2,0,0\n");
-  CHECK_THROWS_WITH(ReadRowSamples(tmp.path() / "bad.csv", "aeb"), Catch::Contains("bad.csv:2") &&
-                                                                      Catch::Contains("'fast' is not a number"));
+  CHECK_THROWS_WITH(ReadRowSamples(tmp.path() / "bad.csv", "aeb"),
+                    Catch::Contains("bad.csv:2") && Catch::Contains("'fast' is not a number"));
   WriteFile(tmp.path() / "short.csv", std::string(kHeader) + "0,1,0.6\n");
   CHECK_THROWS_WITH(ReadRowSamples(tmp.path() / "short.csv", "aeb"), Catch::Contains("short.csv:2"));
 }
@@ -148,7 +153,8 @@ TEST_CASE("an unchanged run compared with itself shows no change at all") {
   TempDir tmp("baseline_same");
   WriteFullFixture(tmp.path() / "new");
   WriteFullFixture(tmp.path() / "old");
-  const Comparison c = CompareWithBaseline(ReadReportInputs(tmp.path() / "new"), ReadReportInputs(tmp.path() / "old"));
+  const Comparison c =
+      CompareWithBaseline(ReadReportInputs(tmp.path() / "new"), ReadReportInputs(tmp.path() / "old"));
   CHECK(c.compared_rows == 7);
   CHECK(c.changed_rows == 0);
   CHECK(c.changed_cells == 0);
@@ -163,7 +169,8 @@ TEST_CASE("an unchanged run compared with itself shows no change at all") {
     }
   }
   const std::string html = BuildAndRead(tmp.path() / "new", tmp.path() / "old", tmp.path() / "report");
-  CHECK(html.find("0 rows changed beyond MC error (|z| &gt; 3.0 in 0 cells) of 7 compared with the baseline.") !=
+  CHECK(html.find(
+            "0 rows changed beyond MC error (|z| &gt; 3.0 in 0 cells) of 7 compared with the baseline.") !=
         std::string::npos);
   CHECK(html.find("baseline-summary same") != std::string::npos);
   CHECK(html.find("<section id=\"baseline\">") != std::string::npos);
@@ -181,7 +188,8 @@ TEST_CASE("a hit rate or a mean moved beyond MC error is flagged, a move within 
   SetRow(tmp.path() / "old", "table1", "risk-50", 100, 45, Speed62);
   // risk 1 %: the same speeds in another order: same mean and sd, z = 0 (not identical bytes).
   SetRow(tmp.path() / "old", "table1", "risk-1", 100, 1, Speed60b);
-  const Comparison c = CompareWithBaseline(ReadReportInputs(tmp.path() / "new"), ReadReportInputs(tmp.path() / "old"));
+  const Comparison c =
+      CompareWithBaseline(ReadReportInputs(tmp.path() / "new"), ReadReportInputs(tmp.path() / "old"));
   CHECK(c.changed_rows == 2);
   const CellCompare& h10 = Cell(c, "risk 10 %", "hit_rate");
   CHECK(h10.changed);

@@ -7,13 +7,13 @@
 // inside their boxes; the screenshots must be real pictures.
 // A report with a deleted figure must be caught by the same check (the check can fail).
 // The screenshots stay in <build>/tests/reports/browser/ for a person to look at.
-#include <sys/wait.h>
-
-#include <catch2/catch.hpp>
 #include <cstdlib>
 #include <regex>
 #include <set>
 #include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
 
 #include "report_fixture.h"
 #include "reports/report.h"
@@ -54,8 +54,8 @@ BrowserRun OpenInChromium(const fs::path& page, const std::string& window, const
   std::string cmd = "timeout 120 '" + std::string(kChromium) +
                     "' --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                     " --disable-background-networking --disable-component-update --disable-sync"
-                    " --user-data-dir='" + profile.string() + "' --window-size=" + window +
-                    " --virtual-time-budget=5000 --dump-dom";
+                    " --user-data-dir='" +
+                    profile.string() + "' --window-size=" + window + " --virtual-time-budget=5000 --dump-dom";
   if (!png.empty()) cmd += " --screenshot='" + png.string() + "'";
   cmd += " 'file://" + fs::absolute(page).string() + "' > '" + dom.string() + "' 2> '" + log.string() + "'";
   BrowserRun r;
@@ -111,7 +111,8 @@ PngInfo InspectPng(const fs::path& file) {
 
 TEST_CASE("the report renders in headless Chromium with every image loaded", "[browser]") {
   if (!fs::exists(kChromium)) {
-    WARN("SKIPPED: " << kChromium << " is not installed (scripts/install-deps.sh installs Debian's chromium)");
+    WARN("SKIPPED: " << kChromium
+                     << " is not installed (scripts/install-deps.sh installs Debian's chromium)");
     return;
   }
   const fs::path work = fs::path(FASP_REPORTS_TEST_OUTPUT_DIR) / "browser";

@@ -1,13 +1,12 @@
 // "Calibration across roads" report section: counts, verdict badges, the paper
 // scheme beside ours, and honest notes for a missing or corrupt calibration.json.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <vector>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "reports/calibration_section_internal.h"
 #include "results/run_record.h"
@@ -17,9 +16,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Row(const std::string& road, double risk, int hits, bool holds, const char* model, int runs = 1000) {
+std::string Row(const std::string& road, double risk, int hits, bool holds, const char* model,
+                int runs = 1000) {
   std::ostringstream o;
-  o << "{\"road\":\"" << road << "\",\"name\":\"n\",\"label\":\"risk " << risk * 100 << " %\",\"mode\":\"aeb\","
+  o << "{\"road\":\"" << road << "\",\"name\":\"n\",\"label\":\"risk " << risk * 100
+    << " %\",\"mode\":\"aeb\","
     << "\"spatially_uniform\":false,\"braking_model\":\"" << model << "\",\"risk\":" << risk
     << ",\"runs\":" << runs << ",\"hits\":" << hits << ",\"hit_rate\":" << hits / static_cast<double>(runs)
     << ",\"hit_rate_ci95\":[0.01,0.2],\"upper_tolerance\":0.13,\"holds\":" << (holds ? "true" : "false")
@@ -51,10 +52,11 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   fs::create_directories(d / "calibration");
   fs::create_directories(d / "calibration_paper");
   std::ofstream(d / "calibration" / "calibration.json")
-      << "{\"rows\":[" << Row("road_a", 0.1, 95, true, "abs") << "," << Row("road_b", 0.1, 120, true, "abs") << "]}";
-  std::ofstream(d / "calibration_paper" / "calibration.json")
-      << "{\"rows\":[" << Row("road_a", 0.1, 180, false, "paper") << "," << Row("road_b", 0.1, 110, true, "paper")
+      << "{\"rows\":[" << Row("road_a", 0.1, 95, true, "abs") << "," << Row("road_b", 0.1, 120, true, "abs")
       << "]}";
+  std::ofstream(d / "calibration_paper" / "calibration.json")
+      << "{\"rows\":[" << Row("road_a", 0.1, 180, false, "paper") << ","
+      << Row("road_b", 0.1, 110, true, "paper") << "]}";
   const std::string html = Render(d);
   CHECK(html.find("<section id=\"calibration\">") != std::string::npos);
   CHECK(html.find("2 of 2 rows hold") != std::string::npos);
@@ -64,9 +66,11 @@ TEST_CASE("calibration section counts rows that hold and shows the paper scheme 
   CHECK(html.find("badge exceeded") != std::string::npos);
   // Pooled: 215 hits in 2,000 runs at 10 % is 10.75 %, below 10 % + 3·√(0.09/2000) = 12.01 %.
   // (no runs.csv here: independence assumed, and said so)
-  CHECK(html.find("<td>aeb</td><td>10 %</td><td>2</td><td>2000</td><td>215</td><td>– <span class=\"muted\">(runs.csv "
-                  "not found: independence assumed)</span></td><td>10.75 % <span class=\"badge met\">holds") !=
-        std::string::npos);
+  CHECK(
+      html.find(
+          "<td>aeb</td><td>10 %</td><td>2</td><td>2000</td><td>215</td><td>– <span class=\"muted\">(runs.csv "
+          "not found: independence assumed)</span></td><td>10.75 % <span class=\"badge met\">holds") !=
+      std::string::npos);
   CHECK(html.find("12.01 %") != std::string::npos);
   fasp::reports::ReportInputs in;
   in.source_dir = d;
@@ -85,7 +89,8 @@ TEST_CASE("calibration section flags a pool above α + 3σ even when every row h
   WriteRows(d, rows);
   const std::string html = Render(d);
   CHECK(html.find("<td>5000</td><td>75</td><td>– <span class=\"muted\">(runs.csv not found: independence "
-                  "assumed)</span></td><td>1.50 % <span class=\"badge exceeded\">above risk") != std::string::npos);
+                  "assumed)</span></td><td>1.50 % <span class=\"badge exceeded\">above risk") !=
+        std::string::npos);
   CHECK(html.find("1.42 %") != std::string::npos);
 }
 

@@ -2,16 +2,14 @@
 // tables (every row, its numbers and verdict, text from files escaped so that it stays in its
 // cell), and verdicts.xml validated against the JUnit schema GitLab and Jenkins read
 // (tests/reports/junit.xsd, with xmllint from libxml2-utils) and checked case by case.
-#include <catch2/catch.hpp>
-
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <map>
 #include <regex>
 #include <string>
+#include <sys/wait.h>
 #include <vector>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "report_fixture.h"
@@ -87,13 +85,26 @@ void WriteCalibration(const fs::path& dir) {
   } roads[] = {{"aeb_01", 1, true}, {"aeb_02", 2, true}, {"acc_01", 9, false}};
   for (const auto& r : roads) {
     const bool acc = std::string(r.road).rfind("acc", 0) == 0;
-    rows.push_back({{"road", r.road},        {"name", r.road},          {"label", "risk 10 %"},
-                    {"mode", acc ? "acc" : "aeb"}, {"spatially_uniform", false}, {"braking_model", "abs_tight"},
-                    {"risk", 0.1},           {"runs", 20},              {"hits", r.hits},
-                    {"hit_rate", r.hits / 20.0}, {"hit_rate_ci95", {0.01, 0.6}}, {"upper_tolerance", 0.3012},
-                    {"holds", r.holds},      {"too_conservative", false}, {"friction_events", r.hits},
-                    {"hits_friction", r.hits}, {"hits_controller", 0},  {"pre_braking", 50.0},
-                    {"solver_failures", 0},  {"fallback_steps", 0}});
+    rows.push_back({{"road", r.road},
+                    {"name", r.road},
+                    {"label", "risk 10 %"},
+                    {"mode", acc ? "acc" : "aeb"},
+                    {"spatially_uniform", false},
+                    {"braking_model", "abs_tight"},
+                    {"risk", 0.1},
+                    {"runs", 20},
+                    {"hits", r.hits},
+                    {"hit_rate", r.hits / 20.0},
+                    {"hit_rate_ci95", {0.01, 0.6}},
+                    {"upper_tolerance", 0.3012},
+                    {"holds", r.holds},
+                    {"too_conservative", false},
+                    {"friction_events", r.hits},
+                    {"hits_friction", r.hits},
+                    {"hits_controller", 0},
+                    {"pre_braking", 50.0},
+                    {"solver_failures", 0},
+                    {"fallback_steps", 0}});
   }
   WriteFile(dir / "calibration" / "calibration.json",
             json({{"rows", rows}, {"rows_total", 3}, {"rows_holding", 2}}).dump(2) + "\n");
@@ -139,7 +150,8 @@ int Run(const std::string& command) {
 
 }  // namespace
 
-TEST_CASE("summary.md reads back as Markdown tables with every verdict row, calibration pool and baseline change") {
+TEST_CASE(
+    "summary.md reads back as Markdown tables with every verdict row, calibration pool and baseline change") {
   TempDir tmp("ci_md");
   const fs::path in = tmp.path() / "in", base = tmp.path() / "base";
   FixtureOptions fo;
@@ -177,7 +189,8 @@ TEST_CASE("summary.md reads back as Markdown tables with every verdict row, cali
       const std::string label = r["label"];
       REQUIRE(by_label.count(label));
       const auto& row = by_label[label];
-      CHECK(row[4] == std::to_string(r["summary"]["hits"].get<int>()) + " / " + std::to_string(r["summary"]["runs"].get<int>()));
+      CHECK(row[4] == std::to_string(r["summary"]["hits"].get<int>()) + " / " +
+                          std::to_string(r["summary"]["runs"].get<int>()));
     }
   }
   CHECK(v.rows.size() == fixture_rows);
@@ -231,8 +244,10 @@ TEST_CASE("verdicts.xml is valid JUnit with one failed case per exceeded row, ca
   const std::string xsd = std::string(FASP_SOURCE_DIR) + "/tests/reports/junit.xsd";
   CHECK(Run("xmllint --noout --schema '" + xsd + "' '" + xml.string() + "' 2>/dev/null") == 0);
   // The schema does reject what is not JUnit (else the check above proves nothing).
-  WriteFile(tmp.path() / "bad.xml", "<testsuites><testsuite name=\"x\"><testcase/></testsuite></testsuites>\n");
-  CHECK(Run("xmllint --noout --schema '" + xsd + "' '" + (tmp.path() / "bad.xml").string() + "' 2>/dev/null") != 0);
+  WriteFile(tmp.path() / "bad.xml",
+            "<testsuites><testsuite name=\"x\"><testcase/></testsuite></testsuites>\n");
+  CHECK(Run("xmllint --noout --schema '" + xsd + "' '" + (tmp.path() / "bad.xml").string() +
+            "' 2>/dev/null") != 0);
 
   // Case by case: the fixture's rows (3 + 2 + 2 + ...), the three roads and two pools.
   std::size_t verdict_rows = 0, exceeded = 0;
@@ -244,7 +259,8 @@ TEST_CASE("verdicts.xml is valid JUnit with one failed case per exceeded row, ca
       const int hits = r["summary"]["hits"].get<int>(), n = r["summary"]["runs"].get<int>();
       // Wilson lower bound > α: exceeded (the report's rule), recomputed here.
       const double z = 1.959963984540054, p = static_cast<double>(hits) / n;
-      const double lo = (p + z * z / (2.0 * n) - z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n))) / (1 + z * z / n);
+      const double lo =
+          (p + z * z / (2.0 * n) - z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n))) / (1 + z * z / n);
       exceeded += lo > lo_needed;
     }
   }
@@ -262,6 +278,6 @@ TEST_CASE("verdicts.xml is valid JUnit with one failed case per exceeded row, ca
   CHECK(text.find("classname=\"fasp.calibration.acc_01\" name=\"risk 10 %\"") != std::string::npos);
   // Text from files is escaped, not markup: an XML reader gets the label back as written.
   CHECK(text.find("<50>") == std::string::npos);
-  CHECK(Run("test \"$(xmllint --xpath 'string(//testcase[@classname=\"fasp.table1\"][3]/@name)' '" + xml.string() +
-            "')\" = 'risk <50> & \"more\"'") == 0);
+  CHECK(Run("test \"$(xmllint --xpath 'string(//testcase[@classname=\"fasp.table1\"][3]/@name)' '" +
+            xml.string() + "')\" = 'risk <50> & \"more\"'") == 0);
 }

@@ -1,12 +1,11 @@
 // "When the road-surface class is wrong" report section: absent without the study (other
 // reports unchanged), the rows and the counts of rows that hold, a note for a corrupt file.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "reports/misclass_section_internal.h"
 
@@ -36,12 +35,13 @@ std::string RenderMisclass(const fs::path& dir) {
 
 std::string Row(const char* model, bool holds, int hits) {
   std::ostringstream o;
-  o << "{\"alternatives\":\"20 % 0.1–0.3\",\"spatially_uniform\":true,\"risk\":0.1,\"prior_model\":\"" << model
-    << "\",\"estimation\":false,\"initial_speed_mps\":16.6667,\"runs\":1000,\"hits\":" << hits
-    << ",\"hit_rate\":" << hits / 1000.0 << ",\"ci95_low\":0.07,\"ci95_high\":0.3,\"holds_risk_3sigma\":"
-    << (holds ? "true" : "false")
+  o << "{\"alternatives\":\"20 % 0.1–0.3\",\"spatially_uniform\":true,\"risk\":0.1,\"prior_model\":\""
+    << model << "\",\"estimation\":false,\"initial_speed_mps\":16.6667,\"runs\":1000,\"hits\":" << hits
+    << ",\"hit_rate\":" << hits / 1000.0
+    << ",\"ci95_low\":0.07,\"ci95_high\":0.3,\"holds_risk_3sigma\":" << (holds ? "true" : "false")
     << ",\"misclassified_runs\":212,\"misclassified_hits\":93,\"pre_braking_speed_mps\":10.7,"
-       "\"pre_braking_speed_correct_mps\":10.75,\"pre_braking_speed_misclassified_mps\":null,\"fallback_steps\":0}";
+       "\"pre_braking_speed_correct_mps\":10.75,\"pre_braking_speed_misclassified_mps\":null,\"fallback_"
+       "steps\":0}";
   return o.str();
 }
 
@@ -52,8 +52,8 @@ TEST_CASE("misclassification section: nothing without the study, rows and counts
   CHECK(RenderMisclass(d).empty());
   CHECK(fasp::reports::internal::MisclassFiles(InputsAt(d)).empty());
   fs::create_directories(d / "misclass");
-  std::ofstream(d / "misclass" / "misclass.json") << "[" << Row("stated", false, 266) << "," << Row("mixture", true, 93)
-                                                  << "]";
+  std::ofstream(d / "misclass" / "misclass.json")
+      << "[" << Row("stated", false, 266) << "," << Row("mixture", true, 93) << "]";
   const std::string html = RenderMisclass(d);
   CHECK_THAT(html, Catch::Contains("<section id=\"misclassification\">"));
   CHECK_THAT(html, Catch::Contains("26.60 %"));

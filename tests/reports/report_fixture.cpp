@@ -1,8 +1,6 @@
 // Writes the report-test fixture (see report_fixture.h).
 #include "report_fixture.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +10,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmissing-field-initializers"
@@ -169,45 +168,125 @@ void WriteTable(const fs::path& dir, const std::string& name, const std::string&
 void WriteFixture(const fs::path& dir, const FixtureOptions& o) {
   fs::create_directories(dir);
   const int n = o.runs;
-  const json aeb_params = {{"scenario.mode", "aeb"}, {"controller.risk", 0.1}, {"controller.horizon_m", 10.0},
-                           {"controller.intervals", 20}, {"friction.lower", 0.6}, {"friction.upper", 1.0},
-                           {"friction.spatially_uniform", true}, {"aeb.braking_start_m", 50.0},
-                           {"aeb.stop_at_m", 80.0}, {"controller.solver", "ipopt"}};
-  const json acc_params = {{"scenario.mode", "acc"}, {"controller.risk", 0.1}, {"controller.kind", "mpc"},
-                           {"camera.confidence_at_view", 1.0}, {"acc.occlusion", false},
-                           {"acc.lead_friction", "upper"}, {"acc.initial_gap_m", 50.0},
-                           {"friction.lower", 0.3}, {"friction.upper", 0.5}, {"controller.actuator_buffer", false}};
-  WriteTable(dir / "table1", "table1", o.table1_title, {"controller.risk"},
-             {{"risk 1 %", "risk-1", {{"controller.risk", 0.01}}, "aeb", "mpc", 0, 0.01, 57.9, 0, 0.56, 0, 0, {}},
-              {"risk 10 %", "risk-10", {{"controller.risk", 0.10}}, "aeb", "mpc", 1, 0.10, 60.8, 12.9, 0.67, 0, 0, {}},
-              {"risk 50 %", "risk-50", {{"controller.risk", 0.50}}, "aeb", "mpc", 3, 0.50, 64.1, 15.2, 0.80, 0, 0, {}}},
-             n, aeb_params, "[scenario]\nname = \"" + o.table1_title + "\"\nmode = \"aeb\"\n\n[controller]\nrisk = 0.10\n");
+  const json aeb_params = {{"scenario.mode", "aeb"},
+                           {"controller.risk", 0.1},
+                           {"controller.horizon_m", 10.0},
+                           {"controller.intervals", 20},
+                           {"friction.lower", 0.6},
+                           {"friction.upper", 1.0},
+                           {"friction.spatially_uniform", true},
+                           {"aeb.braking_start_m", 50.0},
+                           {"aeb.stop_at_m", 80.0},
+                           {"controller.solver", "ipopt"}};
+  const json acc_params = {{"scenario.mode", "acc"},    {"controller.risk", 0.1},
+                           {"controller.kind", "mpc"},  {"camera.confidence_at_view", 1.0},
+                           {"acc.occlusion", false},    {"acc.lead_friction", "upper"},
+                           {"acc.initial_gap_m", 50.0}, {"friction.lower", 0.3},
+                           {"friction.upper", 0.5},     {"controller.actuator_buffer", false}};
+  WriteTable(
+      dir / "table1", "table1", o.table1_title, {"controller.risk"},
+      {{"risk 1 %", "risk-1", {{"controller.risk", 0.01}}, "aeb", "mpc", 0, 0.01, 57.9, 0, 0.56, 0, 0, {}},
+       {"risk 10 %",
+        "risk-10",
+        {{"controller.risk", 0.10}},
+        "aeb",
+        "mpc",
+        1,
+        0.10,
+        60.8,
+        12.9,
+        0.67,
+        0,
+        0,
+        {}},
+       {"risk 50 %",
+        "risk-50",
+        {{"controller.risk", 0.50}},
+        "aeb",
+        "mpc",
+        3,
+        0.50,
+        64.1,
+        15.2,
+        0.80,
+        0,
+        0,
+        {}}},
+      n, aeb_params,
+      "[scenario]\nname = \"" + o.table1_title + "\"\nmode = \"aeb\"\n\n[controller]\nrisk = 0.10\n");
   WriteTable(dir / "table2", "table2", "Table II: ACC snow to ice, three factors",
              {"camera.confidence_at_view", "acc.occlusion", "acc.lead_friction"},
-             {{"camera 100 % · not occluded · lead upper", "camera-100-not-occluded-lead-upper",
+             {{"camera 100 % · not occluded · lead upper",
+               "camera-100-not-occluded-lead-upper",
                {{"camera.confidence_at_view", 1.0}, {"acc.occlusion", false}, {"acc.lead_friction", "upper"}},
-               "acc", "mpc", 2, 0.10, 0, 0, 0.27, 33.9, 7.8, {}},
-              {"camera 100 % · not occluded · lead mean", "camera-100-not-occluded-lead-mean",
+               "acc",
+               "mpc",
+               2,
+               0.10,
+               0,
+               0,
+               0.27,
+               33.9,
+               7.8,
+               {}},
+              {"camera 100 % · not occluded · lead mean",
+               "camera-100-not-occluded-lead-mean",
                {{"camera.confidence_at_view", 1.0}, {"acc.occlusion", false}, {"acc.lead_friction", "mean"}},
-               "acc", "mpc", 17, 0.10, 0, 0, 0.27, 28.4, 15.6, {}}},
+               "acc",
+               "mpc",
+               17,
+               0.10,
+               0,
+               0,
+               0.27,
+               28.4,
+               15.6,
+               {}}},
              n, acc_params, "[scenario]\nname = \"Table II\"\nmode = \"acc\"\n");
   WriteTable(dir / "table4", "table4", "Table IV: CC-MPC vs. RSS baseline", {"controller.kind"},
-             {{"CC-MPC", "cc-mpc", {{"controller.kind", "mpc"}}, "acc", "mpc", 1, 0.10, 0, 0, 0.27, 34.6, 7.1,
+             {{"CC-MPC",
+               "cc-mpc",
+               {{"controller.kind", "mpc"}},
+               "acc",
+               "mpc",
+               1,
+               0.10,
+               0,
+               0,
+               0.27,
+               34.6,
+               7.1,
                {{"controller.actuator_buffer", true}}},
-              {"baseline", "baseline", {{"controller.kind", "rss_baseline"}}, "acc", "rss_baseline", 0, 0.10, 0, 0,
-               0.27, 36.3, 0, {{"controller.actuator_buffer", true}}}},
+              {"baseline",
+               "baseline",
+               {{"controller.kind", "rss_baseline"}},
+               "acc",
+               "rss_baseline",
+               0,
+               0.10,
+               0,
+               0,
+               0.27,
+               36.3,
+               0,
+               {{"controller.actuator_buffer", true}}}},
              n, acc_params, "[scenario]\nname = \"Table IV\"\nmode = \"acc\"\n");
   if (o.figures) {
     WritePng(dir / "figures" / "fig3_aeb_run.png", 480, 270, 1);
     WritePng(dir / "figures" / "fig4_acc_run.png", 480, 270, 4);
     const json figs = json::array(
-        {{{"file", "fig3_aeb_run.png"}, {"title", "AEB run that misses the target speed"},
+        {{{"file", "fig3_aeb_run.png"},
+          {"title", "AEB run that misses the target speed"},
           {"caption", "Speed, friction and acceleration along the road; MPC predictions every 10 m."},
           {"source", {{"table", "table1"}, {"row", "risk 10 %"}, {"seed", 1}, {"run_index", 0}}}},
-         {{"file", "fig4_acc_run.png"}, {"title", "ACC run on snow to ice"},
+         {{"file", "fig4_acc_run.png"},
+          {"title", "ACC run on snow to ice"},
           {"caption", "Friction envelopes, GP posterior and the ego/lead states at five positions."},
-          {"source", {{"table", "table2"}, {"row", "camera 100 % · not occluded · lead upper"}, {"seed", 1},
-                      {"run_index", 3}}}}});
+          {"source",
+           {{"table", "table2"},
+            {"row", "camera 100 % · not occluded · lead upper"},
+            {"seed", 1},
+            {"run_index", 3}}}}});
     WriteFile(dir / "figures" / "figures.json", figs.dump(2) + "\n");
   }
   if (o.frames) {
@@ -217,14 +296,24 @@ void WriteFixture(const fs::path& dir, const FixtureOptions& o) {
       std::snprintf(name, sizeof name, "frame_%05d.png", k);
       WritePng(dir / "frames" / "aeb_hit" / name, 320, 180, k);
     }
-    const json meta = {{"title", "AEB hit, risk 10 %"}, {"caption", "Bird's-eye view of the braking run."},
-                       {"fps", 30}, {"count", count}, {"width", 320}, {"height", 180},
-                       {"source", {{"table", "table1"}, {"row", "risk 10 %"}, {"seed", 1}, {"run_index", 0}}}};
+    const json meta = {
+        {"title", "AEB hit, risk 10 %"},
+        {"caption", "Bird's-eye view of the braking run."},
+        {"fps", 30},
+        {"count", count},
+        {"width", 320},
+        {"height", 180},
+        {"source", {{"table", "table1"}, {"row", "risk 10 %"}, {"seed", 1}, {"run_index", 0}}}};
     WriteFile(dir / "frames" / "aeb_hit" / "frames.json", meta.dump(2) + "\n");
   }
-  const json prov = {{"fasp_version", "0.1.0"}, {"git_commit", "abcdef123456"}, {"date_utc", "2026-12-13T14:00:00Z"},
-                     {"machine", {{"cores", 2}, {"hostname", "ci-runner"}}}, {"seed", 1}, {"runs_per_row", n},
-                     {"solver", "ipopt"}, {"command", "fasp paper --runs " + std::to_string(n) + " --out DIR"},
+  const json prov = {{"fasp_version", "0.1.0"},
+                     {"git_commit", "abcdef123456"},
+                     {"date_utc", "2026-12-13T14:00:00Z"},
+                     {"machine", {{"cores", 2}, {"hostname", "ci-runner"}}},
+                     {"seed", 1},
+                     {"runs_per_row", n},
+                     {"solver", "ipopt"},
+                     {"command", "fasp paper --runs " + std::to_string(n) + " --out DIR"},
                      {"stages", json::array({{{"name", "table1"}, {"wall_time_s", 12.5}},
                                              {{"name", "table2"}, {"wall_time_s", 20.0}},
                                              {{"name", "table4"}, {"wall_time_s", 9.5}},

@@ -1,18 +1,19 @@
 // Tests of the HTML report: content of a report built from a small fixture,
 // links that resolve, escaping of text from files, atomic replacement of index.html under
 // an injected failure and under SIGKILL half-way, and ReportError naming the bad file.
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include "reports/report.h"
 
-#include <catch2/catch.hpp>
 #include <regex>
 #include <set>
 #include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <signal.h>
+#include <unistd.h>
 
 #include "report_fixture.h"
 #include "reports/html_escape.h"
-#include "reports/report.h"
 
 namespace fs = std::filesystem;
 using fasp::reports::BuildReport;
@@ -142,8 +143,8 @@ TEST_CASE("report from a small fixture shows every row, figure, verdict and the 
     CHECK(RowContaining(v, "lead mean<").find("badge exceeded") != std::string::npos);
     CHECK(RowContaining(v, ">baseline<").find("badge met") != std::string::npos);
     // The paper's own verdict for 6.2 % of 1000 at 10 %: [4.9 %, 7.9 %] -> conservative.
-    CHECK(RowContaining(v, ">risk 10 %<").find("6.2 %</td><td class=\"l\"><span class=\"badge conservative\"") !=
-          std::string::npos);
+    CHECK(RowContaining(v, ">risk 10 %<")
+              .find("6.2 %</td><td class=\"l\"><span class=\"badge conservative\"") != std::string::npos);
   }
 
   SECTION("Tables I, II and IV: every row, ours next to the paper's, and the difference") {
@@ -160,20 +161,21 @@ TEST_CASE("report from a small fixture shows every row, figure, verdict and the 
     // risk 10 %: ours 1/20 = 5.0 %, paper 6.2 %, Δ −1.2 pp; pre-braking speed 60.8 vs 60.5.
     const std::string r10 = RowContaining(t1, ">risk 10 %<");
     CHECK(r10.find(">5.0</td><td class=\"paper\">6.2</td><td class=\"diff\">-1.2 pp<") != std::string::npos);
-    CHECK(r10.find(">60.8</td><td class=\"paper\">60.5</td><td class=\"diff\">+0.3 km/h<") != std::string::npos);
+    CHECK(r10.find(">60.8</td><td class=\"paper\">60.5</td><td class=\"diff\">+0.3 km/h<") !=
+          std::string::npos);
     // Paper rows we did not run are listed, not dropped.
     CHECK(t1.find("α_T = 5 % (paper only)") != std::string::npos);
     CHECK(t1.find("α_T = 99 % (paper only)") != std::string::npos);
     CHECK(t2.find("camera 100 % · not occluded · lead upper") != std::string::npos);
-    CHECK(RowContaining(t2, ">camera 100 % · not occluded · lead upper<").find("<td class=\"paper\">10.8</td>") !=
-          std::string::npos);
+    CHECK(RowContaining(t2, ">camera 100 % · not occluded · lead upper<")
+              .find("<td class=\"paper\">10.8</td>") != std::string::npos);
     CHECK(RowContaining(t4, ">CC-MPC<").find("<td class=\"paper\">7.7</td>") != std::string::npos);
     CHECK(RowContaining(t4, ">baseline<").find("<td class=\"paper\">0.6</td>") != std::string::npos);
     // Solver statistics, failures/fallbacks, parameters and the scenario text.
     CHECK(t1.find("Solver failures") != std::string::npos);
     CHECK(t1.find("Fallback reasons") != std::string::npos);
     CHECK(t1.find("<td>2 / 1 / 0 / 0 / 0</td><td>0</td>") != std::string::npos);  // reasons, failed runs
-    CHECK(t1.find("21.50") != std::string::npos);  // solve time median [ms]
+    CHECK(t1.find("21.50") != std::string::npos);                                 // solve time median [ms]
     CHECK(t1.find("aeb.braking_start_m") != std::string::npos);
     CHECK(t1.find("<pre class=\"toml\">[scenario]") != std::string::npos);
     CHECK(t4.find("controller.actuator_buffer") != std::string::npos);
@@ -198,8 +200,8 @@ TEST_CASE("report from a small fixture shows every row, figure, verdict and the 
   SECTION("provenance block") {
     const std::string p = Section(html, "provenance");
     REQUIRE_FALSE(p.empty());
-    for (const char* s : {"abcdef123456", "2026-12-13T14:00:00Z", "2 cores", "ci-runner", "fasp paper --runs 20",
-                          ">table2<", "40.0 %", "50.0 s"}) {
+    for (const char* s : {"abcdef123456", "2026-12-13T14:00:00Z", "2 cores", "ci-runner",
+                          "fasp paper --runs 20", ">table2<", "40.0 %", "50.0 s"}) {
       INFO(s);
       CHECK(p.find(s) != std::string::npos);
     }
@@ -266,15 +268,19 @@ TEST_CASE("text from files is HTML-escaped, in content and in attributes") {
   CHECK(html.find("</script> &") == std::string::npos);
   const std::string escaped = "Damp &lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt; &amp; &#39;co&#39;";
   CHECK(escaped == HtmlEscape(evil));
-  CHECK(Section(html, "tab-table1").find("<h2>Table I — " + escaped + " <span class=\"ref\">§IX</span></h2>") != std::string::npos);
-  CHECK(Section(html, "tab-table1").find("<td class=\"l label\">" + escaped + "</td>") != std::string::npos);  // name
+  CHECK(
+      Section(html, "tab-table1").find("<h2>Table I — " + escaped + " <span class=\"ref\">§IX</span></h2>") !=
+      std::string::npos);
+  CHECK(Section(html, "tab-table1").find("<td class=\"l label\">" + escaped + "</td>") !=
+        std::string::npos);  // name
   CHECK(html.find("alt=\"fig &quot;quoted&quot; &lt;b&gt; &amp; more\"") != std::string::npos);
   CHECK(html.find("<b> & more") == std::string::npos);
   // The scenario file text (which contains the name) is escaped inside <pre> too.
   CHECK(html.find("name = &quot;" + escaped) != std::string::npos);
   // Exactly one <script> element: the report's own viewer script.
   std::size_t scripts = 0;
-  for (std::size_t p = html.find("<script"); p != std::string::npos; p = html.find("<script", p + 1)) ++scripts;
+  for (std::size_t p = html.find("<script"); p != std::string::npos; p = html.find("<script", p + 1))
+    ++scripts;
   CHECK(scripts == 1);
 }
 
@@ -399,8 +405,8 @@ TEST_CASE("a missing or corrupt input fails with ReportError naming the file") {
     std::string t = ReadFile(table);
     t.replace(t.find("\"dir\": \"baseline\""), 17, "\"dir\": \"../table1\"");
     WriteFile(table, t);
-    CHECK(message_of() == table.string() +
-                              ": key 'rows[1].dir': '../table1' is not a relative path inside the folder");
+    CHECK(message_of() ==
+          table.string() + ": key 'rows[1].dir': '../table1' is not a relative path inside the folder");
   }
   SECTION("missing runs.csv, figure and frame") {
     fs::remove(tmp.path() / "table1" / "risk-1" / "runs.csv");
@@ -438,7 +444,8 @@ TEST_CASE("inconsistent inputs are reported as warnings, not hidden") {
   // table.json's copies of the summaries no longer equal the summary.json files.
   CHECK(checks.find("table1/table.json: rows[2].summary differs from") != std::string::npos);
   CHECK(checks.find("table2/table.json: rows[1].summary differs from") != std::string::npos);
-  CHECK(checks.find("row &#39;camera 100 % · not occluded · lead mean&#39; matches no row") != std::string::npos);
+  CHECK(checks.find("row &#39;camera 100 % · not occluded · lead mean&#39; matches no row") !=
+        std::string::npos);
   // The report still uses the Wilson interval recomputed from hits/runs: 3/20 -> [5.2, 36.0].
   CHECK(RowContaining(Section(html, "verdict"), ">risk 50 %<").find("[5.2, 36.0] %") != std::string::npos);
 }
@@ -472,13 +479,15 @@ TEST_CASE("a stage's own runs per row is what its table's rows are checked again
     if (s["name"] == "table4") s["runs_per_row"] = 10;
   }
   WriteFile(prov_file, prov.dump(2));
-  CHECK(Section(BuildAndRead(tmp.path(), tmp.path()), "checks").find("summary.json: runs =") == std::string::npos);
+  CHECK(Section(BuildAndRead(tmp.path(), tmp.path()), "checks").find("summary.json: runs =") ==
+        std::string::npos);
   // A count that matches neither the stage's nor the job's is reported, naming the stage.
   prov["runs_per_row"] = 30;
   WriteFile(prov_file, prov.dump(2));
   const std::string checks3 = Section(BuildAndRead(tmp.path(), tmp.path()), "checks");
-  CHECK(checks3.find("table4/baseline/summary.json: runs = 20 but provenance.json says runs_per_row = 10 for stage "
-                     "table4") != std::string::npos);
+  CHECK(checks3.find(
+            "table4/baseline/summary.json: runs = 20 but provenance.json says runs_per_row = 10 for stage "
+            "table4") != std::string::npos);
 }
 
 TEST_CASE("a table that extends a paper table's name is headed and listed without repeating the reference") {
@@ -497,7 +506,8 @@ TEST_CASE("a table that extends a paper table's name is headed and listed withou
   CHECK(html.find("Table IV — Table IV") == std::string::npos);
   CHECK(html.find("<h2>Table IV — CC-MPC vs. RSS baseline") != std::string::npos);
   // Navigation: the paper table by its reference, the other by the reference and its heading.
-  const std::string nav = html.substr(html.find("<nav class=\"toc\">"), html.find("</nav>") - html.find("<nav class=\"toc\">"));
+  const std::string nav =
+      html.substr(html.find("<nav class=\"toc\">"), html.find("</nav>") - html.find("<nav class=\"toc\">"));
   CHECK(nav.find("\">Table IV</a>") != std::string::npos);
   CHECK(nav.find("\">Table IV · baseline readings</a>") != std::string::npos);
 }

@@ -3,11 +3,10 @@
 // its interval and discordant counts, a "differs" mark exactly where the interval excludes
 // 0, the ordering per value with "not resolved" where its interval contains 0, the figures
 // copied with the report, and an older file without the paired fields.
-#include <catch2/catch.hpp>
-
 #include <filesystem>
 #include <string>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "report_fixture.h"
@@ -35,33 +34,75 @@ Json Point(double value, int runs, int hits, Json vs_chosen) {
 }
 
 Json Sensitivity() {
-  Json vs150 = {{"pairs", 40}, {"both", 4}, {"point_only", 5}, {"chosen_only", 0}, {"neither", 31},
-                {"difference", 0.125}, {"ci95", {0.026, 0.261}},
+  Json vs150 = {{"pairs", 40},
+                {"both", 4},
+                {"point_only", 5},
+                {"chosen_only", 0},
+                {"neither", 31},
+                {"difference", 0.125},
+                {"ci95", {0.026, 0.261}},
                 {"impact_speed_kph", {{"pairs", 4}, {"difference", 6.9}, {"ci95", {4.4, 9.5}}}}};
-  Json vs200 = {{"pairs", 40}, {"both", 1}, {"point_only", 0}, {"chosen_only", 3}, {"neither", 36},
-                {"difference", -0.075}, {"ci95", {-0.199, 0.019}}, {"impact_speed_kph", nullptr}};
+  Json vs200 = {{"pairs", 40},
+                {"both", 1},
+                {"point_only", 0},
+                {"chosen_only", 3},
+                {"neither", 36},
+                {"difference", -0.075},
+                {"ci95", {-0.199, 0.019}},
+                {"impact_speed_kph", nullptr}};
   Json series = Json::array();
-  series.push_back({{"label", "lead upper"},
-                    {"reference", false},
-                    {"points",
-                     {Point(150, 40, 9, vs150), Point(175, 40, 4, nullptr), Point(200, 40, 1, vs200)}}});
+  series.push_back(
+      {{"label", "lead upper"},
+       {"reference", false},
+       {"points", {Point(150, 40, 9, vs150), Point(175, 40, 4, nullptr), Point(200, 40, 1, vs200)}}});
   Json ordering = {{"first", "lead upper"},
                    {"second", "lead mean"},
                    {"points",
-                    {{{"value", 150}, {"pairs", 40}, {"both", 9}, {"first_only", 0}, {"second_only", 29},
-                      {"neither", 2}, {"difference", -0.725}, {"ci95", {-0.83, -0.54}}},
-                     {{"value", 175}, {"pairs", 40}, {"both", 4}, {"first_only", 1}, {"second_only", 2},
-                      {"neither", 33}, {"difference", -0.025}, {"ci95", {-0.12, 0.07}}}}},
+                    {{{"value", 150},
+                      {"pairs", 40},
+                      {"both", 9},
+                      {"first_only", 0},
+                      {"second_only", 29},
+                      {"neither", 2},
+                      {"difference", -0.725},
+                      {"ci95", {-0.83, -0.54}}},
+                     {{"value", 175},
+                      {"pairs", 40},
+                      {"both", 4},
+                      {"first_only", 1},
+                      {"second_only", 2},
+                      {"neither", 33},
+                      {"difference", -0.025},
+                      {"ci95", {-0.12, 0.07}}}}},
                    {"verdict", "below at 150 m; not resolved at 175 m with 40 runs per point"}};
-  Json p = {{"id", "step_position"}, {"name", "snow → ice position"}, {"unit", "m"},
-            {"key", "friction.transitions[0].at_m"}, {"chosen", 175.0}, {"why", "centred"},
-            {"runs_per_point", 40}, {"series", series}, {"ordering", ordering},
-            {"message", "lead upper: paired difference …"}, {"figure", "sensitivity_step_position.png"}};
+  Json p = {{"id", "step_position"},
+            {"name", "snow → ice position"},
+            {"unit", "m"},
+            {"key", "friction.transitions[0].at_m"},
+            {"chosen", 175.0},
+            {"why", "centred"},
+            {"runs_per_point", 40},
+            {"series", series},
+            {"ordering", ordering},
+            {"message", "lead upper: paired difference …"},
+            {"figure", "sensitivity_step_position.png"}};
   // An older file's parameter: no paired fields, no folders.
-  Json old = {{"id", "lag"}, {"name", "τ_av"}, {"unit", "s"}, {"key", "controller.lag_s"}, {"chosen", 0.15},
-              {"why", "plant"}, {"series", {{{"label", "lead upper"}, {"points", {{{"value", 0.3}, {"runs", 40},
-              {"hits", 4}, {"hit_rate", 0.1}, {"hit_rate_ci95", {0.04, 0.23}}}}}}}},
-              {"message", "old"}, {"figure", "sensitivity_lag.png"}};
+  Json old = {{"id", "lag"},
+              {"name", "τ_av"},
+              {"unit", "s"},
+              {"key", "controller.lag_s"},
+              {"chosen", 0.15},
+              {"why", "plant"},
+              {"series",
+               {{{"label", "lead upper"},
+                 {"points",
+                  {{{"value", 0.3},
+                    {"runs", 40},
+                    {"hits", 4},
+                    {"hit_rate", 0.1},
+                    {"hit_rate_ci95", {0.04, 0.23}}}}}}}},
+              {"message", "old"},
+              {"figure", "sensitivity_lag.png"}};
   return {{"base_scenario", "table2_acc_factors.toml"}, {"runs_per_point", 40}, {"parameters", {p, old}}};
 }
 

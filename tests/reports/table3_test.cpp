@@ -1,10 +1,10 @@
 // Table III computed from the rows (reports/table3_internal.h): pairs of rows that differ in
 // one factor, the pooled difference, its z score, the paper's difference from tables.json,
 // and the verdict against Table III's stated direction.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "reports/paper_tables_internal.h"
 #include "reports/table3_internal.h"
@@ -34,11 +34,11 @@ rp::ReportInputs Inputs(double occlusion_effect) {
   for (double cam : {1.0, 0.6}) {
     for (bool occ : {false, true}) {
       for (const char* lead : {"upper", "mean"}) {
-        const double rate = 0.10 + (occ ? occlusion_effect : 0.0) + (std::string(lead) == "mean" ? 0.70 : 0.0) -
-                            (cam < 1.0 ? 0.06 : 0.0);
-        t2.rows.push_back(Row(std::string("c") + std::to_string(cam) + (occ ? " occ " : " open ") + lead,
-                              {{"camera.confidence_at_view", cam}, {"acc.occlusion", occ}, {"acc.lead_friction", lead}},
-                              rate));
+        const double rate = 0.10 + (occ ? occlusion_effect : 0.0) +
+                            (std::string(lead) == "mean" ? 0.70 : 0.0) - (cam < 1.0 ? 0.06 : 0.0);
+        t2.rows.push_back(Row(
+            std::string("c") + std::to_string(cam) + (occ ? " occ " : " open ") + lead,
+            {{"camera.confidence_at_view", cam}, {"acc.occlusion", occ}, {"acc.lead_friction", lead}}, rate));
       }
     }
   }
@@ -65,7 +65,8 @@ TEST_CASE("Table III: each factor from the row pairs that differ only in it, wit
   REQUIRE(f[0].pairs.size() == 4);
   CHECK(f[0].delta == Approx(0.02).epsilon(1e-12));
   double var = 0.0;
-  for (const auto& p : f[0].pairs) var += p.from_rate * (1 - p.from_rate) / 1000 + p.to_rate * (1 - p.to_rate) / 1000;
+  for (const auto& p : f[0].pairs)
+    var += p.from_rate * (1 - p.from_rate) / 1000 + p.to_rate * (1 - p.to_rate) / 1000;
   CHECK(f[0].z == Approx(0.08 / std::sqrt(var)).epsilon(1e-9));
   CHECK(f[0].paper_delta == Approx((0.4 + 0.5 + 0.8 + 0.6) / 4 / 100).epsilon(1e-9));
   CHECK(f[0].verdict == "agrees");
@@ -82,11 +83,14 @@ TEST_CASE("Table III: each factor from the row pairs that differ only in it, wit
   CHECK(f[3].verdict == "agrees");
 }
 
-TEST_CASE("Table III: a significant effect against the paper's direction disagrees, a small one is unresolved") {
+TEST_CASE(
+    "Table III: a significant effect against the paper's direction disagrees, a small one is unresolved") {
   const std::string paper = ri::EmbeddedPaperTablesJson();
   CHECK(ri::ComputeTable3(Inputs(-0.05), paper, "built in")[0].verdict == "disagrees");
-  CHECK(ri::ComputeTable3(Inputs(0.002), paper, "built in")[0].verdict == "agrees in direction, not significant");
-  CHECK(ri::ComputeTable3(Inputs(-0.002), paper, "built in")[0].verdict == "opposite direction, not significant");
+  CHECK(ri::ComputeTable3(Inputs(0.002), paper, "built in")[0].verdict ==
+        "agrees in direction, not significant");
+  CHECK(ri::ComputeTable3(Inputs(-0.002), paper, "built in")[0].verdict ==
+        "opposite direction, not significant");
   // No table2 / table4 in the inputs: every factor reports "no rows".
   rp::ReportInputs empty;
   for (const auto& f : ri::ComputeTable3(empty, paper, "built in")) CHECK(f.verdict == "no rows");

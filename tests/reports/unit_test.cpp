@@ -1,8 +1,9 @@
 // Unit tests of the report's building blocks: HTML escaping and URL encoding, the Wilson
 // interval (checked against its defining quadratic and a brute-force search) and the
 // verdict rule, and the paper-table file with its row-matching rule.
-#include <catch2/catch.hpp>
 #include <cmath>
+
+#include <catch2/catch.hpp>
 
 #include "reports/html_escape.h"
 #include "reports/paper_tables_internal.h"
@@ -25,8 +26,8 @@ TEST_CASE("UrlPath percent-encodes everything but unreserved characters and '/'"
 }
 
 TEST_CASE("Wilson interval endpoints solve (p̂ − p)² = z² p(1 − p)/n") {
-  for (const auto& [hits, runs] : std::vector<std::pair<int, int>>{{0, 20}, {1, 20}, {3, 20}, {62, 1000},
-                                                                   {940, 1000}, {20, 20}, {5, 7}}) {
+  for (const auto& [hits, runs] : std::vector<std::pair<int, int>>{
+           {0, 20}, {1, 20}, {3, 20}, {62, 1000}, {940, 1000}, {20, 20}, {5, 7}}) {
     INFO(hits << "/" << runs);
     const Interval ci = WilsonInterval(hits, runs);
     const double ph = static_cast<double>(hits) / runs, z = kZ95;
@@ -55,8 +56,8 @@ TEST_CASE("Wilson interval endpoints solve (p̂ − p)² = z² p(1 − p)/n") {
 
 TEST_CASE("verdict rule: conservative below, met when the risk is inside, exceeded above") {
   CHECK(RiskVerdict({0.02, 0.08}, 0.10) == Verdict::kConservative);
-  CHECK(RiskVerdict({0.02, 0.10}, 0.10) == Verdict::kMet);   // hi = risk is not below
-  CHECK(RiskVerdict({0.10, 0.20}, 0.10) == Verdict::kMet);   // lo = risk is met
+  CHECK(RiskVerdict({0.02, 0.10}, 0.10) == Verdict::kMet);  // hi = risk is not below
+  CHECK(RiskVerdict({0.10, 0.20}, 0.10) == Verdict::kMet);  // lo = risk is met
   CHECK(RiskVerdict({0.1001, 0.2}, 0.10) == Verdict::kExceeded);
   // The paper's Table I, 10 % row: 62/1000 is conservative; Table II's 10.8 % is met.
   CHECK(RiskVerdict(WilsonInterval(62, 1000), 0.10) == Verdict::kConservative);
@@ -89,7 +90,8 @@ TEST_CASE("the built-in paper tables hold Tables I, II and IV as published") {
       }
     }
   }
-  CHECK_THROWS_AS(internal::ParsePaperTables("{\"tables\": {\"t\": {\"columns\": []}}}", "x.json"), ReportError);
+  CHECK_THROWS_AS(internal::ParsePaperTables("{\"tables\": {\"t\": {\"columns\": []}}}", "x.json"),
+                  ReportError);
   CHECK_THROWS_WITH(internal::ParsePaperTables("{\"tables\": {\"t\": {\"columns\": []}}}", "x.json"),
                     "x.json: key 'tables.t.ref': missing");
 }
@@ -105,7 +107,7 @@ TEST_CASE("paper rows match our rows by sweep values, parameters or summary fiel
   CHECK(internal::LookupRowValue(row, "acc.lead_friction") == json("upper"));  // JSON text decoded
   CHECK(internal::LookupRowValue(row, "controller") == json("mpc"));           // summary field
   CHECK(internal::LookupRowValue(row, "mode") == json("acc"));
-  CHECK(internal::LookupRowValue(row, "occlusion") == json(true));             // last component
+  CHECK(internal::LookupRowValue(row, "occlusion") == json(true));  // last component
   CHECK(internal::LookupRowValue(row, "perception.occlusion") == json(true));
   CHECK_FALSE(internal::LookupRowValue(row, "nothing.here").has_value());
   CHECK(internal::MatchValue(json(0.6), json(0.6000000000001)));

@@ -1,10 +1,9 @@
 // The report embeds a frame sequence's H.264 video: a <video> beside the
 // frame viewer when frames.json names one, copied with the report, and a named error when
 // the file it names is missing.
-#include <catch2/catch.hpp>
-
 #include <string>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include "report_fixture.h"
@@ -26,8 +25,9 @@ TEST_CASE("a frame sequence with a video gets a <video> beside its viewer, copie
   BuildReport(tmp.path() / "in", tmp.path() / "out", ReportOptions{});
   const std::string html = ReadFile(tmp.path() / "out" / "index.html");
   const auto viewer = html.find("<figure class=\"viewer\"");
-  const auto video = html.find("<video class=\"fv-video\" controls preload=\"metadata\" width=\"320\" height=\"180\" "
-                               "src=\"frames/aeb_hit/video.mp4\">");
+  const auto video = html.find(
+      "<video class=\"fv-video\" controls preload=\"metadata\" width=\"320\" height=\"180\" "
+      "src=\"frames/aeb_hit/video.mp4\">");
   REQUIRE(viewer != std::string::npos);
   REQUIRE(video != std::string::npos);
   CHECK(video > viewer);

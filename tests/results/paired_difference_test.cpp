@@ -7,13 +7,13 @@
 // paired t interval by hand and by coverage.
 #include "results/paired_difference.h"
 
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <stdexcept>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 using namespace fasp::results;
 
@@ -50,7 +50,10 @@ double RestrictedMle(const PairedCounts& k, double delta) {
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   for (int i = 0; i < 200; ++i) {
     const double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    if (loglik(x1) < loglik(x2)) lo = x1; else hi = x2;
+    if (loglik(x1) < loglik(x2))
+      lo = x1;
+    else
+      hi = x2;
   }
   return 0.5 * (lo + hi);
 }
@@ -67,21 +70,27 @@ PairedCounts Draw(std::mt19937_64& rng, int n, double p_both, double p_first, do
   PairedCounts k;
   for (int i = 0; i < n; ++i) {
     const double x = u(rng);
-    if (x < p_both) ++k.both;
-    else if (x < p_both + p_first) ++k.first_only;
-    else if (x < p_both + p_first + p_second) ++k.second_only;
-    else ++k.neither;
+    if (x < p_both)
+      ++k.both;
+    else if (x < p_both + p_first)
+      ++k.first_only;
+    else if (x < p_both + p_first + p_second)
+      ++k.second_only;
+    else
+      ++k.neither;
   }
   return k;
 }
 
 }  // namespace
 
-TEST_CASE("Student t quantile: closed forms at 1, 2 and 3 degrees of freedom, the density's integral elsewhere") {
+TEST_CASE(
+    "Student t quantile: closed forms at 1, 2 and 3 degrees of freedom, the density's integral elsewhere") {
   for (double p : {0.6, 0.9, 0.975, 0.995}) {
     INFO("p = " << p);
     CHECK(StudentTQuantile(p, 1.0) == Approx(std::tan(kPi * (p - 0.5))).epsilon(1e-12));
-    CHECK(StudentTQuantile(p, 2.0) == Approx((2.0 * p - 1.0) / std::sqrt(2.0 * p * (1.0 - p))).epsilon(1e-12));
+    CHECK(StudentTQuantile(p, 2.0) ==
+          Approx((2.0 * p - 1.0) / std::sqrt(2.0 * p * (1.0 - p))).epsilon(1e-12));
     // 3 degrees of freedom: F(t) = 1/2 + (t / (√3 (1 + t²/3)) + atan(t / √3)) / π.
     const double t3 = StudentTQuantile(p, 3.0);
     CHECK(0.5 + (t3 / (std::sqrt(3.0) * (1.0 + t3 * t3 / 3.0)) + std::atan(t3 / std::sqrt(3.0))) / kPi ==
@@ -102,9 +111,10 @@ TEST_CASE("Student t quantile: closed forms at 1, 2 and 3 degrees of freedom, th
   CHECK_THROWS_AS(StudentTQuantile(0.9, 0.0), std::invalid_argument);
 }
 
-TEST_CASE("Tango's paired interval: the ends solve the score equation with the likelihood maximised directly") {
-  const std::vector<PairedCounts> tables = {
-      {20, 40, 20, 80}, {0, 0, 4, 36}, {4, 0, 0, 36}, {1, 1, 7, 12}, {59, 6, 16, 80}, {3, 1, 0, 36}, {0, 5, 0, 0}};
+TEST_CASE(
+    "Tango's paired interval: the ends solve the score equation with the likelihood maximised directly") {
+  const std::vector<PairedCounts> tables = {{20, 40, 20, 80}, {0, 0, 4, 36}, {4, 0, 0, 36}, {1, 1, 7, 12},
+                                            {59, 6, 16, 80},  {3, 1, 0, 36}, {0, 5, 0, 0}};
   for (const PairedCounts& k : tables) {
     INFO("table " << k.both << " " << k.first_only << " " << k.second_only << " " << k.neither);
     const Difference d = PairedProportionDifference(k);
@@ -166,8 +176,9 @@ TEST_CASE("Tango's paired interval covers the true difference at about its level
   };
   // A balanced table and two like the sensitivity points: rare hits, discordance mostly or
   // entirely one way (the interval is then conservative, never anti-conservative).
-  const std::vector<Model> models = {
-      {0.3, 0.1, 0.1, 40, 0.93, 0.97}, {0.05, 0.02, 0.06, 120, 0.93, 0.975}, {0.08, 0.0, 0.02, 120, 0.95, 1.0}};
+  const std::vector<Model> models = {{0.3, 0.1, 0.1, 40, 0.93, 0.97},
+                                     {0.05, 0.02, 0.06, 120, 0.93, 0.975},
+                                     {0.08, 0.0, 0.02, 120, 0.95, 1.0}};
   const int reps = 2000;
   for (const Model& m : models) {
     INFO("model " << m.both << " " << m.first << " " << m.second << ", n " << m.n);
@@ -219,10 +230,11 @@ TEST_CASE("PairRuns: run k against run k, failed runs left out, impact speeds wh
     r.status = status;
     return r;
   };
-  const std::vector<RunRecord> a = {rec(0, true, 5.0), rec(1, true, 4.0), rec(2, false, 0), rec(3, false, 0),
+  const std::vector<RunRecord> a = {rec(0, true, 5.0), rec(1, true, 4.0),
+                                    rec(2, false, 0),  rec(3, false, 0),
                                     rec(4, true, 3.0), rec(5, true, 2.0, RunStatus::kFailed)};
-  const std::vector<RunRecord> b = {rec(0, true, 6.5), rec(1, false, 0), rec(2, true, 1.0), rec(3, false, 0),
-                                    rec(4, true, 2.0), rec(5, true, 2.0)};
+  const std::vector<RunRecord> b = {rec(0, true, 6.5), rec(1, false, 0),  rec(2, true, 1.0),
+                                    rec(3, false, 0),  rec(4, true, 2.0), rec(5, true, 2.0)};
   const PairedRuns p = PairRuns(a, b);
   CHECK(p.hits.both == 2);         // runs 0 and 4
   CHECK(p.hits.first_only == 1);   // run 1

@@ -1,10 +1,6 @@
 // The results module: every results type survives write → read unchanged (round trip),
 // the readers refuse malformed files naming file, line or key, the Wilson interval against
 // an independent form, the atomic write leaves the target whole on failure.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +9,9 @@
 #include <limits>
 #include <sstream>
 #include <vector>
+
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "results/atomic_file.h"
 #include "results/error.h"
@@ -76,8 +75,11 @@ McSummary SampleSummary(Mode mode) {
   b.seed = 7;
   b.risk = 0.1;
   b.braking_model = "abs";
-  b.parameters = {{"scenario.mode", "\"aeb\""}, {"controller.risk", "0.1"}, {"friction.lower", "0.6"},
-                  {"scenario.note", "plain text"}, {"aeb.braking_start_m", "50"}};
+  b.parameters = {{"scenario.mode", "\"aeb\""},
+                  {"controller.risk", "0.1"},
+                  {"friction.lower", "0.6"},
+                  {"scenario.note", "plain text"},
+                  {"aeb.braking_start_m", "50"}};
   return Summarize(b, SampleRecords());
 }
 
@@ -166,7 +168,7 @@ TEST_CASE("the summary of records: counts, means over completed runs, failed run
   double mean = 0.0;
   for (int i : {0, 1, 2, 3, 5}) mean += (1.0 / 3.0 + i) * 3.6;
   CHECK(*s.pre_braking_speed_kph_mean == Approx(mean / 5));
-  CHECK_FALSE(s.pre_braking_gap_m_mean);  // AEB: not applicable
+  CHECK_FALSE(s.pre_braking_gap_m_mean);                 // AEB: not applicable
   CHECK(s.parameters.begin().key() == "scenario.mode");  // the scenario's order is kept
   CHECK(s.parameters["scenario.note"] == "plain text");
   CHECK(s.parameters["aeb.braking_start_m"] == 50);
@@ -177,7 +179,8 @@ TEST_CASE("parameters keep their order and the last of a repeated key wins (10,0
   BatchInfo b;
   b.name = "many";
   b.risk = 0.1;
-  for (int i = 0; i < 10000; ++i) b.parameters.push_back({"observation." + std::to_string(9999 - i), std::to_string(i)});
+  for (int i = 0; i < 10000; ++i)
+    b.parameters.push_back({"observation." + std::to_string(9999 - i), std::to_string(i)});
   b.parameters.push_back({"observation.9999", "-1"});
   const McSummary s = Summarize(b, {});
   REQUIRE(s.parameters.size() == 10000);
@@ -199,7 +202,8 @@ TEST_CASE("summary reader names the key of a wrong field") {
   }
   j = ToJson(SampleSummary(Mode::kAeb));
   j["fallback_reasons"]["other"] = "x";
-  CHECK_THROWS_WITH(McSummaryFromJson(j, "s.json"), "s.json: key 'fallback_reasons.other': expected an integer, found string");
+  CHECK_THROWS_WITH(McSummaryFromJson(j, "s.json"),
+                    "s.json: key 'fallback_reasons.other': expected an integer, found string");
 }
 
 TEST_CASE("timing.json round trip, with and without MPI ranks and reused runs") {

@@ -2,17 +2,18 @@
 // one batch, written here by hand, merge into the records in run order with the summary of
 // all of them; a missing, repeated or foreign shard and a run with the wrong seed are refused
 // with the folder or file and line named.
-#include <catch2/catch.hpp>
+#include "results/shard_merge.h"
 
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include <catch2/catch.hpp>
+
 #include "results/atomic_file.h"
 #include "results/batch_folder.h"
 #include "results/error.h"
 #include "results/shard.h"
-#include "results/shard_merge.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;
@@ -26,8 +27,12 @@ constexpr int kRuns = 7, kShards = 3;
 constexpr std::uint64_t kSeed = 11;
 
 // A seed rule of the test's own (the merge takes whichever rule the batch ran with).
-std::uint64_t TestSeed(std::uint64_t seed, std::uint64_t run_index) { return seed * 1000 + run_index; }
-std::uint64_t OtherSeed(std::uint64_t seed, std::uint64_t run_index) { return seed * 1000 + run_index + 1; }
+std::uint64_t TestSeed(std::uint64_t seed, std::uint64_t run_index) {
+  return seed * 1000 + run_index;
+}
+std::uint64_t OtherSeed(std::uint64_t seed, std::uint64_t run_index) {
+  return seed * 1000 + run_index + 1;
+}
 
 BatchInfo Batch() {
   BatchInfo b;

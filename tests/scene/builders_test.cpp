@@ -5,19 +5,19 @@
 // markers and cells against the inputs.
 #include "scene/builders.h"
 
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
 #include "scene/bands.h"
 #include "sim/run/closed_loop.h"
-#include "sim/studies/friction_survey.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/friction_survey.h"
 #include "tests/gp/reference_field.h"
 
 namespace fs = std::filesystem;
@@ -51,7 +51,8 @@ const sim::PlantSample& SampleAtOrBefore(const sim::RunLog& log, double t) {
 
 }  // namespace
 
-TEST_CASE("Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 σ, bins and prior bounds as given") {
+TEST_CASE(
+    "Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 σ, bins and prior bounds as given") {
   const sim::SurveyResult survey = sim::RunFrictionSurvey(sim::SurveyOptions{});
   REQUIRE(survey.bins.size() >= 5);
   const scene::GpRegressionScene sc = scene::BuildGpRegressionScene(survey);
@@ -82,7 +83,8 @@ TEST_CASE("Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 �
   const double s_mid = survey.bins[survey.bins.size() / 2].at_m;
   std::size_t j = 0;
   while (sc.posterior.x[j] < s_mid) ++j;
-  CHECK(sc.posterior.upper[j] - sc.posterior.lower[j] < 0.5 * (sc.prior_bounds.upper[j] - sc.prior_bounds.lower[j]));
+  CHECK(sc.posterior.upper[j] - sc.posterior.lower[j] <
+        0.5 * (sc.prior_bounds.upper[j] - sc.prior_bounds.lower[j]));
 
   REQUIRE(sc.bins.size() == survey.bins.size());
   REQUIRE(sc.bins.lower.size() == survey.bins.size());
@@ -98,7 +100,9 @@ TEST_CASE("Fig. 2 scene: posterior band is the dense GP posterior mean ± 1.96 �
   CHECK_THROWS_AS(scene::BuildGpRegressionScene(sim::SurveyResult{}), std::invalid_argument);
 }
 
-TEST_CASE("Fig. 3 scene: traces are the logged samples, the safe speed is the stop from m_lower, one plan per 10 m") {
+TEST_CASE(
+    "Fig. 3 scene: traces are the logged samples, the safe speed is the stop from m_lower, one plan per 10 "
+    "m") {
   const sim::Scenario s = LoadScenario("aeb_damp_asphalt.toml");
   const sim::RunLog log = Run(s);
   const scene::AebRunScene sc = scene::BuildAebRunScene(log, s);
@@ -155,7 +159,8 @@ TEST_CASE("Fig. 3 scene: traces are the logged samples, the safe speed is the st
   CHECK(sc.hit == log.metrics.hit);
 }
 
-TEST_CASE("Fig. 4 scene: five snapshots at the logged poses, posterior bounds (37)-(38) as the dense reference") {
+TEST_CASE(
+    "Fig. 4 scene: five snapshots at the logged poses, posterior bounds (37)-(38) as the dense reference") {
   const sim::Scenario s = LoadScenario("acc_snow_ice.toml");
   const sim::RunLog log = Run(s);
   const scene::AccRunScene sc = scene::BuildAccRunScene(log, s);
@@ -193,7 +198,8 @@ TEST_CASE("Fig. 4 scene: five snapshots at the logged poses, posterior bounds (3
   CHECK_THROWS_AS(scene::BuildAccRunScene(sim::RunLog{}, s), std::invalid_argument);
 }
 
-TEST_CASE("frame scene: poses at the logged sample of time t, cells of true friction, the envelope band first") {
+TEST_CASE(
+    "frame scene: poses at the logged sample of time t, cells of true friction, the envelope band first") {
   const sim::Scenario s = LoadScenario("acc_snow_ice.toml");
   const sim::RunLog log = Run(s);
   const scene::RunFrameSource frames(log, s);
@@ -237,7 +243,9 @@ TEST_CASE("frame scene: poses at the logged sample of time t, cells of true fric
   CHECK_THROWS_AS(scene::RunFrameSource(sim::RunLog{}, s), std::invalid_argument);
 }
 
-TEST_CASE("frame scene of an AEB run: the stop point, no lead, the plan and its tail bound from the control update in force") {
+TEST_CASE(
+    "frame scene of an AEB run: the stop point, no lead, the plan and its tail bound from the control update "
+    "in force") {
   const sim::Scenario s = LoadScenario("aeb_damp_asphalt.toml");
   const sim::RunLog log = Run(s);
   REQUIRE(log.controls.size() > 3);
@@ -258,7 +266,9 @@ TEST_CASE("frame scene of an AEB run: the stop point, no lead, the plan and its 
   CHECK(f0.plan_speed.empty());
 }
 
-TEST_CASE("frame scene of an ACC hit: the plan and tail bound at every update that has them, the reason where none") {
+TEST_CASE(
+    "frame scene of an ACC hit: the plan and tail bound at every update that has them, the reason where "
+    "none") {
   // The report's ACC hit (fasp paper: seed 1, run 1 of Table II's first row, which is this
   // scenario): tail updates that solve, tail updates that fall back to full braking (the
   // problem is infeasible), then the full-braking mode.
@@ -298,7 +308,7 @@ TEST_CASE("frame scene of an ACC hit: the plan and tail bound at every update th
       const char* why = c.status == SolverStatus::kInfeasible       ? "infeasible"
                         : c.status == SolverStatus::kIterationLimit ? "iteration limit"
                         : c.status == SolverStatus::kNonFinite      ? "non-finite values"
-                                                                     : "solver failure";
+                                                                    : "solver failure";
       REQUIRE(f.no_plan_reason.size() == 2);
       CHECK(f.no_plan_reason[0] == std::string("no MPC plan: ") + why);
       CHECK(f.no_plan_reason[1] == "→ full-braking fallback");

@@ -4,10 +4,10 @@
 // when the lead starts braking, is exceeded in a fraction α of the roads (the truth is drawn
 // from the planner's prior), the hit rate stays within α + 3σ, and the ego follows closer than
 // under the upper bound (38).
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "sim/batch/monte_carlo.h"
 #include "sim/scenario/scenario.h"
@@ -30,11 +30,14 @@ risk = 0.30
 [acc]
 initial_gap_m = 45.0
 lead_speed_kph = 75.0
-lead_brake_at_m = )" + std::to_string(lead_brake_at_m) + R"(
-lead_friction = ")" + lead_friction + R"("
+lead_brake_at_m = )" + std::to_string(lead_brake_at_m) +
+                           R"(
+lead_friction = ")" + lead_friction +
+                           R"("
 [sim]
 max_time_s = 30.0
-road_length_m = )" + std::to_string(lead_brake_at_m + 150.0) + R"(
+road_length_m = )" + std::to_string(lead_brake_at_m + 150.0) +
+                           R"(
 )";
   return fasp::sim::ParseScenario(text, "inline.toml").base;
 }

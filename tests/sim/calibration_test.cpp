@@ -2,25 +2,24 @@
 // consistent with their definition and with an independent computation of the true and the
 // planned friction work; the suite's table agrees with the per-road summaries; the braking
 // models are selectable and the paper's literal scheme is the struct default.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
+#include "sim/studies/calibration.h"
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
 #include "gp/friction_field.h"
 #include "gp/normal.h"
 #include "results/run_record.h"
-#include "sim/studies/calibration.h"
 #include "sim/run/closed_loop.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
-
-#include <nlohmann/json.hpp>
 
 using fasp::testing::TempDir;
 using fasp::testing::WriteFile;
@@ -91,8 +90,7 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
 
   long friction_hits_seen = 0, controller_hits_seen = 0, checked = 0;
   for (const auto& row : result.rows) {
-    const fasp::sim::ScenarioSet set =
-        fasp::sim::LoadScenarioFile(dir / (row.road + ".toml"));
+    const fasp::sim::ScenarioSet set = fasp::sim::LoadScenarioFile(dir / (row.road + ".toml"));
     const fasp::sim::Scenario* sc = nullptr;
     for (const auto& c : set.combinations)
       if (c.label == row.label) sc = &c;
@@ -113,12 +111,15 @@ TEST_CASE("hit attribution columns are consistent with their definition and an i
     fasp::sim::ClosedLoop loop(*sc, field);
     // The planner's quantile, independently: mean by the envelope's closed form and the
     // Matérn/uniform std from the field, z from the normal quantile.
-    const fasp::gp::WorkStats w = field.Work(sc->aeb.braking_start_m, sc->aeb.stop_at_m, sc->aeb.braking_start_m);
-    const double quantile = w.mean_J_per_kg - fasp::gp::NormalQuantile(1.0 - sc->controller.risk) * w.std_J_per_kg;
+    const fasp::gp::WorkStats w =
+        field.Work(sc->aeb.braking_start_m, sc->aeb.stop_at_m, sc->aeb.braking_start_m);
+    const double quantile =
+        w.mean_J_per_kg - fasp::gp::NormalQuantile(1.0 - sc->controller.risk) * w.std_J_per_kg;
     for (const fasp::results::RunRecord& run : runs) {
       const bool hit = run.metrics.hit;
       const bool event = run.metrics.friction_event;
-      const double wt = run.metrics.braking_work_true_J_per_kg, wq = run.metrics.braking_work_quantile_J_per_kg;
+      const double wt = run.metrics.braking_work_true_J_per_kg,
+                   wq = run.metrics.braking_work_quantile_J_per_kg;
       // Definition: an event is true work below the quantile.
       CHECK(event == (wt < wq));
       CHECK(wq == Approx(quantile).epsilon(1e-5));
@@ -166,8 +167,8 @@ TEST_CASE("calibration rows judge the promise against the Monte Carlo tolerance"
   sm.hits = 1;
   CHECK(fasp::sim::CalibrationRowFrom("u", s, sm).too_conservative);
   // JSON round trip.
-  const auto back = fasp::sim::CalibrationRowsFromJson(nlohmann::json::parse(
-      fasp::sim::CalibrationJson({r}).dump()));
+  const auto back =
+      fasp::sim::CalibrationRowsFromJson(nlohmann::json::parse(fasp::sim::CalibrationJson({r}).dump()));
   REQUIRE(back.size() == 1);
   CHECK(back[0].hits == r.hits);
   CHECK(back[0].upper_tolerance == Approx(r.upper_tolerance));
@@ -175,21 +176,26 @@ TEST_CASE("calibration rows judge the promise against the Monte Carlo tolerance"
 
 TEST_CASE("braking models: paper is the struct default, names round-trip, the scenario key selects") {
   CHECK(fasp::controller::SupervisorOptions{}.braking_model == fasp::controller::BrakingModel::kPaper);
-  for (const char* name : {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight", "abs_full"}) {
+  for (const char* name :
+       {"paper", "abs", "pointwise_tail", "pointwise_tail_abs", "whole_stop", "abs_tight", "abs_full"}) {
     fasp::controller::BrakingModel m{};
     REQUIRE(fasp::controller::ParseBrakingModel(name, &m));
     CHECK(fasp::controller::ToString(m) == name);
   }
   fasp::controller::BrakingModel m{};
   CHECK_FALSE(fasp::controller::ParseBrakingModel("optimistic", &m));
-  const std::string base = "[scenario]\nname = \"x\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
-                           "[friction]\nlower = 0.6\nupper = 1.0\n[controller]\n";
-  CHECK(fasp::sim::ParseScenario(base + "braking_model = \"abs\"\n", "x.toml").base.controller.braking_model ==
-        fasp::controller::BrakingModel::kAbs);
-  CHECK(fasp::sim::ParseScenario(base, "x.toml").base.controller.braking_model == fasp::sim::kDefaultBrakingModel);
+  const std::string base =
+      "[scenario]\nname = \"x\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
+      "[friction]\nlower = 0.6\nupper = 1.0\n[controller]\n";
+  CHECK(
+      fasp::sim::ParseScenario(base + "braking_model = \"abs\"\n", "x.toml").base.controller.braking_model ==
+      fasp::controller::BrakingModel::kAbs);
+  CHECK(fasp::sim::ParseScenario(base, "x.toml").base.controller.braking_model ==
+        fasp::sim::kDefaultBrakingModel);
   CHECK_THROWS_AS(fasp::sim::ParseScenario(base + "braking_model = \"fast\"\n", "x.toml"),
                   fasp::sim::ScenarioError);
-  CHECK_THROWS_AS(fasp::sim::ParseScenario(base + "abs_demand_mps2 = 0\n", "x.toml"), fasp::sim::ScenarioError);
+  CHECK_THROWS_AS(fasp::sim::ParseScenario(base + "abs_demand_mps2 = 0\n", "x.toml"),
+                  fasp::sim::ScenarioError);
 }
 
 TEST_CASE("a missing or empty suite folder is bad input") {

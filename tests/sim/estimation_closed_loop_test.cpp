@@ -2,27 +2,29 @@
 // (with or without an [estimation] table that leaves it off), on conditions the planning
 // posterior on the observations as they arrive, fleet reports with noise growing with age,
 // and the risk guarantee where the prior is right (small Monte Carlo, honest tolerance).
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
-#include "sim/run/closed_loop.h"
-#include "sim/studies/estimation_study.h"
 #include "sim/plant/friction_estimator.h"
+#include "sim/run/closed_loop.h"
 #include "sim/run/run_log_io.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/estimation_study.h"
 #include "tests/support/files.h"
 
 using fasp::testing::ReadFile;
 
 namespace {
 
-std::string Asset(const std::string& name) { return ReadFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + name); }
+std::string Asset(const std::string& name) {
+  return ReadFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + name);
+}
 
 // Everything a run writes (log.csv, control.csv, summary.json) as one string, with the
 // measured solve times (wall clock, the only part that varies between identical runs) zeroed.
@@ -42,8 +44,9 @@ TEST_CASE("estimation off reproduces the paper's runs byte for byte") {
     const std::string text = Asset(file);
     const fasp::sim::Scenario plain = fasp::sim::ParseScenario(text, file).base;
     const fasp::sim::Scenario off =
-        fasp::sim::ParseScenario(text + "\n[estimation]\nenabled = false\nwheel_speed_noise_radps = 0.5\n"
-                                        "abs_bin_m = 3.0\n",
+        fasp::sim::ParseScenario(text +
+                                     "\n[estimation]\nenabled = false\nwheel_speed_noise_radps = 0.5\n"
+                                     "abs_bin_m = 3.0\n",
                                  file)
             .base;
     CHECK_FALSE(plain.estimation.enabled);
@@ -62,10 +65,9 @@ TEST_CASE("estimation off reproduces the paper's runs byte for byte") {
 }
 
 TEST_CASE("estimation on: ABS observations arrive while braking and the plan uses the posterior") {
-  fasp::sim::Scenario s = fasp::sim::ParseScenario(Asset("aeb_damp_asphalt.toml") +
-                                                       "\n[estimation]\nenabled = true\n",
-                                                   "aeb")
-                              .base;
+  fasp::sim::Scenario s =
+      fasp::sim::ParseScenario(Asset("aeb_damp_asphalt.toml") + "\n[estimation]\nenabled = true\n", "aeb")
+          .base;
   s.controller.braking_model = fasp::controller::BrakingModel::kAbs;
   const fasp::gp::FrictionField field(s.friction);
   fasp::sim::ClosedLoop loop(s, field);
@@ -148,7 +150,8 @@ TEST_CASE("with estimation the hit rate stays within risk + 3 sigma where the pr
   const int runs = 150;
   const fasp::sim::StudyRow row = fasp::sim::RunEstimationStudy(s, runs, 7, 2);
   const double sigma = std::sqrt(0.1 * 0.9 / runs);
-  INFO("hit rate off " << row.off.hit_rate << ", on " << row.on.hit_rate << ", obs/run " << row.on.observations);
+  INFO("hit rate off " << row.off.hit_rate << ", on " << row.on.hit_rate << ", obs/run "
+                       << row.on.observations);
   CHECK(row.on.hit_rate <= 0.1 + 3.0 * sigma);
   CHECK(row.on.observations > 0.0);
 }
@@ -170,7 +173,8 @@ TEST_CASE("Table I entered at 40 km/h at risk 50 %: estimation keeps the hit rat
   CHECK(row.on.hit_rate <= 0.5 + 3.0 * sigma);
 }
 
-TEST_CASE("estimation with the paper's full braking carries a caveat, the abs model and estimation off do not") {
+TEST_CASE(
+    "estimation with the paper's full braking carries a caveat, the abs model and estimation off do not") {
   fasp::sim::Scenario s = fasp::sim::ParseScenario(Asset("aeb_damp_asphalt.toml"), "aeb").base;
   s.controller.braking_model = fasp::controller::BrakingModel::kPaper;
   s.estimation.enabled = false;

@@ -2,7 +2,7 @@
 // errors, the map from the box to feasible roads, the objective against a sorted reference,
 // determinism, and the cross-entropy search against random search on a planted bad road of
 // the closed loop.
-#include <catch2/catch.hpp>
+#include "sim/studies/falsify.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,10 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "sim/studies/falsify.h"
-#include "sim/studies/falsify_space.h"
-#include "sim/scenario/scenario.h"
+#include <catch2/catch.hpp>
+
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/falsify_space.h"
 #include "tests/support/files.h"
 
 namespace sim = fasp::sim;
@@ -86,9 +87,10 @@ TEST_CASE("the shipped space files give feasible scenarios everywhere in their b
       CHECK(sc.friction.envelope.upper == Approx(road.lower + road.friction_width).epsilon(1e-3));
       double mu_min = r.lower;
       for (const auto& t : r.transitions) mu_min = std::min(mu_min, t.lower);
-      CHECK(r.transitions.size() == (road.spatially_uniform ? 0u : road.transitions == "step" ? 1u
-                                                                 : road.transitions == "patch" ? 2u
-                                                                                               : 0u));
+      CHECK(r.transitions.size() == (road.spatially_uniform        ? 0u
+                                     : road.transitions == "step"  ? 1u
+                                     : road.transitions == "patch" ? 2u
+                                                                   : 0u));
       if (space.mode == sim::Mode::kAeb) {
         // Room to shed the reference speed at half the lowest lower bound before the stop.
         const double v_ref = r.ref_speed_kph / 3.6;
@@ -115,32 +117,49 @@ TEST_CASE("space files name the file, line, column and key of bad input", "[sim]
   };
   const std::string head = "[space]\nmode = \"aeb\"\n\n[parameters]\n";
   const std::vector<Case> cases = {
-      {"empty range", head + "length_scale_m = [150, 3]\n",
+      {"empty range",
+       head + "length_scale_m = [150, 3]\n",
        {"bad.toml:5:18", "parameters.length_scale_m", "empty range [150, 3]"}},
-      {"lo == hi", head + "risk = { range = [0.1, 0.1], scale = \"log\" }\n",
+      {"lo == hi",
+       head + "risk = { range = [0.1, 0.1], scale = \"log\" }\n",
        {"bad.toml:5:", "parameters.risk", "empty range"}},
-      {"unknown key", head + "speed_kph = [40, 130]\n", {"bad.toml:5:1", "parameters.speed_kph", "unknown key"}},
-      {"bad type", head + "initial_speed_kph = \"fast\"\n",
+      {"unknown key",
+       head + "speed_kph = [40, 130]\n",
+       {"bad.toml:5:1", "parameters.speed_kph", "unknown key"}},
+      {"bad type",
+       head + "initial_speed_kph = \"fast\"\n",
        {"bad.toml:5:21", "parameters.initial_speed_kph", "expected a number", "got a string"}},
-      {"range of three", head + "lower = [0.1, 0.2, 0.3]\n", {"bad.toml:5:9", "parameters.lower", "two numbers"}},
-      {"outside the allowed range", head + "risk = [0.01, 0.9]\n",
+      {"range of three",
+       head + "lower = [0.1, 0.2, 0.3]\n",
+       {"bad.toml:5:9", "parameters.lower", "two numbers"}},
+      {"outside the allowed range",
+       head + "risk = [0.01, 0.9]\n",
        {"bad.toml:5:15", "parameters.risk", "0.9", "[1e-6, 0.5]"}},
-      {"log scale through 0", head + "transition_at_m = { range = [-10, 10], scale = \"log\" }\n",
+      {"log scale through 0",
+       head + "transition_at_m = { range = [-10, 10], scale = \"log\" }\n",
        {"bad.toml:5:", "parameters.transition_at_m", "log scale needs a positive range"}},
-      {"unknown scale", head + "lower = { range = [0.1, 0.5], scale = \"cubic\" }\n",
+      {"unknown scale",
+       head + "lower = { range = [0.1, 0.5], scale = \"cubic\" }\n",
        {"bad.toml:5:", "parameters.lower.scale", "\"cubic\""}},
-      {"unknown choice", head + "transitions = [\"none\", \"ramp\"]\n",
+      {"unknown choice",
+       head + "transitions = [\"none\", \"ramp\"]\n",
        {"bad.toml:5:24", "parameters.transitions", "\"ramp\" is not allowed"}},
       {"empty choices", head + "camera = []\n", {"bad.toml:5:10", "parameters.camera", "empty list"}},
-      {"repeated choice", head + "camera = [true, true]\n",
+      {"repeated choice",
+       head + "camera = [true, true]\n",
        {"bad.toml:5:17", "parameters.camera", "listed twice"}},
-      {"unknown vehicle", head + "vehicle = [\"sedan\", \"tractor\"]\n",
+      {"unknown vehicle",
+       head + "vehicle = [\"sedan\", \"tractor\"]\n",
        {"bad.toml:5:21", "parameters.vehicle", "no vehicle \"tractor\""}},
-      {"a parameter of the other mode", head + "initial_gap_m = [20, 60]\n",
+      {"a parameter of the other mode",
+       head + "initial_gap_m = [20, 60]\n",
        {"bad.toml:5:1", "parameters.initial_gap_m", "not a parameter of mode \"aeb\""}},
-      {"unknown mode", "[space]\nmode = \"lka\"\n[parameters]\nrisk = [0.01, 0.1]\n",
+      {"unknown mode",
+       "[space]\nmode = \"lka\"\n[parameters]\nrisk = [0.01, 0.1]\n",
        {"bad.toml:2:8", "space.mode", "\"lka\""}},
-      {"missing mode", "[space]\nname = \"x\"\n[parameters]\nrisk = [0.01, 0.1]\n", {"space.mode", "missing"}},
+      {"missing mode",
+       "[space]\nname = \"x\"\n[parameters]\nrisk = [0.01, 0.1]\n",
+       {"space.mode", "missing"}},
       {"missing [space]", "[parameters]\nrisk = [0.01, 0.1]\n", {"bad.toml:1:1", "[space]"}},
       {"nothing varies", head + "risk = 0.1\n", {"bad.toml", "varies nothing"}},
       {"not TOML", "[space\nmode = 1", {"bad.toml:1:", "not a valid TOML file"}},
@@ -226,7 +245,8 @@ TEST_CASE("the search is deterministic, spends its budget, and random search ign
   o.seed = 5;
   // An analytic stand-in for a batch: hits grow towards the fast, rough corner.
   auto analytic = [](const sim::FalsifyRoad& r, std::uint64_t, int runs) {
-    const double w = (r.initial_speed_kph - 40.0) / 40.0 + std::log(100.0 / r.length_scale_m) / std::log(100.0 / 3.0);
+    const double w =
+        (r.initial_speed_kph - 40.0) / 40.0 + std::log(100.0 / r.length_scale_m) / std::log(100.0 / 3.0);
     std::vector<double> margins(static_cast<std::size_t>(runs));
     for (int i = 0; i < runs; ++i) margins[static_cast<std::size_t>(i)] = (i + 1.0) / runs - 0.5 * w;
     return sim::ScoreCandidate(margins, 0, r.risk, r.initial_speed_kph / 3.6);
@@ -235,7 +255,8 @@ TEST_CASE("the search is deterministic, spends its budget, and random search ign
     return sim::ScoreCandidate(std::vector<double>(static_cast<std::size_t>(runs), 1.0), 0, r.risk, 10.0);
   };
   const sim::FalsifySearch ce = sim::RunFalsifySearch(space, sim::FalsifyMethod::kCrossEntropy, o, analytic);
-  const sim::FalsifySearch again = sim::RunFalsifySearch(space, sim::FalsifyMethod::kCrossEntropy, o, analytic);
+  const sim::FalsifySearch again =
+      sim::RunFalsifySearch(space, sim::FalsifyMethod::kCrossEntropy, o, analytic);
   REQUIRE(ce.candidates.size() == 100);
   CHECK(ce.iterations == 9);
   CHECK(ce.candidates.back().runs_spent == 1000);
@@ -261,7 +282,8 @@ TEST_CASE("the search is deterministic, spends its budget, and random search ign
   }
   CHECK(differ == 100);
   o.runs_per_candidate = 5;
-  CHECK_THROWS_AS(sim::RunFalsifySearch(space, sim::FalsifyMethod::kRandom, o, constant), std::invalid_argument);
+  CHECK_THROWS_AS(sim::RunFalsifySearch(space, sim::FalsifyMethod::kRandom, o, constant),
+                  std::invalid_argument);
 }
 
 TEST_CASE("closed-loop candidates and verifications are the same for any job count", "[sim][falsify]") {
@@ -277,7 +299,8 @@ TEST_CASE("closed-loop candidates and verifications are the same for any job cou
     run.batch.jobs = jobs;
     run.batch.progress = false;
     run.road_folder = "/nonexistent-falsify-test";
-    searches.push_back(sim::RunFalsifySearch(space, sim::FalsifyMethod::kCrossEntropy, o, sim::ClosedLoopEvaluator(run)));
+    searches.push_back(
+        sim::RunFalsifySearch(space, sim::FalsifyMethod::kCrossEntropy, o, sim::ClosedLoopEvaluator(run)));
     checks.push_back(sim::VerifyHitRate(searches.back().candidates[0].road, "check", 40, 99, run));
   }
   for (std::size_t i = 0; i < 4; ++i) {
@@ -322,7 +345,9 @@ double PlantedOptimism(const sim::FalsifyRoad& r) {
   return 1.0 + 0.6 * std::max(0.0, (w - 0.5) / 0.5);
 }
 
-bool InCore(const sim::FalsifyRoad& r) { return PlantedOptimism(r) >= 1.4; }
+bool InCore(const sim::FalsifyRoad& r) {
+  return PlantedOptimism(r) >= 1.4;
+}
 
 // Runs spent by the search until it evaluates a candidate in the core whose objective says it
 // hits at least half of its runs (5 of 10: 50 times α), or -1 when the budget runs out.
@@ -347,7 +372,8 @@ long long RunsToFind(sim::FalsifyMethod method, std::uint64_t seed, int candidat
   long long found = -1, spent = 0;
   auto evaluate = [&](const sim::FalsifyRoad& road, std::uint64_t batch_seed, int runs) {
     spent += runs;
-    if (found >= 0 || (method == sim::FalsifyMethod::kRandom && !InCore(road))) return sim::CandidateOutcome{};
+    if (found >= 0 || (method == sim::FalsifyMethod::kRandom && !InCore(road)))
+      return sim::CandidateOutcome{};
     const sim::CandidateOutcome out = closed_loop(road, batch_seed, runs);
     if (InCore(road) && out.hits >= 5) found = spent;
     return out;
@@ -358,7 +384,8 @@ long long RunsToFind(sim::FalsifyMethod method, std::uint64_t seed, int candidat
 
 }  // namespace
 
-TEST_CASE("the cross-entropy search finds a planted bad road in fewer runs than random search", "[sim][falsify]") {
+TEST_CASE("the cross-entropy search finds a planted bad road in fewer runs than random search",
+          "[sim][falsify]") {
   // Cross-entropy: three seeds, each must find it within 150 candidates (1,500 runs).
   double ce_mean = 0.0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {

@@ -5,10 +5,10 @@
 // many observations of a constant road the posterior converges to the truth.
 #include "sim/plant/friction_estimator.h"
 
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
@@ -57,9 +57,9 @@ struct ZStats {
 
 // Drives the plant with `command(t)` over `truth` and collects observations of `source`.
 template <typename Command>
-void Drive(const fasp::gp::FrictionProfile& truth, const fasp::gp::FrictionField& prior,
-           double speed_mps, double duration_s, std::uint64_t seed, Command command,
-           ObservationSource source, ZStats* stats, std::vector<EstimatedObservation>* all = nullptr) {
+void Drive(const fasp::gp::FrictionProfile& truth, const fasp::gp::FrictionField& prior, double speed_mps,
+           double duration_s, std::uint64_t seed, Command command, ObservationSource source, ZStats* stats,
+           std::vector<EstimatedObservation>* all = nullptr) {
   EstimationOptions eo;
   eo.enabled = true;
   eo.slip_slope_observations = true;
@@ -88,8 +88,8 @@ TEST_CASE("ABS observations are unbiased within their stated noise over mu in [0
   for (double mu : {0.2, 0.4, 0.6, 0.8, 1.0, 1.2}) {
     ZStats z;
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      Drive(Constant(mu), prior, 25.0, 10.0, seed, [](double) { return -12.0; },
-            ObservationSource::kAbs, &z);
+      Drive(
+          Constant(mu), prior, 25.0, 10.0, seed, [](double) { return -12.0; }, ObservationSource::kAbs, &z);
     }
     WARN("mu = " << mu << ", n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
                  << ", mean error = " << z.sum_err / z.n);
@@ -106,7 +106,8 @@ TEST_CASE("ABS observations are unbiased within their stated noise on a sampled 
   ZStats z;
   for (std::uint64_t seed = 1; seed <= 8; ++seed) {
     const fasp::gp::FrictionProfile truth = fasp::gp::SampleTrueFriction(po, -20.0, 300.0, 0.25, seed);
-    Drive(truth, prior, 25.0, 10.0, 100 + seed, [](double) { return -12.0; }, ObservationSource::kAbs, &z);
+    Drive(
+        truth, prior, 25.0, 10.0, 100 + seed, [](double) { return -12.0; }, ObservationSource::kAbs, &z);
   }
   WARN("n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd());
   REQUIRE(z.n >= 100);
@@ -144,8 +145,8 @@ TEST_CASE("slip-slope observations are unbiased within their stated noise on sam
       const fasp::gp::FrictionProfile truth = fasp::gp::SampleTrueFriction(po, -20.0, 400.0, 0.25, seed);
       Drive(truth, prior, 18.0, 14.0, 200 + seed, command, ObservationSource::kSlipSlope, &z);
     }
-    WARN("envelope " << lower << "-" << upper << ": n = " << z.n << ", mean z = " << z.mean() << ", sd z = " << z.sd()
-                     << ", mean error = " << z.sum_err / z.n);
+    WARN("envelope " << lower << "-" << upper << ": n = " << z.n << ", mean z = " << z.mean()
+                     << ", sd z = " << z.sd() << ", mean error = " << z.sum_err / z.n);
     REQUIRE(z.n >= 30);
     CHECK(std::fabs(z.mean()) < 3.0 * 1.2 / std::sqrt(z.n) + 0.1);
     CHECK(z.sd() < 1.2);
@@ -177,8 +178,9 @@ TEST_CASE("cruise without excitation gives no (or only weak) slip-slope observat
   std::vector<EstimatedObservation> obs;
   // Hold speed: the command is exactly the drag (k_d V² at 15 m/s).
   const double hold = p.drag_per_m() * 15.0 * 15.0;
-  Drive(Constant(0.8), prior, 15.0, 10.0, 5, [&](double) { return hold; }, ObservationSource::kSlipSlope,
-        &z, &obs);
+  Drive(
+      Constant(0.8), prior, 15.0, 10.0, 5, [&](double) { return hold; }, ObservationSource::kSlipSlope, &z,
+      &obs);
   for (const EstimatedObservation& o : obs) CHECK(o.observation.noise_std > 0.1);
 }
 
@@ -189,8 +191,9 @@ TEST_CASE("many ABS observations of a constant road: the posterior converges to 
     std::vector<EstimatedObservation> obs;
     ZStats z;
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
-      Drive(Constant(truth), fasp::gp::FrictionField(po), 25.0, 10.0, seed, [](double) { return -12.0; },
-            ObservationSource::kAbs, &z, &obs);
+      Drive(
+          Constant(truth), fasp::gp::FrictionField(po), 25.0, 10.0, seed, [](double) { return -12.0; },
+          ObservationSource::kAbs, &z, &obs);
     }
     // Four brakings over the same 0–35 m stretch: condition on all of them.
     for (const EstimatedObservation& o : obs) po.observations.push_back(o.observation);
@@ -224,7 +227,8 @@ TEST_CASE("the first slip-slope window after the TCS lets go is unbiased (Table 
       ++n;
     }
     WARN("mu = " << mu << ": mean error of the first window " << sum_err / n);
-    // The observations' own spread is ~0.001 here (stated noise 0.03): 0.003 is 3 standard errors of 5 plus a margin.
+    // The observations' own spread is ~0.001 here (stated noise 0.03): 0.003 is 3 standard errors of 5 plus a
+    // margin.
     CHECK(std::fabs(sum_err / n) < 0.003);
   }
 }

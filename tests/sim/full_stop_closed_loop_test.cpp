@@ -3,12 +3,12 @@
 // model spends the risk on speed — the pre-braking speed is above abs_tight's, the hit rate
 // is within [0.3 α, α + 3σ] — and the hits are friction events (the true friction work over
 // the stop below the planner's α-quantile) but a few where the stop lost more than planned.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "sim/batch/monte_carlo.h"
 #include "sim/scenario/scenario.h"
@@ -30,7 +30,8 @@ length_scale_m = 15.0
 ref_speed_kph = 100.0
 drag_per_m = 2.46e-4
 risk = 0.10
-braking_model = ")" + model + R"("
+braking_model = ")" + model +
+                           R"("
 [aeb]
 braking_start_m = 60.0
 stop_at_m = 90.0
@@ -53,7 +54,9 @@ fasp::results::McSummary Batch(const std::string& model, int runs) {
 
 }  // namespace
 
-TEST_CASE("full_stop spends the risk on speed: faster than abs_tight, hit rate near alpha, hits are friction hits") {
+TEST_CASE(
+    "full_stop spends the risk on speed: faster than abs_tight, hit rate near alpha, hits are friction "
+    "hits") {
   constexpr int kRuns = 400;
   const auto full = Batch("full_stop", kRuns);
   const auto tight = Batch("abs_tight", kRuns);
@@ -80,7 +83,8 @@ TEST_CASE("full_stop spends the risk on speed: faster than abs_tight, hit rate n
 TEST_CASE("the regression road aeb_19 holds under the default braking model") {
   for (const char* name : {"aeb_19_regression_road008_matern143_snow_ice_at_stop.toml"}) {
     INFO(name);
-    const auto set = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/calibration/regression/" + name);
+    const auto set =
+        fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/calibration/regression/" + name);
     REQUIRE(set.base.controller.braking_model == fasp::controller::BrakingModel::kFullStop);
     for (const auto& s : set.combinations) {
       const double alpha = s.controller.risk;

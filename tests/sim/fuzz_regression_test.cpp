@@ -1,12 +1,12 @@
 // Replays every input kept in fuzz/regressions/ (crashes, hangs and sanitizer reports the
 // libFuzzer campaign found, each fixed) through the fuzzer's own body: each must now be
 // rejected as bad input or run its short closed loop without throwing.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <catch2/catch.hpp>
 
 #include "fuzz/scenario_fuzz_target.h"
 #include "tests/support/files.h"

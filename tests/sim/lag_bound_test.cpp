@@ -2,12 +2,12 @@
 // stability limit itself, checked independently, and the scenario reader refusing a τ_av
 // below it with the reason at controller.lag_s (exit 2 in the CLI), for the MPC's step
 // over δs at V_f and for the lead vehicle's step over plant_step_s in ACC.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "controller/mpc_problem.h"
 #include "sim/plant/lead_vehicle.h"
@@ -20,7 +20,9 @@ using fasp::sim::ScenarioError;
 
 namespace {
 
-double Rk4Factor(double z) { return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0; }
+double Rk4Factor(double z) {
+  return 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
+}
 
 std::string LagBoundErrorOf(const std::string& text, const std::string& name = "x.toml") {
   try {
@@ -61,12 +63,15 @@ TEST_CASE("RK4's real stability limit: |R(z)| = 1 there, damped above, amplifyin
     double vn = 0.0, an = 0.0;
     fc::Rk4Step(p, v, a0, 0.0, &vn, &an);
     INFO("lag factor " << f << " a ratio " << an / a0);
-    if (f > 1.0) CHECK(std::abs(an / a0) < 1.0);
-    else CHECK(std::abs(an / a0) > 1.0);
+    if (f > 1.0)
+      CHECK(std::abs(an / a0) < 1.0);
+    else
+      CHECK(std::abs(an / a0) > 1.0);
   }
 }
 
-TEST_CASE("the shipped scenarios respect the lag bound, lag_s = 0.00015 (issue 13) is refused with the reason") {
+TEST_CASE(
+    "the shipped scenarios respect the lag bound, lag_s = 0.00015 (issue 13) is refused with the reason") {
   for (const char* f : {"aeb_damp_asphalt.toml", "acc_snow_ice.toml", "table1_aeb_risk.toml",
                         "table2_acc_factors.toml", "table4_acc_baseline.toml"}) {
     INFO(f);
@@ -118,7 +123,9 @@ TEST_CASE("the lead's RK4 in time diverges below plant_step_s/2.785 and not abov
     lead.Reset(99.0, 15.0);
     for (int k = 0; k < 2000; ++k) lead.Step(1e-3, road);
     INFO("lag factor " << f << " speed " << lead.speed_mps());
-    if (f < 1.0) CHECK_FALSE((std::isfinite(lead.speed_mps()) && std::abs(lead.speed_mps()) < 100.0));
-    else CHECK((std::isfinite(lead.speed_mps()) && lead.speed_mps() >= 0.0 && lead.speed_mps() < 15.0));
+    if (f < 1.0)
+      CHECK_FALSE((std::isfinite(lead.speed_mps()) && std::abs(lead.speed_mps()) < 100.0));
+    else
+      CHECK((std::isfinite(lead.speed_mps()) && lead.speed_mps() >= 0.0 && lead.speed_mps() < 15.0));
   }
 }

@@ -3,14 +3,14 @@
 // and spatially varying friction, cruise, braking trigger and the hold at V_f.
 #include "sim/plant/lead_vehicle.h"
 
-#include "controller/particle_model.h"
-
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include <catch2/catch.hpp>
+
+#include "controller/particle_model.h"
 
 namespace {
 
@@ -89,8 +89,8 @@ TEST_CASE("lead braking distance without drag equals the closed form of the part
     CHECK(distance == Approx(expected).margin(0.005));
     // The same to first order: (V0² − V_f²)/(2 g μ) + V0 τ − g μ τ²/2; the lag part
     // V0 τ ≈ 2.5 m is what a lag-free model would miss.
-    const double approx = (v0 * v0 - p.final_speed_mps * p.final_speed_mps) / (2.0 * -a_d) +
-                          v0 * p.tau_av_s + 0.5 * a_d * p.tau_av_s * p.tau_av_s;
+    const double approx = (v0 * v0 - p.final_speed_mps * p.final_speed_mps) / (2.0 * -a_d) + v0 * p.tau_av_s +
+                          0.5 * a_d * p.tau_av_s * p.tau_av_s;
     CHECK(distance == Approx(approx).margin(0.01));
     CHECK(std::abs(distance - (approx - v0 * p.tau_av_s)) > 2.0);
   }
@@ -162,8 +162,8 @@ TEST_CASE("lead steps equal the plain RK4 of (3) bit for bit, at and away from e
         const double d = lead.demand_mps2();
         auto demand = [&](double s) { return braking ? -p.gravity_mps2 * std::max(0.0, mu.At(s)) : d; };
         fasp::controller::ParticleState ref = fasp::controller::ParticleRk4Step(
-            p.drag_per_m, p.tau_av_s, kDt, {before.position_m(), before.speed_mps(), before.tangential_accel_mps2()},
-            d, demand);
+            p.drag_per_m, p.tau_av_s, kDt,
+            {before.position_m(), before.speed_mps(), before.tangential_accel_mps2()}, d, demand);
         if (ref.speed_mps < 0.0) {
           ref.speed_mps = 0.0;
           if (ref.accel_mps2 < 0.0) ref.accel_mps2 = 0.0;

@@ -2,22 +2,21 @@
 // profile drives exactly the constant road a degenerate truth envelope samples; run k drives
 // profile k mod n in sorted name order; profiles are read onto the sampler's grid; bad files
 // are errors at file:line:column.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
 #include "results/run_record.h"
-#include "sim/run/closed_loop.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/scenario/scenario.h"
+#include "sim/run/closed_loop.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;
@@ -74,7 +73,9 @@ std::string MeasuredTruthErrorOf(const fs::path& scenario) {
 
 }  // namespace
 
-TEST_CASE("a constant measured profile gives the runs and hit rate of the constant road a degenerate envelope samples") {
+TEST_CASE(
+    "a constant measured profile gives the runs and hit rate of the constant road a degenerate envelope "
+    "samples") {
   const TempDir d("const");
   // Two constants: one below the bound the plan brakes with (hits), one above (none).
   for (const std::string mu : {"0.62", "0.9"}) {
@@ -94,7 +95,8 @@ TEST_CASE("a constant measured profile gives the runs and hit rate of the consta
     std::istringstream lines(a);
     std::string line;
     std::getline(lines, line);
-    while (std::getline(lines, line)) impact.insert(line.substr(line.find(',', line.find(',') + 1) + 1));  // less index, seed
+    while (std::getline(lines, line))
+      impact.insert(line.substr(line.find(',', line.find(',') + 1) + 1));  // less index, seed
     CHECK(impact.size() > 1);
   }
 }
@@ -173,23 +175,29 @@ TEST_CASE("bad measured profiles are errors naming the file, line, column and va
   CHECK(error_for("s_m,mu\n0,0.5\n10,-0.2\n300,0.5\n") ==
         f + ":3:4: column 'mu': value -0.2 is out of range; allowed [0, 10)");
   CHECK(error_for("s_m,mu\n0,0.5\n10,0.5\n10,0.4\n300,0.5\n") ==
-        f + ":4:1: column 's_m': value 10 is not greater than the previous point's 10 (line 3); s_m must increase strictly");
+        f + ":4:1: column 's_m': value 10 is not greater than the previous point's 10 (line 3); s_m must "
+            "increase strictly");
   CHECK(error_for("s_m,mu\n") == f + ": no points after the header (expected one `s_m,mu` per line)");
   CHECK(error_for("s,mu\n") == f + ":1:1: unknown column 's' in the header (expected s_m,mu)");
-  CHECK(error_for("s_m,mu\n0,0.5\n150,0.5\n") ==
-        f + ": the profile covers s in [0, 150] m; the runs need [0, 200] m (scenario.initial_position_m to + "
-            "sim.road_length_m): extend the profile or shorten sim.road_length_m");
+  CHECK(
+      error_for("s_m,mu\n0,0.5\n150,0.5\n") ==
+      f + ": the profile covers s in [0, 150] m; the runs need [0, 200] m (scenario.initial_position_m to + "
+          "sim.road_length_m): extend the profile or shorten sim.road_length_m");
   WriteFile(d / "mu.csv", "s_m,mu\n0,0.5\n300,0.5\n");
   WriteFile(d / "both.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nprofiles_dir = \".\"\n");
-  CHECK(MeasuredTruthErrorOf(d / "both.toml").find("key 'truth.profiles_dir': give truth.profile_csv or truth.profiles_dir, not both") !=
+  CHECK(MeasuredTruthErrorOf(d / "both.toml")
+            .find("key 'truth.profiles_dir': give truth.profile_csv or truth.profiles_dir, not both") !=
         std::string::npos);
   WriteFile(d / "envelope.toml", kAeb + "\n[truth]\nprofile_csv = \"mu.csv\"\nlower = 0.2\n");
-  CHECK(MeasuredTruthErrorOf(d / "envelope.toml").find("key 'truth.lower': an envelope of the truth has no use with a measured truth") !=
+  CHECK(MeasuredTruthErrorOf(d / "envelope.toml")
+            .find("key 'truth.lower': an envelope of the truth has no use with a measured truth") !=
         std::string::npos);
   fs::create_directories(d / "empty");
   WriteFile(d / "empty.toml", kAeb + "\n[truth]\nprofiles_dir = \"empty\"\n");
-  CHECK(MeasuredTruthErrorOf(d / "empty.toml").find("key 'truth.profiles_dir': " + (d / "empty").string() + " holds no *.csv file") !=
+  CHECK(MeasuredTruthErrorOf(d / "empty.toml")
+            .find("key 'truth.profiles_dir': " + (d / "empty").string() + " holds no *.csv file") !=
         std::string::npos);
   WriteFile(d / "nodir.toml", kAeb + "\n[truth]\nprofiles_dir = \"nowhere\"\n");
-  CHECK(MeasuredTruthErrorOf(d / "nodir.toml").find("key 'truth.profiles_dir': no such folder \"nowhere\"") != std::string::npos);
+  CHECK(MeasuredTruthErrorOf(d / "nodir.toml").find("key 'truth.profiles_dir': no such folder \"nowhere\"") !=
+        std::string::npos);
 }

@@ -1,16 +1,16 @@
 // Misclassification in scenario files and the Monte Carlo truth (docs/misclassification.md):
 // [[friction.alternatives]] validation (exit-2 errors at file:line:column with the key), the
 // run's true class on its own stream, and alternatives of probability 0 changing nothing.
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
 
+#include <catch2/catch.hpp>
+
 #include "sim/run/closed_loop.h"
+#include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 #include "sim/studies/misclass_study.h"
 #include "sim/studies/rare_event.h"
-#include "sim/scenario/scenario.h"
-#include "sim/run/seeding.h"
 
 namespace sim = fasp::sim;
 
@@ -30,7 +30,9 @@ max_time_s = 20.0
 road_length_m = 150.0
 )";
 
-std::string WithAlternatives(const std::string& alternatives) { return kBase + alternatives; }
+std::string WithAlternatives(const std::string& alternatives) {
+  return kBase + alternatives;
+}
 
 std::string ErrorOf(const std::string& text) {
   try {
@@ -43,35 +45,46 @@ std::string ErrorOf(const std::string& text) {
 
 }  // namespace
 
-TEST_CASE("friction alternatives: probabilities above 1 in sum, negative values and bad envelopes are errors at the key") {
-  const std::string two = "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.6\n"
-                          "\n[[friction.alternatives]]\nlower = 0.3\nupper = 0.5\nprobability = 0.5\n";
+TEST_CASE(
+    "friction alternatives: probabilities above 1 in sum, negative values and bad envelopes are errors at "
+    "the key") {
+  const std::string two =
+      "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.6\n"
+      "\n[[friction.alternatives]]\nlower = 0.3\nupper = 0.5\nprobability = 0.5\n";
   const std::string sum = ErrorOf(WithAlternatives(two));
   CHECK_THAT(sum, Catch::Contains("t.toml:22:15: key 'friction.alternatives[1].probability'"));
   CHECK_THAT(sum, Catch::Contains("sum to 1.1"));
-  CHECK_THAT(ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = -0.05\n")),
-             Catch::Contains("key 'friction.alternatives[0].probability': value -0.05 is out of range; allowed [0, 1]"));
-  CHECK_THAT(ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.4\nupper = 0.3\nprobability = 0.1\n")),
-             Catch::Contains("key 'friction.alternatives[0].lower': lower 0.4 must be <= upper 0.3"));
-  CHECK_THAT(ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.0\nupper = 0.3\nprobability = 0.1\n")),
-             Catch::Contains("key 'friction.alternatives[0].lower'"));
-  CHECK_THAT(ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.1\nwidth = 2\n")),
+  CHECK_THAT(ErrorOf(WithAlternatives(
+                 "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = -0.05\n")),
+             Catch::Contains(
+                 "key 'friction.alternatives[0].probability': value -0.05 is out of range; allowed [0, 1]"));
+  CHECK_THAT(
+      ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.4\nupper = 0.3\nprobability = 0.1\n")),
+      Catch::Contains("key 'friction.alternatives[0].lower': lower 0.4 must be <= upper 0.3"));
+  CHECK_THAT(
+      ErrorOf(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.0\nupper = 0.3\nprobability = 0.1\n")),
+      Catch::Contains("key 'friction.alternatives[0].lower'"));
+  CHECK_THAT(ErrorOf(WithAlternatives(
+                 "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.1\nwidth = 2\n")),
              Catch::Contains("width"));
   // At most 1 is allowed, and the default planner is then the mixture.
   const sim::Scenario ok =
-      sim::ParseScenario(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 1.0\n"),
-                         "t.toml")
+      sim::ParseScenario(
+          WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 1.0\n"),
+          "t.toml")
           .base;
   CHECK(ok.StatedProbability() == 0.0);
   CHECK(ok.controller.prior_model == fasp::controller::PriorModel::kMixture);
-  CHECK(sim::ParseScenario(kBase, "t.toml").base.controller.prior_model == fasp::controller::PriorModel::kStated);
+  CHECK(sim::ParseScenario(kBase, "t.toml").base.controller.prior_model ==
+        fasp::controller::PriorModel::kStated);
 }
 
 TEST_CASE("true class: drawn with the alternatives' probabilities, on its own stream") {
   const sim::Scenario s =
-      sim::ParseScenario(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.2\n"
-                                          "\n[[friction.alternatives]]\nlower = 0.3\nupper = 0.5\nprobability = 0.05\n"),
-                         "t.toml")
+      sim::ParseScenario(
+          WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.2\n"
+                           "\n[[friction.alternatives]]\nlower = 0.3\nupper = 0.5\nprobability = 0.05\n"),
+          "t.toml")
           .base;
   const int n = 20000;
   int counts[3] = {0, 0, 0};
@@ -108,8 +121,9 @@ TEST_CASE("alternatives of probability 0 run exactly as a file without them") {
   for (const char* est : {"", "\n[estimation]\nenabled = true\n"}) {
     INFO("estimation: " << (*est ? "on" : "off"));
     const sim::Scenario zero =
-        sim::ParseScenario(kBase + est + "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.0\n",
-                           "t.toml")
+        sim::ParseScenario(
+            kBase + est + "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.0\n",
+            "t.toml")
             .base;
     const sim::Scenario base = sim::ParseScenario(kBase + est, "t.toml").base;
     REQUIRE(zero.controller.prior_model == fasp::controller::PriorModel::kMixture);
@@ -131,13 +145,17 @@ TEST_CASE("alternatives of probability 0 run exactly as a file without them") {
   (void)plain;
 }
 
-TEST_CASE("class posterior in the closed loop: with estimation the true class is learnt from the car's observations") {
+TEST_CASE(
+    "class posterior in the closed loop: with estimation the true class is learnt from the car's "
+    "observations") {
   // 5 % ice behind the damp label, entering at 40 km/h: the mixture planner accelerates on
   // damp (slip-slope observations), and any braking on ice gives ABS observations.
-  const sim::Scenario s = sim::ParseScenario(kBase + "\n[estimation]\nenabled = true\n"
-                                                     "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.05\n",
-                                             "t.toml")
-                              .base;
+  const sim::Scenario s =
+      sim::ParseScenario(kBase +
+                             "\n[estimation]\nenabled = true\n"
+                             "\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.05\n",
+                         "t.toml")
+          .base;
   const fasp::gp::FrictionField field(s.friction);
   sim::ClosedLoop loop(s, field);
   bool saw[2] = {false, false};
@@ -152,7 +170,8 @@ TEST_CASE("class posterior in the closed loop: with estimation the true class is
     REQUIRE(log.true_class == c);
     REQUIRE(log.class_probabilities.size() > 10);
     INFO("true class " << c);
-    CHECK(log.class_probabilities.front().second[static_cast<std::size_t>(c)] == Approx(c == 0 ? 0.95 : 0.05));
+    CHECK(log.class_probabilities.front().second[static_cast<std::size_t>(c)] ==
+          Approx(c == 0 ? 0.95 : 0.05));
     CHECK(log.class_probabilities.back().second[static_cast<std::size_t>(c)] > 0.99);
   }
   CHECK(saw[0]);
@@ -161,8 +180,9 @@ TEST_CASE("class posterior in the closed loop: with estimation the true class is
 
 TEST_CASE("misclassification study: the same arm for any number of threads, split by true class") {
   const sim::Scenario s =
-      sim::ParseScenario(WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.3\n"),
-                         "t.toml")
+      sim::ParseScenario(
+          WithAlternatives("\n[[friction.alternatives]]\nlower = 0.1\nupper = 0.3\nprobability = 0.3\n"),
+          "t.toml")
           .base;
   const sim::MisclassArm a = sim::RunMisclassArm(s, 16, 5, 1), b = sim::RunMisclassArm(s, 16, 5, 2);
   CHECK(a.hits == b.hits);
@@ -170,7 +190,8 @@ TEST_CASE("misclassification study: the same arm for any number of threads, spli
   CHECK(a.pre_braking_speed_correct_mps == b.pre_braking_speed_correct_mps);
   CHECK(a.pre_braking_speed_misclassified_mps == b.pre_braking_speed_misclassified_mps);
   int ice = 0;
-  for (int k = 0; k < 16; ++k) ice += sim::TrueClassOf(s, sim::MixSeed(5, static_cast<std::uint64_t>(k))) != 0;
+  for (int k = 0; k < 16; ++k)
+    ice += sim::TrueClassOf(s, sim::MixSeed(5, static_cast<std::uint64_t>(k))) != 0;
   CHECK(a.misclassified_runs == ice);
   REQUIRE(ice > 0);
   REQUIRE(ice < 16);

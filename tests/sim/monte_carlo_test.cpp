@@ -1,7 +1,7 @@
 // Monte Carlo engine: Wilson interval, determinism across --jobs, replay of run k, reuse of
 // an identical earlier batch (RunCache), and
 // the closed loop's hit logic at the extremes.
-#include <catch2/catch.hpp>
+#include "sim/batch/monte_carlo.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,16 +9,17 @@
 #include <fstream>
 #include <sstream>
 
+#include <catch2/catch.hpp>
+
 #include "gp/friction_field.h"
 #include "gp/normal.h"
-#include "results/run_record.h"
-#include "sim/run/closed_loop.h"
 #include "results/mc_summary.h"
-#include "sim/batch/monte_carlo.h"
-#include "sim/scenario/scenario.h"
-#include "sim/run/seeding.h"
+#include "results/run_record.h"
 #include "results/statistics.h"
 #include "results/sweep_table.h"
+#include "sim/run/closed_loop.h"
+#include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 #include "tests/support/scenario_texts.h"
 
@@ -167,8 +168,8 @@ TEST_CASE("a sweep's results files are byte-identical across two runs and --jobs
   REQUIRE(fasp::sim::RunSweep(set, o, b, "t"));
   o.jobs = 2;
   REQUIRE(fasp::sim::RunSweep(set, o, c, "t"));
-  for (const char* f : {"table.json", "table.csv", "scenario.toml", "risk-10/runs.csv", "risk-10/summary.json",
-                        "risk-50/runs.csv", "risk-50/summary.json"}) {
+  for (const char* f : {"table.json", "table.csv", "scenario.toml", "risk-10/runs.csv",
+                        "risk-10/summary.json", "risk-50/runs.csv", "risk-50/summary.json"}) {
     INFO(f);
     CHECK(ReadFile(a / f) == ReadFile(b / f));
     CHECK(ReadFile(a / f) == ReadFile(c / f));

@@ -1,15 +1,13 @@
 // friction.observations_csv: the rows of a CSV file give the results the same entries give
 // written in TOML ([[friction.observations]], or [[friction.reports]] with an age_s column),
 // and every bad line is an error at file:line:column with the column and the value.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "sim/batch/monte_carlo.h"
 #include "sim/scenario/scenario.h"
@@ -89,8 +87,9 @@ noise_std = 0.1
 )");
   // Comments, blank lines, blanks around values, CRLF line ends, the same numbers spelt as
   // the TOML file spells them.
-  WriteFile(d / "fleet.csv", "# survey 2024\r\n\r\nat_m , mu,noise_std\r\n120.5,0.41,0.02  # first\r\n180,0.15,0.05\r\n"
-                         "2.5e2, 0.35 ,0.1\r\n");
+  WriteFile(d / "fleet.csv",
+            "# survey 2024\r\n\r\nat_m , mu,noise_std\r\n120.5,0.41,0.02  # first\r\n180,0.15,0.05\r\n"
+            "2.5e2, 0.35 ,0.1\r\n");
   WriteFile(d / "csv.toml", kAccObservations + "observations_csv = \"fleet.csv\"\n");
   WriteFile(d / "none.toml", kAccObservations);
 
@@ -174,23 +173,28 @@ TEST_CASE("each bad line of an observation file is an error at file:line:column 
     WriteFile(d / "o.csv", csv);
     return ObservationFileErrorOf(d / "s.toml");
   };
-  CHECK(error_for("at_m,mu,noise_std\n1,0.5,0.1\n2,abc,0.1\n") == f + ":3:3: column 'mu': value \"abc\" is not a number");
-  CHECK(error_for("at_m,mu,noise_std\n1,-0.1,0.1\n") == f + ":2:3: column 'mu': value -0.1 is out of range; allowed (0, 10)");
+  CHECK(error_for("at_m,mu,noise_std\n1,0.5,0.1\n2,abc,0.1\n") ==
+        f + ":3:3: column 'mu': value \"abc\" is not a number");
+  CHECK(error_for("at_m,mu,noise_std\n1,-0.1,0.1\n") ==
+        f + ":2:3: column 'mu': value -0.1 is out of range; allowed (0, 10)");
   CHECK(error_for("at_m,mu,noise_std\n1,0.5,0\n") ==
         f + ":2:7: column 'noise_std': value 0 is out of range; allowed (0, inf)");
-  CHECK(error_for("at_m,mu,noise_std\n1,0.5,nan\n") == f + ":2:7: column 'noise_std': value \"nan\" is not a number");
+  CHECK(error_for("at_m,mu,noise_std\n1,0.5,nan\n") ==
+        f + ":2:7: column 'noise_std': value \"nan\" is not a number");
   CHECK(error_for("at_m,mu,noise_std\n1,0.5\n") ==
         f + ":2:1: expected 3 comma-separated values (as the header names), got 2");
   CHECK(error_for("# nothing\n\n") ==
         f + ": no header line (expected a line at_m,mu,noise_std[,age_s], then one row per line)");
-  CHECK(error_for("at_m,mu\n") == f + ":1:1: the header has no column 'noise_std' (expected at_m,mu,noise_std[,age_s])");
+  CHECK(error_for("at_m,mu\n") ==
+        f + ":1:1: the header has no column 'noise_std' (expected at_m,mu,noise_std[,age_s])");
   CHECK(error_for("at_m,mu,noise_std,speed\n") ==
         f + ":1:19: unknown column 'speed' in the header (expected at_m,mu,noise_std[,age_s])");
   CHECK(error_for("at_m,mu,mu\n") == f + ":1:9: column 'mu' appears twice in the header");
   CHECK(error_for("at_m,mu,noise_std,age_s\n1,0.5,0.1,-3\n") ==
         f + ":2:11: column 'age_s': value -3 is out of range; allowed [0, 1e9]");
   CHECK(error_for("at_m,mu,noise_std,age_s\n1,0.5,11,3\n") ==
-        f + ":2:7: column 'noise_std': value 11 is out of range; allowed (0, 10] (a file with an age_s column holds "
+        f + ":2:7: column 'noise_std': value 11 is out of range; allowed (0, 10] (a file with an age_s "
+            "column holds "
             "fleet reports, as [[friction.reports]])");
   // A header alone is a file of no observations.
   WriteFile(d / "o.csv", "at_m,mu,noise_std\n");
@@ -198,5 +202,6 @@ TEST_CASE("each bad line of an observation file is an error at file:line:column 
   // A missing file: at the key that names it.
   fs::remove(d / "o.csv");
   const std::string missing = ObservationFileErrorOf(d / "s.toml");
-  CHECK(missing.find("s.toml:10:20: key 'friction.observations_csv': no such file \"o.csv\"") != std::string::npos);
+  CHECK(missing.find("s.toml:10:20: key 'friction.observations_csv': no such file \"o.csv\"") !=
+        std::string::npos);
 }

@@ -1,15 +1,15 @@
 // [road] opendrive: friction envelopes from the <material> records of an OpenDRIVE lane. The
 // shipped test track's steps fall at the positions computed by hand from its laneSections and
 // sOffsets; a lane without records keeps [friction]; every error names file, element and line.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
+#include "sim/scenario/opendrive.h"
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "sim/scenario/opendrive.h"
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include "sim/scenario/scenario.h"
 #include "tests/support/files.h"
 
@@ -65,8 +65,11 @@ std::string OneRoad(const std::string& material, const std::string& road_attrs =
                     const std::string& link = "") {
   return "<?xml version=\"1.0\"?>\n<OpenDRIVE>\n  <road " + road_attrs + ">\n" + link +
          "    <lanes>\n      <laneSection s=\"0\">\n        <left><lane id=\"1\" type=\"driving\"/></left>\n"
-         "        <center><lane id=\"0\"/></center>\n        <right>\n          <lane id=\"-1\" type=\"driving\">\n"
-         "            " + material + "\n          </lane>\n        </right>\n      </laneSection>\n    </lanes>\n"
+         "        <center><lane id=\"0\"/></center>\n        <right>\n          <lane id=\"-1\" "
+         "type=\"driving\">\n"
+         "            " +
+         material +
+         "\n          </lane>\n        </right>\n      </laneSection>\n    </lanes>\n"
          "  </road>\n</OpenDRIVE>\n";
 }
 
@@ -81,8 +84,10 @@ TEST_CASE("the test track's material changes become envelope steps at the hand-c
   struct Step {
     double at, lower, upper;
   };
-  const Step by_friction[] = {{40, 0.7, 0.9}, {65, 0.1, 0.3}, {80, 0.7, 0.9}, {120, 0.45, 0.65}, {220, 0.3, 0.5}};
-  const Step by_surface[] = {{40, 0.6, 1.0}, {65, 0.1, 0.3}, {80, 0.6, 1.0}, {120, 0.4, 0.7}, {220, 0.3, 0.5}};
+  const Step by_friction[] = {
+      {40, 0.7, 0.9}, {65, 0.1, 0.3}, {80, 0.7, 0.9}, {120, 0.45, 0.65}, {220, 0.3, 0.5}};
+  const Step by_surface[] = {
+      {40, 0.6, 1.0}, {65, 0.1, 0.3}, {80, 0.6, 1.0}, {120, 0.4, 0.7}, {220, 0.3, 0.5}};
   for (int c = 0; c < 2; ++c) {
     const fasp::sim::Scenario& s = set.combinations[c];
     const fasp::gp::FrictionEnvelope& e = s.friction.envelope;
@@ -114,8 +119,9 @@ TEST_CASE("follow_successors = 0 drives one road, and a lane without materials k
   CHECK(one.sim.road_length_m == 120.0);
   CHECK(one.friction.envelope.steps.size() == 3);  // 40, 65, 80
   // Lane 1 of both roads has no <material>: the file's [friction], transitions and all.
-  WriteFile(d / "lane1.toml", Scenario("road_id = \"1\"\nlane_id = 1\nfollow_successors = 1\n") +
-                              "\n[[friction.transitions]]\nat_m = 150\nwidth_m = 5\nlower = 0.1\nupper = 0.3\n");
+  WriteFile(d / "lane1.toml",
+            Scenario("road_id = \"1\"\nlane_id = 1\nfollow_successors = 1\n") +
+                "\n[[friction.transitions]]\nat_m = 150\nwidth_m = 5\nlower = 0.1\nupper = 0.3\n");
   const auto keep = fasp::sim::LoadScenarioFile(d / "lane1.toml", Options()).base;
   CHECK(keep.sim.road_length_m == 320.0);
   CHECK(keep.friction.envelope.lower == 0.6);
@@ -123,7 +129,8 @@ TEST_CASE("follow_successors = 0 drives one road, and a lane without materials k
   REQUIRE(keep.friction.envelope.steps.size() == 1);
   CHECK(keep.friction.envelope.steps[0].at_m == 150.0);
   // The road length counts from the ego's start.
-  WriteFile(d / "start.toml", Scenario("road_id = \"1\"\nfollow_successors = 1\n") + "\n[aeb]\nbraking_start_m = 60\nstop_at_m = 90\n");
+  WriteFile(d / "start.toml", Scenario("road_id = \"1\"\nfollow_successors = 1\n") +
+                                  "\n[aeb]\nbraking_start_m = 60\nstop_at_m = 90\n");
   std::string text = ReadFile(d / "start.toml");
   text.replace(text.find("initial_speed_kph = 60"), 22, "initial_speed_kph = 60\ninitial_position_m = 20");
   WriteFile(d / "start.toml", text);
@@ -179,28 +186,33 @@ TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
   // A negative friction: at the material.
   const std::string negative = OneRoad("<material sOffset=\"0\" friction=\"-0.2\"/>");
   CHECK(error_for(negative, "road_id = \"7\"\n") ==
-        f + ":" + std::to_string(LineOf(negative, "<material")) + ": <material>: attribute friction = -0.2 is negative");
+        f + ":" + std::to_string(LineOf(negative, "<material")) +
+            ": <material>: attribute friction = -0.2 is negative");
   const std::string nan = OneRoad("<material sOffset=\"0\" friction=\"high\"/>");
   CHECK(error_for(nan, "road_id = \"7\"\n") ==
         f + ":" + std::to_string(LineOf(nan, "<material")) +
             ": <material>: attribute friction = \"high\" is not a finite number");
   // An envelope that would reach 0.
   const std::string ice = OneRoad("<material sOffset=\"0\" friction=\"0.08\"/>");
-  CHECK(error_for(ice, "road_id = \"7\"\n") ==
-        f + ":" + std::to_string(LineOf(ice, "<material")) +
-            ": <material>: friction = 0.08 ± road.friction_half_width 0.1 gives the envelope [-0.02, 0.18], outside (0, 10)");
+  CHECK(error_for(ice, "road_id = \"7\"\n") == f + ":" + std::to_string(LineOf(ice, "<material")) +
+                                                   ": <material>: friction = 0.08 ± road.friction_half_width "
+                                                   "0.1 gives the envelope [-0.02, 0.18], outside (0, 10)");
   // A surface code the table does not have.
   const std::string gravel = OneRoad("<material sOffset=\"0\" surface=\"gravel\" friction=\"0.6\"/>");
   CHECK(error_for(gravel, "road_id = \"7\"\nmapping = \"surface\"\n") ==
         f + ":" + std::to_string(LineOf(gravel, "<material")) +
-            ": <material>: surface = \"gravel\" is not in the class table (codes: \"damp\", \"dry\", \"ice\", \"snow\", \"wet\")");
+            ": <material>: surface = \"gravel\" is not in the class table (codes: \"damp\", \"dry\", "
+            "\"ice\", \"snow\", \"wet\")");
   // Materials out of order.
-  const std::string order = OneRoad("<material sOffset=\"20\" friction=\"0.5\"/><material sOffset=\"10\" friction=\"0.4\"/>");
-  CHECK(error_for(order, "road_id = \"7\"\n").find(":" + std::to_string(LineOf(order, "<material")) +
-                                                    ": <material>: sOffset = 10 is not greater than the previous material's 20") !=
+  const std::string order =
+      OneRoad("<material sOffset=\"20\" friction=\"0.5\"/><material sOffset=\"10\" friction=\"0.4\"/>");
+  CHECK(error_for(order, "road_id = \"7\"\n")
+            .find(":" + std::to_string(LineOf(order, "<material")) +
+                  ": <material>: sOffset = 10 is not greater than the previous material's 20") !=
         std::string::npos);
   // No length.
-  CHECK(error_for(OneRoad("", "id=\"7\""), "road_id = \"7\"\n") == f + ":3: <road>: missing attribute length");
+  CHECK(error_for(OneRoad("", "id=\"7\""), "road_id = \"7\"\n") ==
+        f + ":3: <road>: missing attribute length");
   // Following a successor that is a junction.
   const std::string junction =
       OneRoad("", "length=\"100\" id=\"7\"",
@@ -215,14 +227,18 @@ TEST_CASE("OpenDRIVE errors name the file, the element and its line") {
         f + ":2: not an OpenDRIVE file (its root element is <svg>, expected <OpenDRIVE>)");
   // An unreadable file: at the key that names it.
   fs::remove(d / "track.xodr");
-  CHECK(OpendriveErrorOf(d / "s.toml").find("s.toml:11:13: key 'road.opendrive': no such file \"track.xodr\"") != std::string::npos);
+  CHECK(OpendriveErrorOf(d / "s.toml")
+            .find("s.toml:11:13: key 'road.opendrive': no such file \"track.xodr\"") != std::string::npos);
   // The road length is the file's; transitions would be overwritten by the materials.
   WriteFile(d / "track.xodr", good);
   WriteFile(d / "len.toml", Scenario("road_id = \"7\"\n") + "\n[sim]\nroad_length_m = 50\n");
-  CHECK(OpendriveErrorOf(d / "len.toml").find("key 'sim.road_length_m': the road length comes from road.opendrive (100 m") !=
+  CHECK(OpendriveErrorOf(d / "len.toml")
+            .find("key 'sim.road_length_m': the road length comes from road.opendrive (100 m") !=
         std::string::npos);
-  WriteFile(d / "tr.toml", Scenario("road_id = \"7\"\n") + "\n[[friction.transitions]]\nat_m = 50\nlower = 0.2\nupper = 0.4\n");
-  CHECK(OpendriveErrorOf(d / "tr.toml").find("key 'friction.transitions': the envelopes come from the <material> records") !=
+  WriteFile(d / "tr.toml", Scenario("road_id = \"7\"\n") +
+                               "\n[[friction.transitions]]\nat_m = 50\nlower = 0.2\nupper = 0.4\n");
+  CHECK(OpendriveErrorOf(d / "tr.toml")
+            .find("key 'friction.transitions': the envelopes come from the <material> records") !=
         std::string::npos);
   WriteFile(d / "noid.toml", Scenario(""));
   CHECK(OpendriveErrorOf(d / "noid.toml").find("key 'road.road_id': missing key") != std::string::npos);

@@ -1,17 +1,17 @@
 // The field lists (sim/scenario/scenario_schema.h): struct defaults equal the lists' defaults, the
 // committed docs/scenarios.md holds the generated key tables, and the effective parameters
 // are read from the struct (a scenario changed in code reports what it runs).
-#include <catch2/catch.hpp>
-
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <variant>
 
+#include <catch2/catch.hpp>
+
 #include "controller/supervisor.h"
+#include "sim/plant/vehicle_plant.h"
 #include "sim/scenario/scenario.h"
 #include "sim/scenario/scenario_schema.h"
-#include "sim/plant/vehicle_plant.h"
 #include "tests/support/files.h"
 
 namespace schema = fasp::sim::schema;
@@ -31,7 +31,8 @@ schema::Value StoredDefault(const schema::Field<Owner>& f, const Owner& o) {
 }
 
 template <class Owner>
-void CheckDefaults(const std::string& table, const std::vector<schema::Field<Owner>>& fields, const Owner& o) {
+void CheckDefaults(const std::string& table, const std::vector<schema::Field<Owner>>& fields,
+                   const Owner& o) {
   for (const auto& f : fields) {
     if (f.required()) continue;
     INFO(table + "." + f.key);
@@ -102,7 +103,9 @@ upper = 0.5
       INFO(t.name + "." + f.key + " = " + schema::FormatNumber(v));
       Scenario s;
       try {
-        s = ParseScenario(base + "[" + t.name + "]\n" + f.key + " = " + schema::FormatNumber(v) + "\n", "x.toml").base;
+        s = ParseScenario(base + "[" + t.name + "]\n" + f.key + " = " + schema::FormatNumber(v) + "\n",
+                          "x.toml")
+                .base;
       } catch (const std::exception& e) {
         // A rule between keys may refuse the changed value (e.g. the lag bound); then the
         // message must name the key.
@@ -132,17 +135,22 @@ TEST_CASE("docs/scenarios.md holds the generated key tables") {
 }
 
 TEST_CASE("the generated blocks are replaced and the rest of the text kept") {
-  const std::string doc = "intro\n<!-- fasp keys --markdown aeb -->\nstale\n<!-- end of generated table -->\nafter\n";
+  const std::string doc =
+      "intro\n<!-- fasp keys --markdown aeb -->\nstale\n<!-- end of generated table -->\nafter\n";
   const std::string out = schema::UpdateGeneratedBlocks(doc);
   CHECK(out.rfind("intro\n<!-- fasp keys --markdown aeb -->\n| key |", 0) == 0);
-  CHECK_THAT(out, Catch::Contains("| `stop_at_m` |") && Catch::EndsWith("<!-- end of generated table -->\nafter\n"));
-  CHECK_THROWS_AS(schema::UpdateGeneratedBlocks("<!-- fasp keys --markdown nosuch -->\nx\n<!-- end of generated table -->"),
+  CHECK_THAT(
+      out, Catch::Contains("| `stop_at_m` |") && Catch::EndsWith("<!-- end of generated table -->\nafter\n"));
+  CHECK_THROWS_AS(schema::UpdateGeneratedBlocks(
+                      "<!-- fasp keys --markdown nosuch -->\nx\n<!-- end of generated table -->"),
                   std::invalid_argument);
-  CHECK_THROWS_AS(schema::UpdateGeneratedBlocks("<!-- fasp keys --markdown aeb -->\nx\n"), std::invalid_argument);
+  CHECK_THROWS_AS(schema::UpdateGeneratedBlocks("<!-- fasp keys --markdown aeb -->\nx\n"),
+                  std::invalid_argument);
 }
 
 TEST_CASE("effective parameters come from the struct, in file units") {
-  auto set = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
+  auto set =
+      fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
   Scenario s = set.combinations[1];
   auto find = [](const std::vector<std::pair<std::string, std::string>>& p, const std::string& k) {
     for (const auto& [key, v] : p) {

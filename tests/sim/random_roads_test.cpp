@@ -1,13 +1,14 @@
 // Random roads (fasp calibrate --random-roads): every generated file is a valid scenario that
 // says what it is, the draw is deterministic and road i does not depend on how many roads are
 // drawn, and the space is covered (AEB and ACC, uniform and Matérn, steps, patches, camera).
-#include <catch2/catch.hpp>
+#include "sim/studies/random_roads.h"
 
 #include <cmath>
 #include <set>
 #include <string>
 
-#include "sim/studies/random_roads.h"
+#include <catch2/catch.hpp>
+
 #include "sim/scenario/scenario.h"
 
 namespace {

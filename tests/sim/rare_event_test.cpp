@@ -2,18 +2,19 @@
 // (18)-(26), W_f < K over a stretch of a sampled road, whose probability the GP gives in
 // closed form: the estimate at 1e-6 against the exact value, the coverage of its interval
 // by repetition, the likelihood ratio against the densities, and plain Monte Carlo.
-#include <catch2/catch.hpp>
+#include "sim/studies/rare_event.h"
 
 #include <cmath>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_sampler.h"
 #include "gp/matern_kernel.h"
 #include "gp/normal.h"
 #include "sim/batch/monte_carlo.h"
-#include "sim/studies/rare_event.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
 
 namespace gp = fasp::gp;
 namespace sim = fasp::sim;
@@ -40,8 +41,10 @@ struct Idealised {
   double threshold = 0.0;  // K with P(W < K) = p
   double p = 0.0;
 
-  Idealised(bool uniform, double from, double to, double probability) : truth(DampRoad(uniform)), p(probability) {
-    const std::size_t n = static_cast<std::size_t>(std::lround((truth.end_m - truth.start_m) / truth.step_m)) + 1;
+  Idealised(bool uniform, double from, double to, double probability)
+      : truth(DampRoad(uniform)), p(probability) {
+    const std::size_t n =
+        static_cast<std::size_t>(std::lround((truth.end_m - truth.start_m) / truth.step_m)) + 1;
     c = gp::NodeIntegralWeights(truth.start_m, truth.step_m, n, from, to);
     const gp::FrictionField field(truth.options);
     // Exact moments of the discrete functional: Σ c_i m_i, Σ c_i c_j a0_i a0_j k0(s_i − s_j).
@@ -121,14 +124,16 @@ TEST_CASE("the proposal's log-weight is log p(z) - log q(z) of the mixture densi
   CHECK(nominal.LogWeight(z) == 0.0);
 }
 
-TEST_CASE("cross-entropy importance sampling finds the exact 1e-6 of the idealised stop within its interval") {
+TEST_CASE(
+    "cross-entropy importance sampling finds the exact 1e-6 of the idealised stop within its interval") {
   for (bool uniform : {true, false}) {
     const Idealised event(uniform, 50.0, 80.0, 1e-6);
     sim::RareEventOptions o;
     o.runs = 4000;
     o.level_runs = 1000;
     o.seed = 11;
-    const sim::RareEventResult r = sim::EstimateRareEvent(o, event.truth.innovations(), event.Basis(3), event.Runner());
+    const sim::RareEventResult r =
+        sim::EstimateRareEvent(o, event.truth.innovations(), event.Basis(3), event.Runner());
     INFO((uniform ? "uniform" : "Matérn") << ": p = " << r.hit.p << " [" << r.hit.lo << ", " << r.hit.hi
                                           << "], levels " << r.levels.size() << ", runs " << r.runs_total);
     CHECK(r.converged);
@@ -152,7 +157,8 @@ TEST_CASE("the estimator's 95 % interval covers the exact probability in about 9
     o.runs = 400;
     o.level_runs = 300;
     o.seed = 1000 + static_cast<std::uint64_t>(k);
-    const sim::RareEventResult r = sim::EstimateRareEvent(o, event.truth.innovations(), basis, event.Runner());
+    const sim::RareEventResult r =
+        sim::EstimateRareEvent(o, event.truth.innovations(), basis, event.Runner());
     if (r.hit.lo <= event.p && event.p <= r.hit.hi) ++covered;
   }
   const double coverage = static_cast<double>(covered) / repetitions;
@@ -167,7 +173,8 @@ TEST_CASE("plain Monte Carlo through the same machinery agrees with the exact 1e
   o.method = sim::RareEventMethod::kMonteCarlo;
   o.runs = 20000;
   o.seed = 3;
-  const sim::RareEventResult r = sim::EstimateRareEvent(o, event.truth.innovations(), event.Basis(3), event.Runner());
+  const sim::RareEventResult r =
+      sim::EstimateRareEvent(o, event.truth.innovations(), event.Basis(3), event.Runner());
   CHECK(r.levels.empty());
   CHECK(r.hit.lo <= event.p);
   CHECK(event.p <= r.hit.hi);
@@ -208,7 +215,8 @@ risk = 0.02
 
 }  // namespace
 
-TEST_CASE("closed loop: importance sampling agrees with plain Monte Carlo at 2 % within the combined intervals") {
+TEST_CASE(
+    "closed loop: importance sampling agrees with plain Monte Carlo at 2 % within the combined intervals") {
   const fasp::sim::Scenario sc = ClosedLoopRoad();
   fasp::sim::McOptions batch;
   batch.jobs = 2;
@@ -225,8 +233,8 @@ TEST_CASE("closed loop: importance sampling agrees with plain Monte Carlo at 2 %
   const sim::RareEventRun weighted = sim::RunRareEvent(sc, is, batch);
   const auto& a = plain.result.hit;
   const auto& b = weighted.result.hit;
-  INFO("plain " << a.p << " [" << a.lo << ", " << a.hi << "], IS " << b.p << " [" << b.lo << ", " << b.hi << "] in "
-                << weighted.result.runs_total << " runs");
+  INFO("plain " << a.p << " [" << a.lo << ", " << a.hi << "], IS " << b.p << " [" << b.lo << ", " << b.hi
+                << "] in " << weighted.result.runs_total << " runs");
   REQUIRE(a.hits > 5);
   REQUIRE(weighted.result.converged);
   // Standard errors from the 95 % half-widths; the difference within 1.96 of their combination.

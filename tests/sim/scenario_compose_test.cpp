@@ -1,22 +1,21 @@
 // Scenario files compose: `extends` chains give the same scenarios and the
 // same Monte Carlo results as the copied files they replaced (kept in tests/sim/fixtures/),
 // errors point at the file and line a value came from, and vehicle files change the plant.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <catch2/catch.hpp>
+#include <unistd.h>
+
 #include "gp/friction_field.h"
-#include "sim/run/closed_loop.h"
 #include "sim/batch/monte_carlo.h"
+#include "sim/plant/vehicle_plant.h"
+#include "sim/run/closed_loop.h"
+#include "sim/run/seeding.h"
 #include "sim/scenario/scenario.h"
 #include "sim/scenario/scenario_schema.h"
-#include "sim/run/seeding.h"
-#include "sim/plant/vehicle_plant.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;
@@ -52,7 +51,8 @@ spatially_uniform = true
 }  // namespace
 
 TEST_CASE("a file with extends gives the same scenarios as the copied file it replaced") {
-  for (const char* name : {"table1_aeb_risk", "table2_acc_factors", "table4_acc_baseline", "table4_rss_readings"}) {
+  for (const char* name :
+       {"table1_aeb_risk", "table2_acc_factors", "table4_acc_baseline", "table4_rss_readings"}) {
     INFO(name);
     auto now = LoadScenarioFile(kSrc + "/assets/scenarios/" + name + ".toml");
     auto old = LoadScenarioFile(kSrc + "/tests/sim/fixtures/" + name + "_copied.toml");
@@ -60,7 +60,8 @@ TEST_CASE("a file with extends gives the same scenarios as the copied file it re
     CHECK(now.combinations.size() > 1);
     for (size_t i = 0; i < now.combinations.size(); ++i) {
       CHECK(now.combinations[i].label == old.combinations[i].label);
-      CHECK(fasp::sim::EffectiveParameters(now.combinations[i]) == fasp::sim::EffectiveParameters(old.combinations[i]));
+      CHECK(fasp::sim::EffectiveParameters(now.combinations[i]) ==
+            fasp::sim::EffectiveParameters(old.combinations[i]));
     }
     CHECK(now.base.source_files.size() >= 2);
   }
@@ -72,7 +73,8 @@ TEST_CASE("a file with extends gives the same scenarios as the copied file it re
   for (size_t i = 0; i < 4; ++i) {
     CHECK(now.combinations[i].controller.drag_per_m == 2.46e-4);
     old.combinations[i].controller.drag_per_m = 2.46e-4;
-    CHECK(fasp::sim::EffectiveParameters(now.combinations[i]) == fasp::sim::EffectiveParameters(old.combinations[i]));
+    CHECK(fasp::sim::EffectiveParameters(now.combinations[i]) ==
+          fasp::sim::EffectiveParameters(old.combinations[i]));
   }
 }
 
@@ -113,8 +115,9 @@ TEST_CASE("a sweep file with extends gives byte-identical Monte Carlo results to
 TEST_CASE("the resolved text of a composed file does not depend on where the files are") {
   // The same files in two folders, one reached through a relative path with "..": the
   // resolved text (and so the results' scenario_hash) names them relative to the scenario.
-  const std::string base = "[scenario]\nname = \"b\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
-                           "[friction]\nlower = 0.6\nupper = 1.0\n";
+  const std::string base =
+      "[scenario]\nname = \"b\"\nmode = \"aeb\"\ninitial_speed_kph = 50\n"
+      "[friction]\nlower = 0.6\nupper = 1.0\n";
   const std::string top = "extends = \"../bases/road.toml\"\n[scenario]\nname = \"top\"\n";
   TempDir a("where-a"), b("where-b");
   a.Write("bases/road.toml", base);
@@ -132,7 +135,8 @@ TEST_CASE("the resolved text of a composed file does not depend on where the fil
   }
   const auto sa = LoadScenarioFile(fa);
   CHECK(sa.base.source_text == sb.base.source_text);
-  CHECK_THAT(sa.base.source_text, Catch::Contains("#   top.toml  ") && Catch::Contains("#   ../bases/road.toml  "));
+  CHECK_THAT(sa.base.source_text,
+             Catch::Contains("#   top.toml  ") && Catch::Contains("#   ../bases/road.toml  "));
   CHECK(sa.base.source_text.find(a.path().string()) == std::string::npos);
   CHECK(fasp::sim::ScenarioHash(sa.base) == fasp::sim::ScenarioHash(sb.base));
   // The same files spelled through "..": the same hash.
@@ -152,7 +156,8 @@ TEST_CASE("the resolved text of a composed file reads back to the same scenarios
   auto again = fasp::sim::ParseScenario(text, "resolved.toml");
   REQUIRE(again.combinations.size() == set.combinations.size());
   for (size_t i = 0; i < set.combinations.size(); ++i) {
-    CHECK(fasp::sim::EffectiveParameters(again.combinations[i]) == fasp::sim::EffectiveParameters(set.combinations[i]));
+    CHECK(fasp::sim::EffectiveParameters(again.combinations[i]) ==
+          fasp::sim::EffectiveParameters(set.combinations[i]));
   }
   // A file that uses no other file keeps its own text (and content hash).
   const std::string base = ReadFile(kSrc + "/assets/scenarios/acc_snow_ice.toml");
@@ -165,9 +170,9 @@ TEST_CASE("extends: chains merge tables key by key, arrays replace, errors point
   dir.Write("sub/mid.toml", "extends = \"../base.toml\"\n[controller]\nrisk = 0.3\n");
   const fs::path top = dir.Write("sub/top.toml", "extends = \"mid.toml\"\n[aeb]\nstop_at_m = 90.0\n");
   auto s = LoadScenarioFile(top).base;
-  CHECK(s.controller.risk == 0.3);       // mid over base
+  CHECK(s.controller.risk == 0.3);                   // mid over base
   CHECK(s.controller.full_braking_below_m == 12.0);  // from base
-  CHECK(s.aeb.stop_at_m == 90.0);         // own
+  CHECK(s.aeb.stop_at_m == 90.0);                    // own
   CHECK(s.source_files.size() == 3);
 
   // A bad value in the base is reported at the base's file and line.
@@ -178,8 +183,9 @@ TEST_CASE("extends: chains merge tables key by key, arrays replace, errors point
   CHECK_THAT(e, !Catch::Contains("top.toml"));
   // Unknown key in the base: its file and line.
   dir.Write("base.toml", kAeb + "[controller]\nrisc = 0.1\n");
-  CHECK_THAT(ScenarioComposeErrorOf(top), Catch::Contains("base.toml:10:1") && Catch::Contains("controller.risc") &&
-                               Catch::Contains("unknown key"));
+  CHECK_THAT(ScenarioComposeErrorOf(top), Catch::Contains("base.toml:10:1") &&
+                                              Catch::Contains("controller.risc") &&
+                                              Catch::Contains("unknown key"));
   // A rule between keys whose value came from the child points at the child.
   dir.Write("base.toml", kAeb);
   dir.Write("sub/top.toml", "extends = \"mid.toml\"\n[aeb]\nstop_at_m = 40.0\n");
@@ -192,8 +198,9 @@ TEST_CASE("extends: a cycle is an error with the chain printed") {
   dir.Write("b.toml", "extends = \"c.toml\"\n");
   dir.Write("c.toml", "extends = \"a.toml\"\n");
   const std::string e = ScenarioComposeErrorOf(dir.path() / "a.toml");
-  CHECK_THAT(e, Catch::Contains("c.toml:1:11") && Catch::Contains("extends cycle") && Catch::Contains("a.toml → ") &&
-                    Catch::Contains("b.toml → ") && Catch::Contains("c.toml → "));
+  CHECK_THAT(e, Catch::Contains("c.toml:1:11") && Catch::Contains("extends cycle") &&
+                    Catch::Contains("a.toml → ") && Catch::Contains("b.toml → ") &&
+                    Catch::Contains("c.toml → "));
   dir.Write("self.toml", "extends = \"self.toml\"\n" + kAeb);
   CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "self.toml"), Catch::Contains("extends cycle"));
 }
@@ -202,21 +209,25 @@ TEST_CASE("extends: missing, non-file, non-string and invalid bases are errors a
   TempDir dir("missing");
   const fs::path f = dir.Write("f.toml", "# comment\nextends = \"nothere.toml\"\n" + kAeb);
   CHECK_THAT(ScenarioComposeErrorOf(f), Catch::Contains("f.toml:2:11") && Catch::Contains("key 'extends'") &&
-                             Catch::Contains("no such file \"nothere.toml\""));
+                                            Catch::Contains("no such file \"nothere.toml\""));
   fs::create_directories(dir.path() / "adir");
   dir.Write("g.toml", "extends = \"adir\"\n" + kAeb);
-  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "g.toml"), Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "g.toml"),
+             Catch::Contains("g.toml:1:11") && Catch::Contains("not a regular file"));
   dir.Write("h.toml", "extends = 3\n" + kAeb);
-  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "h.toml"), Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "h.toml"),
+             Catch::Contains("h.toml:1:11") && Catch::Contains("expected a string"));
   dir.Write("bad.toml", "[controller\n");
   dir.Write("i.toml", "extends = \"bad.toml\"\n" + kAeb);
-  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "i.toml"), Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
+  CHECK_THAT(ScenarioComposeErrorOf(dir.path() / "i.toml"),
+             Catch::Contains("bad.toml:1:") && Catch::Contains("not a valid TOML"));
 }
 
 TEST_CASE("the shipped SUV file repeats the built-in vehicle exactly") {
   TempDir dir("suv");
   const std::string text = kAeb;
-  const std::string with = text.substr(0, text.find("[friction]")) + "vehicle = \"suv\"\n" + text.substr(text.find("[friction]"));
+  const std::string with =
+      text.substr(0, text.find("[friction]")) + "vehicle = \"suv\"\n" + text.substr(text.find("[friction]"));
   fasp::sim::ReadOptions ro;
   ro.vehicle_dirs = {kSrc + "/assets/vehicles"};
   const Scenario s = fasp::sim::ParseScenario(with, (dir.path() / "x.toml").string(), ro).base;
@@ -244,13 +255,14 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
   CHECK(s.controller.drag_per_m == Approx(0.5 * 1.2 * 1.6 / 4000.0));
   // The scenario's [vehicle] keys override the file; explicit controller keys win.
   s = LoadScenarioFile(dir.Write("b.toml", head + "vehicle = \"vehicles/heavy.toml\"\n" + tail +
-                                              "[vehicle]\nmass_kg = 3000.0\n[controller]\nlag_s = 0.15\n"))
+                                               "[vehicle]\nmass_kg = 3000.0\n[controller]\nlag_s = 0.15\n"))
           .base;
   CHECK(s.vehicle.mass_kg == 3000.0);
   CHECK(s.vehicle.actuator_time_constant_s == 0.25);
   CHECK(s.controller.lag_s == 0.15);
   // The shipped van, found from a file in assets/scenarios/ (../vehicles/).
-  s = fasp::sim::ParseScenario(head + "vehicle = \"van\"\n" + tail, kSrc + "/assets/scenarios/inline.toml").base;
+  s = fasp::sim::ParseScenario(head + "vehicle = \"van\"\n" + tail, kSrc + "/assets/scenarios/inline.toml")
+          .base;
   CHECK(s.vehicle.mass_kg == 3500.0);
   CHECK(s.controller.lag_s == 0.2);
   // Errors: unknown name (with where it looked), unknown key in the vehicle file (its line),
@@ -260,11 +272,14 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
                  Catch::Contains("vehicles/tank.toml"));
   dir.Write("vehicles/typo.toml", "[vehicle]\nmass_kg = 2000.0\nmas_kg = 1.0\n");
   CHECK_THAT(ScenarioComposeErrorOf(dir.Write("d.toml", head + "vehicle = \"typo\"\n" + tail)),
-             Catch::Contains("typo.toml:3:1") && Catch::Contains("vehicle.mas_kg") && Catch::Contains("unknown key"));
+             Catch::Contains("typo.toml:3:1") && Catch::Contains("vehicle.mas_kg") &&
+                 Catch::Contains("unknown key"));
   CHECK_THAT(ScenarioComposeErrorOf(dir.Write("e.toml", kAeb + "[vehicle]\nmass_kg = -5\n")),
-             Catch::Contains("e.toml:10:11") && Catch::Contains("vehicle.mass_kg") && Catch::Contains("[100, 60000]"));
-  CHECK_THAT(ScenarioComposeErrorOf(dir.Write("f.toml", kAeb + "[vehicle]\ncog_to_front_axle_m = 3.0\n")),
-             Catch::Contains("vehicle.cog_to_front_axle_m") && Catch::Contains("(0, 2.702), and `< wheelbase_m`"));
+             Catch::Contains("e.toml:10:11") && Catch::Contains("vehicle.mass_kg") &&
+                 Catch::Contains("[100, 60000]"));
+  CHECK_THAT(
+      ScenarioComposeErrorOf(dir.Write("f.toml", kAeb + "[vehicle]\ncog_to_front_axle_m = 3.0\n")),
+      Catch::Contains("vehicle.cog_to_front_axle_m") && Catch::Contains("(0, 2.702), and `< wheelbase_m`"));
   // A vehicle file may extend another one (relative to itself).
   dir.Write("vehicles/heavier.toml", "extends = \"heavy.toml\"\n[vehicle]\ncog_height_m = 1.1\n");
   s = LoadScenarioFile(dir.Write("v.toml", head + "vehicle = \"heavier\"\n" + tail)).base;
@@ -282,8 +297,9 @@ TEST_CASE("vehicle files: names, paths, [vehicle] overrides and the prediction m
 }
 
 TEST_CASE("a sweep over the vehicle gives one scenario per vehicle file") {
-  auto set = fasp::sim::ParseScenario(kAeb + "[[sweep]]\nkey = \"scenario.vehicle\"\nvalues = [\"suv\", \"sedan\", \"van\"]\n",
-                                      kSrc + "/assets/scenarios/inline.toml");
+  auto set = fasp::sim::ParseScenario(
+      kAeb + "[[sweep]]\nkey = \"scenario.vehicle\"\nvalues = [\"suv\", \"sedan\", \"van\"]\n",
+      kSrc + "/assets/scenarios/inline.toml");
   REQUIRE(set.combinations.size() == 3);
   CHECK(set.combinations[0].vehicle.mass_kg == 2100.0);
   CHECK(set.combinations[1].vehicle.mass_kg == 1850.0);

@@ -1,9 +1,9 @@
 // Scenario loading: defaults, the paper's files, sweep expansion and bad sweeps.
-#include <catch2/catch.hpp>
+#include "sim/scenario/scenario.h"
 
 #include <set>
 
-#include "sim/scenario/scenario.h"
+#include <catch2/catch.hpp>
 
 using fasp::sim::ParseScenario;
 using fasp::sim::ScenarioError;
@@ -46,8 +46,8 @@ TEST_CASE("defaults follow the paper where it gives them") {
 }
 
 TEST_CASE("the Table II sweep expands into exactly the 8 labelled scenarios") {
-  auto set = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) +
-                                         "/assets/scenarios/table2_acc_factors.toml");
+  auto set =
+      fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table2_acc_factors.toml");
   REQUIRE(set.combinations.size() == 8);
   CHECK(set.combinations[0].label == "camera 100 % · not occluded · lead upper");
   CHECK(set.combinations[7].label == "camera 60 % · occluded · lead mean");
@@ -66,16 +66,17 @@ TEST_CASE("the paper's scenario files load") {
     auto set = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/" + f);
     CHECK_FALSE(set.combinations.empty());
   }
-  auto t1 = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
+  auto t1 =
+      fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
   REQUIRE(t1.combinations.size() == 5);
   CHECK(t1.combinations[0].controller.risk == 0.01);
   CHECK(t1.combinations[4].controller.risk == 0.99);
 }
 
 TEST_CASE("bad sweeps are errors naming the key and the line") {
-  CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.riskk\"\nvalues = [0.1]\n"),
-             Catch::Contains("controller.riskk") && Catch::Contains("unknown key") &&
-                 Catch::Contains("x.toml:12:"));
+  CHECK_THAT(
+      ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.riskk\"\nvalues = [0.1]\n"),
+      Catch::Contains("controller.riskk") && Catch::Contains("unknown key") && Catch::Contains("x.toml:12:"));
   CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = []\n"),
              Catch::Contains("empty list") && Catch::Contains("x.toml:12:"));
   CHECK_THAT(ErrorOf(kBase + "\n[[sweep]]\nkey = \"controller.risk\"\nvalues = [\"high\"]\n"),
@@ -90,7 +91,8 @@ TEST_CASE("bad sweeps are errors naming the key and the line") {
 }
 
 TEST_CASE("effective parameters list every key with its value") {
-  auto set = fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
+  auto set =
+      fasp::sim::LoadScenarioFile(std::string(FASP_SOURCE_DIR) + "/assets/scenarios/table1_aeb_risk.toml");
   auto params = fasp::sim::EffectiveParameters(set.combinations[1]);
   bool found = false;
   for (auto& [k, v] : params) {

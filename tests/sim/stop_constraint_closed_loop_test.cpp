@@ -5,9 +5,9 @@
 // road's friction work over the braking segment is well above its α-quantile (a
 // "controller" hit); abs_tight latches full braking where the chance constraint on the
 // remaining distance becomes tight and stops.
-#include <catch2/catch.hpp>
-
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "gp/friction_field.h"
 #include "gp/friction_sampler.h"
@@ -30,7 +30,8 @@ length_scale_m = 50.0
 ref_speed_kph = 120.0
 drag_per_m = 2.46e-4
 risk = 0.10
-braking_model = ")" + model + R"("
+braking_model = ")" + model +
+                           R"("
 [aeb]
 braking_start_m = 150.0
 stop_at_m = 210.0

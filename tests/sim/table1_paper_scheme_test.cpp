@@ -5,10 +5,10 @@
 // 195, 390 for risks 1, 5, 10, 50, 99 %. Tolerance: 3 standard errors of a difference of two
 // independent 400-run counts (the same seeds give nearly the same counts; the tolerance
 // admits solver-level changes that move individual runs).
-#include <catch2/catch.hpp>
-
 #include <cmath>
 #include <string>
+
+#include <catch2/catch.hpp>
 
 #include "sim/batch/monte_carlo.h"
 #include "sim/scenario/scenario.h"

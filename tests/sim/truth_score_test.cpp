@@ -1,23 +1,21 @@
 // The estimation study's score against the true road (TruthScore): recomputed for one run
 // with a dense Gaussian-process posterior (the Matérn-3/2 kernel and (16) written out with
 // Eigen, not the Kalman smoother fasp uses), and the closed forms it must meet.
-#include <catch2/catch.hpp>
-
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include <Eigen/Dense>
+#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include "gp/friction_field.h"
 #include "gp/normal.h"
 #include "sim/run/closed_loop.h"
-#include "sim/studies/estimation_study.h"
-#include "sim/scenario/scenario.h"
 #include "sim/run/seeding.h"
+#include "sim/scenario/scenario.h"
+#include "sim/studies/estimation_study.h"
 #include "tests/support/files.h"
 
 namespace fs = std::filesystem;
@@ -86,8 +84,9 @@ TEST_CASE("the truth score of a run equals a dense GP posterior's error against 
   std::vector<double> rmse, travel;
   const double s0 = log.samples.front().position_m;
   for (int j = 0; s0 + j * o.step_m <= log.samples.back().position_m; ++j) {
-    const auto it = std::find_if(log.samples.begin(), log.samples.end(),
-                                 [&](const fasp::sim::PlantSample& p) { return p.position_m >= s0 + j * o.step_m; });
+    const auto it =
+        std::find_if(log.samples.begin(), log.samples.end(),
+                     [&](const fasp::sim::PlantSample& p) { return p.position_m >= s0 + j * o.step_m; });
     const double t = it->time_s, ego = it->position_m;
     std::vector<double> xs, ys, ns;
     for (const auto& ob : log.observations) {
@@ -146,7 +145,8 @@ TEST_CASE("the truth score of a run equals a dense GP posterior's error against 
   CHECK(sc.settle_distance_median_m == travel[last_above + 1]);
 }
 
-TEST_CASE("the truth score's closed forms: a constant road's prior error, and the settling threshold's ends") {
+TEST_CASE(
+    "the truth score's closed forms: a constant road's prior error, and the settling threshold's ends") {
   const TempDir d("closed");
   WriteFile(d / "mu.csv", "s_m,mu\n-20,0.7\n400,0.7\n");
   WriteFile(d / "s.toml", kAeb);

@@ -4,13 +4,13 @@
 // load transfer m a h / L, the particle model (3) integrated separately).
 #include "sim/plant/vehicle_plant.h"
 
-#include <catch2/catch.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 namespace {
 
@@ -151,8 +151,8 @@ TEST_CASE("full braking with ABS settles within 10 % of g mu on constant frictio
     const double mean_decel = -sum_accel / samples;
     CHECK(mean_decel > 0.9 * p.gravity_mps2 * mu_value);
     CHECK(mean_decel < 1.1 * p.gravity_mps2 * mu_value);
-    CHECK(abs_samples == samples);    // the demand exceeds the friction: ABS limits throughout
-    CHECK(max_abs_slip < 0.25);       // and keeps the slip near the peak, no lock
+    CHECK(abs_samples == samples);  // the demand exceeds the friction: ABS limits throughout
+    CHECK(max_abs_slip < 0.25);     // and keeps the slip near the peak, no lock
     CHECK(max_abs_slip > 0.1);
   }
 }
@@ -208,10 +208,9 @@ TEST_CASE("standstill with a braking command is stable") {
     plant.Step(-5.0, kDt, mu);
     max_speed = std::max(max_speed, plant.speed_mps());
     min_speed = std::min(min_speed, plant.speed_mps());
-    max_wheel = std::max({max_wheel, std::abs(plant.front_wheel_speed_radps()),
-                          std::abs(plant.rear_wheel_speed_radps())});
-    if (i > 0 && std::abs(plant.accel_mps2()) > 1e-6 && prev_accel * plant.accel_mps2() < 0.0)
-      ++sign_changes;
+    max_wheel = std::max(
+        {max_wheel, std::abs(plant.front_wheel_speed_radps()), std::abs(plant.rear_wheel_speed_radps())});
+    if (i > 0 && std::abs(plant.accel_mps2()) > 1e-6 && prev_accel * plant.accel_mps2() < 0.0) ++sign_changes;
     if (std::abs(plant.accel_mps2()) > 1e-6) prev_accel = plant.accel_mps2();
   }
   CHECK(max_speed < 1e-3);

@@ -2,11 +2,10 @@
 // including target defines FASP_BINARY (the fasp executable) and FASP_SOURCE_DIR.
 #pragma once
 
-#include <sys/wait.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <sys/wait.h>
 
 #include "tests/support/files.h"
 #include "tests/support/scenario_texts.h"

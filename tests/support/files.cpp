@@ -1,12 +1,12 @@
 // Temporary folders and whole-file reading and writing for tests (see files.h).
 #include "tests/support/files.h"
 
-#include <unistd.h>
-
 #include <atomic>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+
+#include <unistd.h>
 
 namespace fasp::testing {
 

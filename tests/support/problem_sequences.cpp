@@ -61,8 +61,7 @@ void BuildSequenceProblem(const SequenceSpec& spec, double s_m, double v_mps, do
         fc::TerminalSpeedSqBound(work, o.target_speed_mps, spec.risk) + spec.terminal_offset_m2ps2;
   } else {
     p->terminal = fc::TerminalKind::kInHorizonStop;
-    p->stop_node = std::clamp(static_cast<int>(std::lround(available_m / p->step_m)), 1,
-                              p->intervals);
+    p->stop_node = std::clamp(static_cast<int>(std::lround(available_m / p->step_m)), 1, p->intervals);
     p->stop_speed_mps = o.target_speed_mps;
   }
 }

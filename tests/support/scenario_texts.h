@@ -11,7 +11,8 @@ namespace fasp::testing {
 /// tables, a [[sweep]]) after the risk's line:
 ///   line 1 [scenario], 2 name, 3 mode, 4 initial_speed_kph, 6 [friction], 7 lower,
 ///   8 upper, 9 spatially_uniform, 11 [controller], 12 risk.
-inline std::string TinyAebText(const std::string& name, const std::string& risk, const std::string& extra = "") {
+inline std::string TinyAebText(const std::string& name, const std::string& risk,
+                               const std::string& extra = "") {
   return "[scenario]\nname = \"" + name +
          "\"\nmode = \"aeb\"\ninitial_speed_kph = 60\n\n"
          "[friction]\nlower = 0.6\nupper = 1.0\nspatially_uniform = true\n\n"
@@ -32,11 +33,13 @@ labels = ["risk 10 %", "risk 50 %"]
 inline const std::string kTinyRiskSweep = TinyAebText("tiny risk sweep", "0.2", kTwoRiskSweep);
 
 /// kTinyRiskSweep without its sweep: one batch.
-inline std::string TinyRiskBatch() { return TinyAebText("tiny risk sweep", "0.2", "\n"); }
+inline std::string TinyRiskBatch() {
+  return TinyAebText("tiny risk sweep", "0.2", "\n");
+}
 
 /// The results files (timing apart) that `fasp mc` writes for kTinyRiskSweep.
-inline const char* const kTinyRiskSweepFiles[] = {"table.json",       "table.csv",           "scenario.toml",
-                                                  "risk-10/runs.csv", "risk-10/summary.json", "risk-50/runs.csv",
-                                                  "risk-50/summary.json"};
+inline const char* const kTinyRiskSweepFiles[] = {
+    "table.json",           "table.csv",        "scenario.toml",       "risk-10/runs.csv",
+    "risk-10/summary.json", "risk-50/runs.csv", "risk-50/summary.json"};
 
 }  // namespace fasp::testing
