@@ -39,3 +39,12 @@ target_link_libraries(fasp_controller_tests PRIVATE fasp_test_support)
 if(TARGET fasp_sim_tests)
   fasp_include_root(fasp_sim_tests PRIVATE fuzz ${PROJECT_SOURCE_DIR}/fuzz)
 endif()
+
+# The sources are as clang-format (Debian 12: clang-format 14) leaves them with .clang-format.
+find_program(FASP_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(FASP_CLANG_FORMAT)
+  add_test(NAME "format: every .h and .cpp is as clang-format leaves it"
+    COMMAND sh -c "find gp controller sim scene render reports results dist app bench tests fuzz \\( -name '*.h' -o -name '*.cpp' \\) -not -path 'fuzz/regressions/*' | sort | xargs '${FASP_CLANG_FORMAT}' --dry-run -Werror"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties("format: every .h and .cpp is as clang-format leaves it" PROPERTIES LABELS format)
+endif()
