@@ -37,12 +37,12 @@ Action RegisterPaper(CLI::App& app) {
   cmd->add_option("--runs", o->runs, "Runs per table row (default 1000, as in the paper)")
       ->check(CLI::Range(1, 10000000));
   cmd->add_option("--out", *out, "Output directory (default out/paper)");
-  cmd->add_option("--fps", o->fps, "Frames per second of simulated time for the video frames (default 30)")
+  cmd->add_option("--fps", o->fps, "Frames per second of simulated time for the video frames (default 25)")
       ->check(CLI::Range(1.0, 240.0));
   cmd->add_flag("--no-frames", *no_frames, "Skip the video-frame sequences");
   cmd->add_option(
          "--calibration-runs", o->calibration_runs,
-         "Runs per road and risk of the calibration suite (default 50, capped at --runs; 0 skips it)")
+         "Runs per road and risk of the calibration suite (default 30, capped at --runs; 0 skips it)")
       ->check(CLI::Range(0, 10000000));
   cmd->add_option("--readings-runs", o->readings_runs,
                   "Runs per row of the RSS-baseline readings table (default 200, capped at --runs)")

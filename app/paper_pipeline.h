@@ -21,15 +21,17 @@ struct PaperOptions {
   std::filesystem::path assets_dir;
   std::filesystem::path out_dir;
   bool frames = true;
-  double fps = 30.0;
+  /// Frames per second of the video-frame sequences. 25 (assumption: the PAL video rate;
+  /// a sixth fewer frames to render and encode than 30 keeps the job within its 60 s).
+  double fps = 25.0;
   std::string command_line;
   /// Runs per road and risk of the calibration suite (assets/calibration); capped
-  /// at `runs`; 0 skips the suite. 50 in the main job (the suite, 21 roads × 4 risks, is a
+  /// at `runs`; 0 skips the suite. 30 in the main job (the suite, 21 roads × 4 risks, is a
   /// large share of `make run`'s CPU; docs/build_and_speed_notes.md): per row a smoke check,
-  /// pooled over the roads in the report (850 AEB and 200 ACC runs per risk, with the design
+  /// pooled over the roads in the report (510 AEB and 120 ACC runs per risk, with the design
   /// effect of their shared seeds); `fasp calibrate --runs 1000` is the full check
   /// (docs/calibration.md).
-  int calibration_runs = 50;
+  int calibration_runs = 30;
   /// Runs per row of the RSS-baseline readings table (sensitivity rows beside
   /// Table IV); capped at `runs`. The row of Table IV's own reading is Table IV's batch,
   /// taken whole (`runs` runs) in one process. 200 (assumption, to keep the paper job
