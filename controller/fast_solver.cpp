@@ -56,15 +56,14 @@
 // Per Newton step the merit value of the current point is kept from the accepted trial
 // of the previous step (no second evaluation of its 21 logarithms and cost), and the
 // row loops visit only the rows a node has, as straight-line code per node pattern
-// (ForRows). Work per warm solve (issue 15 §4; callgrind on the bench problems): each
-// accepted point is linearised once (F, ∂F; at the first trial point of a line search
-// while its residual is evaluated), the λ-Hessian is formed only when a Newton system is
-// (never at the returned point), the Riccati recursion runs on the six scalars of the
-// symmetric P, and 1/s, 1/t are computed where s, t are set: 27 % fewer instructions per
-// 3-step warm solve (21 % over the whole bench replay) than before these changes, with
-// the same iterates (bit for bit up to the Riccati's summation order).
-// Typical: median 3 Newton iterations warm (4 with primal-only warm starts); solve times
-// on the closed-loop sequences in bench/solver_compare_bench.cpp (and its header).
+// (ForRows). Work per warm solve is kept to what the Newton steps need: each accepted
+// point is linearised once (F, ∂F; at the first trial point of a line search while its
+// residual is evaluated), the λ-Hessian is formed only when a Newton system is (never at
+// the returned point), the Riccati recursion runs on the six scalars of the symmetric P,
+// and 1/s, 1/t are computed where s, t are set. None of this changes the iterates (bit for
+// bit up to the Riccati's summation order).
+// Iteration counts and solve times on the closed-loop sequences: bench/solver_compare_bench.cpp
+// (and its header); figures in docs/build_and_speed_notes.md.
 #include "controller/fast_solver.h"
 
 #include <algorithm>

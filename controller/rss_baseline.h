@@ -3,7 +3,7 @@
 // (§X-B).
 //
 // Two details of (41)-(44) admit more than one reading, and the Table IV hit rate depends
-// on them (issue 12; measured in docs/rss_baseline.md):
+// on them (measured in docs/rss_baseline.md):
 //  - the clip of (44): −m̄_lower g as written (the average lower bound over the window),
 //    −m_lower(s) g (the lower bound where the ego is), or none (tyre/ABS limit only);
 //  - the window of m̄_lower: [s, s_lead] as written, or the ego's whole stopping stretch

@@ -28,9 +28,10 @@ namespace fasp::controller {
 ///    place of the Δd_min window, uses the posterior mean.
 enum class LeadFriction { kUpper, kMean, kSharedRoad };
 
-/// How the controller models and uses its braking capability (issue 11: the risk must hold
-/// on every road). kPaper is the paper's literal scheme; the others are the candidates of
-/// the calibration study (docs/calibration.md), none of them in the paper:
+/// How the controller models and uses its braking capability (the prescribed risk must
+/// hold on every road, not only on the paper's). kPaper is the paper's literal scheme; the
+/// others are the candidates of the calibration study (docs/calibration.md), none of them in
+/// the paper:
 ///  - kPaper: stagewise |u_i| <= g m_lower,i (40e), tail bound (32) from the work quantile
 ///    of (33)-(34), full braking u = −g m_lower(s) (§VII-D-2).
 ///  - kAbs: as kPaper, but full braking (S*_eff below the threshold, a failed solve or a
@@ -308,8 +309,8 @@ class Supervisor {
   const MpcProblem& problem() const { return problem_; }
   const MpcSolution& plan() const { return solution_; }
   const SupervisorOptions& options() const { return options_; }
-  /// The friction field the next updates plan with (closed-loop estimation, issue 17:
-  /// the posterior (16) conditioned on the observations so far). Must outlive its use.
+  /// The friction field the next updates plan with (closed-loop estimation: the
+  /// posterior (16) conditioned on the observations so far). Must outlive its use.
   void SetField(const gp::FrictionField& field) { field_ = &field; }
   const gp::FrictionField& field() const { return *field_; }
   /// The classes of a mixture prior (PriorModel::kMixture, docs/misclassification.md): one

@@ -19,10 +19,10 @@
 //   m_h(s) = m(min(s, h)),  a_h(s) = a(min(s, h)),  k_h(s, s') = a_h(s) a_h(s') k0(|s − s'|),
 // and only observations at x_i <= h condition it (nothing is seen beyond the lead). For
 // s, s' > h the prior variance is a(h)² and the tail work (33)-(34) beyond h has the
-// Matérn (47) value with amplitude a(h). (Before issue 12 the held part was one fully
-// correlated value μ(h), k_post(min(s,h), min(s',h)), which over 60 m held made σ_W about
-// 1.5× the Matérn value and occlusion far more conservative than the paper's Table II; it
-// has no use the paper names, so it is gone.) +∞ means no occlusion.
+// Matérn (47) value with amplitude a(h). (Not one fully correlated held value μ(h),
+// k_post(min(s,h), min(s',h)): over a long hold that makes σ_W well above the Matérn value
+// and occlusion far more conservative than the paper's Table II, and the paper names no use
+// for it.) +∞ means no occlusion.
 #pragma once
 
 #include <cstdint>
@@ -139,7 +139,7 @@ class FrictionField {
   FrictionField& operator=(const FrictionField& other);
 
   const FrictionModelOptions& options() const { return options_; }
-  /// Replaces the observations (closed-loop estimation, issue 17): validated like the
+  /// Replaces the observations (closed-loop estimation): validated like the
   /// constructor's, O(n); the field gets a new identity, so posteriors cached for the old
   /// observations are not reused.
   ///
@@ -240,7 +240,7 @@ class PosteriorRef {
   const PlanningPosterior* p_ = nullptr;
 };
 
-/// Sequential conditioning along the road (closed-loop estimation, issue 17): observations
+/// Sequential conditioning along the road (closed-loop estimation): observations
 /// added in non-decreasing position are folded into the Kalman-filtered state of the
 /// normalised Matérn-3/2 field z = (μ − m)/a0 (physical amplitude: the planning amplitude
 /// at and behind the ego), O(1) each; FrictionField::ReplaceObservations(explicit, state())

@@ -1,7 +1,7 @@
 // The GP posterior (16) of the Matérn-3/2 kernel (14) in its exact 2-state state-space
 // form (Hartikainen & Särkkä 2010): O(n) to condition on n point observations, O(log n)
 // per posterior mean / variance query, O(n) per solve with the observation covariance —
-// instead of the dense O(n³) factorisation (issue 13: thousands of fleet observations).
+// instead of the dense O(n³) factorisation, so that thousands of fleet observations stay cheap.
 //
 // The planning prior is k(s, s') = a(s) a(s') k0(|s − s'|), so z(s) = (μ(s) − m(s)) / a(s)
 // is a stationary unit-variance Matérn-3/2 process with state x = [z, z']:
@@ -16,7 +16,7 @@
 // runs the same filter on the data b (Numerics below).
 // Spatially uniform friction (k0 ≡ 1, λ = 0) is one random value: closed forms.
 //
-// A state prior (closed-loop estimation, issue 17): observations behind x0 may be summarised
+// A state prior (closed-loop estimation): observations behind x0 may be summarised
 // by the Kalman-filtered state N(m0, P0) at x0 (MaternFilter below, O(1) per observation).
 // By the Markov property the posterior at s >= x0 given them and the explicit observations
 // (all at >= x0) is the smoother above started from N(m0, P0) at x0 instead of N(0, P∞):

@@ -1,4 +1,4 @@
-// The messages of the Monte Carlo batch under MPI (issue 16; monte_carlo.h describes the
+// The messages of the Monte Carlo batch under MPI (monte_carlo.h describes the
 // protocol). Shared by the batch (sim/batch/monte_carlo.cpp) and the benchmark of rank 0's gather
 // path (bench/gather_bench.cpp), so the benchmark decodes exactly what a batch decodes.
 #pragma once

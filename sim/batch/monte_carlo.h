@@ -8,7 +8,7 @@
 // it and gives byte-identical outputs. A run that throws is recorded as failed (status
 // column, summary counts) and the batch goes on.
 //
-// Under MPI (issue 16, dist/mpi_context.h) every rank calls the same functions: rank 0
+// Under MPI (dist/mpi_context.h) every rank calls the same functions: rank 0
 // schedules the pending runs dynamically — one at a time to its own threads, in guided
 // chunks (a share of what is left, at most chunk_runs_per_thread runs per thread) to the
 // other ranks, which ask for the next chunk before they run out and send the records of
@@ -64,7 +64,7 @@ struct McOptions {
   /// Shortest time between two checkpoints [s] (the interval grows to 20× the time one
   /// checkpoint write takes, so checkpointing costs at most ~5 % of a worker).
   double checkpoint_interval_s = 1.0;
-  /// Shards (issue 16 §2): run only slice shard_index of shard_count (results::SliceOf);
+  /// Shards: run only slice shard_index of shard_count (results::SliceOf);
   /// the folder then holds records.csv (every field, full precision) and timing.json, and
   /// `fasp merge` writes the results files. 1 = no sharding.
   int shard_index = 0;
@@ -108,8 +108,8 @@ struct McResult {
 };
 
 /// Finished batches of one process, for later batches of the same scenario and seed
-/// (issue 15 §4: `fasp paper` meets Table IV's baseline row again as a row of the RSS
-/// readings, and Table II's rows again as the sensitivity's points at the chosen values).
+/// (`fasp paper` meets Table IV's baseline row again as a row of the RSS readings, and
+/// Table II's rows again as the sensitivity's points at the chosen values).
 /// Two scenarios are the same batch when their effective parameters (EffectiveParameters:
 /// every key of the schema, numbers as exact round-trip text) agree apart from the
 /// scenario's name and description and the monte_carlo keys. Run k depends only on the

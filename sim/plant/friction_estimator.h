@@ -1,4 +1,4 @@
-// Closed-loop friction estimation (issue 17; the paper leaves it open, §XI-h): friction
+// Closed-loop friction estimation (the paper leaves it open, §XI-h): friction
 // observations from the vehicle's own sensors, each with a position and a noise standard
 // deviation, for the planning posterior (16).
 //

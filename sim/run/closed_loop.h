@@ -57,7 +57,7 @@ class ClosedLoop {
   const Scenario& scenario_;
   const gp::FrictionField& field_;
   std::unique_ptr<controller::Supervisor> supervisor_;
-  // Closed-loop estimation (issue 17): the planning field, the prior conditioned on the
+  // Closed-loop estimation: the planning field, the prior conditioned on the
   // observations so far (own estimator, fleet reports); null when neither is on, so the
   // paper's runs are untouched.
   std::unique_ptr<gp::FrictionField> planning_field_;

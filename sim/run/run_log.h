@@ -72,7 +72,7 @@ using results::FallbackReasons;
 using results::HitCause;
 using results::RunMetrics;
 
-/// A friction observation that conditioned the planning posterior (issue 17).
+/// A friction observation that conditioned the planning posterior.
 struct ObservationRecord {
   double time_s = 0.0;  // when it became available (reports: 0)
   double at_m = 0.0;

@@ -1,4 +1,4 @@
-// Field lists of options structs (issue 14 §2, after Drake's `Serialize(Archive*)`): each
+// Field lists of options structs (after Drake's `Serialize(Archive*)`): each
 // key of a scenario file is described once — its name in the file, the member it fills, its
 // unit, default, allowed range, meaning and paper reference — and that one description
 // drives the TOML reader (sim/scenario/scenario.cpp), the effective parameters of reports
@@ -63,8 +63,9 @@ inline Range Positive() {
 inline Range NonNegative() {
   return {0.0, kInf, false, true};
 }
-/// Road positions [m]. Assumption (issue 13): within ±1000 km, where double precision still
-/// resolves 1e-10 m and the GP integrals stay bounded; 1e300 made runs hang.
+/// Road positions [m]. Assumption: within ±1000 km, where double precision still resolves
+/// 1e-10 m and the GP integrals stay bounded; far larger positions make them unbounded and
+/// the run hangs.
 inline Range Position() {
   return Closed(-1e6, 1e6);
 }

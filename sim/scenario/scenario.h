@@ -148,7 +148,7 @@ struct Scenario {
   double initial_speed_mps = 60.0 / 3.6;
   double initial_position_m = 0.0;
   gp::FrictionModelOptions friction;
-  /// `[[friction.reports]]`: fleet/cloud observations of the road ahead (issue 17 §3);
+  /// `[[friction.reports]]`: fleet/cloud observations of the road ahead;
   /// they condition the planning posterior whenever present.
   std::vector<FrictionReport> reports;
   /// `friction.observations_csv`: a CSV file of observations (path as written, relative to
@@ -175,11 +175,11 @@ struct Scenario {
     }
     return false;
   }
-  /// `[estimation]`: the vehicle's own friction observations (issue 17); off by default.
+  /// `[estimation]`: the vehicle's own friction observations; off by default.
   EstimationOptions estimation;
   /// `[truth]`: lower/upper of the envelope the Monte Carlo truth is sampled from (the
   /// prior's transitions kept); by default the prior's own (the paper). Differing: a prior
-  /// that is wrong on purpose (issue 17 §4). Only lower and upper are used.
+  /// that is wrong on purpose. Only lower and upper are used.
   gp::FrictionEnvelope truth_envelope;
   /// truth_envelope's lower/upper differ from the prior's.
   bool TruthDiffersFromPrior() const {

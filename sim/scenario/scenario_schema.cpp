@@ -384,13 +384,13 @@ TableSchema ControllerTable() {
                                                   " km/h must be below target_speed_kph " +
                                                   FormatNumber(o.target_speed_mps * 3.6));
     }
-    // controller.lag_s against the RK4 steps that integrate the lag mode of (3) (issue 13):
+    // controller.lag_s against the RK4 steps that integrate the lag mode of (3):
     // the MPC's spatial step over δs at speeds down to V_f (the speed it is asked to reach;
     // (6) at V: da/ds = −a/(τ_av V)) and, in ACC, the lead vehicle's step in time over
     // plant_step_s. Below controller::MinStableLagS one RK4 step amplifies the lag mode
     // instead of damping it, the prediction (or the lead) runs away from its command, and a
-    // lead integrated that way overflows within milliseconds of braking (a 2.7e256 m
-    // position, then an unbounded tail integral: the hang of issue 13).
+    // lead integrated that way overflows within milliseconds of braking (its position
+    // grows without bound, then so does a tail integral over it, and the run hangs).
     const double lag = o.lag_s;
     const double ds = o.horizon_m / o.intervals;
     const double vf = o.target_speed_mps;
@@ -458,8 +458,8 @@ TableSchema AebTable() {
 TableSchema AccTable() {
   TableSchema t{"acc", false, {}, {}, {}, {}};
   auto& f = t.fields;
-  // Assumption (issue 13): a lead within 10 km (far beyond sensing); the tail integrals grow
-  // with the gap (1e6 m took > 20 s per run).
+  // Assumption: a lead within 10 km (far beyond sensing); the tail integrals grow with the
+  // gap, so a far larger gap makes each run slow.
   f.push_back(
       Number<S>("initial_gap_m", "m", OpenClosed(0.0, 1e4), &S::acc, &AccOptions::initial_gap_m)
           .Default(50.0)
@@ -599,9 +599,8 @@ TableSchema SimTable() {
               "and held constant outside",
               "assumption: it covers the §X manoeuvre (the lead brakes at 175 m)"));
   t.rules = [](const S& s, const RuleContext& ctx) {
-    // Budgets (assumptions, issue 13): a run is at most 1e7 plant steps (~10 s of CPU) and
-    // the true friction at most 1e7 grid points (80 MB); beyond, exit 2 instead of a hang
-    // or an allocation failure.
+    // Budgets (assumptions): a run is at most 1e7 plant steps and the true friction at most
+    // 1e7 grid points (80 MB); beyond, exit 2 instead of a hang or an allocation failure.
     if (const double steps = s.sim.max_time_s / s.sim.plant_step_s; !(steps <= 1e7)) {
       ctx.AtTable("sim.max_time_s", "max_time_s / plant_step_s = " + FormatNumber(steps) +
                                         " plant steps exceeds the budget of 1e7");
@@ -796,7 +795,7 @@ TableSchema VehicleTable() {
   return t;
 }
 
-// [estimation] (issue 17; the paper leaves closed-loop estimation open, §XI-h). Every value
+// [estimation] (the paper leaves closed-loop estimation open, §XI-h). Every value
 // is an assumption (the paper has no estimator); sim/plant/friction_estimator.h gives the reasons.
 TableSchema EstimationTable() {
   TableSchema t{"estimation", false, {}, {}, {}, {}};
@@ -875,7 +874,7 @@ TableSchema EstimationTable() {
   return t;
 }
 
-// [truth] (issue 17 §4): a prior that is wrong on purpose.
+// [truth]: a prior that is wrong on purpose.
 TableSchema TruthTable() {
   TableSchema t{"truth", false, {}, {}, {}, {}};
   auto& f = t.fields;

@@ -1,4 +1,4 @@
-// The field lists of every table of a scenario file (issue 14 §2): [scenario], [friction]
+// The field lists of every table of a scenario file: [scenario], [friction]
 // (with [[friction.transitions]] and [[friction.observations]]), [camera], [controller],
 // [aeb], [acc], [rss], [sim], [monte_carlo], [vehicle], [estimation], [truth] and [road]
 // (with [[friction.reports]]). One list per table drives the
@@ -40,9 +40,9 @@ struct TableSchema {
   /// Rules between keys, checked once every table is read; each documented line of the
   /// docs' "Rules between keys" is one check here.
   std::function<void(const Scenario&, const RuleContext&)> rules;
-  /// When set: EffectiveParameters lists the table only where this is true (the tables of
-  /// issue 17 appear only when they change something, so earlier summaries stay byte for
-  /// byte).
+  /// When set: EffectiveParameters lists the table only where this is true (optional
+  /// tables such as [estimation] appear only when they change something, so the summaries
+  /// of scenarios that do not use them stay byte for byte).
   std::function<bool(const Scenario&)> listed;
 };
 
@@ -54,7 +54,7 @@ const TableSchema* FindTable(const std::string& name);
 /// [[friction.transitions]] and [[friction.observations]] elements.
 const std::vector<Field<gp::EnvelopeStep>>& TransitionFields();
 const std::vector<Field<gp::FrictionObservation>>& ObservationFields();
-/// [[friction.reports]] elements (issue 17 §3); `mu` is read only when given.
+/// [[friction.reports]] elements; `mu` is read only when given.
 const std::vector<Field<FrictionReport>>& ReportFields();
 /// [[friction.alternatives]] elements (misclassification, paper §XI-f).
 const std::vector<Field<FrictionAlternative>>& AlternativeFields();

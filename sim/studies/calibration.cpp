@@ -1,4 +1,4 @@
-// The calibration suite (issue 11): every combination of every road file as a Monte Carlo
+// The calibration suite: every combination of every road file as a Monte Carlo
 // batch, compared with its prescribed risk. See calibration.h.
 #include "sim/studies/calibration.h"
 

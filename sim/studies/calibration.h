@@ -1,4 +1,4 @@
-// The calibration suite (issue 11): does the hit rate stay within the prescribed risk on
+// The calibration suite: does the hit rate stay within the prescribed risk on
 // every road, not only on the paper's? A suite is a folder of scenario files (each usually
 // sweeping controller.risk); every combination of every file is run as a Monte Carlo batch
 // and compared with its risk α: the promise holds when the hit rate is not above α beyond

@@ -1,4 +1,4 @@
-// The closed-loop estimation study (issue 17 §4, docs/estimation.md): the same Monte Carlo
+// The closed-loop estimation study (docs/estimation.md): the same Monte Carlo
 // runs (run k seeded MixSeed(seed, k), as `fasp mc`) with and without estimation, paired
 // on the same true road, and snapshots of the prior and posterior bands along the road
 // as one run goes (for the report figure).
