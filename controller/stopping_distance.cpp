@@ -128,21 +128,8 @@ double LeadStoppingDistance(const SupervisorOptions& options, const gp::Friction
     MixtureLeadFriction lead_mu(options, *mixture);
     return IntegrateLeadStop(lead_mu, lead_m, required, h, max_distance_m);
   }
-  const double g = gp::kGravity_mps2;
   LeadFrictionQuery lead_mu(options, field, ego_m, hold_beyond_m);
-  double work = 0.0;
-  double mu_prev = lead_mu(lead_m);
-  for (int k = 1;; ++k) {
-    const double x = k * h;
-    if (x > max_distance_m) return max_distance_m;
-    const double mu = lead_mu(lead_m + x);
-    const double dw = 0.5 * g * (mu_prev + mu) * h;
-    if (work + dw >= required && dw > 0.0) {
-      return (x - h) + h * (required - work) / dw;  // linear interpolation of W
-    }
-    work += dw;
-    mu_prev = mu;
-  }
+  return IntegrateLeadStop(lead_mu, lead_m, required, h, max_distance_m);
 }
 
 double AccAvailableDistance(double ego_m, double lead_m, double lead_stopping_m, double standstill_gap_m) {
